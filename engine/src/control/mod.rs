@@ -1,0 +1,5 @@
+//! Controllers.
+
+pub mod cascaded;
+
+pub use cascaded::{CascadedController, CascadedGains, HighLevelCommand};

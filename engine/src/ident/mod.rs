@@ -1,0 +1,180 @@
+//! Parameter identification (Faessler 2018, Sec. VI): Nelder–Mead over drag coefficients,
+//! with the tracking RMSE E_a of repeated closed-loop runs as cost.
+
+pub mod nelder_mead;
+
+pub use nelder_mead::{NelderMeadOptions, NelderMeadResult, nelder_mead};
+
+use crate::math::Real;
+use crate::sim::rigid::{RigidSetup, RigidSim};
+use crate::sim::ExitStatus;
+
+/// A coefficient of the controller's drag model that identification may vary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DragParam {
+    /// d_x, 1/s.
+    Dx,
+    /// d_y, 1/s.
+    Dy,
+    /// d_z, 1/s.
+    Dz,
+    /// k_h, 1/m.
+    KH,
+}
+
+impl DragParam {
+    /// The name used in reports (`dx`, `dy`, `dz`, `k_h`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dx => "dx",
+            Self::Dy => "dy",
+            Self::Dz => "dz",
+            Self::KH => "k_h",
+        }
+    }
+
+    /// Parses a name as written by [`DragParam::name`].
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "dx" => Some(Self::Dx),
+            "dy" => Some(Self::Dy),
+            "dz" => Some(Self::Dz),
+            "k_h" | "kh" => Some(Self::KH),
+            _ => None,
+        }
+    }
+}
+
+/// Options of [`identify_drag`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct IdentOptions {
+    /// Coefficients to identify (paper: d_x, d_y).
+    pub params: Vec<DragParam>,
+    /// Initial simplex edge for d_x, d_y, d_z (1/s); k_h uses a tenth of it (1/m).
+    pub initial_step: Real,
+    /// Largest number of closed-loop runs.
+    pub max_runs: usize,
+    /// Stop when every simplex vertex is within this of the best one (in coefficient units).
+    pub x_tol: Real,
+}
+
+impl Default for IdentOptions {
+    fn default() -> Self {
+        Self { params: vec![DragParam::Dx, DragParam::Dy], initial_step: 0.25, max_runs: 150, x_tol: 2e-3 }
+    }
+}
+
+/// Progress report after each closed-loop run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IdentProgress {
+    /// Runs so far.
+    pub runs: usize,
+    /// Largest number of runs.
+    pub max_runs: usize,
+    /// Best coefficients so far, in the order of [`IdentOptions::params`].
+    pub best: Vec<Real>,
+    /// Best cost so far (E_a, m).
+    pub best_rmse_m: Real,
+}
+
+/// Result of an identification.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IdentResult {
+    /// Identified coefficients, paired with their names.
+    pub values: Vec<(DragParam, Real)>,
+    /// Nelder–Mead iterations.
+    pub iterations: usize,
+    /// Closed-loop runs.
+    pub runs: usize,
+    /// E_a at the identified values, m.
+    pub rmse_m: Real,
+    /// True when the simplex shrank below the tolerance before the run budget.
+    pub converged: bool,
+    /// True when the progress callback asked to stop.
+    pub cancelled: bool,
+}
+
+/// Cost of a diverged run: larger than any tracking error a completed run reaches.
+const DIVERGED_COST: Real = 1e3;
+
+/// Identifies the controller's drag coefficients from zero by Nelder–Mead, each cost
+/// evaluation a whole closed-loop run of `setup` with drag compensation on. Negative
+/// coefficients are evaluated at zero with a quadratic penalty. `progress` is called after
+/// every run; returning `false` cancels.
+pub fn identify_drag(
+    setup: &RigidSetup,
+    opts: &IdentOptions,
+    mut progress: impl FnMut(&IdentProgress) -> bool,
+) -> IdentResult {
+    let mut runs = 0usize;
+    let mut best = (Real::INFINITY, vec![0.0; opts.params.len()]);
+    let mut cancelled = false;
+    let cost = |x: &[Real]| -> Option<Real> {
+        if cancelled || runs >= opts.max_runs {
+            return None;
+        }
+        let (rmse, penalty) = evaluate(setup, &opts.params, x);
+        runs += 1;
+        let c = rmse + penalty;
+        if c < best.0 {
+            best = (c, x.to_vec());
+        }
+        let go = progress(&IdentProgress {
+            runs,
+            max_runs: opts.max_runs,
+            best: best.1.clone(),
+            best_rmse_m: best.0,
+        });
+        if !go {
+            cancelled = true;
+        }
+        Some(c)
+    };
+    let steps: Vec<Real> = opts
+        .params
+        .iter()
+        .map(|p| if *p == DragParam::KH { 0.1 * opts.initial_step } else { opts.initial_step })
+        .collect();
+    let nm = nelder_mead(
+        cost,
+        &vec![0.0; opts.params.len()],
+        &NelderMeadOptions { initial_step: steps, x_tol: opts.x_tol, max_evals: opts.max_runs },
+    );
+    let x: Vec<Real> = nm.x.iter().map(|v| v.max(0.0)).collect();
+    IdentResult {
+        values: opts.params.iter().copied().zip(x.iter().copied()).collect(),
+        iterations: nm.iterations,
+        runs,
+        rmse_m: nm.fx,
+        converged: nm.converged,
+        cancelled,
+    }
+}
+
+/// E_a of one closed-loop run with the controller's coefficients set to `x` (clamped at
+/// zero), and the penalty for negative entries.
+pub fn evaluate(setup: &RigidSetup, params: &[DragParam], x: &[Real]) -> (Real, Real) {
+    let mut s = setup.clone();
+    let mut penalty = 0.0;
+    for (p, &v) in params.iter().zip(x) {
+        if v < 0.0 {
+            penalty += 10.0 * v * v;
+        }
+        let v = v.max(0.0);
+        let m = &mut s.controller.model;
+        match p {
+            DragParam::Dx => m.drag.x = v,
+            DragParam::Dy => m.drag.y = v,
+            DragParam::Dz => m.drag.z = v,
+            DragParam::KH => m.k_h = v,
+        }
+    }
+    let mut sim = RigidSim::new(s);
+    let status = sim.run(|_| {});
+    let rmse = sim.metrics().rmse_m;
+    match status {
+        ExitStatus::Completed => (rmse, penalty),
+        ExitStatus::Diverged { .. } => (DIVERGED_COST + rmse, penalty),
+    }
+}

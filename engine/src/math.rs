@@ -1,0 +1,179 @@
+//! Numeric aliases and small helpers shared by the whole engine.
+//!
+//! Transcendental functions are taken from [`libm`] rather than `std` so that results do
+//! not depend on the platform's C library: the same scenario gives the same bytes natively
+//! and in the browser.
+
+pub use nalgebra;
+
+/// The engine's scalar type.
+pub type Real = f64;
+/// A 3-vector (world or body coordinates; the name of the binding says which).
+pub type Vec3 = nalgebra::Vector3<Real>;
+/// A 3×3 matrix.
+pub type Mat3 = nalgebra::Matrix3<Real>;
+/// A 4×4 matrix (rotor allocation).
+pub type Mat4 = nalgebra::Matrix4<Real>;
+/// A 4-vector (rotor speeds or per-rotor thrusts).
+pub type Vec4 = nalgebra::Vector4<Real>;
+/// A unit quaternion, Hamilton convention, body → world.
+pub type Quat = nalgebra::UnitQuaternion<Real>;
+
+/// Standard gravity, m/s².
+pub const GRAVITY: Real = 9.81;
+
+/// `sin` through libm.
+#[inline]
+pub fn sin(x: Real) -> Real {
+    libm::sin(x)
+}
+/// `cos` through libm.
+#[inline]
+pub fn cos(x: Real) -> Real {
+    libm::cos(x)
+}
+/// `atan2` through libm.
+#[inline]
+pub fn atan2(y: Real, x: Real) -> Real {
+    libm::atan2(y, x)
+}
+/// `asin` through libm, with the argument clamped to [−1, 1].
+#[inline]
+pub fn asin(x: Real) -> Real {
+    libm::asin(x.clamp(-1.0, 1.0))
+}
+/// Square root (IEEE correctly rounded on every platform).
+#[inline]
+pub fn sqrt(x: Real) -> Real {
+    libm::sqrt(x)
+}
+
+/// The skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
+#[inline]
+pub fn skew(v: &Vec3) -> Mat3 {
+    Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// Unit quaternion from a rotation matrix whose columns are orthonormal (Shepperd's method,
+/// square roots only).
+pub fn quat_from_matrix(r: &Mat3) -> Quat {
+    let (m00, m11, m22) = (r[(0, 0)], r[(1, 1)], r[(2, 2)]);
+    let tr = m00 + m11 + m22;
+    let q = if tr > 0.0 {
+        let s = sqrt(tr + 1.0) * 2.0;
+        nalgebra::Quaternion::new(
+            0.25 * s,
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(1, 0)] - r[(0, 1)]) / s,
+        )
+    } else if m00 > m11 && m00 > m22 {
+        let s = sqrt(1.0 + m00 - m11 - m22) * 2.0;
+        nalgebra::Quaternion::new(
+            (r[(2, 1)] - r[(1, 2)]) / s,
+            0.25 * s,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+        )
+    } else if m11 > m22 {
+        let s = sqrt(1.0 + m11 - m00 - m22) * 2.0;
+        nalgebra::Quaternion::new(
+            (r[(0, 2)] - r[(2, 0)]) / s,
+            (r[(0, 1)] + r[(1, 0)]) / s,
+            0.25 * s,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+        )
+    } else {
+        let s = sqrt(1.0 + m22 - m00 - m11) * 2.0;
+        nalgebra::Quaternion::new(
+            (r[(1, 0)] - r[(0, 1)]) / s,
+            (r[(0, 2)] + r[(2, 0)]) / s,
+            (r[(1, 2)] + r[(2, 1)]) / s,
+            0.25 * s,
+        )
+    };
+    normalize_quat(q)
+}
+
+/// Normalises a quaternion with a plain square root (no trigonometry), keeping `w ≥ 0`.
+#[inline]
+pub fn normalize_quat(q: nalgebra::Quaternion<Real>) -> Quat {
+    let n = sqrt(q.w * q.w + q.i * q.i + q.j * q.j + q.k * q.k);
+    let s = if q.w < 0.0 { -1.0 / n } else { 1.0 / n };
+    Quat::new_unchecked(nalgebra::Quaternion::new(q.w * s, q.i * s, q.j * s, q.k * s))
+}
+
+/// Rotation about world z by `yaw` radians, built with libm trigonometry.
+pub fn quat_from_yaw(yaw: Real) -> Quat {
+    let h = 0.5 * yaw;
+    Quat::new_unchecked(nalgebra::Quaternion::new(cos(h), 0.0, 0.0, sin(h)))
+}
+
+/// Small-angle rotation `exp(θ/2)` for a rotation vector `theta` (rad), libm only.
+pub fn quat_from_rotation_vector(theta: &Vec3) -> Quat {
+    let angle = theta.norm();
+    if angle < 1e-12 {
+        return normalize_quat(nalgebra::Quaternion::new(1.0, 0.5 * theta.x, 0.5 * theta.y, 0.5 * theta.z));
+    }
+    let h = 0.5 * angle;
+    let s = sin(h) / angle;
+    Quat::new_unchecked(nalgebra::Quaternion::new(cos(h), theta.x * s, theta.y * s, theta.z * s))
+}
+
+/// Rotation matrix of a unit quaternion (products only).
+#[inline]
+pub fn matrix_from_quat(q: &Quat) -> Mat3 {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let (xx, yy, zz) = (x * x, y * y, z * z);
+    let (xy, xz, yz) = (x * y, x * z, y * z);
+    let (wx, wy, wz) = (w * x, w * y, w * z);
+    Mat3::new(
+        1.0 - 2.0 * (yy + zz),
+        2.0 * (xy - wz),
+        2.0 * (xz + wy),
+        2.0 * (xy + wz),
+        1.0 - 2.0 * (xx + zz),
+        2.0 * (yz - wx),
+        2.0 * (xz - wy),
+        2.0 * (yz + wx),
+        1.0 - 2.0 * (xx + yy),
+    )
+}
+
+/// Rotation angle between two attitudes, rad, in [0, π].
+pub fn angle_between(a: &Quat, b: &Quat) -> Real {
+    let d = (a.w * b.w + a.i * b.i + a.j * b.j + a.k * b.k).abs().min(1.0);
+    2.0 * libm::acos(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quaternion_matrix_round_trip() {
+        for (i, v) in [
+            Vec3::new(0.3, -0.2, 1.1),
+            Vec3::new(3.0, 0.1, 0.0),
+            Vec3::new(0.0, -3.1, 0.2),
+            Vec3::new(0.1, 0.2, -3.0),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let q = quat_from_rotation_vector(v);
+            let r = matrix_from_quat(&q);
+            let q2 = quat_from_matrix(&r);
+            assert!(angle_between(&q, &q2) < 1e-7, "case {i}");
+            let r_na = q.to_rotation_matrix().into_inner();
+            assert!((r - r_na).norm() < 1e-12, "case {i}");
+        }
+    }
+
+    #[test]
+    fn skew_is_cross_product() {
+        let a = Vec3::new(1.0, -2.0, 0.5);
+        let b = Vec3::new(0.3, 0.7, -1.1);
+        assert!((skew(&a) * b - a.cross(&b)).norm() < 1e-15);
+    }
+}

@@ -1,0 +1,262 @@
+//! Rigid-body quadrotor with linear rotor drag (Faessler, Franchi, Scaramuzza 2018, eqs. 1–5).
+//!
+//! ```text
+//! ṗ = v                                                        (1)
+//! v̇ = −g z_W + c z_B − R D Rᵀ v                                (2)
+//! Ṙ = R [ω]×                                                   (3)
+//! ω̇ = J⁻¹ (τ − ω × Jω − τ_g − A Rᵀ v − B ω)                    (4)
+//! c = c_cmd + k_h v_h²,  v_h = vᵀ(x_B + y_B)                    (5)
+//! ```
+//! Under it sits the rotor layer of [`super::rotors`]: the collective thrust and torques
+//! come from four rotor speeds that lag their commands with a first-order time constant.
+
+use super::rotors::RotorParams;
+use crate::math::{Mat3, Quat, Real, Vec3, Vec4, matrix_from_quat, normalize_quat};
+use nalgebra::Quaternion;
+
+/// Physical parameters of the rigid body and its drag (mass-normalised where stated).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigidDragParams {
+    /// Mass, kg (Faessler 2018 platform: 0.61).
+    pub mass: Real,
+    /// Inertia matrix J about the centre of mass in body axes, kg·m².
+    pub inertia: Mat3,
+    /// Mass-normalised rotor-drag coefficients (d_x, d_y, d_z), 1/s; D = diag(d).
+    pub drag: Vec3,
+    /// Thrust-model coefficient k_h of (5), 1/m.
+    pub k_h: Real,
+    /// Matrix A of (4): torque from body velocity, N·s.
+    pub a_matrix: Mat3,
+    /// Matrix B of (4): torque from body rates, N·m·s.
+    pub b_matrix: Mat3,
+    /// Gravitational acceleration, m/s².
+    pub gravity: Real,
+}
+
+impl RigidDragParams {
+    /// Applies R D Rᵀ to `v` without forming the product (world coordinates).
+    #[inline]
+    pub fn drag_accel(&self, r: &Mat3, v: &Vec3) -> Vec3 {
+        let vb = r.transpose() * v;
+        r * Vec3::new(self.drag.x * vb.x, self.drag.y * vb.y, self.drag.z * vb.z)
+    }
+}
+
+/// State of the rigid-body plant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidState {
+    /// Position of the centre of mass in world, m.
+    pub pos: Vec3,
+    /// Velocity in world, m/s.
+    pub vel: Vec3,
+    /// Attitude, body → world.
+    pub att: Quat,
+    /// Body rates in body coordinates, rad/s.
+    pub rates: Vec3,
+    /// Rotor speeds, rad/s (unused with ideal actuation).
+    pub rotor_speeds: Vec4,
+}
+
+impl RigidState {
+    /// At rest at `pos` with attitude `att`, rotors at `rotor_speeds`.
+    pub fn at_rest(pos: Vec3, att: Quat, rotor_speeds: Vec4) -> Self {
+        Self { pos, vel: Vec3::zeros(), att, rates: Vec3::zeros(), rotor_speeds }
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.pos.iter().all(|x| x.is_finite())
+            && self.vel.iter().all(|x| x.is_finite())
+            && self.att.coords.iter().all(|x| x.is_finite())
+            && self.rates.iter().all(|x| x.is_finite())
+            && self.rotor_speeds.iter().all(|x| x.is_finite())
+    }
+}
+
+/// Time derivative of [`RigidState`]; the quaternion part is q̇ = ½ q ⊗ (0, ω).
+#[derive(Clone, Copy, Debug)]
+pub struct RigidDeriv {
+    pos: Vec3,
+    vel: Vec3,
+    att: Quaternion<Real>,
+    rates: Vec3,
+    rotor_speeds: Vec4,
+}
+
+/// What drives the plant over one integration step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Actuation {
+    /// Collective thrust (N, before the k_h v_h² term) and body torques (N·m) applied
+    /// directly: no rotors, no limits, no lag.
+    Ideal {
+        /// Commanded collective thrust m·c_cmd, N.
+        thrust_n: Real,
+        /// Body torques, N·m.
+        torque: Vec3,
+    },
+    /// Rotor speed commands, rad/s; the rotors follow with the motor time constant.
+    Rotors {
+        /// Commanded speed of each rotor, rad/s.
+        speed_cmd: Vec4,
+    },
+}
+
+/// The rigid-body plant: parameters plus an optional rotor layer.
+#[derive(Clone, Debug)]
+pub struct RigidDragPlant {
+    /// Body and drag parameters.
+    pub params: RigidDragParams,
+    /// Rotor layer; required for [`Actuation::Rotors`].
+    pub rotors: RotorParams,
+    inertia_inv: Mat3,
+}
+
+impl RigidDragPlant {
+    /// Builds the plant; `None` when the inertia is singular.
+    pub fn new(params: RigidDragParams, rotors: RotorParams) -> Option<Self> {
+        let inertia_inv = params.inertia.try_inverse()?;
+        Some(Self { params, rotors, inertia_inv })
+    }
+
+    /// Mass-normalised thrust c of (5) for commanded thrust `thrust_n` (N) at attitude `r`.
+    #[inline]
+    pub fn total_thrust(&self, thrust_n: Real, r: &Mat3, vel: &Vec3) -> Real {
+        let vh = vel.dot(&(r.column(0) + r.column(1)));
+        thrust_n / self.params.mass + self.params.k_h * vh * vh
+    }
+
+    /// The time derivative of `x` under `u`.
+    pub fn deriv(&self, x: &RigidState, u: &Actuation) -> RigidDeriv {
+        let p = &self.params;
+        let r = matrix_from_quat(&x.att);
+        let (thrust_n, torque, gyro, speed_dot) = match *u {
+            Actuation::Ideal { thrust_n, torque } => (thrust_n, torque, Vec3::zeros(), Vec4::zeros()),
+            Actuation::Rotors { speed_cmd } => {
+                let (t, tau) = self.rotors.wrench(&x.rotor_speeds);
+                let gyro = self.rotors.gyroscopic_torque(&x.rotor_speeds, &x.rates);
+                let tc = self.rotors.time_constant;
+                let sd = if tc > 0.0 { (speed_cmd - x.rotor_speeds) / tc } else { Vec4::zeros() };
+                (t, tau, gyro, sd)
+            }
+        };
+        let c = self.total_thrust(thrust_n, &r, &x.vel);
+        let z_b = r.column(2).into_owned();
+        let acc = c * z_b - Vec3::new(0.0, 0.0, p.gravity) - p.drag_accel(&r, &x.vel);
+        let w = x.rates;
+        let vb = r.transpose() * x.vel;
+        let rhs = torque - w.cross(&(p.inertia * w)) - gyro - p.a_matrix * vb - p.b_matrix * w;
+        let w_dot = self.inertia_inv * rhs;
+        let q = x.att.into_inner();
+        let q_dot = q * Quaternion::new(0.0, 0.5 * w.x, 0.5 * w.y, 0.5 * w.z);
+        RigidDeriv { pos: x.vel, vel: acc, att: q_dot, rates: w_dot, rotor_speeds: speed_dot }
+    }
+
+    /// Linear acceleration (world, m/s²) of state `x` under `u`.
+    pub fn accel(&self, x: &RigidState, u: &Actuation) -> Vec3 {
+        self.deriv(x, u).vel
+    }
+}
+
+/// `x + h·d`, with the quaternion taken as a plain 4-vector (renormalised by the caller).
+#[inline]
+pub fn add_scaled(x: &RigidState, d: &RigidDeriv, h: Real) -> RigidState {
+    let q = x.att.into_inner() + d.att * h;
+    RigidState {
+        pos: x.pos + d.pos * h,
+        vel: x.vel + d.vel * h,
+        att: Quat::new_unchecked(q),
+        rates: x.rates + d.rates * h,
+        rotor_speeds: x.rotor_speeds + d.rotor_speeds * h,
+    }
+}
+
+/// One classical RK4 step of length `h` with the actuation given per stage by `u(t)`,
+/// followed by quaternion renormalisation. With a motor time constant of zero the rotor
+/// speeds jump to their command at the start of the step.
+pub fn rk4_step(
+    plant: &RigidDragPlant,
+    x: &RigidState,
+    t: Real,
+    h: Real,
+    mut u: impl FnMut(Real) -> Actuation,
+) -> RigidState {
+    let mut x0 = *x;
+    let u0 = u(t);
+    if plant.rotors.time_constant <= 0.0 {
+        if let Actuation::Rotors { speed_cmd } = u0 {
+            x0.rotor_speeds = speed_cmd;
+        }
+    }
+    let k1 = plant.deriv(&x0, &u0);
+    let um = u(t + 0.5 * h);
+    let k2 = plant.deriv(&add_scaled(&x0, &k1, 0.5 * h), &um);
+    let k3 = plant.deriv(&add_scaled(&x0, &k2, 0.5 * h), &um);
+    let k4 = plant.deriv(&add_scaled(&x0, &k3, h), &u(t + h));
+    let s = h / 6.0;
+    let q = x0.att.into_inner() + (k1.att + (k2.att + k3.att) * 2.0 + k4.att) * s;
+    RigidState {
+        pos: x0.pos + (k1.pos + (k2.pos + k3.pos) * 2.0 + k4.pos) * s,
+        vel: x0.vel + (k1.vel + (k2.vel + k3.vel) * 2.0 + k4.vel) * s,
+        att: normalize_quat(q),
+        rates: x0.rates + (k1.rates + (k2.rates + k3.rates) * 2.0 + k4.rates) * s,
+        rotor_speeds: x0.rotor_speeds
+            + (k1.rotor_speeds + (k2.rotor_speeds + k3.rotor_speeds) * 2.0 + k4.rotor_speeds) * s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plant() -> RigidDragPlant {
+        RigidDragPlant::new(
+            RigidDragParams {
+                mass: 0.61,
+                inertia: Mat3::from_diagonal(&Vec3::new(2.5e-3, 2.1e-3, 4.3e-3)),
+                drag: Vec3::new(0.5, 0.4, 0.0),
+                k_h: 0.0,
+                a_matrix: Mat3::zeros(),
+                b_matrix: Mat3::zeros(),
+                gravity: 9.81,
+            },
+            RotorParams {
+                arm_length: 0.12,
+                thrust_coeff: 1e-6,
+                torque_coeff: 1.6e-8,
+                speed_min: 0.0,
+                speed_max: 3000.0,
+                time_constant: 0.0,
+                rotor_inertia: 0.0,
+            },
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn free_fall_matches_closed_form() {
+        let p = plant();
+        let mut x = RigidState::at_rest(Vec3::zeros(), Quat::identity(), Vec4::zeros());
+        let u = Actuation::Ideal { thrust_n: 0.0, torque: Vec3::zeros() };
+        let h = 0.01;
+        for k in 0..100 {
+            x = rk4_step(&p, &x, k as Real * h, h, |_| u);
+        }
+        // Vertical drag d_z = 0: exact parabola.
+        assert!((x.pos.z + 0.5 * 9.81).abs() < 1e-12);
+        assert!((x.vel.z + 9.81).abs() < 1e-12);
+    }
+
+    #[test]
+    fn horizontal_drag_decays_velocity_exponentially() {
+        let p = plant();
+        let mut x = RigidState::at_rest(Vec3::zeros(), Quat::identity(), Vec4::zeros());
+        x.vel = Vec3::new(2.0, 0.0, 0.0);
+        let u = Actuation::Ideal { thrust_n: 0.61 * 9.81, torque: Vec3::zeros() };
+        let h = 0.001;
+        for k in 0..1000 {
+            x = rk4_step(&p, &x, k as Real * h, h, |_| u);
+        }
+        assert!((x.vel.x - 2.0 * libm::exp(-0.5)).abs() < 1e-10, "{}", x.vel.x);
+        assert!(x.vel.z.abs() < 1e-12);
+    }
+}

@@ -1,0 +1,112 @@
+//! `--set PATH=VALUE` overrides: a dotted path into the scenario's JSON form
+//! (`controller.drag_compensation=false`, `controller.kp[0]=8`, `sim.duration=6`).
+
+use super::{Scenario, ScenarioError};
+use serde_json::Value;
+
+fn err(path: &str, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::Override { path: path.to_string(), message: message.into() }
+}
+
+/// Splits `a.b[2].c` into segments `a`, `b`, `2`, `c`.
+fn segments(path: &str) -> Vec<String> {
+    path.replace('[', ".").replace(']', "").split('.').filter(|s| !s.is_empty()).map(str::to_string).collect()
+}
+
+/// Parses one `PATH=VALUE` argument and applies it.
+pub fn apply_assignment(scenario: &Scenario, assignment: &str) -> Result<Scenario, ScenarioError> {
+    let Some((path, value)) = assignment.split_once('=') else {
+        return Err(err(assignment, "expected PATH=VALUE, e.g. controller.drag_compensation=false"));
+    };
+    apply(scenario, path.trim(), value.trim())
+}
+
+/// Sets the field at dotted `path` to `value` (JSON syntax; bare words are strings) and
+/// re-reads the scenario, so types are checked exactly as for a file.
+pub fn apply(scenario: &Scenario, path: &str, value: &str) -> Result<Scenario, ScenarioError> {
+    let segs = segments(path);
+    if segs.is_empty() {
+        return Err(err(path, "empty path"));
+    }
+    let lower = value.to_ascii_lowercase();
+    if matches!(lower.as_str(), "nan" | "+nan" | "-nan" | "inf" | "+inf" | "-inf" | "infinity" | "-infinity") {
+        return Err(err(path, format!("`{value}` is not a finite number")));
+    }
+    let new: Value = serde_json::from_str(value).unwrap_or_else(|_| Value::String(value.to_string()));
+    let mut root = serde_json::to_value(scenario).map_err(|e| err(path, e.to_string()))?;
+    let mut node = &mut root;
+    let mut walked = String::new();
+    for seg in &segs {
+        let here = if walked.is_empty() { "the scenario".to_string() } else { format!("`{walked}`") };
+        node = match node {
+            Value::Object(map) => {
+                let keys: Vec<String> = map.keys().cloned().collect();
+                map.get_mut(seg.as_str())
+                    .ok_or_else(|| err(path, format!("no field `{seg}` in {here} (fields: {})", keys.join(", "))))?
+            }
+            Value::Array(items) => {
+                let n = items.len();
+                let i: usize = seg.parse().map_err(|_| err(path, format!("{here} is a list: use an index 0..{n}")))?;
+                items.get_mut(i).ok_or_else(|| err(path, format!("index {i} out of range for {here} (length {n})")))?
+            }
+            _ => return Err(err(path, format!("{here} is a value, not a group of fields"))),
+        };
+        if !walked.is_empty() {
+            walked.push('.');
+        }
+        walked.push_str(seg);
+    }
+    let type_name = |v: &Value| match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "a list",
+        Value::Object(_) => "a group of fields",
+    };
+    let compatible = matches!(
+        (&*node, &new),
+        (Value::Bool(_), Value::Bool(_))
+            | (Value::Number(_), Value::Number(_))
+            | (Value::String(_), Value::String(_))
+            | (Value::Array(_), Value::Array(_))
+            | (Value::Object(_), Value::Object(_))
+            | (Value::Null, _)
+    );
+    if !compatible {
+        return Err(err(path, format!("expected {}, got `{value}`", type_name(node))));
+    }
+    *node = new;
+    serde_path_to_error::deserialize::<_, Scenario>(root)
+        .map_err(|e| err(path, format!("at `{}`: {}", e.path(), e.inner())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::presets;
+
+    #[test]
+    fn sets_nested_fields_and_indices() {
+        let s = presets::faessler_circle();
+        let t = apply(&s, "controller.drag_compensation", "false").unwrap();
+        assert!(!t.controller.drag_compensation);
+        let t = apply(&t, "controller.kp[1]", "7.5").unwrap();
+        assert_eq!(t.controller.kp[1], 7.5);
+        let t = apply_assignment(&t, "vehicle.mass=0.7").unwrap();
+        assert_eq!(t.vehicle.mass, 0.7);
+    }
+
+    #[test]
+    fn refuses_unknown_paths_and_bad_values() {
+        let s = presets::faessler_circle();
+        let e = apply(&s, "controller.nope", "1").unwrap_err().to_string();
+        assert!(e.contains("controller.nope") && e.contains("no field `nope`"), "{e}");
+        let e = apply(&s, "vehicle.mass", "heavy").unwrap_err().to_string();
+        assert!(e.contains("vehicle.mass") && e.contains("expected a number"), "{e}");
+        let e = apply(&s, "vehicle.mass", "NaN").unwrap_err().to_string();
+        assert!(e.contains("not a finite number"), "{e}");
+        let e = apply_assignment(&s, "vehicle.mass").unwrap_err().to_string();
+        assert!(e.contains("PATH=VALUE"), "{e}");
+    }
+}

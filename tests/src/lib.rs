@@ -1,0 +1,26 @@
+//! Shared helpers for the workspace integration tests in `tests/tests/`.
+
+use std::path::PathBuf;
+
+/// A fresh, empty directory under the system temp dir for one test's files.
+pub fn scratch_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("quadflat-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("cannot create {}: {e}", dir.display()));
+    dir
+}
+
+/// Runs the CLI in-process with `args` and returns (exit code, stdout, stderr).
+pub fn cli(args: &[&str]) -> (i32, String, String) {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let argv: Vec<String> = std::iter::once("quadflat".to_string())
+        .chain(args.iter().map(|s| (*s).to_string()))
+        .collect();
+    let code = quadflat::cli::run(argv, &mut out, &mut err);
+    (
+        code,
+        String::from_utf8_lossy(&out).into_owned(),
+        String::from_utf8_lossy(&err).into_owned(),
+    )
+}
