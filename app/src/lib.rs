@@ -1,1 +1,7 @@
-pub mod cli { pub fn run(_a: Vec<String>, _o: &mut dyn std::io::Write, _e: &mut dyn std::io::Write) -> i32 { 0 } }
+//! quadflat: the playground app and the headless command line, on top of
+//! [`quadflat_engine`]. The app never re-implements engine logic: it edits a
+//! [`quadflat_engine::scenario::Scenario`], asks the engine for references and runs, and
+//! presents them.
+
+pub mod cli;
+pub mod csv;

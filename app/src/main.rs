@@ -1,1 +1,9 @@
-fn main() {}
+//! The `quadflat` binary: the playground (with no subcommand) and the headless CLI.
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let mut out = std::io::stdout().lock();
+    let mut err = std::io::stderr().lock();
+    let code = quadflat::cli::run(args, &mut out, &mut err);
+    std::process::exit(code);
+}

@@ -1,1 +1,29 @@
-fn main() {}
+//! Closed-loop simulation speed of the rigid-drag model (target: ≥ 2 million physics steps
+//! per second on one core): RK4 at 4 kHz, body-rate loop and mixer every step, high-level
+//! loop at 55 Hz with latency compensation, seeded sensor noise.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use quadflat_engine::scenario::{overrides, presets};
+use quadflat_engine::sim::RigidSim;
+use std::hint::black_box;
+
+fn closed_loop(c: &mut Criterion) {
+    let mut group = c.benchmark_group("closed_loop");
+    for name in ["faessler-circle", "faessler-lemniscate"] {
+        let s = presets::get(name).and_then(|s| overrides::apply(&s, "sim.duration", "2.0"));
+        let Ok(setup) = s.and_then(|s| s.validate()) else { return };
+        let steps = RigidSim::new(setup.rigid.clone()).total_steps();
+        group.throughput(Throughput::Elements(steps));
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim = RigidSim::new(black_box(setup.rigid.clone()));
+                black_box(sim.run(|_| {}));
+                black_box(sim.metrics())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop);
+criterion_main!(benches);

@@ -152,14 +152,10 @@ mod tests {
 
     #[test]
     fn quaternion_matrix_round_trip() {
-        for (i, v) in [
-            Vec3::new(0.3, -0.2, 1.1),
-            Vec3::new(3.0, 0.1, 0.0),
-            Vec3::new(0.0, -3.1, 0.2),
-            Vec3::new(0.1, 0.2, -3.0),
-        ]
-        .iter()
-        .enumerate()
+        for (i, v) in
+            [Vec3::new(0.3, -0.2, 1.1), Vec3::new(3.0, 0.1, 0.0), Vec3::new(0.0, -3.1, 0.2), Vec3::new(0.1, 0.2, -3.0)]
+                .iter()
+                .enumerate()
         {
             let q = quat_from_rotation_vector(v);
             let r = matrix_from_quat(&q);

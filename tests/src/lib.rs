@@ -14,13 +14,8 @@ pub fn scratch_dir(name: &str) -> PathBuf {
 pub fn cli(args: &[&str]) -> (i32, String, String) {
     let mut out = Vec::new();
     let mut err = Vec::new();
-    let argv: Vec<String> = std::iter::once("quadflat".to_string())
-        .chain(args.iter().map(|s| (*s).to_string()))
-        .collect();
+    let argv: Vec<String> =
+        std::iter::once("quadflat".to_string()).chain(args.iter().map(|s| (*s).to_string())).collect();
     let code = quadflat::cli::run(argv, &mut out, &mut err);
-    (
-        code,
-        String::from_utf8_lossy(&out).into_owned(),
-        String::from_utf8_lossy(&err).into_owned(),
-    )
+    (code, String::from_utf8_lossy(&out).into_owned(), String::from_utf8_lossy(&err).into_owned())
 }

@@ -8,7 +8,7 @@
 
 use crate::flat::FlatOutput;
 use crate::flat::rigid_drag::{AxisHint, RigidFlatState, SINGULAR_EPS, flat_map};
-use crate::math::{Mat3, Quat, Real, Vec3, cos, matrix_from_quat, quat_from_matrix, sin, sqrt};
+use crate::math::{Mat3, Quat, Real, Vec3, matrix_from_quat, quat_from_matrix, sqrt};
 use crate::model::RigidDragParams;
 use crate::model::rigid_drag::RigidState;
 
@@ -89,7 +89,7 @@ impl CascadedController {
         let acc_des = a_fb + r.acc - a_rd + Vec3::new(0.0, 0.0, self.model.gravity);
 
         // (33)–(35)
-        let (sy, cy) = (sin(r.yaw), cos(r.yaw));
+        let (sy, cy) = libm::sincos(r.yaw);
         let y_c = Vec3::new(-sy, cy, 0.0);
         let n = acc_des.norm();
         let z_des = if n > SINGULAR_EPS { acc_des / n } else { Vec3::z() };

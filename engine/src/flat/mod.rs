@@ -34,9 +34,7 @@ impl FlatOutput {
 
     /// True when every component is finite.
     pub fn is_finite(&self) -> bool {
-        [self.pos, self.vel, self.acc, self.jerk, self.snap]
-            .iter()
-            .all(|v| v.iter().all(|x| x.is_finite()))
+        [self.pos, self.vel, self.acc, self.jerk, self.snap].iter().all(|v| v.iter().all(|x| x.is_finite()))
             && self.yaw.is_finite()
             && self.yaw_rate.is_finite()
             && self.yaw_acc.is_finite()

@@ -5,7 +5,7 @@
 //! and its command c_cmd, ċ, body rates ω, angular accelerations ω̇ and torques τ.
 
 use super::FlatOutput;
-use crate::math::{Mat3, Quat, Real, Vec3, cos, quat_from_matrix, sin, skew};
+use crate::math::{Mat3, Quat, Real, Vec3, quat_from_matrix};
 use crate::model::RigidDragParams;
 use crate::model::rotors::Mixer;
 
@@ -87,7 +87,7 @@ pub struct RigidFlatState {
 pub fn flat_map(params: &RigidDragParams, f: &FlatOutput, hint: &AxisHint) -> RigidFlatState {
     let d = params.drag;
     let g_vec = Vec3::new(0.0, 0.0, params.gravity);
-    let (sy, cy) = (sin(f.yaw), cos(f.yaw));
+    let (sy, cy) = libm::sincos(f.yaw);
     let x_c = Vec3::new(cy, sy, 0.0);
     let y_c = Vec3::new(-sy, cy, 0.0);
     let mut singular = Singularities::default();
@@ -155,21 +155,21 @@ pub fn flat_map(params: &RigidDragParams, f: &FlatOutput, hint: &AxisHint) -> Ri
     let (rates, rates_dot, c_dot) = if a2.abs() > SINGULAR_EPS && den.abs() > SINGULAR_EPS {
         let w = solve(d1, d2, d3);
         // (99)
-        let c_dot = z_b.dot(&f.jerk)
-            + w.x * (d.y - d.z) * yv
-            + w.y * (d.z - d.x) * xv
-            + d.z * z_b.dot(&f.acc);
-        // (79)
-        let dm = Mat3::from_diagonal(&d);
-        let wh = skew(&w);
-        let wh2 = wh * wh;
-        let rt = rot.transpose();
-        let xi = rot * (wh2 * dm + dm * wh2 + 2.0 * wh * dm * wh.transpose()) * (rt * f.vel)
-            + 2.0 * rot * (wh * dm + dm * wh.transpose()) * (rt * f.acc)
-            + rot * dm * (rt * f.jerk);
+        let c_dot = z_b.dot(&f.jerk) + w.x * (d.y - d.z) * yv + w.y * (d.z - d.x) * xv + d.z * z_b.dot(&f.acc);
+        // ξ of (79) in body coordinates, with [ω]× x = ω × x and [ω]×ᵀ x = −ω × x:
+        // Rᵀξ = (ω̂²D + Dω̂² + 2ω̂Dω̂ᵀ) Rᵀv + 2(ω̂D + Dω̂ᵀ) Rᵀa + D Rᵀj.
+        let dm = |x: Vec3| Vec3::new(d.x * x.x, d.y * x.y, d.z * x.z);
+        let vb = Vec3::new(xv, yv, zv);
+        let ab = rot.tr_mul(&f.acc);
+        let jb = rot.tr_mul(&f.jerk);
+        let wxv = w.cross(&vb);
+        let xi_b = w.cross(&w.cross(&dm(vb))) + dm(w.cross(&wxv)) - 2.0 * w.cross(&dm(wxv))
+            + 2.0 * (w.cross(&dm(ab)) - dm(w.cross(&ab)))
+            + dm(jb);
+        let (xi_x, xi_y) = (xi_b.x, xi_b.y);
         // (106)–(108)
-        let e1 = x_b.dot(&f.snap) - 2.0 * c_dot * w.y - c * w.x * w.z + x_b.dot(&xi);
-        let e2 = -y_b.dot(&f.snap) - 2.0 * c_dot * w.x + c * w.y * w.z - y_b.dot(&xi);
+        let e1 = x_b.dot(&f.snap) - 2.0 * c_dot * w.y - c * w.x * w.z + xi_x;
+        let e2 = -y_b.dot(&f.snap) - 2.0 * c_dot * w.x + c * w.y * w.z - xi_y;
         let e3 = f.yaw_acc * x_c.dot(&x_b) + 2.0 * f.yaw_rate * w.z * x_c.dot(&y_b)
             - 2.0 * f.yaw_rate * w.y * x_c.dot(&z_b)
             - w.x * w.y * y_c.dot(&y_b)

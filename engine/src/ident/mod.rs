@@ -6,8 +6,8 @@ pub mod nelder_mead;
 pub use nelder_mead::{NelderMeadOptions, NelderMeadResult, nelder_mead};
 
 use crate::math::Real;
-use crate::sim::rigid::{RigidSetup, RigidSim};
 use crate::sim::ExitStatus;
+use crate::sim::rigid::{RigidSetup, RigidSim};
 
 /// A coefficient of the controller's drag model that identification may vary.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -120,12 +120,7 @@ pub fn identify_drag(
         if c < best.0 {
             best = (c, x.to_vec());
         }
-        let go = progress(&IdentProgress {
-            runs,
-            max_runs: opts.max_runs,
-            best: best.1.clone(),
-            best_rmse_m: best.0,
-        });
+        let go = progress(&IdentProgress { runs, max_runs: opts.max_runs, best: best.1.clone(), best_rmse_m: best.0 });
         if !go {
             cancelled = true;
         }

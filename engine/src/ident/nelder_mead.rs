@@ -76,9 +76,7 @@ pub fn nelder_mead(
         let centroid: Vec<Real> =
             (0..n).map(|j| simplex[..n].iter().map(|(x, _)| x[j]).sum::<Real>() / n as Real).collect();
         let worst = simplex[n].clone();
-        let along = |t: Real| -> Vec<Real> {
-            centroid.iter().zip(&worst.0).map(|(c, w)| c + t * (c - w)).collect()
-        };
+        let along = |t: Real| -> Vec<Real> { centroid.iter().zip(&worst.0).map(|(c, w)| c + t * (c - w)).collect() };
         let xr = along(1.0);
         let Some(fr) = eval(&xr, &mut evals) else { return finish(&mut simplex, iterations, evals, false) };
         if fr < simplex[0].1 {

@@ -109,13 +109,15 @@ pub struct RigidDragPlant {
     /// Rotor layer; required for [`Actuation::Rotors`].
     pub rotors: RotorParams,
     inertia_inv: Mat3,
+    has_ab: bool,
 }
 
 impl RigidDragPlant {
     /// Builds the plant; `None` when the inertia is singular.
     pub fn new(params: RigidDragParams, rotors: RotorParams) -> Option<Self> {
         let inertia_inv = params.inertia.try_inverse()?;
-        Some(Self { params, rotors, inertia_inv })
+        let has_ab = params.a_matrix != Mat3::zeros() || params.b_matrix != Mat3::zeros();
+        Some(Self { params, rotors, inertia_inv, has_ab })
     }
 
     /// Mass-normalised thrust c of (5) for commanded thrust `thrust_n` (N) at attitude `r`.
@@ -139,12 +141,16 @@ impl RigidDragPlant {
                 (t, tau, gyro, sd)
             }
         };
-        let c = self.total_thrust(thrust_n, &r, &x.vel);
+        let vb = r.tr_mul(&x.vel);
+        let c = thrust_n / p.mass + p.k_h * (vb.x + vb.y) * (vb.x + vb.y);
+        let drag_b = Vec3::new(p.drag.x * vb.x, p.drag.y * vb.y, p.drag.z * vb.z);
         let z_b = r.column(2).into_owned();
-        let acc = c * z_b - Vec3::new(0.0, 0.0, p.gravity) - p.drag_accel(&r, &x.vel);
+        let acc = c * z_b - Vec3::new(0.0, 0.0, p.gravity) - r * drag_b;
         let w = x.rates;
-        let vb = r.transpose() * x.vel;
-        let rhs = torque - w.cross(&(p.inertia * w)) - gyro - p.a_matrix * vb - p.b_matrix * w;
+        let mut rhs = torque - w.cross(&(p.inertia * w)) - gyro;
+        if self.has_ab {
+            rhs -= p.a_matrix * vb + p.b_matrix * w;
+        }
         let w_dot = self.inertia_inv * rhs;
         let q = x.att.into_inner();
         let q_dot = q * Quaternion::new(0.0, 0.5 * w.x, 0.5 * w.y, 0.5 * w.z);
@@ -182,10 +188,8 @@ pub fn rk4_step(
 ) -> RigidState {
     let mut x0 = *x;
     let u0 = u(t);
-    if plant.rotors.time_constant <= 0.0 {
-        if let Actuation::Rotors { speed_cmd } = u0 {
-            x0.rotor_speeds = speed_cmd;
-        }
+    if let (true, Actuation::Rotors { speed_cmd }) = (plant.rotors.time_constant <= 0.0, u0) {
+        x0.rotor_speeds = speed_cmd;
     }
     let k1 = plant.deriv(&x0, &u0);
     let um = u(t + 0.5 * h);

@@ -193,7 +193,7 @@ mod tests {
         let (t, tau) = mixer.params().wrench(&out.speeds);
         assert!((t - 3.9 * f_max).abs() < 1e-9, "thrust {t}");
         assert!(tau.z > 0.0 && tau.z < 0.05);
-        assert!(out.speeds.iter().all(|&w| w <= 2500.0 + 1e-9 && w >= 100.0 - 1e-9));
+        assert!(out.speeds.iter().all(|&w| (100.0 - 1e-9..=2500.0 + 1e-9).contains(&w)));
     }
 
     #[test]

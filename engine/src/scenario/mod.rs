@@ -13,8 +13,8 @@ use crate::model::rigid_drag::RigidDragPlant;
 use crate::model::{Mixer, RigidDragParams, RotorParams};
 use crate::sim::rigid::RigidSetup;
 use crate::sim::{ActuationMode, Limits, NoiseLevels, SimConfig};
-use crate::traj::{Circle, Hover, Lemniscate, PhaseProfile, Shape, YawProfile};
 use crate::traj::ShapeTrajectory;
+use crate::traj::{Circle, Hover, Lemniscate, PhaseProfile, Shape, YawProfile};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -406,9 +406,7 @@ impl Scenario {
         if max_thrust <= weight {
             return Err(invalid(
                 "vehicle.rotors.speed_max",
-                format!(
-                    "the rotors cannot lift the vehicle: {max_thrust:.3} N at full speed, weight {weight:.3} N"
-                ),
+                format!("the rotors cannot lift the vehicle: {max_thrust:.3} N at full speed, weight {weight:.3} N"),
             ));
         }
 
@@ -440,10 +438,7 @@ impl Scenario {
         if every < 1.0 || (ratio - every).abs() > 1e-6 * ratio {
             return Err(invalid(
                 "sim.rate_loop_hz",
-                format!(
-                    "must divide the physics rate {physics_hz} Hz by an integer, got {} Hz",
-                    s.rate_loop_hz
-                ),
+                format!("must divide the physics rate {physics_hz} Hz by an integer, got {} Hz", s.rate_loop_hz),
             ));
         }
         if s.high_level_hz > s.rate_loop_hz * (1.0 + 1e-9) {
@@ -630,7 +625,8 @@ fn drag_ok(field: &str, d: &DragSpec) -> Result<(), ScenarioError> {
 pub fn load(spec: &str) -> Result<Scenario, LoadError> {
     let lower = spec.to_ascii_lowercase();
     if lower.ends_with(".json") || lower.ends_with(".toml") {
-        let text = std::fs::read_to_string(spec).map_err(|e| LoadError::Io { path: spec.to_string(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(spec)
+            .map_err(|e| LoadError::Io { path: spec.to_string(), message: e.to_string() })?;
         let sc = if lower.ends_with(".json") { Scenario::from_json(&text) } else { Scenario::from_toml(&text) };
         sc.map_err(|e| LoadError::Scenario { source_name: spec.to_string(), error: e })
     } else {

@@ -61,10 +61,11 @@ pub fn names() -> Vec<&'static str> {
 
 /// The preset called `name`.
 pub fn get(name: &str) -> Result<Scenario, ScenarioError> {
-    PRESETS.iter().find(|p| p.name == name).map(|p| (p.build)()).ok_or_else(|| ScenarioError::UnknownPreset {
-        name: name.to_string(),
-        known: names().join(", "),
-    })
+    PRESETS
+        .iter()
+        .find(|p| p.name == name)
+        .map(|p| (p.build)())
+        .ok_or_else(|| ScenarioError::UnknownPreset { name: name.to_string(), known: names().join(", ") })
 }
 
 /// True drag of the paper's platform, identified on the circle (Sec. VII-C), with the

@@ -1,20 +1,55 @@
-//! Seeded Gaussian noise for the state the controller sees (ChaCha8, Box–Muller via libm).
+//! Seeded Gaussian noise for what the controllers see: ChaCha8 bits turned into normal
+//! samples by the ziggurat method (Marsaglia & Tsang 2000, 128 layers), its tables and
+//! slow paths computed with libm so that every platform draws the same numbers.
 
 use crate::math::{Real, Vec3};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
+const LAYERS: usize = 128;
+/// Start of the tail, and the area of each layer (Marsaglia & Tsang 2000).
+const R: Real = 3.442619855899;
+const V: Real = 9.91256303526217e-3;
+const M1: Real = 2147483648.0; // 2³¹
+
 /// Deterministic standard-normal source.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct Gaussian {
     rng: ChaCha8Rng,
-    spare: Option<Real>,
+    kn: [u32; LAYERS],
+    wn: [Real; LAYERS],
+    fn_: [Real; LAYERS],
+}
+
+impl core::fmt::Debug for Gaussian {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Gaussian").finish_non_exhaustive()
+    }
 }
 
 impl Gaussian {
     /// A source seeded with `seed`.
     pub fn new(seed: u64) -> Self {
-        Self { rng: ChaCha8Rng::seed_from_u64(seed), spare: None }
+        let mut kn = [0u32; LAYERS];
+        let mut wn = [0.0; LAYERS];
+        let mut fn_ = [0.0; LAYERS];
+        let mut dn = R;
+        let mut tn = dn;
+        let q = V / libm::exp(-0.5 * dn * dn);
+        kn[0] = ((dn / q) * M1) as u32;
+        kn[1] = 0;
+        wn[0] = q / M1;
+        wn[LAYERS - 1] = dn / M1;
+        fn_[0] = 1.0;
+        fn_[LAYERS - 1] = libm::exp(-0.5 * dn * dn);
+        for i in (1..LAYERS - 1).rev() {
+            dn = libm::sqrt(-2.0 * libm::log(V / dn + libm::exp(-0.5 * dn * dn)));
+            kn[i + 1] = ((dn / tn) * M1) as u32;
+            tn = dn;
+            fn_[i] = libm::exp(-0.5 * dn * dn);
+            wn[i] = dn / M1;
+        }
+        Self { rng: ChaCha8Rng::seed_from_u64(seed), kn, wn, fn_ }
     }
 
     fn uniform(&mut self) -> Real {
@@ -24,15 +59,28 @@ impl Gaussian {
 
     /// One N(0, 1) sample.
     pub fn sample(&mut self) -> Real {
-        if let Some(s) = self.spare.take() {
-            return s;
+        loop {
+            let hz = self.rng.next_u32() as i32;
+            let iz = (hz & (LAYERS as i32 - 1)) as usize;
+            let x = hz as Real * self.wn[iz];
+            if hz.unsigned_abs() < self.kn[iz] {
+                return x;
+            }
+            if iz == 0 {
+                // The tail beyond R.
+                loop {
+                    let xt = -libm::log(self.uniform()) / R;
+                    let y = -libm::log(self.uniform());
+                    if y + y >= xt * xt {
+                        return if hz > 0 { R + xt } else { -R - xt };
+                    }
+                }
+            }
+            let f = self.fn_[iz] + self.uniform() * (self.fn_[iz - 1] - self.fn_[iz]);
+            if f < libm::exp(-0.5 * x * x) {
+                return x;
+            }
         }
-        let u1 = self.uniform();
-        let u2 = self.uniform();
-        let r = libm::sqrt(-2.0 * libm::log(u1));
-        let a = 2.0 * core::f64::consts::PI * u2;
-        self.spare = Some(r * libm::sin(a));
-        r * libm::cos(a)
     }
 
     /// A vector of independent N(0, σ²) samples; no draw when σ = 0.
@@ -49,14 +97,23 @@ mod tests {
     use super::*;
 
     #[test]
-    fn gaussian_moments_and_determinism() {
+    fn gaussian_moments_tails_and_determinism() {
         let mut g = Gaussian::new(7);
-        let n = 20000;
+        let n = 200_000;
         let xs: Vec<Real> = (0..n).map(|_| g.sample()).collect();
         let mean = xs.iter().sum::<Real>() / n as Real;
         let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<Real>() / n as Real;
-        assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.05, "{mean} {var}");
+        let kurt = xs.iter().map(|x| (x - mean).powi(4)).sum::<Real>() / n as Real / (var * var);
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "{mean} {var}");
+        assert!((kurt - 3.0).abs() < 0.05, "kurtosis {kurt}");
+        // P(|x| > 2) = 4.55 %, P(|x| > 3.5) = 0.0465 % (the ziggurat's tail).
+        let p2 = xs.iter().filter(|x| x.abs() > 2.0).count() as Real / n as Real;
+        let p35 = xs.iter().filter(|x| x.abs() > 3.5).count() as Real / n as Real;
+        assert!((p2 - 0.0455).abs() < 0.002, "{p2}");
+        assert!((p35 - 4.65e-4).abs() < 1.5e-4, "{p35}");
         let mut h = Gaussian::new(7);
         assert_eq!(h.sample().to_bits(), xs[0].to_bits());
+        let mut other = Gaussian::new(8);
+        assert_ne!(other.sample().to_bits(), xs[0].to_bits());
     }
 }

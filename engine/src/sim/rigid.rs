@@ -189,7 +189,7 @@ impl RigidSim {
         est.vel += self.noise.vec3(nz.velocity);
         if nz.attitude > 0.0 {
             let d = self.noise.vec3(nz.attitude);
-            est.att = est.att * quat_from_rotation_vector(&d);
+            est.att *= quat_from_rotation_vector(&d);
         }
         if cfg.latency_compensation && cfg.state_delay_steps > 0 {
             est = self.predict(est);
@@ -249,7 +249,15 @@ impl RigidSim {
             self.status = Some(ExitStatus::Completed);
             return self.status;
         }
-        let cfg = self.setup.sim.clone();
+        let cfg = &self.setup.sim;
+        let (hl_hz, dt, delay_steps, rate_every, gyro_sigma, actuation) = (
+            cfg.high_level_hz,
+            cfg.physics_dt,
+            cfg.state_delay_steps,
+            cfg.rate_loop_every,
+            cfg.noise.gyro,
+            cfg.actuation,
+        );
         let t = self.time();
 
         // High-level loop.
@@ -259,13 +267,13 @@ impl RigidSim {
             self.command = self.setup.controller.high_level(&est, &reference);
             self.last_ref_pos = reference.pos;
             let e = (self.state.pos - reference.pos).norm();
-            self.errors.push(e, 1.0 / cfg.high_level_hz);
+            self.errors.push(e, 1.0 / hl_hz);
             self.issued.push_back(IssuedCommand {
                 t,
                 thrust_cmd: self.command.thrust_cmd,
                 rates_des: self.command.rates_des,
             });
-            let keep_from = t - cfg.state_delay_steps as Real * cfg.physics_dt - 2.0 / cfg.high_level_hz;
+            let keep_from = t - delay_steps as Real * dt - 2.0 / hl_hz;
             while self.issued.len() > 1 && self.issued[1].t < keep_from {
                 self.issued.pop_front();
             }
@@ -273,8 +281,8 @@ impl RigidSim {
         }
 
         // Body-rate loop.
-        if self.step % cfg.rate_loop_every == 0 {
-            let gyro = self.state.rates + self.noise.vec3(cfg.noise.gyro);
+        if self.step.is_multiple_of(rate_every) {
+            let gyro = self.state.rates + self.noise.vec3(gyro_sigma);
             self.torque_cmd = self.setup.controller.rate_loop(&gyro, &self.command);
             let thrust_n = self.setup.plant.params.mass * self.command.thrust_cmd;
             let mix = self.setup.mixer.mix(thrust_n, &self.torque_cmd);
@@ -285,16 +293,16 @@ impl RigidSim {
             }
         }
 
-        let u = match cfg.actuation {
+        let u = match actuation {
             ActuationMode::Rotors => Actuation::Rotors { speed_cmd: self.rotor_cmd },
             ActuationMode::Ideal => Actuation::Ideal {
                 thrust_n: self.setup.plant.params.mass * self.command.thrust_cmd,
                 torque: self.torque_cmd,
             },
         };
-        self.state = rk4_step(&self.setup.plant, &self.state, t, cfg.physics_dt, |_| u);
+        self.state = rk4_step(&self.setup.plant, &self.state, t, dt, |_| u);
         self.step += 1;
-        if cfg.state_delay_steps > 0 {
+        if delay_steps > 0 {
             self.delay.pop_front();
             self.delay.push_back(self.state);
         } else if let Some(front) = self.delay.front_mut() {
@@ -322,8 +330,8 @@ impl RigidSim {
         if rate > lim.max_body_rate {
             return Some(Divergence::SpinLimit { rate });
         }
-        // Checked at the high-level rate only: the reference costs an evaluation.
-        if self.step % self.setup.sim.rate_loop_every == 0 {
+        // Against the reference of the last high-level tick, at the rate-loop cadence.
+        if self.step.is_multiple_of(self.setup.sim.rate_loop_every) {
             let distance = (self.state.pos - self.last_ref_pos).norm();
             if distance > lim.max_distance {
                 return Some(Divergence::DistanceLimit { distance });
@@ -341,7 +349,7 @@ impl RigidSim {
         }
         loop {
             let status = self.step();
-            if self.step % log_every == 0 || status.is_some() {
+            if self.step.is_multiple_of(log_every) || status.is_some() {
                 sink(&self.sample());
             }
             if let Some(s) = status {
@@ -350,4 +358,3 @@ impl RigidSim {
         }
     }
 }
-

@@ -46,10 +46,8 @@ impl Trajectory for ShapeTrajectory {
         let vel = p1 * d1;
         let acc = p2 * (d1 * d1) + p1 * d2;
         let jerk = p3 * (d1 * d1 * d1) + p2 * (3.0 * d1 * d2) + p1 * d3;
-        let snap = p4 * (d1 * d1 * d1 * d1)
-            + p3 * (6.0 * d1 * d1 * d2)
-            + p2 * (3.0 * d2 * d2 + 4.0 * d1 * d3)
-            + p1 * d4;
+        let snap =
+            p4 * (d1 * d1 * d1 * d1) + p3 * (6.0 * d1 * d1 * d2) + p2 * (3.0 * d2 * d2 + 4.0 * d1 * d3) + p1 * d4;
         let [yaw, yaw_rate, yaw_acc] = self.yaw.eval(t);
         FlatOutput { pos: p0, vel, acc, jerk, snap, yaw, yaw_rate, yaw_acc }
     }

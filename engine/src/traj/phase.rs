@@ -76,13 +76,7 @@ impl PhaseProfile {
                 let b = smoothstep((t - ramp_time) / ts);
                 let k = max_rate / ramp_time;
                 let d = |i: usize| a[i] - b[i];
-                [
-                    k * ts * ts * d(0),
-                    k * ts * d(1),
-                    k * d(2),
-                    k * d(3) / ts,
-                    k * d(4) / (ts * ts),
-                ]
+                [k * ts * ts * d(0), k * ts * d(1), k * d(2), k * d(3) / ts, k * d(4) / (ts * ts)]
             }
         }
     }

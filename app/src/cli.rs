@@ -1,0 +1,242 @@
+//! The headless command line (the scripting contract of DESIGN.md).
+//!
+//! `run` and `identify` print one line of JSON on stdout. Errors go to stderr, name the
+//! field or argument and what is wrong, exit non-zero and leave no output file.
+
+use crate::csv::{RUN_COLUMNS, run_row, write_atomic, write_header, write_reference};
+use anyhow::{Context, bail};
+use clap::{Parser, Subcommand};
+use quadflat_engine::ident::{DragParam, IdentOptions, identify_drag};
+use quadflat_engine::scenario::{self, Scenario, Setup, overrides, presets};
+use quadflat_engine::sim::{ExitStatus, RigidSim};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Exit code of a run that diverged (its CSV up to the divergence is still written).
+pub const EXIT_DIVERGED: i32 = 3;
+/// Exit code for bad input.
+pub const EXIT_ERROR: i32 = 1;
+/// Exit code for a malformed command line.
+pub const EXIT_USAGE: i32 = 2;
+
+#[derive(Parser, Debug)]
+#[command(name = "quadflat", version, about = "Differential-flatness playground for quadrotors", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// List the built-in scenarios.
+    Presets,
+    /// Write a preset as JSON (stdout, or --out FILE).
+    ExportPreset {
+        /// Preset name (see `quadflat presets`).
+        name: String,
+        /// Output file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Write the reference and its flatness-map feed-forward as CSV.
+    Reference {
+        /// Preset name or .json/.toml scenario file.
+        scenario: String,
+        /// Sample period, s.
+        #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
+        dt: f64,
+        /// Override a scenario field: --set PATH=VALUE (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Output CSV file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run the closed loop; print a JSON summary; optionally stream the log as CSV.
+    Run {
+        /// Preset name or .json/.toml scenario file.
+        scenario: String,
+        /// Override a scenario field: --set PATH=VALUE (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Output CSV file (sampled at sim.log_hz).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Identify the drag coefficients by Nelder–Mead over closed-loop runs, from zero.
+    Identify {
+        /// Preset name or .json/.toml scenario file.
+        scenario: String,
+        /// Override a scenario field: --set PATH=VALUE (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Coefficients to identify, comma separated: dx, dy, dz, k_h.
+        #[arg(long, default_value = "dx,dy", value_delimiter = ',')]
+        params: Vec<String>,
+        /// Largest number of closed-loop runs.
+        #[arg(long, default_value_t = 150)]
+        max_runs: usize,
+        /// Print one progress line per run on stderr.
+        #[arg(long)]
+        progress: bool,
+    },
+}
+
+/// Runs the CLI with `args` (including the program name), writing to `out` and `err`.
+/// Returns the process exit code.
+pub fn run(args: Vec<String>, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let text = e.render().to_string();
+            return if e.use_stderr() {
+                let _ = write!(err, "{text}");
+                EXIT_USAGE
+            } else {
+                let _ = write!(out, "{text}");
+                0
+            };
+        }
+    };
+    match dispatch(cli, out, err) {
+        Ok(code) => code,
+        Err(e) => {
+            let _ = writeln!(err, "error: {e:#}");
+            EXIT_ERROR
+        }
+    }
+}
+
+fn load(spec: &str, sets: &[String]) -> anyhow::Result<(Scenario, Setup)> {
+    let mut sc = scenario::load(spec)?;
+    for s in sets {
+        sc = overrides::apply_assignment(&sc, s)?;
+    }
+    let setup = sc.validate().with_context(|| format!("scenario `{spec}`"))?;
+    Ok((sc, setup))
+}
+
+fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Result<i32> {
+    let Some(command) = cli.command else {
+        writeln!(
+            err,
+            "quadflat: the interactive playground is not built yet; use a subcommand (see `quadflat --help`)."
+        )?;
+        return Ok(EXIT_USAGE);
+    };
+    match command {
+        Command::Presets => {
+            for p in presets::PRESETS {
+                writeln!(out, "{:<28} {}", p.name, p.summary)?;
+            }
+            Ok(0)
+        }
+        Command::ExportPreset { name, out: file } => {
+            let sc = presets::get(&name)?;
+            let json = sc.to_json();
+            match file {
+                Some(path) => write_atomic(&path, |w| Ok(writeln!(w, "{json}")?))?,
+                None => writeln!(out, "{json}")?,
+            }
+            Ok(0)
+        }
+        Command::Reference { scenario, dt, set, out: file } => {
+            if !dt.is_finite() || dt <= 0.0 {
+                bail!("invalid `--dt`: must be a positive number of seconds, got {dt}");
+            }
+            let (_, setup) = load(&scenario, &set)?;
+            if setup.rigid.trajectory.duration() / dt > 1e8 {
+                bail!("invalid `--dt`: {dt} s gives more than 10⁸ rows");
+            }
+            write_atomic(&file, |w| Ok(write_reference(w, &setup.rigid, dt)?))?;
+            Ok(0)
+        }
+        Command::Run { scenario, set, out: file } => {
+            let (sc, setup) = load(&scenario, &set)?;
+            let started = std::time::Instant::now();
+            let mut sim = RigidSim::new(setup.rigid);
+            let status = match &file {
+                Some(path) => write_atomic(path, |w| {
+                    write_header(w, RUN_COLUMNS)?;
+                    let mut io_err = None;
+                    let status = sim.run(|s| {
+                        if io_err.is_none() {
+                            io_err = run_row(w, s).err();
+                        }
+                    });
+                    if let Some(e) = io_err {
+                        return Err(e.into());
+                    }
+                    Ok(status)
+                })?,
+                None => sim.run(|_| {}),
+            };
+            let wall_s = started.elapsed().as_secs_f64();
+            let m = sim.metrics();
+            let mut summary = serde_json::json!({
+                "scenario": sc.name,
+                "status": status.name(),
+                "rmse_m": m.rmse_m,
+                "max_error_m": m.max_error_m,
+                "std_error_m": m.std_error_m,
+                "iae_m_s": m.iae_m_s,
+                "steps": sim.steps(),
+                "sim_time_s": sim.time(),
+                "saturation_fraction": sim.saturation_fraction(),
+                "wall_s": wall_s,
+            });
+            if let ExitStatus::Diverged { t, cause } = status {
+                summary["diverged_at_s"] = serde_json::json!(t);
+                summary["cause"] = serde_json::to_value(cause)?;
+            }
+            writeln!(out, "{summary}")?;
+            Ok(if matches!(status, ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
+        }
+        Command::Identify { scenario, set, params, max_runs, progress } => {
+            let mut parsed = Vec::new();
+            for p in &params {
+                let Some(dp) = DragParam::parse(p.trim()) else {
+                    bail!("invalid `--params`: unknown coefficient `{p}` (choose from dx, dy, dz, k_h)");
+                };
+                if parsed.contains(&dp) {
+                    bail!("invalid `--params`: `{p}` given twice");
+                }
+                parsed.push(dp);
+            }
+            if parsed.is_empty() {
+                bail!("invalid `--params`: name at least one of dx, dy, dz, k_h");
+            }
+            if max_runs < parsed.len() + 1 {
+                bail!("invalid `--max-runs`: needs at least {} runs for the initial simplex", parsed.len() + 1);
+            }
+            let (sc, setup) = load(&scenario, &set)?;
+            let opts = IdentOptions { params: parsed, max_runs, ..IdentOptions::default() };
+            let res = identify_drag(&setup.rigid, &opts, |p| {
+                if progress {
+                    let _ = writeln!(
+                        err,
+                        "run {}/{}: best rmse {:.5} m at {:?}",
+                        p.runs, p.max_runs, p.best_rmse_m, p.best
+                    );
+                }
+                true
+            });
+            let mut summary = serde_json::Map::new();
+            summary.insert("scenario".into(), sc.name.clone().into());
+            for (p, v) in &res.values {
+                summary.insert(p.name().into(), (*v).into());
+            }
+            summary.insert("iterations".into(), res.iterations.into());
+            summary.insert("runs".into(), res.runs.into());
+            summary.insert("rmse_m".into(), res.rmse_m.into());
+            summary.insert("converged".into(), res.converged.into());
+            let truth = &sc.vehicle.drag;
+            summary.insert(
+                "true".into(),
+                serde_json::json!({"dx": truth.dx, "dy": truth.dy, "dz": truth.dz, "k_h": truth.k_h}),
+            );
+            writeln!(out, "{}", serde_json::Value::Object(summary))?;
+            Ok(0)
+        }
+    }
+}

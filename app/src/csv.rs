@@ -1,0 +1,295 @@
+//! CSV writers for references and runs (one header row, snake_case, SI units) and
+//! atomic file output: write to a temporary file beside the target, rename on success.
+
+use quadflat_engine::flat::FlatOutput;
+use quadflat_engine::flat::rigid_drag::{AxisHint, RigidFlatState, flat_map, rotor_inputs};
+use quadflat_engine::math::Real;
+use quadflat_engine::sim::rigid::{RigidSample, RigidSetup};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Columns of the reference CSV.
+pub const REFERENCE_COLUMNS: &[&str] = &[
+    "t",
+    "px",
+    "py",
+    "pz",
+    "vx",
+    "vy",
+    "vz",
+    "ax",
+    "ay",
+    "az",
+    "jx",
+    "jy",
+    "jz",
+    "sx",
+    "sy",
+    "sz",
+    "yaw",
+    "yaw_rate",
+    "yaw_acc",
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "thrust",
+    "thrust_cmd",
+    "thrust_dot",
+    "wx",
+    "wy",
+    "wz",
+    "wdx",
+    "wdy",
+    "wdz",
+    "tau_x",
+    "tau_y",
+    "tau_z",
+    "rotor_speed_0",
+    "rotor_speed_1",
+    "rotor_speed_2",
+    "rotor_speed_3",
+    "feasible",
+    "singular",
+];
+
+/// Columns of the run CSV.
+pub const RUN_COLUMNS: &[&str] = &[
+    "t",
+    "px",
+    "py",
+    "pz",
+    "vx",
+    "vy",
+    "vz",
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "wx",
+    "wy",
+    "wz",
+    "px_ref",
+    "py_ref",
+    "pz_ref",
+    "vx_ref",
+    "vy_ref",
+    "vz_ref",
+    "yaw_ref",
+    "error_m",
+    "thrust_cmd",
+    "qw_des",
+    "qx_des",
+    "qy_des",
+    "qz_des",
+    "wx_des",
+    "wy_des",
+    "wz_des",
+    "wdx_des",
+    "wdy_des",
+    "wdz_des",
+    "tau_x",
+    "tau_y",
+    "tau_z",
+    "rotor_speed_0",
+    "rotor_speed_1",
+    "rotor_speed_2",
+    "rotor_speed_3",
+    "rotor_cmd_0",
+    "rotor_cmd_1",
+    "rotor_cmd_2",
+    "rotor_cmd_3",
+    "saturated",
+];
+
+fn write_row(w: &mut dyn Write, values: &[Real]) -> std::io::Result<()> {
+    let mut first = true;
+    for v in values {
+        if !first {
+            w.write_all(b",")?;
+        }
+        first = false;
+        write!(w, "{v:?}")?;
+    }
+    w.write_all(b"\n")
+}
+
+/// Writes the header row.
+pub fn write_header(w: &mut dyn Write, columns: &[&str]) -> std::io::Result<()> {
+    w.write_all(columns.join(",").as_bytes())?;
+    w.write_all(b"\n")
+}
+
+/// One reference row: flat outputs, the flatness map and the rotor speeds it needs.
+pub fn reference_row(
+    w: &mut dyn Write,
+    t: Real,
+    f: &FlatOutput,
+    m: &RigidFlatState,
+    speeds: &[Real; 4],
+    feasible: bool,
+) -> std::io::Result<()> {
+    let q = m.att;
+    write_row(
+        w,
+        &[
+            t,
+            f.pos.x,
+            f.pos.y,
+            f.pos.z,
+            f.vel.x,
+            f.vel.y,
+            f.vel.z,
+            f.acc.x,
+            f.acc.y,
+            f.acc.z,
+            f.jerk.x,
+            f.jerk.y,
+            f.jerk.z,
+            f.snap.x,
+            f.snap.y,
+            f.snap.z,
+            f.yaw,
+            f.yaw_rate,
+            f.yaw_acc,
+            q.w,
+            q.i,
+            q.j,
+            q.k,
+            m.thrust,
+            m.thrust_cmd,
+            m.thrust_dot,
+            m.rates.x,
+            m.rates.y,
+            m.rates.z,
+            m.rates_dot.x,
+            m.rates_dot.y,
+            m.rates_dot.z,
+            m.torque.x,
+            m.torque.y,
+            m.torque.z,
+            speeds[0],
+            speeds[1],
+            speeds[2],
+            speeds[3],
+            if feasible { 1.0 } else { 0.0 },
+            if m.singular.any() { 1.0 } else { 0.0 },
+        ],
+    )
+}
+
+/// Streams the reference of `setup` sampled every `dt` seconds. The map uses the
+/// controller's model: the feed-forward the controller will apply.
+pub fn write_reference(w: &mut dyn Write, setup: &RigidSetup, dt: Real) -> std::io::Result<usize> {
+    write_header(w, REFERENCE_COLUMNS)?;
+    let duration = setup.trajectory.duration();
+    let n = libm::floor(duration / dt + 1e-9) as u64;
+    let mut hint = AxisHint::default();
+    let rotors = setup.mixer.params();
+    let mass = setup.plant.params.mass;
+    for k in 0..=n {
+        let t = k as Real * dt;
+        let f = setup.trajectory.eval(t);
+        let m = flat_map(&setup.controller.model, &f, &hint);
+        hint = AxisHint::from_matrix(&m.rot);
+        let (_, speeds) = rotor_inputs(&m, mass, &setup.mixer);
+        let feasible = speeds.iter().all(|&s| s >= rotors.speed_min - 1e-9 && s <= rotors.speed_max + 1e-9);
+        reference_row(w, t, &f, &m, &[speeds[0], speeds[1], speeds[2], speeds[3]], feasible)?;
+    }
+    Ok(n as usize + 1)
+}
+
+/// One run row.
+pub fn run_row(w: &mut dyn Write, s: &RigidSample) -> std::io::Result<()> {
+    let x = &s.state;
+    let r = &s.reference;
+    let c = &s.command;
+    let (q, qd) = (x.att, c.att_des);
+    write_row(
+        w,
+        &[
+            s.t,
+            x.pos.x,
+            x.pos.y,
+            x.pos.z,
+            x.vel.x,
+            x.vel.y,
+            x.vel.z,
+            q.w,
+            q.i,
+            q.j,
+            q.k,
+            x.rates.x,
+            x.rates.y,
+            x.rates.z,
+            r.pos.x,
+            r.pos.y,
+            r.pos.z,
+            r.vel.x,
+            r.vel.y,
+            r.vel.z,
+            r.yaw,
+            (x.pos - r.pos).norm(),
+            c.thrust_cmd,
+            qd.w,
+            qd.i,
+            qd.j,
+            qd.k,
+            c.rates_des.x,
+            c.rates_des.y,
+            c.rates_des.z,
+            c.rates_dot_des.x,
+            c.rates_dot_des.y,
+            c.rates_dot_des.z,
+            s.torque_cmd.x,
+            s.torque_cmd.y,
+            s.torque_cmd.z,
+            x.rotor_speeds[0],
+            x.rotor_speeds[1],
+            x.rotor_speeds[2],
+            x.rotor_speeds[3],
+            s.rotor_cmd[0],
+            s.rotor_cmd[1],
+            s.rotor_cmd[2],
+            s.rotor_cmd[3],
+            if s.saturated { 1.0 } else { 0.0 },
+        ],
+    )
+}
+
+/// Writes a file atomically: `body` writes into a temporary file next to `path`, which
+/// is renamed onto `path` only when `body` succeeds; on failure nothing is left behind.
+pub fn write_atomic<T>(path: &Path, body: impl FnOnce(&mut dyn Write) -> anyhow::Result<T>) -> anyhow::Result<T> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        anyhow::bail!("output directory `{}` does not exist", dir.display());
+    }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    if name.is_empty() {
+        anyhow::bail!("output path `{}` has no file name", path.display());
+    }
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let file =
+            std::fs::File::create(&tmp).map_err(|e| anyhow::anyhow!("cannot create `{}`: {e}", tmp.display()))?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
+        let value = body(&mut w)?;
+        w.flush()?;
+        w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?.sync_all()?;
+        Ok(value)
+    })();
+    match result {
+        Ok(v) => {
+            std::fs::rename(&tmp, path)
+                .map_err(|e| anyhow::anyhow!("cannot move output into `{}`: {e}", path.display()))?;
+            Ok(v)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
