@@ -18,4 +18,12 @@ if cargo tree --locked -p quadflat-engine -e normal --prefix none | grep -E '^(e
 fi
 
 echo "== tests (release: the paper reproductions fly thousands of closed loops)"
-cargo test --locked --release --workspace
+log=$(mktemp)
+set +e
+cargo test --locked --release --workspace 2>&1 | tee "$log"
+status=${PIPESTATUS[0]}
+set -e
+# One closing line over every test binary and the doc-tests.
+awk '/^test result:/ { p += $4; f += $6 } END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
+rm -f "$log"
+exit "$status"

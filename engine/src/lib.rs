@@ -11,6 +11,22 @@
 //! - All arithmetic is `f64`; transcendental functions go through [`libm`] (see
 //!   [`math`]) so that native and wasm builds agree bit for bit.
 //!
+//! # A run in a few lines
+//!
+//! ```
+//! use quadflat_engine::scenario::{overrides, presets};
+//! use quadflat_engine::sim::{ExitStatus, RigidSim};
+//!
+//! let scenario = presets::faessler_circle();
+//! let scenario = overrides::apply(&scenario, "sim.duration", "3.0").unwrap();
+//! let setup = scenario.validate().unwrap();
+//! let mut sim = RigidSim::new(setup.rigid);
+//! let mut samples = 0;
+//! assert_eq!(sim.run(|_sample| samples += 1), ExitStatus::Completed);
+//! assert_eq!(samples, 301); // 100 Hz log, both ends included
+//! assert!(sim.metrics().rmse_m < 0.05);
+//! ```
+//!
 //! # Layout
 //! - [`model`]: plants (the rigid body with rotor drag, the rotor layer).
 //! - [`flat`]: flatness maps from flat outputs to states and inputs.

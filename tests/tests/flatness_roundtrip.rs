@@ -1,10 +1,10 @@
 //! Guards the rigid-drag flatness map end to end: feeding its thrust and torque inputs to
 //! the plant open loop (no feedback, ideal actuation) reproduces the reference trajectory.
 
-use quadflat_engine::flat::rigid_drag::{AxisHint, flat_map};
+use quadflat_engine::flat::rigid_drag::{AxisHint, flat_map, rotor_inputs};
 use quadflat_engine::math::{Mat3, Real, Vec3, Vec4, angle_between};
 use quadflat_engine::model::rigid_drag::{Actuation, RigidDragPlant, RigidState, rk4_step};
-use quadflat_engine::model::{RigidDragParams, RotorParams};
+use quadflat_engine::model::{Mixer, RigidDragParams, RotorParams};
 use quadflat_engine::traj::{Circle, Lemniscate, PhaseProfile, Shape, ShapeTrajectory, Trajectory, YawProfile};
 
 fn plant() -> RigidDragPlant {
@@ -118,4 +118,30 @@ fn round_trip_detects_a_wrong_map() {
         });
     }
     assert!((x.pos - traj.eval(7.0).pos).norm() > 0.1);
+}
+
+#[test]
+fn round_trip_through_the_rotor_layer_with_gyroscopic_torque() {
+    // Rotor speeds from the map's mixer, with rotor inertia: the plant's own wrench and
+    // τ_g must reproduce the reference as the ideal inputs do.
+    let mut p = plant();
+    p.rotors.rotor_inertia = 3e-5;
+    let mixer = Mixer::new(p.rotors.clone()).unwrap();
+    let traj = circle(YawProfile::Sine { mean: 0.0, amplitude: 0.7, period: 2.0 });
+    let t0 = 3.0;
+    let f0 = traj.eval(t0);
+    let m0 = flat_map(&p.params, &f0, &AxisHint::default());
+    let (_, w0) = rotor_inputs(&m0, p.params.mass, &mixer);
+    let mut x = RigidState { pos: f0.pos, vel: f0.vel, att: m0.att, rates: m0.rates, rotor_speeds: w0 };
+    let h = 1e-3;
+    let mut worst: Real = 0.0;
+    for k in 0..3000 {
+        let t = t0 + k as Real * h;
+        x = rk4_step(&p, &x, t, h, |s| {
+            let m = flat_map(&p.params, &traj.eval(s), &AxisHint::default());
+            Actuation::Rotors { speed_cmd: rotor_inputs(&m, p.params.mass, &mixer).1 }
+        });
+        worst = worst.max((x.pos - traj.eval(t + h).pos).norm());
+    }
+    assert!(worst < 1e-6, "position error {worst} m");
 }

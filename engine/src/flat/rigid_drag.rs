@@ -84,6 +84,20 @@ pub struct RigidFlatState {
 /// `hint` resolves the axis ambiguities of the special cases (pass the estimated attitude
 /// in a controller, the previous reference attitude along a trajectory). Never returns
 /// NaN for finite input.
+///
+/// ```
+/// use quadflat_engine::flat::FlatOutput;
+/// use quadflat_engine::flat::rigid_drag::{AxisHint, flat_map};
+/// use quadflat_engine::math::Vec3;
+/// use quadflat_engine::scenario::presets;
+///
+/// let setup = presets::faessler_circle().validate().unwrap();
+/// let model = &setup.rigid.plant.params;
+/// // Hovering: level attitude, thrust = g, no rates.
+/// let m = flat_map(model, &FlatOutput::hover(Vec3::new(0.0, 0.0, 1.0), 0.0), &AxisHint::default());
+/// assert!((m.thrust - 9.81).abs() < 1e-12);
+/// assert!(m.rates.norm() < 1e-12 && !m.singular.any());
+/// ```
 pub fn flat_map(params: &RigidDragParams, f: &FlatOutput, hint: &AxisHint) -> RigidFlatState {
     let d = params.drag;
     let g_vec = Vec3::new(0.0, 0.0, params.gravity);
@@ -200,17 +214,42 @@ pub fn flat_map(params: &RigidDragParams, f: &FlatOutput, hint: &AxisHint) -> Ri
 
 /// Torque including the rotors' gyroscopic term, and the rotor speeds (rad/s, unlimited)
 /// that realise the reference `state` for a vehicle of mass `mass`.
+///
+/// τ_g = ω × (0, 0, h) depends on the speeds through the rotors' angular momentum
+/// h = −J_r Σ sᵢ ϖᵢ, and the speeds depend on τ_g: the scalar h is solved by Newton's method.
 pub fn rotor_inputs(state: &RigidFlatState, mass: Real, mixer: &Mixer) -> (Vec3, nalgebra::Vector4<Real>) {
     let thrust_n = mass * state.thrust_cmd;
-    let mut speeds = mixer.speeds_unlimited(thrust_n, &state.torque);
-    let mut torque = state.torque;
-    if mixer.params().rotor_inertia != 0.0 {
-        // τ_g depends on the speeds it helps to set: two fixed-point passes suffice for the
-        // small rotor inertias of real vehicles.
-        for _ in 0..2 {
-            torque = state.torque + mixer.params().gyroscopic_torque(&speeds, &state.rates);
-            speeds = mixer.speeds_unlimited(thrust_n, &torque);
+    let rotors = mixer.params();
+    if rotors.rotor_inertia == 0.0 {
+        return (state.torque, mixer.speeds_unlimited(thrust_n, &state.torque));
+    }
+    let w = state.rates;
+    let dir = Vec3::new(w.y, -w.x, 0.0); // τ_g = h · dir
+    let jr = rotors.rotor_inertia;
+    let f0 = mixer.rotor_thrusts(thrust_n, &state.torque);
+    let g = mixer.rotor_thrusts(0.0, &dir);
+    let momentum = |h: Real| -> (Real, Real) {
+        // h − J_r Σ(−sᵢ ϖᵢ(h)) and its derivative in h.
+        let (mut sum, mut dsum) = (0.0, 0.0);
+        for i in 0..4 {
+            let fi = (f0[i] + h * g[i]).max(0.0);
+            let wi = libm::sqrt(fi / rotors.thrust_coeff);
+            sum += -crate::model::rotors::YAW_SIGN[i] * wi;
+            if wi > 0.0 {
+                dsum += -crate::model::rotors::YAW_SIGN[i] * g[i] / (2.0 * rotors.thrust_coeff * wi);
+            }
+        }
+        (h - jr * sum, 1.0 - jr * dsum)
+    };
+    let mut h = 0.0;
+    for _ in 0..30 {
+        let (r, dr) = momentum(h);
+        let step = if dr.abs() > 1e-12 { r / dr } else { r };
+        h -= step;
+        if step.abs() <= 1e-15 * (1.0 + h.abs()) {
+            break;
         }
     }
-    (torque, speeds)
+    let torque = state.torque + h * dir;
+    (torque, mixer.speeds_unlimited(thrust_n, &torque))
 }

@@ -134,9 +134,11 @@ impl RigidDragPlant {
         let (thrust_n, torque, gyro, speed_dot) = match *u {
             Actuation::Ideal { thrust_n, torque } => (thrust_n, torque, Vec3::zeros(), Vec4::zeros()),
             Actuation::Rotors { speed_cmd } => {
-                let (t, tau) = self.rotors.wrench(&x.rotor_speeds);
-                let gyro = self.rotors.gyroscopic_torque(&x.rotor_speeds, &x.rates);
+                // Without motor lag the rotor speeds are algebraic: they equal the command.
                 let tc = self.rotors.time_constant;
+                let speeds = if tc > 0.0 { x.rotor_speeds } else { speed_cmd };
+                let (t, tau) = self.rotors.wrench(&speeds);
+                let gyro = self.rotors.gyroscopic_torque(&speeds, &x.rates);
                 let sd = if tc > 0.0 { (speed_cmd - x.rotor_speeds) / tc } else { Vec4::zeros() };
                 (t, tau, gyro, sd)
             }
@@ -178,7 +180,7 @@ pub fn add_scaled(x: &RigidState, d: &RigidDeriv, h: Real) -> RigidState {
 
 /// One classical RK4 step of length `h` with the actuation given per stage by `u(t)`,
 /// followed by quaternion renormalisation. With a motor time constant of zero the rotor
-/// speeds jump to their command at the start of the step.
+/// speeds follow their command at every stage.
 pub fn rk4_step(
     plant: &RigidDragPlant,
     x: &RigidState,
@@ -186,16 +188,14 @@ pub fn rk4_step(
     h: Real,
     mut u: impl FnMut(Real) -> Actuation,
 ) -> RigidState {
-    let mut x0 = *x;
+    let x0 = *x;
     let u0 = u(t);
-    if let (true, Actuation::Rotors { speed_cmd }) = (plant.rotors.time_constant <= 0.0, u0) {
-        x0.rotor_speeds = speed_cmd;
-    }
     let k1 = plant.deriv(&x0, &u0);
     let um = u(t + 0.5 * h);
     let k2 = plant.deriv(&add_scaled(&x0, &k1, 0.5 * h), &um);
     let k3 = plant.deriv(&add_scaled(&x0, &k2, 0.5 * h), &um);
-    let k4 = plant.deriv(&add_scaled(&x0, &k3, h), &u(t + h));
+    let u1 = u(t + h);
+    let k4 = plant.deriv(&add_scaled(&x0, &k3, h), &u1);
     let s = h / 6.0;
     let q = x0.att.into_inner() + (k1.att + (k2.att + k3.att) * 2.0 + k4.att) * s;
     RigidState {
@@ -203,8 +203,10 @@ pub fn rk4_step(
         vel: x0.vel + (k1.vel + (k2.vel + k3.vel) * 2.0 + k4.vel) * s,
         att: normalize_quat(q),
         rates: x0.rates + (k1.rates + (k2.rates + k3.rates) * 2.0 + k4.rates) * s,
-        rotor_speeds: x0.rotor_speeds
-            + (k1.rotor_speeds + (k2.rotor_speeds + k3.rotor_speeds) * 2.0 + k4.rotor_speeds) * s,
+        rotor_speeds: match (plant.rotors.time_constant > 0.0, u1) {
+            (false, Actuation::Rotors { speed_cmd }) => speed_cmd,
+            _ => x0.rotor_speeds + (k1.rotor_speeds + (k2.rotor_speeds + k3.rotor_speeds) * 2.0 + k4.rotor_speeds) * s,
+        },
     }
 }
 

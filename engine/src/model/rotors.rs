@@ -113,11 +113,16 @@ impl Mixer {
         &self.params
     }
 
+    /// Per-rotor thrusts (N, unclipped, possibly negative) for a collective thrust
+    /// `thrust_n` (N) and body torques `tau` (N·m).
+    pub fn rotor_thrusts(&self, thrust_n: Real, tau: &Vec3) -> Vec4 {
+        self.inverse * Vec4::new(thrust_n, tau.x, tau.y, tau.z)
+    }
+
     /// Rotor speeds for a collective thrust `thrust_n` (N) and body torques `tau` (N·m),
     /// without limits (negative per-rotor thrust maps to zero speed).
     pub fn speeds_unlimited(&self, thrust_n: Real, tau: &Vec3) -> Vec4 {
-        let f = self.inverse * Vec4::new(thrust_n, tau.x, tau.y, tau.z);
-        f.map(|fi| sqrt(fi.max(0.0) / self.params.thrust_coeff))
+        self.rotor_thrusts(thrust_n, tau).map(|fi| sqrt(fi.max(0.0) / self.params.thrust_coeff))
     }
 
     /// Rotor speeds within [speed_min, speed_max]. Thrust and roll/pitch torques take

@@ -146,6 +146,13 @@ fn scenario(name: &str, description: &str, path: PathSpec, duration: Real) -> Sc
 }
 
 /// Circle of radius 1.8 m at 4 m/s, ten loops after a 2 s smooth start.
+///
+/// ```
+/// let s = quadflat_engine::scenario::presets::faessler_circle();
+/// assert_eq!(s.vehicle.mass, 0.61);
+/// assert!(s.controller.drag_compensation);
+/// assert!(s.validate().is_ok());
+/// ```
 pub fn faessler_circle() -> Scenario {
     let (radius, speed) = (1.8, 4.0);
     let period = 2.0 * PI * radius / speed;
