@@ -1,6 +1,8 @@
 //! Flat-output curves with exact analytic derivatives up to snap.
 
+pub mod bspline;
 pub mod phase;
+pub mod planner;
 pub mod shapes;
 pub mod yaw;
 

@@ -1,0 +1,409 @@
+//! B-splines (Nguyen, Prodan, Lefèvre, Sec. 3.1): clamped knot vectors, the Cox–de Boor
+//! basis of any degree with exact derivatives, de Boor evaluation, and curves that
+//! implement [`Trajectory`] with derivatives up to snap.
+//!
+//! Degree p here is the polynomial degree; the paper's "order d" is p + 1 (its B_{i,1} is
+//! piecewise constant). The paper's d = 6 is degree 5, which keeps positions C⁴ with simple
+//! interior knots — the continuity the torques need.
+
+use super::Trajectory;
+use crate::flat::FlatOutput;
+use crate::math::{Real, Vec3};
+
+/// A clamped knot vector on [t0, t1] for `n_ctrl` control points of degree `degree`, with
+/// uniformly spaced interior knots (the paper's choice).
+pub fn clamped_uniform_knots(degree: usize, n_ctrl: usize, t0: Real, t1: Real) -> Vec<Real> {
+    let n_inner = n_ctrl.saturating_sub(degree + 1);
+    let mut k = Vec::with_capacity(n_ctrl + degree + 1);
+    k.extend(std::iter::repeat_n(t0, degree + 1));
+    for i in 1..=n_inner {
+        k.push(t0 + (t1 - t0) * i as Real / (n_inner + 1) as Real);
+    }
+    k.extend(std::iter::repeat_n(t1, degree + 1));
+    k
+}
+
+/// Index `s` of the knot span with knots[s] ≤ t < knots[s+1], clamped to the valid range
+/// [degree, n_ctrl − 1] (the last span is closed at the end).
+pub fn find_span(knots: &[Real], degree: usize, t: Real) -> usize {
+    let n = knots.len() - degree - 2; // last control point index
+    if t >= knots[n + 1] {
+        return n;
+    }
+    if t <= knots[degree] {
+        return degree;
+    }
+    let (mut lo, mut hi) = (degree, n + 1);
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if t < knots[mid] { hi = mid } else { lo = mid }
+    }
+    lo
+}
+
+/// Cox–de Boor recursion (19a)–(19b) for one basis function B_{i,p}(t), written directly
+/// from the definition: the independent reference the fast routines are tested against.
+pub fn basis_recursive(knots: &[Real], i: usize, p: usize, t: Real) -> Real {
+    if p == 0 {
+        let last = knots.len() - 1;
+        let upper_closed = knots[i + 1] == knots[last] && t == knots[last] && knots[i] < knots[i + 1];
+        return if (knots[i] <= t && t < knots[i + 1]) || upper_closed { 1.0 } else { 0.0 };
+    }
+    let mut v = 0.0;
+    let d1 = knots[i + p] - knots[i];
+    if d1 > 0.0 {
+        v += (t - knots[i]) / d1 * basis_recursive(knots, i, p - 1, t);
+    }
+    let d2 = knots[i + p + 1] - knots[i + 1];
+    if d2 > 0.0 {
+        v += (knots[i + p + 1] - t) / d2 * basis_recursive(knots, i + 1, p - 1, t);
+    }
+    v
+}
+
+/// The non-zero basis functions at `t` and their derivatives up to order `n_der`
+/// (Piegl & Tiller's algorithm A2.3). Returns the span s; `out[k][j]` is the k-th derivative
+/// of B_{s−p+j, p}(t). `out` must hold n_der + 1 rows of p + 1 entries.
+pub fn basis_derivatives(knots: &[Real], p: usize, t: Real, n_der: usize, out: &mut [Vec<Real>]) -> usize {
+    let s = find_span(knots, p, t);
+    let mut ndu = vec![vec![0.0; p + 1]; p + 1];
+    let mut left = vec![0.0; p + 1];
+    let mut right = vec![0.0; p + 1];
+    ndu[0][0] = 1.0;
+    for j in 1..=p {
+        left[j] = t - knots[s + 1 - j];
+        right[j] = knots[s + j] - t;
+        let mut saved = 0.0;
+        for r in 0..j {
+            ndu[j][r] = right[r + 1] + left[j - r];
+            let temp = ndu[r][j - 1] / ndu[j][r];
+            ndu[r][j] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        ndu[j][j] = saved;
+    }
+    for row in out.iter_mut() {
+        row.iter_mut().for_each(|x| *x = 0.0);
+    }
+    for j in 0..=p {
+        out[0][j] = ndu[j][p];
+    }
+    let mut a = vec![vec![0.0; p + 1]; 2];
+    for r in 0..=p {
+        let (mut s1, mut s2) = (0usize, 1usize);
+        a[0][0] = 1.0;
+        for k in 1..=n_der.min(p) {
+            let mut d = 0.0;
+            let rk = r as isize - k as isize;
+            let pk = p - k;
+            if r >= k {
+                a[s2][0] = a[s1][0] / ndu[pk + 1][rk as usize];
+                d = a[s2][0] * ndu[rk as usize][pk];
+            }
+            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
+            let j2 = if (r as isize - 1) <= pk as isize { k - 1 } else { p - r };
+            for j in j1..=j2 {
+                let idx = (rk + j as isize) as usize;
+                a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][idx];
+                d += a[s2][j] * ndu[idx][pk];
+            }
+            if r <= pk {
+                a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
+                d += a[s2][k] * ndu[r][pk];
+            }
+            out[k][r] = d;
+            std::mem::swap(&mut s1, &mut s2);
+        }
+    }
+    let mut f = p as Real;
+    for k in 1..=n_der.min(p) {
+        for j in 0..=p {
+            out[k][j] *= f;
+        }
+        f *= (p - k) as Real;
+    }
+    s
+}
+
+/// A B-spline curve in Rᴰ (D = 1 for z₄, 3 for positions).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BSpline<const D: usize> {
+    /// Polynomial degree p.
+    pub degree: usize,
+    /// Knot vector, non-decreasing, clamped.
+    pub knots: Vec<Real>,
+    /// Control points.
+    pub control_points: Vec<[Real; D]>,
+    /// Piecewise-polynomial form: per span, Taylor coefficients at the span start,
+    /// `coeffs[span][k][axis]` = z⁽ᵏ⁾(τ_s)/k!, for fast evaluation.
+    spans: Vec<(Real, Vec<[Real; D]>)>,
+    /// falling[k][j] = j!/(j−k)!, the factor of u^{j−k} in the k-th derivative of u^j.
+    falling: Vec<Vec<Real>>,
+}
+
+impl<const D: usize> BSpline<D> {
+    /// Builds a curve; `None` when the sizes do not fit (knots ≠ n + p + 1, or n ≤ p).
+    pub fn new(degree: usize, knots: Vec<Real>, control_points: Vec<[Real; D]>) -> Option<Self> {
+        let n = control_points.len();
+        if n <= degree || knots.len() != n + degree + 1 || knots.windows(2).any(|w| w[1] < w[0]) {
+            return None;
+        }
+        let falling = (0..=degree)
+            .map(|k| {
+                (0..=degree).map(|j| if j < k { 0.0 } else { ((j - k + 1)..=j).map(|m| m as Real).product() }).collect()
+            })
+            .collect();
+        let mut c = Self { degree, knots, control_points, spans: Vec::new(), falling };
+        c.build_spans();
+        Some(c)
+    }
+
+    fn build_spans(&mut self) {
+        let p = self.degree;
+        let n = self.control_points.len();
+        let mut rows = vec![vec![0.0; p + 1]; p + 1];
+        let mut spans = Vec::new();
+        for s in p..n {
+            let t0 = self.knots[s];
+            if self.knots[s + 1] <= t0 {
+                continue;
+            }
+            let span = basis_derivatives(&self.knots, p, t0, p, &mut rows);
+            let mut coeffs = vec![[0.0; D]; p + 1];
+            let mut fact = 1.0;
+            for (k, c) in coeffs.iter_mut().enumerate() {
+                if k > 0 {
+                    fact *= k as Real;
+                }
+                for j in 0..=p {
+                    let cp = &self.control_points[span - p + j];
+                    for a in 0..D {
+                        c[a] += rows[k][j] * cp[a];
+                    }
+                }
+                for a in 0..D {
+                    c[a] /= fact;
+                }
+            }
+            spans.push((t0, coeffs));
+        }
+        self.spans = spans;
+    }
+
+    /// Start of the curve, s.
+    pub fn t_start(&self) -> Real {
+        self.knots[self.degree]
+    }
+
+    /// End of the curve, s.
+    pub fn t_end(&self) -> Real {
+        self.knots[self.control_points.len()]
+    }
+
+    /// Value and derivatives up to order `N − 1` at `t` (clamped to the curve's interval),
+    /// from the piecewise-polynomial form.
+    #[inline]
+    pub fn eval_derivs<const N: usize>(&self, t: Real) -> [[Real; D]; N] {
+        let mut out = [[0.0; D]; N];
+        if self.spans.is_empty() {
+            return out;
+        }
+        let t = t.clamp(self.t_start(), self.t_end());
+        // Last span whose start ≤ t.
+        let idx = match self.spans.binary_search_by(|(s, _)| s.total_cmp(&t)) {
+            Ok(i) => i,
+            Err(i) => i.saturating_sub(1),
+        };
+        let (t0, coeffs) = &self.spans[idx];
+        let u = t - t0;
+        let p = self.degree;
+        for (k, o) in out.iter_mut().enumerate() {
+            if k > p {
+                break;
+            }
+            // d^k/du^k Σ c_j u^j = Σ_{j≥k} c_j j!/(j−k)! u^{j−k}, by Horner.
+            let ff = &self.falling[k];
+            let mut acc = [0.0; D];
+            for j in (k..=p).rev() {
+                for a in 0..D {
+                    acc[a] = acc[a] * u + coeffs[j][a] * ff[j];
+                }
+            }
+            *o = acc;
+        }
+        out
+    }
+
+    /// Value at `t` by de Boor's algorithm (independent of the basis routines).
+    pub fn de_boor(&self, t: Real) -> [Real; D] {
+        let p = self.degree;
+        let s = find_span(&self.knots, p, t.clamp(self.t_start(), self.t_end()));
+        let mut d: Vec<[Real; D]> = (0..=p).map(|j| self.control_points[s - p + j]).collect();
+        for r in 1..=p {
+            for j in (r..=p).rev() {
+                let i = s - p + j;
+                let den = self.knots[i + p + 1 - r] - self.knots[i];
+                let alpha = if den > 0.0 { (t - self.knots[i]) / den } else { 0.0 };
+                for a in 0..D {
+                    d[j][a] = (1.0 - alpha) * d[j - 1][a] + alpha * d[j][a];
+                }
+            }
+        }
+        d[p]
+    }
+
+    /// The derivative curve (degree p − 1) with derivative control points
+    /// Q_i = p (P_{i+1} − P_i) / (τ_{i+p+1} − τ_{i+1}); `None` for degree 0.
+    pub fn derivative(&self) -> Option<Self> {
+        let p = self.degree;
+        if p == 0 {
+            return None;
+        }
+        let q: Vec<[Real; D]> = (0..self.control_points.len() - 1)
+            .map(|i| {
+                let den = self.knots[i + p + 1] - self.knots[i + 1];
+                let mut v = [0.0; D];
+                for a in 0..D {
+                    v[a] = if den > 0.0 {
+                        p as Real * (self.control_points[i + 1][a] - self.control_points[i][a]) / den
+                    } else {
+                        0.0
+                    };
+                }
+                v
+            })
+            .collect();
+        Self::new(p - 1, self.knots[1..self.knots.len() - 1].to_vec(), q)
+    }
+}
+
+/// A planned flat trajectory: a position B-spline and a z₄ = tan(ψ/2) B-spline (eq. 28).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BSplineTrajectory {
+    /// Position curve, m.
+    pub position: BSpline<3>,
+    /// z₄ = tan(ψ/2) curve.
+    pub z4: BSpline<1>,
+}
+
+impl BSplineTrajectory {
+    /// z₄ and its first four derivatives at `t`.
+    pub fn z4_derivs(&self, t: Real) -> [Real; 5] {
+        let d = self.z4.eval_derivs::<5>(t);
+        [d[0][0], d[1][0], d[2][0], d[3][0], d[4][0]]
+    }
+}
+
+impl Trajectory for BSplineTrajectory {
+    fn eval(&self, t: Real) -> FlatOutput {
+        let d = self.position.eval_derivs::<5>(t);
+        let v = |k: usize| Vec3::new(d[k][0], d[k][1], d[k][2]);
+        let [z, z1, z2, _, _] = self.z4_derivs(t);
+        // ψ = 2 atan z₄, ψ̇ = 2ż₄/(1+z₄²), ψ̈ = 2z̈₄/(1+z₄²) − 4 z₄ ż₄²/(1+z₄²)².
+        let q = 1.0 + z * z;
+        FlatOutput {
+            pos: v(0),
+            vel: v(1),
+            acc: v(2),
+            jerk: v(3),
+            snap: v(4),
+            yaw: 2.0 * libm::atan(z),
+            yaw_rate: 2.0 * z1 / q,
+            yaw_acc: 2.0 * z2 / q - 4.0 * z * z1 * z1 / (q * q),
+        }
+    }
+
+    fn duration(&self) -> Real {
+        self.position.t_end()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn curve(p: usize) -> BSpline<3> {
+        let n = p + 7;
+        let cps: Vec<[Real; 3]> = (0..n)
+            .map(|i| {
+                let x = i as Real;
+                [libm::sin(x), libm::cos(0.7 * x) * 2.0, 0.1 * x * x]
+            })
+            .collect();
+        // Non-uniform interior knots.
+        let mut k = clamped_uniform_knots(p, n, 0.0, 10.0);
+        for i in p + 1..n {
+            k[i] += 0.3 * libm::sin(i as Real);
+        }
+        BSpline::new(p, k, cps).unwrap()
+    }
+
+    #[test]
+    fn basis_is_a_nonnegative_partition_of_unity_for_several_degrees() {
+        for p in 0..=7 {
+            let c = curve(p);
+            let n = c.control_points.len();
+            for k in 0..=200 {
+                let t = 10.0 * k as Real / 200.0;
+                let vals: Vec<Real> = (0..n).map(|i| basis_recursive(&c.knots, i, p, t)).collect();
+                assert!(vals.iter().all(|&v| v >= 0.0), "p={p} t={t}");
+                assert!((vals.iter().sum::<Real>() - 1.0).abs() < 1e-12, "p={p} t={t}");
+                let mut rows = vec![vec![0.0; p + 1]; 1];
+                let s = basis_derivatives(&c.knots, p, t, 0, &mut rows);
+                for j in 0..=p {
+                    assert!((rows[0][j] - vals[s - p + j]).abs() < 1e-12, "p={p} t={t} j={j}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn evaluation_matches_de_boor_and_finite_differences() {
+        for p in 1..=7 {
+            let c = curve(p);
+            let h = 1e-5;
+            for k in 1..100 {
+                let t = 0.05 + 9.9 * k as Real / 100.0;
+                let d = c.eval_derivs::<5>(t);
+                let db = c.de_boor(t);
+                for a in 0..3 {
+                    assert!((d[0][a] - db[a]).abs() < 1e-10, "p={p} t={t}");
+                }
+                // derivatives against central differences of the lower derivative
+                let dp = c.eval_derivs::<5>(t + h);
+                let dm = c.eval_derivs::<5>(t - h);
+                for order in 1..5.min(p + 1) {
+                    for a in 0..3 {
+                        let fd = (dp[order - 1][a] - dm[order - 1][a]) / (2.0 * h);
+                        let tol = 1e-5 * (1.0 + d[order][a].abs());
+                        // skip instants within h of a knot, where higher derivatives jump
+                        let near_knot = c.knots.iter().any(|&kn| (kn - t).abs() < 2.0 * h);
+                        if order < p || !near_knot {
+                            assert!((fd - d[order][a]).abs() < tol, "p={p} t={t} order={order}");
+                        }
+                    }
+                }
+                // and against the derivative control points, evaluated by de Boor
+                let mut dc = c.clone();
+                for order in 1..=p.min(4) {
+                    dc = dc.derivative().unwrap();
+                    let v = dc.de_boor(t);
+                    for a in 0..3 {
+                        assert!((v[a] - d[order][a]).abs() < 1e-8 * (1.0 + v[a].abs()), "p={p} order={order}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn clamped_curve_interpolates_its_end_control_points() {
+        let c = curve(5);
+        let d0 = c.eval_derivs::<1>(0.0)[0];
+        let d1 = c.eval_derivs::<1>(10.0)[0];
+        for a in 0..3 {
+            assert!((d0[a] - c.control_points[0][a]).abs() < 1e-12);
+            assert!((d1[a] - c.control_points.last().unwrap()[a]).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,748 @@
+//! Waypoint-constrained B-spline planning (Nguyen, Prodan, Lefèvre, eqs. 24–25).
+//!
+//! The control points are the decision variables; waypoints are equality constraints at
+//! their times; the cost is ∫‖z⁽ᵏ⁾‖² dt (k = 2, 3, 4: minimum acceleration, jerk, snap) or
+//! the trajectory length ∫‖ż‖ dt. Length is not quadratic: it is minimised by iteratively
+//! reweighted least squares, ∫ w(t)‖ż‖² dt with w = 1/‖ż‖ from the previous iterate, which
+//! converges to the length minimiser. Bounds use the convex-hull property: per-axis limits
+//! on the control points of the velocity and acceleration curves and on the position
+//! control points themselves, which are sufficient for the curve. Equality-only problems are
+//! solved exactly through their KKT system; with bounds, each axis is a QP for Clarabel.
+
+use super::bspline::{BSpline, BSplineTrajectory, basis_derivatives, clamped_uniform_knots};
+use crate::math::Real;
+use nalgebra::{DMatrix, DVector};
+
+/// What the planner minimises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanCost {
+    /// ∫‖ż‖ dt, the paper's choice.
+    Length,
+    /// ∫‖z̈‖² dt.
+    Acceleration,
+    /// ∫‖z⃛‖² dt.
+    Jerk,
+    /// ∫‖z⁽⁴⁾‖² dt.
+    Snap,
+}
+
+/// A position to pass at a time.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Time, s.
+    pub t: Real,
+    /// Position, m.
+    pub p: [Real; 3],
+}
+
+/// Optional inequality constraints, per axis (absent: unbounded).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanBounds {
+    /// |v_axis| ≤ bound, m/s.
+    #[serde(default)]
+    pub velocity: Option<[Real; 3]>,
+    /// |a_axis| ≤ bound, m/s².
+    #[serde(default)]
+    pub acceleration: Option<[Real; 3]>,
+    /// Lower corner of the position box, m.
+    #[serde(default)]
+    pub box_min: Option<[Real; 3]>,
+    /// Upper corner of the position box, m.
+    #[serde(default)]
+    pub box_max: Option<[Real; 3]>,
+}
+
+/// A planning problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanRequest {
+    /// Waypoints with increasing times; the first and last fix the interval.
+    pub waypoints: Vec<Waypoint>,
+    /// Number of control points.
+    pub control_points: usize,
+    /// Polynomial degree (paper: order 6, degree 5).
+    pub degree: usize,
+    /// The cost.
+    pub cost: PlanCost,
+    /// Zero velocity and acceleration at the start.
+    pub rest_start: bool,
+    /// Zero velocity and acceleration at the end.
+    pub rest_end: bool,
+    /// Inequality constraints.
+    pub bounds: PlanBounds,
+    /// Heading waypoints (t, ψ rad) for the z₄ = tan(ψ/2) curve, planned for minimum jerk
+    /// with rest at both ends; empty for ψ ≡ 0.
+    pub yaw: Vec<(Real, Real)>,
+}
+
+/// How the plan was solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanSolver {
+    /// Exact KKT solve (equalities only).
+    Kkt,
+    /// Clarabel interior-point QP (with bounds).
+    Clarabel,
+}
+
+/// A solved plan.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The flat trajectory.
+    pub trajectory: BSplineTrajectory,
+    /// Final cost: length (m) or ∫‖z⁽ᵏ⁾‖² dt.
+    pub cost: Real,
+    /// Solver used.
+    pub solver: PlanSolver,
+    /// Reweighting iterations (1 for quadratic costs).
+    pub iterations: usize,
+    /// Largest waypoint miss, m.
+    pub max_waypoint_error: Real,
+}
+
+/// Why a plan could not be made; each names the waypoint, bound or size at fault.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum PlanError {
+    /// Fewer than two waypoints.
+    #[error("a plan needs at least 2 waypoints, got {count}")]
+    TooFewWaypoints {
+        /// Waypoints given.
+        count: usize,
+    },
+    /// A time or coordinate is NaN or infinite.
+    #[error("waypoint {index}: {what} is not a finite number")]
+    NonFinite {
+        /// Waypoint index.
+        index: usize,
+        /// "t" or "p[axis]".
+        what: String,
+    },
+    /// Waypoint times must increase strictly.
+    #[error("waypoint {index}: time {t} s is not after waypoint {} at {t_prev} s", index - 1)]
+    WaypointTimesNotIncreasing {
+        /// The later waypoint.
+        index: usize,
+        /// Time of the one before, s.
+        t_prev: Real,
+        /// Its time, s.
+        t: Real,
+    },
+    /// Degree 0 or too high for the control points.
+    #[error("degree {degree} needs at least {} control points, got {control_points}", degree + 1)]
+    DegreeTooHigh {
+        /// Degree asked for.
+        degree: usize,
+        /// Control points asked for.
+        control_points: usize,
+    },
+    /// The cost needs derivatives the degree does not have.
+    #[error("cost `{cost}` needs degree ≥ {needed}, got {degree}")]
+    DegreeTooLowForCost {
+        /// Cost name.
+        cost: &'static str,
+        /// Degree needed.
+        needed: usize,
+        /// Degree given.
+        degree: usize,
+    },
+    /// More equality constraints than control points.
+    #[error(
+        "{control_points} control points cannot meet {constraints} conditions ({detail}); use at least {constraints}"
+    )]
+    TooFewControlPoints {
+        /// Control points asked for.
+        control_points: usize,
+        /// Equality constraints per axis.
+        constraints: usize,
+        /// What they are.
+        detail: String,
+    },
+    /// A bound is not a positive finite number.
+    #[error("bound `{bound}` must be a positive finite number, got {value}")]
+    BadBound {
+        /// Bound name, e.g. `velocity[1]`.
+        bound: String,
+        /// The value.
+        value: Real,
+    },
+    /// The box is empty on an axis.
+    #[error("bound `box_min[{axis}]` = {min} is not below `box_max[{axis}]` = {max}")]
+    EmptyBox {
+        /// Axis 0..2.
+        axis: usize,
+        /// Lower bound, m.
+        min: Real,
+        /// Upper bound, m.
+        max: Real,
+    },
+    /// A waypoint lies outside the position box.
+    #[error("waypoint {index} lies outside the box on axis {axis}: {value} m not in [{min}, {max}] m")]
+    WaypointOutsideBox {
+        /// Waypoint index.
+        index: usize,
+        /// Axis 0..2.
+        axis: usize,
+        /// Coordinate, m.
+        value: Real,
+        /// Box lower bound, m.
+        min: Real,
+        /// Box upper bound, m.
+        max: Real,
+    },
+    /// Two waypoints are too far apart for the velocity bound.
+    #[error(
+        "waypoints {from} → {to} need a mean speed of {needed:.3} m/s on axis {axis}, above the bound `velocity[{axis}]` = {bound} m/s"
+    )]
+    VelocityBoundTooLow {
+        /// Earlier waypoint.
+        from: usize,
+        /// Later waypoint.
+        to: usize,
+        /// Axis 0..2.
+        axis: usize,
+        /// Mean speed needed, m/s.
+        needed: Real,
+        /// The bound, m/s.
+        bound: Real,
+    },
+    /// The solver proved the bounds cannot all hold.
+    #[error("infeasible on axis {axis}: {detail}")]
+    Infeasible {
+        /// Axis 0..2 (3: yaw).
+        axis: usize,
+        /// Which bounds were active.
+        detail: String,
+    },
+    /// The cost leaves the curve undetermined, or the solver failed.
+    #[error("ill-posed plan on axis {axis}: {detail}")]
+    IllPosed {
+        /// Axis 0..2 (3: yaw).
+        axis: usize,
+        /// What is missing.
+        detail: String,
+    },
+}
+
+fn cost_order(cost: PlanCost) -> usize {
+    match cost {
+        PlanCost::Length => 1,
+        PlanCost::Acceleration => 2,
+        PlanCost::Jerk => 3,
+        PlanCost::Snap => 4,
+    }
+}
+
+fn cost_name(cost: PlanCost) -> &'static str {
+    match cost {
+        PlanCost::Length => "length",
+        PlanCost::Acceleration => "acceleration",
+        PlanCost::Jerk => "jerk",
+        PlanCost::Snap => "snap",
+    }
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (8 points: exact to degree 15).
+const GL_X: [Real; 8] = [
+    -0.960_289_856_497_536_2,
+    -0.796_666_477_413_626_7,
+    -0.525_532_409_916_329,
+    -0.183_434_642_495_649_8,
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_2,
+];
+const GL_W: [Real; 8] = [
+    0.101_228_536_290_376_3,
+    0.222_381_034_453_374_5,
+    0.313_706_645_877_887_3,
+    0.362_683_783_378_362,
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_3,
+];
+
+/// The structure shared by every axis: knots, basis rows at the waypoints and quadrature
+/// points, and the derivative maps of the convex-hull bounds.
+struct Basis {
+    degree: usize,
+    n: usize,
+    knots: Vec<Real>,
+    /// Quadrature points: (weight·dt, span, basis derivatives rows 0..=4).
+    quad: Vec<(Real, usize, Vec<Vec<Real>>)>,
+}
+
+impl Basis {
+    fn new(degree: usize, n: usize, t0: Real, t1: Real) -> Self {
+        let knots = clamped_uniform_knots(degree, n, t0, t1);
+        let mut quad = Vec::new();
+        for s in degree..n {
+            let (a, b) = (knots[s], knots[s + 1]);
+            if b <= a {
+                continue;
+            }
+            for q in 0..8 {
+                let t = 0.5 * (a + b) + 0.5 * (b - a) * GL_X[q];
+                let mut rows = vec![vec![0.0; degree + 1]; 5];
+                let span = basis_derivatives(&knots, degree, t, 4.min(degree), &mut rows);
+                quad.push((0.5 * (b - a) * GL_W[q], span, rows));
+            }
+        }
+        Self { degree, n, knots, quad }
+    }
+
+    /// Row of the k-th derivative of the basis at t (length n).
+    fn row(&self, t: Real, k: usize) -> DVector<Real> {
+        let p = self.degree;
+        let mut rows = vec![vec![0.0; p + 1]; k + 1];
+        let s = basis_derivatives(&self.knots, p, t, k, &mut rows);
+        let mut r = DVector::zeros(self.n);
+        for j in 0..=p {
+            r[s - p + j] = rows[k][j];
+        }
+        r
+    }
+
+    /// ∫ w(t) B⁽ᵏ⁾ B⁽ᵏ⁾ᵀ dt, with w given per quadrature point.
+    fn gram(&self, k: usize, weights: Option<&[Real]>) -> DMatrix<Real> {
+        let p = self.degree;
+        let mut h = DMatrix::zeros(self.n, self.n);
+        for (qi, (w, s, rows)) in self.quad.iter().enumerate() {
+            let w = w * weights.map_or(1.0, |ws| ws[qi]);
+            for a in 0..=p {
+                for b in 0..=p {
+                    h[(s - p + a, s - p + b)] += w * rows[k][a] * rows[k][b];
+                }
+            }
+        }
+        h
+    }
+
+    /// Matrix mapping control points to the control points of the k-th derivative curve.
+    fn derivative_map(&self, k: usize) -> DMatrix<Real> {
+        let mut m = DMatrix::identity(self.n, self.n);
+        let mut knots = self.knots.clone();
+        let mut p = self.degree;
+        for _ in 0..k {
+            let rows = m.nrows();
+            let mut d = DMatrix::zeros(rows - 1, rows);
+            for i in 0..rows - 1 {
+                let den = knots[i + p + 1] - knots[i + 1];
+                if den > 0.0 {
+                    d[(i, i)] = -(p as Real) / den;
+                    d[(i, i + 1)] = p as Real / den;
+                }
+            }
+            m = d * m;
+            knots = knots[1..knots.len() - 1].to_vec();
+            p -= 1;
+        }
+        m
+    }
+}
+
+/// One axis's problem: minimise ½xᵀHx s.t. A x = b, G x ≤ h.
+fn solve_axis(
+    axis: usize,
+    h: &DMatrix<Real>,
+    a: &DMatrix<Real>,
+    b: &DVector<Real>,
+    g: &DMatrix<Real>,
+    hv: &DVector<Real>,
+) -> Result<(DVector<Real>, PlanSolver), PlanError> {
+    let n = h.nrows();
+    let m = a.nrows();
+    if g.nrows() == 0 {
+        let mut kkt = DMatrix::zeros(n + m, n + m);
+        kkt.view_mut((0, 0), (n, n)).copy_from(h);
+        kkt.view_mut((n, 0), (m, n)).copy_from(a);
+        kkt.view_mut((0, n), (n, m)).copy_from(&a.transpose());
+        let mut rhs = DVector::zeros(n + m);
+        rhs.rows_mut(n, m).copy_from(b);
+        let sol = kkt.full_piv_lu().solve(&rhs).ok_or_else(|| PlanError::IllPosed {
+            axis,
+            detail: "the cost and the conditions leave the curve undetermined; add waypoints or rest conditions, \
+                     or choose a lower-order cost"
+                .into(),
+        })?;
+        let x = sol.rows(0, n).into_owned();
+        if x.iter().any(|v| !v.is_finite()) || (a * &x - b).amax() > 1e-6 {
+            return Err(PlanError::IllPosed { axis, detail: "singular KKT system".into() });
+        }
+        return Ok((x, PlanSolver::Kkt));
+    }
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+    let to_csc = |mat: &DMatrix<Real>, upper: bool| {
+        let (rows, cols) = mat.shape();
+        let mut colptr = vec![0usize];
+        let mut rowval = Vec::new();
+        let mut nzval = Vec::new();
+        for c in 0..cols {
+            for r in 0..rows {
+                if upper && r > c {
+                    continue;
+                }
+                let v = mat[(r, c)];
+                if v != 0.0 {
+                    rowval.push(r);
+                    nzval.push(v);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        CscMatrix::new(rows, cols, colptr, rowval, nzval)
+    };
+    let mut stacked = DMatrix::zeros(m + g.nrows(), n);
+    stacked.view_mut((0, 0), (m, n)).copy_from(a);
+    stacked.view_mut((m, 0), (g.nrows(), n)).copy_from(g);
+    let mut rhs: Vec<Real> = b.iter().copied().collect();
+    rhs.extend(hv.iter());
+    let p_csc = to_csc(h, true);
+    let a_csc = to_csc(&stacked, false);
+    let q = vec![0.0; n];
+    let cones = [SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(g.nrows())];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .map_err(|e| PlanError::IllPosed { axis, detail: format!("solver settings: {e:?}") })?;
+    let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &rhs, &cones, settings)
+        .map_err(|e| PlanError::IllPosed { axis, detail: format!("solver setup: {e:?}") })?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            Ok((DVector::from_vec(solver.solution.x.clone()), PlanSolver::Clarabel))
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            Err(PlanError::Infeasible { axis, detail: String::new() })
+        }
+        other => Err(PlanError::IllPosed { axis, detail: format!("solver stopped with status {other:?}") }),
+    }
+}
+
+fn check_request(r: &PlanRequest) -> Result<(), PlanError> {
+    let w = &r.waypoints;
+    if w.len() < 2 {
+        return Err(PlanError::TooFewWaypoints { count: w.len() });
+    }
+    for (i, wp) in w.iter().enumerate() {
+        if !wp.t.is_finite() {
+            return Err(PlanError::NonFinite { index: i, what: "t".into() });
+        }
+        for a in 0..3 {
+            if !wp.p[a].is_finite() {
+                return Err(PlanError::NonFinite { index: i, what: format!("p[{a}]") });
+            }
+        }
+        if i > 0 && wp.t <= w[i - 1].t {
+            return Err(PlanError::WaypointTimesNotIncreasing { index: i, t_prev: w[i - 1].t, t: wp.t });
+        }
+    }
+    if r.degree == 0 || r.control_points < r.degree + 1 {
+        return Err(PlanError::DegreeTooHigh { degree: r.degree, control_points: r.control_points });
+    }
+    let k = cost_order(r.cost);
+    if r.degree < k {
+        return Err(PlanError::DegreeTooLowForCost { cost: cost_name(r.cost), needed: k, degree: r.degree });
+    }
+    let rest = 2 * (r.rest_start as usize + r.rest_end as usize);
+    if (r.rest_start || r.rest_end) && r.degree < 2 {
+        return Err(PlanError::DegreeTooLowForCost { cost: "rest conditions", needed: 2, degree: r.degree });
+    }
+    let constraints = w.len() + rest;
+    if r.control_points < constraints {
+        let mut detail = format!("{} waypoints", w.len());
+        if rest > 0 {
+            detail += &format!(
+                ", zero velocity and acceleration at {}",
+                match (r.rest_start, r.rest_end) {
+                    (true, true) => "start and end",
+                    (true, false) => "the start",
+                    _ => "the end",
+                }
+            );
+        }
+        return Err(PlanError::TooFewControlPoints { control_points: r.control_points, constraints, detail });
+    }
+    let b = &r.bounds;
+    for (name, v) in [("velocity", b.velocity), ("acceleration", b.acceleration)] {
+        if let Some(v) = v {
+            for a in 0..3 {
+                if !(v[a].is_finite() && v[a] > 0.0) {
+                    return Err(PlanError::BadBound { bound: format!("{name}[{a}]"), value: v[a] });
+                }
+            }
+        }
+    }
+    for (name, v) in [("box_min", b.box_min), ("box_max", b.box_max)] {
+        if let Some(v) = v {
+            for a in 0..3 {
+                if !v[a].is_finite() {
+                    return Err(PlanError::BadBound { bound: format!("{name}[{a}]"), value: v[a] });
+                }
+            }
+        }
+    }
+    let lo = b.box_min.unwrap_or([Real::NEG_INFINITY; 3]);
+    let hi = b.box_max.unwrap_or([Real::INFINITY; 3]);
+    if let Some(a) = (0..3).find(|&a| lo[a] >= hi[a]) {
+        return Err(PlanError::EmptyBox { axis: a, min: lo[a], max: hi[a] });
+    }
+    for a in 0..3 {
+        for (i, wp) in w.iter().enumerate() {
+            if wp.p[a] < lo[a] || wp.p[a] > hi[a] {
+                return Err(PlanError::WaypointOutsideBox {
+                    index: i,
+                    axis: a,
+                    value: wp.p[a],
+                    min: lo[a],
+                    max: hi[a],
+                });
+            }
+        }
+    }
+    if let Some(v) = b.velocity {
+        for i in 1..w.len() {
+            for a in 0..3 {
+                let needed = (w[i].p[a] - w[i - 1].p[a]).abs() / (w[i].t - w[i - 1].t);
+                if needed > v[a] {
+                    return Err(PlanError::VelocityBoundTooLow { from: i - 1, to: i, axis: a, needed, bound: v[a] });
+                }
+            }
+        }
+    }
+    for (i, &(t, y)) in r.yaw.iter().enumerate() {
+        if !t.is_finite() || !y.is_finite() {
+            return Err(PlanError::NonFinite { index: i, what: "yaw waypoint".into() });
+        }
+        if t < w[0].t || t > w[w.len() - 1].t {
+            return Err(PlanError::IllPosed {
+                axis: 3,
+                detail: format!("yaw waypoint {i} at {t} s lies outside the plan [{}, {}] s", w[0].t, w[w.len() - 1].t),
+            });
+        }
+        if y.abs() >= core::f64::consts::PI {
+            return Err(PlanError::IllPosed {
+                axis: 3,
+                detail: format!("yaw waypoint {i}: |ψ| = {y} rad must stay below π for z₄ = tan(ψ/2)"),
+            });
+        }
+        if i > 0 && t <= r.yaw[i - 1].0 {
+            return Err(PlanError::IllPosed { axis: 3, detail: format!("yaw waypoint {i}: times must increase") });
+        }
+    }
+    Ok(())
+}
+
+/// Plans the flat trajectory. Deterministic; no clock (callers time it).
+pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
+    check_request(r)?;
+    let (t0, t1) = (r.waypoints[0].t, r.waypoints[r.waypoints.len() - 1].t);
+    let basis = Basis::new(r.degree, r.control_points, t0, t1);
+    let n = r.control_points;
+    let k = cost_order(r.cost);
+
+    // Equality constraints (shared matrix, per-axis right-hand sides).
+    let mut rows: Vec<DVector<Real>> = r.waypoints.iter().map(|w| basis.row(w.t, 0)).collect();
+    let mut rhs: Vec<[Real; 3]> = r.waypoints.iter().map(|w| w.p).collect();
+    for (on, t) in [(r.rest_start, t0), (r.rest_end, t1)] {
+        if on {
+            for d in 1..=2 {
+                rows.push(basis.row(t, d));
+                rhs.push([0.0; 3]);
+            }
+        }
+    }
+    let a_eq = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
+    determined(&basis.gram(k, None), &a_eq, 0)?;
+
+    // Inequalities per axis.
+    let b = &r.bounds;
+    let d1 = basis.derivative_map(1);
+    let d2 = basis.derivative_map(2);
+    let ineq = |axis: usize| -> (DMatrix<Real>, DVector<Real>, Vec<String>) {
+        let mut blocks: Vec<(DMatrix<Real>, Real, String)> = Vec::new();
+        if let Some(v) = b.velocity {
+            blocks.push((d1.clone(), v[axis], format!("velocity[{axis}] = {} m/s", v[axis])));
+            blocks.push((-d1.clone(), v[axis], String::new()));
+        }
+        if let Some(acc) = b.acceleration {
+            blocks.push((d2.clone(), acc[axis], format!("acceleration[{axis}] = {} m/s²", acc[axis])));
+            blocks.push((-d2.clone(), acc[axis], String::new()));
+        }
+        if let Some(hi) = b.box_max {
+            blocks.push((DMatrix::identity(n, n), hi[axis], format!("box_max[{axis}] = {} m", hi[axis])));
+        }
+        if let Some(lo) = b.box_min {
+            blocks.push((-DMatrix::identity(n, n), -lo[axis], format!("box_min[{axis}] = {} m", lo[axis])));
+        }
+        let total: usize = blocks.iter().map(|(m, _, _)| m.nrows()).sum();
+        let mut g = DMatrix::zeros(total, n);
+        let mut h = DVector::zeros(total);
+        let mut at = 0;
+        let mut names = Vec::new();
+        for (m, bound, name) in blocks {
+            g.view_mut((at, 0), (m.nrows(), n)).copy_from(&m);
+            h.rows_mut(at, m.nrows()).fill(bound);
+            at += m.nrows();
+            if !name.is_empty() {
+                names.push(name);
+            }
+        }
+        (g, h, names)
+    };
+
+    let iterations = if r.cost == PlanCost::Length { 30 } else { 1 };
+    let mut weights: Option<Vec<Real>> = None;
+    let mut cps = vec![[0.0; 3]; n];
+    let mut solver = PlanSolver::Kkt;
+    let mut used = 0;
+    let mut last_cost = Real::INFINITY;
+    for _ in 0..iterations {
+        used += 1;
+        let h = basis.gram(k, weights.as_deref());
+        for axis in 0..3 {
+            let bv = DVector::from_fn(rhs.len(), |i, _| rhs[i][axis]);
+            let (g, hv, names) = ineq(axis);
+            let (x, s) = solve_axis(axis, &h, &a_eq, &bv, &g, &hv).map_err(|e| match e {
+                PlanError::Infeasible { axis, .. } => PlanError::Infeasible {
+                    axis,
+                    detail: format!(
+                        "the bounds {} cannot all hold through the waypoints with {n} control points; \
+                         loosen them or add control points",
+                        names.join(", ")
+                    ),
+                },
+                other => other,
+            })?;
+            solver = s;
+            for i in 0..n {
+                cps[i][axis] = x[i];
+            }
+        }
+        if r.cost != PlanCost::Length {
+            break;
+        }
+        // Reweight: w = 1/‖ż‖ at each quadrature point (floored to keep it bounded).
+        let speeds: Vec<Real> = basis
+            .quad
+            .iter()
+            .map(|(_, s, rows)| {
+                let mut v = [0.0; 3];
+                for j in 0..=r.degree {
+                    for a in 0..3 {
+                        v[a] += rows[1][j] * cps[s - r.degree + j][a];
+                    }
+                }
+                libm::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            })
+            .collect();
+        let length: Real = basis.quad.iter().zip(&speeds).map(|((w, _, _), s)| w * s).sum();
+        let mean = length / (t1 - t0);
+        let floor = 1e-3 * mean.max(1e-9);
+        weights = Some(speeds.iter().map(|s| 1.0 / s.max(floor)).collect());
+        if (last_cost - length).abs() <= 1e-9 * length {
+            break;
+        }
+        last_cost = length;
+    }
+
+    let position = BSpline::new(r.degree, basis.knots.clone(), cps)
+        .ok_or_else(|| PlanError::IllPosed { axis: 0, detail: "inconsistent sizes".into() })?;
+    let z4 = plan_z4(r, &basis, t0, t1)?;
+    let trajectory = BSplineTrajectory { position, z4 };
+    // Report the cost of the final curve and the waypoint fit.
+    let cost = curve_cost(&trajectory.position, r.cost, &basis);
+    let max_waypoint_error = r
+        .waypoints
+        .iter()
+        .map(|w| {
+            let p = trajectory.position.eval_derivs::<1>(w.t)[0];
+            ((p[0] - w.p[0]).powi(2) + (p[1] - w.p[1]).powi(2) + (p[2] - w.p[2]).powi(2)).sqrt()
+        })
+        .fold(0.0, Real::max);
+    Ok(Plan { trajectory, cost, solver, iterations: used, max_waypoint_error })
+}
+
+/// The KKT system is regular iff [H; A] has full column rank: otherwise the cost leaves a
+/// direction free that no condition pins down (e.g. a cubic under minimum snap).
+fn determined(h: &DMatrix<Real>, a: &DMatrix<Real>, axis: usize) -> Result<(), PlanError> {
+    let n = h.ncols();
+    let (hs, as_) = (h.amax().max(Real::MIN_POSITIVE), a.amax().max(Real::MIN_POSITIVE));
+    let mut stacked = DMatrix::zeros(h.nrows() + a.nrows(), n);
+    stacked.view_mut((0, 0), (h.nrows(), n)).copy_from(&(h / hs));
+    stacked.view_mut((h.nrows(), 0), (a.nrows(), n)).copy_from(&(a / as_));
+    let sv = stacked.singular_values();
+    let max = sv.max();
+    let free = sv.iter().filter(|&&s| s <= 1e-11 * max).count();
+    if free > 0 {
+        return Err(PlanError::IllPosed {
+            axis,
+            detail: format!(
+                "the cost and the conditions leave the curve undetermined ({free} free direction{}); \
+                 add waypoints or rest conditions, or choose a lower-order cost",
+                if free == 1 { "" } else { "s" }
+            ),
+        });
+    }
+    Ok(())
+}
+
+fn curve_cost(c: &BSpline<3>, cost: PlanCost, basis: &Basis) -> Real {
+    let k = cost_order(cost);
+    let p = c.degree;
+    basis
+        .quad
+        .iter()
+        .map(|(w, s, rows)| {
+            let mut v = [0.0; 3];
+            for j in 0..=p {
+                for a in 0..3 {
+                    v[a] += rows[k][j] * c.control_points[s - p + j][a];
+                }
+            }
+            let sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+            w * if cost == PlanCost::Length { libm::sqrt(sq) } else { sq }
+        })
+        .sum()
+}
+
+/// The z₄ = tan(ψ/2) curve through the yaw waypoints, minimum jerk, at rest at both ends.
+fn plan_z4(r: &PlanRequest, basis: &Basis, t0: Real, t1: Real) -> Result<BSpline<1>, PlanError> {
+    let n = basis.n;
+    if r.yaw.is_empty() {
+        return BSpline::new(r.degree, basis.knots.clone(), vec![[0.0]; n])
+            .ok_or_else(|| PlanError::IllPosed { axis: 3, detail: "inconsistent sizes".into() });
+    }
+    let mut rows: Vec<DVector<Real>> = Vec::new();
+    let mut rhs = Vec::new();
+    for &(t, y) in &r.yaw {
+        rows.push(basis.row(t, 0));
+        rhs.push(libm::tan(0.5 * y));
+    }
+    if r.degree >= 2 {
+        for t in [t0, t1] {
+            for d in 1..=2 {
+                rows.push(basis.row(t, d));
+                rhs.push(0.0);
+            }
+        }
+    }
+    if rows.len() > n {
+        return Err(PlanError::TooFewControlPoints {
+            control_points: n,
+            constraints: rows.len(),
+            detail: format!("{} yaw waypoints, rest at start and end", r.yaw.len()),
+        });
+    }
+    let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
+    let b = DVector::from_vec(rhs);
+    let h = basis.gram(cost_order(PlanCost::Jerk).min(r.degree), None);
+    determined(&h, &a, 3)?;
+    let (x, _) = solve_axis(3, &h, &a, &b, &DMatrix::zeros(0, n), &DVector::zeros(0))?;
+    BSpline::new(r.degree, basis.knots.clone(), x.iter().map(|v| [*v]).collect())
+        .ok_or_else(|| PlanError::IllPosed { axis: 3, detail: "inconsistent sizes".into() })
+}
