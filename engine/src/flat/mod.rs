@@ -1,5 +1,7 @@
 //! Flatness maps: from flat outputs and their derivatives to states and inputs.
 
+pub mod euler;
+pub mod jet;
 pub mod rigid_drag;
 
 use crate::math::{Real, Vec3};

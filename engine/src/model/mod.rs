@@ -1,7 +1,9 @@
 //! Plants: state, parameters and time derivative of each vehicle model.
 
+pub mod euler_quad;
 pub mod rigid_drag;
 pub mod rotors;
+pub mod wind;
 
 pub use rigid_drag::{RigidDragParams, RigidState};
 pub use rotors::{Mixer, RotorParams};

@@ -1,0 +1,197 @@
+//! The Euler-angle quadcopter (Nguyen, Prodan, Lefèvre, Sec. 2): ZYX angles η = (φ, θ, ψ)
+//! with ω = W(η) η̇ (2), rotors in plus configuration (3)–(8), translation (9) with the wind
+//! drag (12)–(13), rotation I ω̇ + ω × Iω = τ (27; eq. 11's ω̇ × (Iω̇) is a typo).
+
+use super::wind::WindField;
+use crate::flat::euler::rotation;
+use crate::math::{Real, Vec3, Vec4};
+
+/// Aerodynamic drag of the airframe (12)–(13).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aero {
+    /// Drag coefficient C_D.
+    pub cd: Real,
+    /// Air density ρ, kg/m³.
+    pub rho: Real,
+    /// Projected areas (A_x, A_y, A_z) on the body YZ, XZ, XY planes, m².
+    pub area: Vec3,
+}
+
+/// Parameters of the Euler model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EulerParams {
+    /// Mass, kg.
+    pub mass: Real,
+    /// Diagonal inertia, kg·m².
+    pub inertia: Vec3,
+    /// Gravity, m/s².
+    pub gravity: Real,
+    /// Arm length L, m.
+    pub arm: Real,
+    /// Thrust coefficient K_T, N/(rad/s)².
+    pub k_t: Real,
+    /// Yaw-torque coefficient b, N·m/(rad/s)².
+    pub b: Real,
+    /// Rotor speed bound, rad/s.
+    pub speed_max: Real,
+    /// Rotor angular-acceleration bound, rad/s² (∞: none).
+    pub accel_max: Real,
+    /// Airframe drag.
+    pub aero: Aero,
+}
+
+impl EulerParams {
+    /// Thrust (N) and torques (N·m) from rotor speeds (5)–(8).
+    pub fn wrench(&self, w: &Vec4) -> (Real, Vec3) {
+        let u = w.map(|x| x * x);
+        let t = self.k_t * (u[0] + u[1] + u[2] + u[3]);
+        let tau = Vec3::new(
+            self.arm * self.k_t * (u[3] - u[1]),
+            self.arm * self.k_t * (u[2] - u[0]),
+            self.b * (-u[0] + u[1] - u[2] + u[3]),
+        );
+        (t, tau)
+    }
+
+    /// Rotor speeds (rad/s, clipped to [0, speed_max]) for thrust `t` and torques `tau`,
+    /// inverting (5)–(8). The second value is true when a speed was clipped.
+    pub fn speeds_for(&self, t: Real, tau: &Vec3) -> (Vec4, bool) {
+        let s = t / self.k_t;
+        let y = tau.z / self.b;
+        let (s24, s13) = (0.5 * (s + y), 0.5 * (s - y));
+        let lk = self.arm * self.k_t;
+        let u = Vec4::new(
+            0.5 * (s13 - tau.y / lk),
+            0.5 * (s24 - tau.x / lk),
+            0.5 * (s13 + tau.y / lk),
+            0.5 * (s24 + tau.x / lk),
+        );
+        let mut clipped = false;
+        let w = u.map(|ui| {
+            let wi = libm::sqrt(ui.max(0.0));
+            if ui < 0.0 || wi > self.speed_max {
+                clipped = true;
+            }
+            wi.min(self.speed_max)
+        });
+        (w, clipped)
+    }
+
+    /// Wind drag force F_D = ½ C_D ρ |V_r| A V_r, V_r = wind − ξ̇, with A from (13), N.
+    pub fn drag_force(&self, r: &crate::math::Mat3, vel: &Vec3, wind: &Vec3) -> Vec3 {
+        let vr = wind - vel;
+        let a = &self.aero;
+        // |V_r| A = A_x |x_B·V_r| + A_y |y_B·V_r| + A_z |z_B·V_r|
+        let proj = a.area.x * r.column(0).dot(&vr).abs()
+            + a.area.y * r.column(1).dot(&vr).abs()
+            + a.area.z * r.column(2).dot(&vr).abs();
+        vr * (0.5 * a.cd * a.rho * proj)
+    }
+}
+
+/// State of the Euler model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EulerState {
+    /// Position ξ, m.
+    pub pos: Vec3,
+    /// Velocity ξ̇, m/s.
+    pub vel: Vec3,
+    /// η = (φ, θ, ψ), rad.
+    pub eta: Vec3,
+    /// Body rates ω, rad/s.
+    pub rates: Vec3,
+}
+
+impl EulerState {
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        [self.pos, self.vel, self.eta, self.rates].iter().all(|v| v.iter().all(|x| x.is_finite()))
+    }
+}
+
+/// Time derivative of the state for thrust `t` (N), torques `tau` (N·m) and wind `wind`.
+pub fn deriv(p: &EulerParams, x: &EulerState, t: Real, tau: &Vec3, wind: &Vec3) -> EulerState {
+    let r = rotation(&x.eta);
+    let mut acc = r.column(2) * (t / p.mass) - Vec3::new(0.0, 0.0, p.gravity);
+    if p.aero.area != Vec3::zeros() {
+        acc += p.drag_force(&r, &x.vel, wind) / p.mass;
+    }
+    let (sp, cp) = libm::sincos(x.eta.x);
+    let (st, ct) = libm::sincos(x.eta.y);
+    let w = x.rates;
+    // η̇ = W⁻¹ ω (singular at θ = ±π/2: the simulation stops before).
+    let eta_dot = Vec3::new(w.x + (sp * w.y + cp * w.z) * st / ct, cp * w.y - sp * w.z, (sp * w.y + cp * w.z) / ct);
+    let i = p.inertia;
+    let w_dot = (tau - w.cross(&i.component_mul(&w))).component_div(&i);
+    EulerState { pos: x.vel, vel: acc, eta: eta_dot, rates: w_dot }
+}
+
+fn axpy(x: &EulerState, d: &EulerState, h: Real) -> EulerState {
+    EulerState { pos: x.pos + d.pos * h, vel: x.vel + d.vel * h, eta: x.eta + d.eta * h, rates: x.rates + d.rates * h }
+}
+
+/// One RK4 step with inputs and wind given per stage time.
+pub fn rk4_step(
+    p: &EulerParams,
+    x: &EulerState,
+    t0: Real,
+    h: Real,
+    mut input: impl FnMut(Real) -> (Real, Vec3),
+    wind: &WindField,
+) -> EulerState {
+    let mut f = |s: Real, y: &EulerState| {
+        let (t, tau) = input(s);
+        deriv(p, y, t, &tau, &wind.at(s))
+    };
+    let k1 = f(t0, x);
+    let k2 = f(t0 + 0.5 * h, &axpy(x, &k1, 0.5 * h));
+    let k3 = f(t0 + 0.5 * h, &axpy(x, &k2, 0.5 * h));
+    let k4 = f(t0 + h, &axpy(x, &k3, h));
+    let s = h / 6.0;
+    EulerState {
+        pos: x.pos + (k1.pos + (k2.pos + k3.pos) * 2.0 + k4.pos) * s,
+        vel: x.vel + (k1.vel + (k2.vel + k3.vel) * 2.0 + k4.vel) * s,
+        eta: x.eta + (k1.eta + (k2.eta + k3.eta) * 2.0 + k4.eta) * s,
+        rates: x.rates + (k1.rates + (k2.rates + k3.rates) * 2.0 + k4.rates) * s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> EulerParams {
+        EulerParams {
+            mass: 0.5,
+            inertia: Vec3::new(4.856e-3, 4.856e-3, 8.801e-3),
+            gravity: 9.81,
+            arm: 0.225,
+            k_t: 2.98e-6,
+            b: 1.14e-7,
+            speed_max: 6157.5,
+            accel_max: 1000.0,
+            aero: Aero { cd: 1.0, rho: 1.225, area: Vec3::new(0.015, 0.015, 0.05) },
+        }
+    }
+
+    #[test]
+    fn mixer_inverts_the_rotor_model() {
+        let p = params();
+        let (w, clipped) = p.speeds_for(5.2, &Vec3::new(0.01, -0.02, 0.001));
+        assert!(!clipped);
+        let (t, tau) = p.wrench(&w);
+        assert!((t - 5.2).abs() < 1e-9);
+        assert!((tau - Vec3::new(0.01, -0.02, 0.001)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn drag_opposes_relative_motion() {
+        let p = params();
+        let r = crate::math::Mat3::identity();
+        let f = p.drag_force(&r, &Vec3::new(2.0, 0.0, 0.0), &Vec3::zeros());
+        // ½·1·1.225·(0.015·2)·(−2) = −0.03675 N along x
+        assert!((f.x + 0.03675).abs() < 1e-12 && f.y == 0.0 && f.z == 0.0);
+        let f = p.drag_force(&r, &Vec3::zeros(), &Vec3::new(0.0, 0.0, -3.0));
+        assert!((f.z + 0.5 * 1.225 * 0.05 * 9.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,92 @@
+//! Wind: a mean wind, 1 − cos gusts and deterministic seeded turbulence (a first-order
+//! Gauss–Markov process per axis on a fixed grid, interpolated linearly), capped in speed.
+
+use crate::math::{Real, Vec3};
+use crate::sim::noise::Gaussian;
+
+/// One 1 − cos gust.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gust {
+    /// Start, s.
+    pub start: Real,
+    /// Length, s.
+    pub duration: Real,
+    /// Peak added wind velocity (world), m/s.
+    pub peak: Vec3,
+}
+
+/// Wind velocity as a function of time (world, m/s).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindField {
+    /// Mean wind velocity, m/s.
+    pub mean: Vec3,
+    /// Gusts.
+    pub gusts: Vec<Gust>,
+    /// Turbulence samples on a grid of `turbulence_dt`, m/s.
+    turbulence: Vec<Vec3>,
+    turbulence_dt: Real,
+    /// Largest wind speed, m/s (the total is scaled down to it).
+    pub max_speed: Real,
+}
+
+impl WindField {
+    /// No wind.
+    pub fn calm() -> Self {
+        Self { mean: Vec3::zeros(), gusts: Vec::new(), turbulence: Vec::new(), turbulence_dt: 1.0, max_speed: 0.0 }
+    }
+
+    /// Builds a field. Turbulence with standard deviation `sigma` (m/s per axis, vertical
+    /// half of it) and correlation time `tau` (s) is sampled every 0.05 s over `duration`
+    /// from `seed`.
+    pub fn new(
+        mean: Vec3,
+        gusts: Vec<Gust>,
+        sigma: Real,
+        tau: Real,
+        duration: Real,
+        seed: u64,
+        max_speed: Real,
+    ) -> Self {
+        let dt = 0.05;
+        let mut turbulence = Vec::new();
+        if sigma > 0.0 && tau > 0.0 {
+            let mut g = Gaussian::new(seed ^ 0x5749_4e44); // "WIND"
+            let a = libm::exp(-dt / tau);
+            let s = sigma * libm::sqrt(1.0 - a * a);
+            let n = libm::ceil(duration / dt) as usize + 2;
+            let mut x = Vec3::new(g.sample() * sigma, g.sample() * sigma, 0.5 * g.sample() * sigma);
+            for _ in 0..n {
+                turbulence.push(x);
+                x = x * a + Vec3::new(g.sample() * s, g.sample() * s, 0.5 * g.sample() * s);
+            }
+        }
+        Self { mean, gusts, turbulence, turbulence_dt: dt, max_speed }
+    }
+
+    /// True when there is never any wind.
+    pub fn is_calm(&self) -> bool {
+        self.max_speed == 0.0 || (self.mean == Vec3::zeros() && self.gusts.is_empty() && self.turbulence.is_empty())
+    }
+
+    /// Wind velocity at `t`, m/s.
+    pub fn at(&self, t: Real) -> Vec3 {
+        if self.is_calm() {
+            return Vec3::zeros();
+        }
+        let mut w = self.mean;
+        for g in &self.gusts {
+            let u = (t - g.start) / g.duration;
+            if (0.0..=1.0).contains(&u) {
+                w += g.peak * (0.5 * (1.0 - libm::cos(2.0 * core::f64::consts::PI * u)));
+            }
+        }
+        if !self.turbulence.is_empty() {
+            let x = (t / self.turbulence_dt).max(0.0);
+            let i = (x as usize).min(self.turbulence.len() - 2);
+            let f = (x - i as Real).min(1.0);
+            w += self.turbulence[i] * (1.0 - f) + self.turbulence[i + 1] * f;
+        }
+        let s = w.norm();
+        if s > self.max_speed { w * (self.max_speed / s) } else { w }
+    }
+}
