@@ -76,15 +76,15 @@ pub fn w_dot_matrix(eta: &Vec3, eta_dot: &Vec3) -> Mat3 {
 /// Roll and pitch of (29)–(30) for an acceleration `acc` (m/s², jets) and z₄ (jet).
 pub fn roll_pitch(acc: [Jet; 3], z4: Jet, g: Real) -> (Jet, Jet, Jet) {
     let [ax, ay, az] = acc;
-    let azg = az.add(Jet::constant(g));
-    let norm = ax.mul(ax).add(ay.mul(ay)).add(azg.mul(azg)).sqrt();
+    let azg = az.plus(Jet::constant(g));
+    let norm = ax.times(ax).plus(ay.times(ay)).plus(azg.times(azg)).sqrt();
     let one = Jet::constant(1.0);
-    let z2 = z4.mul(z4);
-    let (one_m, one_p) = (one.sub(z2), one.add(z2));
+    let z2 = z4.times(z4);
+    let (one_m, one_p) = (one.minus(z2), one.plus(z2));
     // (29): φ = asin((2 z₄ ẍ − (1 − z₄²) ÿ) / ((1 + z₄²) ‖t‖))
-    let phi = z4.scale(2.0).mul(ax).sub(one_m.mul(ay)).div(one_p.mul(norm)).asin();
+    let phi = z4.scale(2.0).times(ax).minus(one_m.times(ay)).over(one_p.times(norm)).asin();
     // (30): θ = atan((1 − z₄²) ẍ + 2 z₄ ÿ) / ((1 + z₄²)(z̈ + g))), as atan2 for z̈ + g < 0.
-    let theta = one_m.mul(ax).add(z4.scale(2.0).mul(ay)).atan2(one_p.mul(azg));
+    let theta = one_m.times(ax).plus(z4.scale(2.0).times(ay)).atan2(one_p.times(azg));
     (phi, theta, norm)
 }
 

@@ -24,15 +24,15 @@ impl Jet {
         Self { v, d1: 0.0, d2: 0.0 }
     }
     /// Product.
-    pub fn mul(self, o: Jet) -> Jet {
+    pub fn times(self, o: Jet) -> Jet {
         Jet::new(self.v * o.v, self.d1 * o.v + self.v * o.d1, self.d2 * o.v + 2.0 * self.d1 * o.d1 + self.v * o.d2)
     }
     /// Sum.
-    pub fn add(self, o: Jet) -> Jet {
+    pub fn plus(self, o: Jet) -> Jet {
         Jet::new(self.v + o.v, self.d1 + o.d1, self.d2 + o.d2)
     }
     /// Difference.
-    pub fn sub(self, o: Jet) -> Jet {
+    pub fn minus(self, o: Jet) -> Jet {
         Jet::new(self.v - o.v, self.d1 - o.d1, self.d2 - o.d2)
     }
     /// Scaled by a constant.
@@ -40,7 +40,7 @@ impl Jet {
         Jet::new(k * self.v, k * self.d1, k * self.d2)
     }
     /// Quotient (caller guarantees o.v ≠ 0).
-    pub fn div(self, o: Jet) -> Jet {
+    pub fn over(self, o: Jet) -> Jet {
         let q = self.v / o.v;
         let q1 = (self.d1 - q * o.d1) / o.v;
         let q2 = (self.d2 - 2.0 * q1 * o.d1 - q * o.d2) / o.v;
@@ -100,13 +100,13 @@ mod tests {
     #[test]
     fn every_operation_differentiates_exactly() {
         for &t in &[0.1, 0.4, 0.77] {
-            check(|x| x.mul(x).add(x.scale(3.0)).sub(Jet::constant(1.0)), t);
-            check(|x| x.div(x.mul(x).add(Jet::constant(1.0))), t);
-            check(|x| x.mul(x).add(Jet::constant(0.5)).sqrt(), t);
+            check(|x| x.times(x).plus(x.scale(3.0)).minus(Jet::constant(1.0)), t);
+            check(|x| x.over(x.times(x).plus(Jet::constant(1.0))), t);
+            check(|x| x.times(x).plus(Jet::constant(0.5)).sqrt(), t);
             check(|x| x.scale(0.9).asin(), t);
-            check(|x| x.sin_cos().0.atan2(x.mul(x).add(Jet::constant(0.2))), t);
-            check(|x| x.mul(x).atan(), t);
-            check(|x| x.sin_cos().1.mul(x.sin_cos().0), t);
+            check(|x| x.sin_cos().0.atan2(x.times(x).plus(Jet::constant(0.2))), t);
+            check(|x| x.times(x).atan(), t);
+            check(|x| x.sin_cos().1.times(x.sin_cos().0), t);
         }
     }
 }
