@@ -3,11 +3,16 @@
 //! `run` and `identify` print one line of JSON on stdout. Errors go to stderr, name the
 //! field or argument and what is wrong, exit non-zero and leave no output file.
 
-use crate::csv::{RUN_COLUMNS, run_row, write_atomic, write_header, write_reference};
+use crate::csv::{
+    EULER_RUN_COLUMNS, RUN_COLUMNS, euler_run_row, run_row, write_atomic, write_euler_reference, write_header,
+    write_reference,
+};
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
+use quadflat_engine::control::nguyen::proposition1;
 use quadflat_engine::ident::{DragParam, IdentOptions, identify_drag};
 use quadflat_engine::scenario::{self, Scenario, Setup, overrides, presets};
+use quadflat_engine::sim::EulerSim;
 use quadflat_engine::sim::{ExitStatus, RigidSim};
 use std::io::Write;
 use std::path::PathBuf;
@@ -63,6 +68,17 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Plan a waypoint path and write the B-spline as JSON.
+    Plan {
+        /// Preset name or .json/.toml scenario file.
+        scenario: String,
+        /// Override a scenario field: --set PATH=VALUE (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Output JSON file.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Identify the drag coefficients by Nelder–Mead over closed-loop runs, from zero.
     Identify {
         /// Preset name or .json/.toml scenario file.
@@ -116,6 +132,32 @@ fn load(spec: &str, sets: &[String]) -> anyhow::Result<(Scenario, Setup)> {
     Ok((sc, setup))
 }
 
+type RowWriter<'a> = &'a dyn Fn(&mut dyn Write) -> std::io::Result<()>;
+
+/// Runs `body` with a sink for rows: into `file` (atomically, with a header) or nowhere.
+fn stream<T>(
+    file: &Option<PathBuf>,
+    columns: &[&str],
+    body: impl FnOnce(&mut dyn FnMut(RowWriter<'_>)) -> T,
+) -> anyhow::Result<T> {
+    match file {
+        None => Ok(body(&mut |_row| {})),
+        Some(path) => write_atomic(path, |w| {
+            write_header(w, columns)?;
+            let mut io_err = None;
+            let value = body(&mut |row| {
+                if io_err.is_none() {
+                    io_err = row(w).err();
+                }
+            });
+            match io_err {
+                Some(e) => Err(e.into()),
+                None => Ok(value),
+            }
+        }),
+    }
+}
+
 fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Result<i32> {
     let Some(command) = cli.command else {
         writeln!(
@@ -145,52 +187,102 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 bail!("invalid `--dt`: must be a positive number of seconds, got {dt}");
             }
             let (_, setup) = load(&scenario, &set)?;
-            if setup.rigid.trajectory.duration() / dt > 1e8 {
+            if setup.trajectory().duration() / dt > 1e8 {
                 bail!("invalid `--dt`: {dt} s gives more than 10⁸ rows");
             }
-            write_atomic(&file, |w| Ok(write_reference(w, &setup.rigid, dt)?))?;
+            match &setup {
+                Setup::Rigid(r) => write_atomic(&file, |w| Ok(write_reference(w, r, dt)?))?,
+                Setup::Euler(e) => write_atomic(&file, |w| Ok(write_euler_reference(w, e, dt)?))?,
+            };
             Ok(0)
         }
         Command::Run { scenario, set, out: file } => {
             let (sc, setup) = load(&scenario, &set)?;
             let started = std::time::Instant::now();
-            let mut sim = RigidSim::new(setup.rigid);
-            let status = match &file {
-                Some(path) => write_atomic(path, |w| {
-                    write_header(w, RUN_COLUMNS)?;
-                    let mut io_err = None;
-                    let status = sim.run(|s| {
-                        if io_err.is_none() {
-                            io_err = run_row(w, s).err();
-                        }
-                    });
-                    if let Some(e) = io_err {
-                        return Err(e.into());
+            let (status, steps, sim_time, metrics, extra) = match setup {
+                Setup::Rigid(rigid) => {
+                    let mut sim = RigidSim::new(rigid);
+                    let status = stream(&file, RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| run_row(w, s))))?;
+                    let extra = serde_json::json!({ "saturation_fraction": sim.saturation_fraction() });
+                    (status, sim.steps(), sim.time(), sim.metrics(), extra)
+                }
+                Setup::Euler(euler) => {
+                    let mut warnings = Vec::new();
+                    let mut notes = Vec::new();
+                    for (name, g) in [("torque", &euler.controller.torque), ("attitude", &euler.controller.attitude)] {
+                        let (bad, note) = proposition1(name, g);
+                        warnings.extend(bad);
+                        notes.extend(note);
                     }
-                    Ok(status)
-                })?,
-                None => sim.run(|_| {}),
+                    for w in &warnings {
+                        writeln!(err, "warning: {w}")?;
+                    }
+                    let strategy = serde_json::to_value(euler.controller.strategy)?;
+                    let mut sim = EulerSim::new(euler);
+                    let status = stream(&file, EULER_RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| euler_run_row(w, s))))?;
+                    let extra = serde_json::json!({
+                        "strategy": strategy,
+                        "proposition1_violations": warnings,
+                        "proposition1_notes": notes,
+                    });
+                    (status, sim.steps(), sim.time(), sim.metrics(), extra)
+                }
             };
             let wall_s = started.elapsed().as_secs_f64();
-            let m = sim.metrics();
             let mut summary = serde_json::json!({
                 "scenario": sc.name,
                 "status": status.name(),
-                "rmse_m": m.rmse_m,
-                "max_error_m": m.max_error_m,
-                "std_error_m": m.std_error_m,
-                "iae_m_s": m.iae_m_s,
-                "steps": sim.steps(),
-                "sim_time_s": sim.time(),
-                "saturation_fraction": sim.saturation_fraction(),
+                "rmse_m": metrics.rmse_m,
+                "max_error_m": metrics.max_error_m,
+                "std_error_m": metrics.std_error_m,
+                "iae_m_s": metrics.iae_m_s,
+                "steps": steps,
+                "sim_time_s": sim_time,
                 "wall_s": wall_s,
             });
+            if let (Some(obj), serde_json::Value::Object(more)) = (summary.as_object_mut(), extra) {
+                obj.extend(more);
+            }
             if let ExitStatus::Diverged { t, cause } = status {
                 summary["diverged_at_s"] = serde_json::json!(t);
                 summary["cause"] = serde_json::to_value(cause)?;
             }
             writeln!(out, "{summary}")?;
             Ok(if matches!(status, ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
+        }
+        Command::Plan { scenario, set, out: file } => {
+            let mut sc = scenario::load(&scenario)?;
+            for s in &set {
+                sc = overrides::apply_assignment(&sc, s)?;
+            }
+            let Some(req) = sc.plan_request()? else {
+                bail!(
+                    "scenario `{scenario}` has an analytic path, not waypoints: `plan` needs trajectory.path.kind = \"waypoints\""
+                );
+            };
+            let started = std::time::Instant::now();
+            let plan = quadflat_engine::traj::planner::plan(&req)
+                .map_err(|e| anyhow::anyhow!("invalid `trajectory.path`: {e}"))?;
+            let solve_time_s = started.elapsed().as_secs_f64();
+            let pos = &plan.trajectory.position;
+            let json = serde_json::json!({
+                "scenario": sc.name,
+                "degree": pos.degree,
+                "knots": pos.knots,
+                "control_points": pos.control_points,
+                "waypoints": req.waypoints,
+                "cost": plan.cost,
+                "cost_kind": req.cost,
+                "solver": plan.solver,
+                "status": "solved",
+                "iterations": plan.iterations,
+                "max_waypoint_error_m": plan.max_waypoint_error,
+                "solve_time_s": solve_time_s,
+                "z4": { "knots": plan.trajectory.z4.knots, "control_points": plan.trajectory.z4.control_points.iter().map(|c| c[0]).collect::<Vec<_>>() },
+            });
+            let text = serde_json::to_string_pretty(&json)?;
+            write_atomic(&file, |w| Ok(writeln!(w, "{text}")?))?;
+            Ok(0)
         }
         Command::Identify { scenario, set, params, max_runs, progress } => {
             let mut parsed = Vec::new();
@@ -210,8 +302,9 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 bail!("invalid `--max-runs`: needs at least {} runs for the initial simplex", parsed.len() + 1);
             }
             let (sc, setup) = load(&scenario, &set)?;
+            let rigid = setup.rigid().context("identify")?;
             let opts = IdentOptions { params: parsed, max_runs, ..IdentOptions::default() };
-            let res = identify_drag(&setup.rigid, &opts, |p| {
+            let res = identify_drag(rigid, &opts, |p| {
                 if progress {
                     let _ = writeln!(
                         err,

@@ -2,8 +2,10 @@
 //! atomic file output: write to a temporary file beside the target, rename on success.
 
 use quadflat_engine::flat::FlatOutput;
+use quadflat_engine::flat::euler::euler_map;
 use quadflat_engine::flat::rigid_drag::{AxisHint, RigidFlatState, flat_map, rotor_inputs};
 use quadflat_engine::math::Real;
+use quadflat_engine::sim::euler::{EulerSample, EulerSetup, euler_rates};
 use quadflat_engine::sim::rigid::{RigidSample, RigidSetup};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -253,6 +255,199 @@ pub fn run_row(w: &mut dyn Write, s: &RigidSample) -> std::io::Result<()> {
             s.rotor_cmd[2],
             s.rotor_cmd[3],
             if s.saturated { 1.0 } else { 0.0 },
+        ],
+    )
+}
+
+/// Columns of the Euler model's reference CSV.
+pub const EULER_REFERENCE_COLUMNS: &[&str] = &[
+    "t",
+    "px",
+    "py",
+    "pz",
+    "vx",
+    "vy",
+    "vz",
+    "ax",
+    "ay",
+    "az",
+    "jx",
+    "jy",
+    "jz",
+    "sx",
+    "sy",
+    "sz",
+    "z4",
+    "roll",
+    "pitch",
+    "yaw",
+    "roll_rate",
+    "pitch_rate",
+    "yaw_rate",
+    "roll_acc",
+    "pitch_acc",
+    "yaw_acc",
+    "wx",
+    "wy",
+    "wz",
+    "thrust_n",
+    "tau_roll",
+    "tau_pitch",
+    "tau_yaw",
+    "rotor_speed_0",
+    "rotor_speed_1",
+    "rotor_speed_2",
+    "rotor_speed_3",
+    "feasible",
+];
+
+/// Streams the Euler model's reference (eqs. 28–33) sampled every `dt` seconds.
+pub fn write_euler_reference(w: &mut dyn Write, setup: &EulerSetup, dt: Real) -> std::io::Result<usize> {
+    write_header(w, EULER_REFERENCE_COLUMNS)?;
+    let duration = setup.trajectory.duration();
+    let n = libm::floor(duration / dt + 1e-9) as u64;
+    let p = &setup.params;
+    for k in 0..=n {
+        let t = k as Real * dt;
+        let f = setup.trajectory.eval(t);
+        let Some(m) = euler_map(&setup.controller.model, &f) else {
+            return Err(std::io::Error::other(format!("the flatness map is undefined at t = {t} s (zero thrust)")));
+        };
+        let (speeds, clipped) = p.speeds_for(m.thrust_n, &m.torque);
+        write_row(
+            w,
+            &[
+                t,
+                f.pos.x,
+                f.pos.y,
+                f.pos.z,
+                f.vel.x,
+                f.vel.y,
+                f.vel.z,
+                f.acc.x,
+                f.acc.y,
+                f.acc.z,
+                f.jerk.x,
+                f.jerk.y,
+                f.jerk.z,
+                f.snap.x,
+                f.snap.y,
+                f.snap.z,
+                libm::tan(0.5 * f.yaw),
+                m.eta.x,
+                m.eta.y,
+                m.eta.z,
+                m.eta_dot.x,
+                m.eta_dot.y,
+                m.eta_dot.z,
+                m.eta_ddot.x,
+                m.eta_ddot.y,
+                m.eta_ddot.z,
+                m.rates.x,
+                m.rates.y,
+                m.rates.z,
+                m.thrust_n,
+                m.torque.x,
+                m.torque.y,
+                m.torque.z,
+                speeds[0],
+                speeds[1],
+                speeds[2],
+                speeds[3],
+                if clipped { 0.0 } else { 1.0 },
+            ],
+        )?;
+    }
+    Ok(n as usize + 1)
+}
+
+/// Columns of the Euler model's run CSV.
+pub const EULER_RUN_COLUMNS: &[&str] = &[
+    "t",
+    "px",
+    "py",
+    "pz",
+    "vx",
+    "vy",
+    "vz",
+    "roll",
+    "pitch",
+    "yaw",
+    "roll_rate",
+    "pitch_rate",
+    "yaw_rate",
+    "wx",
+    "wy",
+    "wz",
+    "px_ref",
+    "py_ref",
+    "pz_ref",
+    "vx_ref",
+    "vy_ref",
+    "vz_ref",
+    "roll_ref",
+    "pitch_ref",
+    "yaw_ref",
+    "error_m",
+    "thrust_n",
+    "tau_roll",
+    "tau_pitch",
+    "tau_yaw",
+    "rotor_speed_0",
+    "rotor_speed_1",
+    "rotor_speed_2",
+    "rotor_speed_3",
+    "wind_x",
+    "wind_y",
+    "wind_z",
+];
+
+/// One Euler run row.
+pub fn euler_run_row(w: &mut dyn Write, s: &EulerSample) -> std::io::Result<()> {
+    let x = &s.state;
+    let r = &s.reference;
+    let c = &s.command;
+    let ed = euler_rates(x);
+    write_row(
+        w,
+        &[
+            s.t,
+            x.pos.x,
+            x.pos.y,
+            x.pos.z,
+            x.vel.x,
+            x.vel.y,
+            x.vel.z,
+            x.eta.x,
+            x.eta.y,
+            x.eta.z,
+            ed.x,
+            ed.y,
+            ed.z,
+            x.rates.x,
+            x.rates.y,
+            x.rates.z,
+            r.pos.x,
+            r.pos.y,
+            r.pos.z,
+            r.vel.x,
+            r.vel.y,
+            r.vel.z,
+            c.eta_ref.x,
+            c.eta_ref.y,
+            c.eta_ref.z,
+            (x.pos - r.pos).norm(),
+            c.thrust_n,
+            c.torque.x,
+            c.torque.y,
+            c.torque.z,
+            s.rotor_speeds[0],
+            s.rotor_speeds[1],
+            s.rotor_speeds[2],
+            s.rotor_speeds[3],
+            s.wind.x,
+            s.wind.y,
+            s.wind.z,
         ],
     )
 }

@@ -9,10 +9,10 @@ use quadflat_engine::scenario::presets;
 use std::hint::black_box;
 
 fn map(c: &mut Criterion) {
-    let Ok(setup) = presets::faessler_lemniscate().validate() else { return };
-    let traj = setup.rigid.trajectory.clone();
+    let Ok(setup) = presets::faessler_lemniscate().validate().and_then(|s| s.into_rigid()) else { return };
+    let traj = setup.trajectory.clone();
     let points: Vec<FlatOutput> = (0..1000).map(|k| traj.eval(3.0 + k as f64 * 0.013)).collect();
-    let model = setup.rigid.controller.model.clone();
+    let model = setup.controller.model.clone();
     let hint = AxisHint::default();
     let mut group = c.benchmark_group("flat_map");
     group.throughput(Throughput::Elements(points.len() as u64));

@@ -11,12 +11,12 @@ fn closed_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("closed_loop");
     for name in ["faessler-circle", "faessler-lemniscate"] {
         let s = presets::get(name).and_then(|s| overrides::apply(&s, "sim.duration", "2.0"));
-        let Ok(setup) = s.and_then(|s| s.validate()) else { return };
-        let steps = RigidSim::new(setup.rigid.clone()).total_steps();
+        let Ok(setup) = s.and_then(|s| s.validate()).and_then(|s| s.into_rigid()) else { return };
+        let steps = RigidSim::new(setup.clone()).total_steps();
         group.throughput(Throughput::Elements(steps));
         group.bench_function(name, |b| {
             b.iter(|| {
-                let mut sim = RigidSim::new(black_box(setup.rigid.clone()));
+                let mut sim = RigidSim::new(black_box(setup.clone()));
                 black_box(sim.run(|_| {}));
                 black_box(sim.metrics())
             })

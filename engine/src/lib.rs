@@ -20,7 +20,7 @@
 //! let scenario = presets::faessler_circle();
 //! let scenario = overrides::apply(&scenario, "sim.duration", "3.0").unwrap();
 //! let setup = scenario.validate().unwrap();
-//! let mut sim = RigidSim::new(setup.rigid);
+//! let mut sim = RigidSim::new(setup.into_rigid().unwrap());
 //! let mut samples = 0;
 //! assert_eq!(sim.run(|_sample| samples += 1), ExitStatus::Completed);
 //! assert_eq!(samples, 301); // 100 Hz log, both ends included

@@ -13,7 +13,7 @@ fn recovers_dx_dy_on_the_circle_from_zero() {
     let s = overrides::apply(&s, "sim.duration", &two_loops.to_string()).unwrap();
     let setup = s.validate().unwrap();
     let mut reports = 0;
-    let res = identify_drag(&setup.rigid, &IdentOptions::default(), |p| {
+    let res = identify_drag(setup.rigid().unwrap(), &IdentOptions::default(), |p| {
         reports += 1;
         assert!(p.runs <= 150);
         true
@@ -30,7 +30,7 @@ fn recovers_dx_dy_on_the_circle_from_zero() {
 fn cancelling_stops_after_the_current_run() {
     let s = overrides::apply(&presets::faessler_circle(), "sim.duration", "3").unwrap();
     let setup = s.validate().unwrap();
-    let res = identify_drag(&setup.rigid, &IdentOptions::default(), |p| p.runs < 5);
+    let res = identify_drag(setup.rigid().unwrap(), &IdentOptions::default(), |p| p.runs < 5);
     assert!(res.cancelled);
     assert_eq!(res.runs, 5);
 }

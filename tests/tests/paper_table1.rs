@@ -7,7 +7,7 @@ use quadflat_engine::sim::{ExitStatus, Metrics, RigidSim};
 
 fn fly(s: &Scenario, compensate: bool) -> Metrics {
     let s = overrides::apply(s, "controller.drag_compensation", &compensate.to_string()).unwrap();
-    let mut sim = RigidSim::new(s.validate().unwrap().rigid);
+    let mut sim = RigidSim::new(s.validate().unwrap().into_rigid().unwrap());
     assert_eq!(sim.run(|_| {}), ExitStatus::Completed, "{}", s.name);
     sim.metrics()
 }

@@ -1,5 +1,6 @@
 //! Controllers.
 
 pub mod cascaded;
+pub mod nguyen;
 
 pub use cascaded::{CascadedController, CascadedGains, HighLevelCommand};

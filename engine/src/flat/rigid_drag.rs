@@ -92,7 +92,7 @@ pub struct RigidFlatState {
 /// use quadflat_engine::scenario::presets;
 ///
 /// let setup = presets::faessler_circle().validate().unwrap();
-/// let model = &setup.rigid.plant.params;
+/// let model = &setup.rigid().unwrap().plant.params;
 /// // Hovering: level attitude, thrust = g, no rates.
 /// let m = flat_map(model, &FlatOutput::hover(Vec3::new(0.0, 0.0, 1.0), 0.0), &AxisHint::default());
 /// assert!((m.thrust - 9.81).abs() < 1e-12);

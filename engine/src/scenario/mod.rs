@@ -7,13 +7,20 @@
 pub mod overrides;
 pub mod presets;
 
+use crate::control::nguyen::{NguyenController, Pid3, Strategy};
 use crate::control::{CascadedController, CascadedGains};
+use crate::flat::euler::EulerMapParams;
 use crate::math::{Mat3, Real, Vec3};
+use crate::model::euler_quad::{Aero, EulerParams};
 use crate::model::rigid_drag::RigidDragPlant;
+use crate::model::wind::{Gust, WindField};
 use crate::model::{Mixer, RigidDragParams, RotorParams};
+use crate::sim::euler::{EulerSetup, EulerSimConfig};
 use crate::sim::rigid::RigidSetup;
 use crate::sim::{ActuationMode, Limits, NoiseLevels, SimConfig};
 use crate::traj::ShapeTrajectory;
+use crate::traj::Trajectory;
+use crate::traj::planner::{PlanBounds, PlanCost, PlanRequest, Waypoint};
 use crate::traj::{Circle, Hover, Lemniscate, PhaseProfile, Shape, YawProfile};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -65,8 +72,11 @@ fn invalid(field: impl Into<String>, message: impl Into<String>) -> ScenarioErro
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModelKind {
-    /// Rigid body with linear rotor drag (Faessler 2018).
+    /// Rigid body with linear rotor drag (Faessler 2018), flown by the cascaded controller.
     RigidDrag,
+    /// ZYX Euler-angle quadcopter with wind drag (Nguyen, Prodan, Lefèvre), flown by one of
+    /// the three flatness-based strategies.
+    EulerQuad,
 }
 
 /// A whole run: vehicle, reference, controller, timing.
@@ -86,8 +96,107 @@ pub struct Scenario {
     pub trajectory: TrajectorySpec,
     /// The controller and the model it believes in.
     pub controller: ControllerSpec,
+    /// Wind (Euler model). Absent: no perturbation force at all (the paper's nominal case).
+    #[serde(default)]
+    pub wind: Option<WindSpec>,
     /// Timing, delay, noise and limits.
     pub sim: SimSpec,
+}
+
+/// Wind from a compass direction with gusts and turbulence, capped in speed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindSpec {
+    /// Mean wind speed, m/s.
+    pub speed: Real,
+    /// Direction the wind comes from, degrees clockwise from north (45: north-east).
+    pub from_deg: Real,
+    /// 1 − cos gusts along the same direction.
+    #[serde(default)]
+    pub gusts: Vec<GustSpec>,
+    /// Turbulence standard deviation per horizontal axis, m/s (vertical: half).
+    #[serde(default)]
+    pub turbulence: Real,
+    /// Turbulence correlation time, s.
+    #[serde(default = "default_correlation")]
+    pub correlation_time: Real,
+    /// Largest wind speed, m/s (paper: 25 km/h).
+    pub max_speed: Real,
+}
+
+fn default_correlation() -> Real {
+    1.0
+}
+
+/// One gust.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GustSpec {
+    /// Start, s.
+    pub start: Real,
+    /// Length, s.
+    pub duration: Real,
+    /// Peak speed added to the mean, m/s.
+    pub speed: Real,
+}
+
+/// Airframe drag (12)–(13) of the Euler model.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroSpec {
+    /// Drag coefficient C_D.
+    pub cd: Real,
+    /// Air density ρ, kg/m³.
+    pub rho: Real,
+    /// Projected areas (A_x, A_y, A_z), m².
+    pub area: [Real; 3],
+}
+
+impl Default for AeroSpec {
+    fn default() -> Self {
+        Self { cd: 1.0, rho: 1.225, area: [0.0; 3] }
+    }
+}
+
+/// Diagonal PID gains.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PidSpec {
+    /// K_p.
+    pub kp: [Real; 3],
+    /// K_d.
+    pub kd: [Real; 3],
+    /// K_i.
+    pub ki: [Real; 3],
+}
+
+impl PidSpec {
+    fn pid(&self) -> Pid3 {
+        Pid3 { kp: Vec3::from(self.kp), kd: Vec3::from(self.kd), ki: Vec3::from(self.ki) }
+    }
+    fn from_pid(p: &Pid3) -> Self {
+        Self { kp: p.kp.into(), kd: p.kd.into(), ki: p.ki.into() }
+    }
+}
+
+fn default_torque_gains() -> PidSpec {
+    PidSpec::from_pid(&Pid3::table1_torque())
+}
+fn default_attitude_gains() -> PidSpec {
+    PidSpec::from_pid(&Pid3::table1_attitude())
+}
+fn default_strategy() -> Strategy {
+    Strategy::Combined
+}
+
+/// One heading waypoint.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct YawWaypoint {
+    /// Time, s.
+    pub t: Real,
+    /// Heading, rad.
+    pub yaw: Real,
 }
 
 /// Drag coefficients of (2) and (5).
@@ -123,6 +232,9 @@ pub struct RotorSpec {
     /// Rotor inertia for τ_g, kg·m² (0: none).
     #[serde(default)]
     pub rotor_inertia: Real,
+    /// Rotor angular-acceleration bound, rad/s² (Euler model; absent: none).
+    #[serde(default)]
+    pub accel_max: Option<Real>,
 }
 
 /// The true vehicle.
@@ -144,8 +256,12 @@ pub struct VehicleSpec {
     /// Gravity, m/s².
     #[serde(default = "default_gravity")]
     pub gravity: Real,
-    /// Rotors.
+    /// Rotors. The Euler model reads arm_length as L, thrust_coeff as K_T, torque_coeff
+    /// as b, in plus configuration; the rigid model uses an X layout.
     pub rotors: RotorSpec,
+    /// Airframe drag under wind (Euler model).
+    #[serde(default)]
+    pub aero: AeroSpec,
 }
 
 fn default_gravity() -> Real {
@@ -190,10 +306,30 @@ pub enum PathSpec {
         #[serde(default)]
         ramp_time: Option<Real>,
     },
+    /// A B-spline planned through waypoints (Nguyen eq. 24–25).
+    Waypoints {
+        /// Waypoints with increasing times; the first and last fix the interval.
+        waypoints: Vec<Waypoint>,
+        /// Number of control points.
+        control_points: usize,
+        /// Polynomial degree (the paper's order d = 6 is degree 5).
+        degree: usize,
+        /// `length`, `acceleration`, `jerk` or `snap`.
+        cost: PlanCost,
+        /// Zero velocity and acceleration at the start.
+        #[serde(default)]
+        rest_start: bool,
+        /// Zero velocity and acceleration at the end.
+        #[serde(default)]
+        rest_end: bool,
+        /// Optional bounds (convex hull of the control points).
+        #[serde(default)]
+        bounds: PlanBounds,
+    },
 }
 
 /// The heading reference.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum YawSpec {
     /// Constant heading, rad.
@@ -218,6 +354,12 @@ pub enum YawSpec {
         rate: Real,
         /// s.
         start_time: Real,
+    },
+    /// Heading waypoints for the z₄ = tan(ψ/2) curve of a waypoint plan (minimum jerk,
+    /// at rest at both ends).
+    Waypoints {
+        /// The waypoints.
+        waypoints: Vec<YawWaypoint>,
     },
 }
 
@@ -258,6 +400,15 @@ pub struct ControllerSpec {
     pub k_rate: [Real; 3],
     /// Predict the delayed state forward with the issued commands.
     pub latency_compensation: bool,
+    /// Euler model: `flat_angle`, `flat_position` or `combined` (Nguyen Sec. 4.4–4.6).
+    #[serde(default = "default_strategy")]
+    pub strategy: Strategy,
+    /// Euler model: torque controller gains (Table 1: K_p 225, K_d 30, K_i 0).
+    #[serde(default = "default_torque_gains")]
+    pub torque_gains: PidSpec,
+    /// Euler model: attitude controller gains (Table 1).
+    #[serde(default = "default_attitude_gains")]
+    pub attitude_gains: PidSpec,
 }
 
 /// Sensor noise (standard deviations).
@@ -334,11 +485,52 @@ pub struct SimSpec {
 
 /// A validated scenario: typed, ready to simulate.
 #[derive(Clone, Debug)]
-pub struct Setup {
-    /// The scenario's name.
-    pub name: String,
-    /// The rigid-drag run.
-    pub rigid: RigidSetup,
+#[expect(clippy::large_enum_variant, reason = "built once per run; boxing would only add indirection")]
+pub enum Setup {
+    /// A rigid-drag run.
+    Rigid(RigidSetup),
+    /// An Euler-model run.
+    Euler(EulerSetup),
+}
+
+impl Setup {
+    /// The rigid-drag setup, or an error naming the model the scenario flies.
+    pub fn rigid(&self) -> Result<&RigidSetup, ScenarioError> {
+        match self {
+            Setup::Rigid(r) => Ok(r),
+            Setup::Euler(_) => {
+                Err(invalid("model", "this needs the `rigid_drag` model; the scenario flies `euler_quad`"))
+            }
+        }
+    }
+
+    /// The rigid-drag setup by value.
+    pub fn into_rigid(self) -> Result<RigidSetup, ScenarioError> {
+        match self {
+            Setup::Rigid(r) => Ok(r),
+            Setup::Euler(_) => {
+                Err(invalid("model", "this needs the `rigid_drag` model; the scenario flies `euler_quad`"))
+            }
+        }
+    }
+
+    /// The Euler setup by value.
+    pub fn into_euler(self) -> Result<EulerSetup, ScenarioError> {
+        match self {
+            Setup::Euler(e) => Ok(e),
+            Setup::Rigid(_) => {
+                Err(invalid("model", "this needs the `euler_quad` model; the scenario flies `rigid_drag`"))
+            }
+        }
+    }
+
+    /// The reference trajectory.
+    pub fn trajectory(&self) -> &Arc<dyn Trajectory> {
+        match self {
+            Setup::Rigid(r) => &r.trajectory,
+            Setup::Euler(e) => &e.trajectory,
+        }
+    }
 }
 
 impl Scenario {
@@ -411,6 +603,14 @@ impl Scenario {
         }
 
         let trajectory = self.trajectory_validated()?;
+        if let Some(a) = v.rotors.accel_max {
+            positive("vehicle.rotors.accel_max", a)?;
+        }
+        non_negative("vehicle.aero.cd", v.aero.cd)?;
+        non_negative("vehicle.aero.rho", v.aero.rho)?;
+        for (i, x) in v.aero.area.iter().enumerate() {
+            non_negative(&format!("vehicle.aero.area[{i}]"), *x)?;
+        }
 
         let c = &self.controller;
         drag_ok("controller.drag", &c.drag)?;
@@ -526,22 +726,148 @@ impl Scenario {
                 ActuationSpec::Ideal => ActuationMode::Ideal,
             },
         };
-        Ok(Setup {
-            name: self.name.clone(),
-            rigid: RigidSetup {
-                plant,
-                mixer,
-                controller: CascadedController::new(gains, model),
-                trajectory: Arc::new(trajectory),
-                sim,
-            },
-        })
+        if self.model == ModelKind::EulerQuad {
+            return self.euler_setup(trajectory, &sim);
+        }
+        if self.wind.is_some() {
+            return Err(invalid("wind", "wind acts on the `euler_quad` model only"));
+        }
+        Ok(Setup::Rigid(RigidSetup {
+            plant,
+            mixer,
+            controller: CascadedController::new(gains, model),
+            trajectory,
+            sim,
+        }))
     }
 
-    /// The reference as a typed trajectory, with its fields checked.
-    pub fn trajectory_validated(&self) -> Result<ShapeTrajectory, ScenarioError> {
+    fn euler_setup(&self, trajectory: Arc<dyn Trajectory>, sim: &SimConfig) -> Result<Setup, ScenarioError> {
+        let v = &self.vehicle;
+        let s = &self.sim;
+        let ratio = 1.0 / (s.physics_dt * s.high_level_hz);
+        let every = libm::round(ratio);
+        if every < 1.0 || (ratio - every).abs() > 1e-6 * ratio {
+            return Err(invalid(
+                "sim.high_level_hz",
+                format!(
+                    "the Euler controller rate must divide the physics rate {} Hz by an integer, got {} Hz",
+                    1.0 / s.physics_dt,
+                    s.high_level_hz
+                ),
+            ));
+        }
+        let c = &self.controller;
+        for (name, g) in
+            [("controller.torque_gains", &c.torque_gains), ("controller.attitude_gains", &c.attitude_gains)]
+        {
+            for (k, arr) in [("kp", &g.kp), ("kd", &g.kd), ("ki", &g.ki)] {
+                for (i, x) in arr.iter().enumerate() {
+                    finite(&format!("{name}.{k}[{i}]"), *x)?;
+                }
+            }
+        }
+        let wind = match &self.wind {
+            None => WindField::calm(),
+            Some(w) => {
+                non_negative("wind.speed", w.speed)?;
+                finite("wind.from_deg", w.from_deg)?;
+                non_negative("wind.turbulence", w.turbulence)?;
+                positive("wind.correlation_time", w.correlation_time)?;
+                non_negative("wind.max_speed", w.max_speed)?;
+                // Blowing from `from_deg` (clockwise from north) towards the opposite side.
+                let a = w.from_deg.to_radians();
+                let (sa, ca) = libm::sincos(a);
+                let dir = -Vec3::new(sa, ca, 0.0);
+                let mut gusts = Vec::new();
+                for (i, g) in w.gusts.iter().enumerate() {
+                    finite(&format!("wind.gusts[{i}].start"), g.start)?;
+                    positive(&format!("wind.gusts[{i}].duration"), g.duration)?;
+                    finite(&format!("wind.gusts[{i}].speed"), g.speed)?;
+                    gusts.push(Gust { start: g.start, duration: g.duration, peak: dir * g.speed });
+                }
+                WindField::new(dir * w.speed, gusts, w.turbulence, w.correlation_time, s.duration, s.seed, w.max_speed)
+            }
+        };
+        let inertia = Vec3::from(v.inertia);
+        let area = if self.wind.is_some() { Vec3::from(v.aero.area) } else { Vec3::zeros() };
+        let params = EulerParams {
+            mass: v.mass,
+            inertia,
+            gravity: v.gravity,
+            arm: v.rotors.arm_length,
+            k_t: v.rotors.thrust_coeff,
+            b: v.rotors.torque_coeff,
+            speed_max: v.rotors.speed_max,
+            accel_max: v.rotors.accel_max.unwrap_or(Real::INFINITY),
+            aero: Aero { cd: v.aero.cd, rho: v.aero.rho, area },
+        };
+        let model = EulerMapParams { mass: v.mass, inertia, gravity: v.gravity };
+        let controller = NguyenController::new(c.strategy, c.torque_gains.pid(), c.attitude_gains.pid(), model);
+        Ok(Setup::Euler(EulerSetup {
+            params,
+            controller,
+            trajectory,
+            wind,
+            sim: EulerSimConfig {
+                duration: s.duration,
+                physics_dt: s.physics_dt,
+                control_every: every as u64,
+                log_every: sim.log_every,
+                limits: sim.limits,
+                actuation: sim.actuation,
+            },
+        }))
+    }
+
+    /// The planning problem of a waypoint path, or `None` for analytic shapes.
+    pub fn plan_request(&self) -> Result<Option<PlanRequest>, ScenarioError> {
+        let PathSpec::Waypoints { waypoints, control_points, degree, cost, rest_start, rest_end, bounds } =
+            &self.trajectory.path
+        else {
+            return Ok(None);
+        };
+        let yaw = match &self.trajectory.yaw {
+            YawSpec::Constant { yaw } => {
+                finite("trajectory.yaw.yaw", *yaw)?;
+                match (waypoints.first(), waypoints.last()) {
+                    (Some(a), Some(b)) if *yaw != 0.0 => vec![(a.t, *yaw), (b.t, *yaw)],
+                    _ => Vec::new(),
+                }
+            }
+            YawSpec::Waypoints { waypoints } => waypoints.iter().map(|w| (w.t, w.yaw)).collect(),
+            _ => {
+                return Err(invalid(
+                    "trajectory.yaw",
+                    "a waypoint path takes a `constant` or `waypoints` yaw (the z₄ = tan(ψ/2) curve)",
+                ));
+            }
+        };
+        Ok(Some(PlanRequest {
+            waypoints: waypoints.clone(),
+            control_points: *control_points,
+            degree: *degree,
+            cost: *cost,
+            rest_start: *rest_start,
+            rest_end: *rest_end,
+            bounds: *bounds,
+            yaw,
+        }))
+    }
+
+    /// Plans a waypoint path; errors name the waypoint or bound at fault.
+    pub fn plan(&self) -> Result<Option<crate::traj::planner::Plan>, ScenarioError> {
+        let Some(req) = self.plan_request()? else { return Ok(None) };
+        crate::traj::planner::plan(&req).map(Some).map_err(|e| invalid("trajectory.path", e.to_string()))
+    }
+
+    /// The reference as a typed trajectory, with its fields checked (planned for a
+    /// waypoint path; past its last waypoint a plan holds its end values).
+    pub fn trajectory_validated(&self) -> Result<Arc<dyn Trajectory>, ScenarioError> {
         let duration = self.sim.duration;
         positive("sim.duration", duration)?;
+        if let Some(plan) = self.plan()? {
+            return Ok(Arc::new(plan.trajectory));
+        }
         let smooth = |start: Real, ramp: Option<Real>, rate: Real| -> Result<PhaseProfile, ScenarioError> {
             positive("trajectory.path.start_time", start)?;
             Ok(match ramp {
@@ -570,8 +896,9 @@ impl Scenario {
                 positive("trajectory.path.rate", rate)?;
                 (Shape::Lemniscate(Lemniscate { center: Vec3::from(center), a }), smooth(start_time, ramp_time, rate)?)
             }
+            PathSpec::Waypoints { .. } => unreachable_plan()?,
         };
-        let yaw = match self.trajectory.yaw {
+        let yaw = match self.trajectory.yaw.clone() {
             YawSpec::Constant { yaw } => {
                 finite("trajectory.yaw.yaw", yaw)?;
                 YawProfile::Constant(yaw)
@@ -588,9 +915,16 @@ impl Scenario {
                 positive("trajectory.yaw.start_time", start_time)?;
                 YawProfile::Spin { initial, rate, start_time }
             }
+            YawSpec::Waypoints { .. } => {
+                return Err(invalid("trajectory.yaw", "yaw waypoints need a `waypoints` path"));
+            }
         };
-        Ok(ShapeTrajectory { shape, phase, yaw, duration })
+        Ok(Arc::new(ShapeTrajectory { shape, phase, yaw, duration }))
     }
+}
+
+fn unreachable_plan() -> Result<(Shape, PhaseProfile), ScenarioError> {
+    Err(invalid("trajectory.path", "internal: waypoint paths are planned before shapes"))
 }
 
 fn finite(field: &str, x: Real) -> Result<(), ScenarioError> {

@@ -8,10 +8,12 @@
 //! [`faessler_2018_vehicle`].
 
 use super::{
-    ActuationSpec, ControllerSpec, DragSpec, LimitSpec, ModelKind, NoiseSpec, PathSpec, RotorSpec, Scenario,
-    ScenarioError, SimSpec, TrajectorySpec, VehicleSpec, YawSpec,
+    ActuationSpec, AeroSpec, ControllerSpec, DragSpec, GustSpec, LimitSpec, ModelKind, NoiseSpec, PathSpec, PidSpec,
+    RotorSpec, Scenario, ScenarioError, SimSpec, TrajectorySpec, VehicleSpec, WindSpec, YawSpec, YawWaypoint,
 };
+use crate::control::nguyen::{Pid3, Strategy};
 use crate::math::{GRAVITY, Real};
+use crate::traj::planner::{PlanBounds, PlanCost, Waypoint};
 use core::f64::consts::{PI, SQRT_2};
 
 /// One preset: name, one-line summary, constructor.
@@ -51,6 +53,21 @@ pub const PRESETS: &[Preset] = &[
         name: "faessler-lemniscate-ramp",
         summary: "Faessler 2018 Fig. 7: lemniscate a = 2 m, max speed ramped 0 → 5 m/s in 30 s",
         build: faessler_lemniscate_ramp,
+    },
+    Preset {
+        name: "faessler-waypoints",
+        summary: "The racing quadrotor with rotor drag flying a minimum-snap B-spline through 5 waypoints",
+        build: faessler_waypoints,
+    },
+    Preset {
+        name: "nguyen-waypoints",
+        summary: "Nguyen et al. Sec. 5: 5 waypoints in 10 s, 12 control points, minimum length, no wind",
+        build: nguyen_waypoints,
+    },
+    Preset {
+        name: "nguyen-waypoints-wind",
+        summary: "Nguyen et al. Table 2: the same plan with gusty wind up to 25 km/h from the north-east",
+        build: nguyen_waypoints_wind,
     },
 ];
 
@@ -99,7 +116,9 @@ pub fn faessler_2018_vehicle() -> VehicleSpec {
             speed_max: SPEED_MAX,
             time_constant: 0.02,
             rotor_inertia: 0.0,
+            accel_max: None,
         },
+        aero: AeroSpec::default(),
     }
 }
 
@@ -113,6 +132,9 @@ fn faessler_controller() -> ControllerSpec {
         k_yaw: 5.0,
         k_rate: [30.0, 30.0, 12.0],
         latency_compensation: true,
+        strategy: Strategy::Combined,
+        torque_gains: PidSpec::from_pid(&Pid3::table1_torque()),
+        attitude_gains: PidSpec::from_pid(&Pid3::table1_attitude()),
     }
 }
 
@@ -141,6 +163,7 @@ fn scenario(name: &str, description: &str, path: PathSpec, duration: Real) -> Sc
         vehicle: faessler_2018_vehicle(),
         trajectory: TrajectorySpec { path, yaw: YawSpec::Constant { yaw: 0.0 } },
         controller: faessler_controller(),
+        wind: None,
         sim: faessler_sim(duration),
     }
 }
@@ -201,6 +224,138 @@ pub fn faessler_lemniscate_ramp() -> Scenario {
         },
         31.0,
     )
+}
+
+/// A minimum-snap plan for the Faessler vehicle: five waypoints in 8 s at 1–2 m height,
+/// 16 control points, degree 5, at rest at both ends, heading turning to 90°.
+pub fn faessler_waypoints() -> Scenario {
+    let w = [
+        (0.0, [0.0, 0.0, 1.0]),
+        (2.0, [2.0, 1.0, 1.5]),
+        (4.0, [4.0, 0.0, 2.0]),
+        (6.0, [2.0, -1.5, 1.5]),
+        (8.0, [0.0, 0.0, 1.0]),
+    ];
+    let mut s = scenario(
+        "faessler-waypoints",
+        "The Faessler 2018 racing quadrotor (rotor drag, 55 Hz / 4 kHz cascade, 32 ms delay) on a minimum-snap B-spline",
+        PathSpec::Waypoints {
+            waypoints: w.iter().map(|&(t, p)| Waypoint { t, p }).collect(),
+            control_points: 16,
+            degree: 5,
+            cost: PlanCost::Snap,
+            rest_start: true,
+            rest_end: true,
+            bounds: PlanBounds::default(),
+        },
+        8.0,
+    );
+    s.trajectory.yaw = YawSpec::Waypoints {
+        waypoints: vec![YawWaypoint { t: 0.0, yaw: 0.0 }, YawWaypoint { t: 8.0, yaw: core::f64::consts::FRAC_PI_2 }],
+    };
+    s
+}
+
+/// 58,800 rpm in rad/s.
+const NGUYEN_SPEED_MAX: Real = 58_800.0 * 2.0 * PI / 60.0;
+
+/// The vehicle of Nguyen et al. Sec. 5.1, as stated (m = 0.5 kg, L = 0.225 m — not the real
+/// 27 g Crazyflie 2.0 the paper names; DESIGN.md). Chosen here: C_D = 1.0, ρ = 1.225 kg/m³,
+/// projected areas A_x = A_y = 0.015 m², A_z = 0.05 m² (a 450 mm-class frame).
+pub fn nguyen_vehicle() -> VehicleSpec {
+    VehicleSpec {
+        mass: 0.5,
+        inertia: [4.856e-3, 4.856e-3, 8.801e-3],
+        drag: DragSpec { dx: 0.0, dy: 0.0, dz: 0.0, k_h: 0.0 },
+        a_matrix: [[0.0; 3]; 3],
+        b_matrix: [[0.0; 3]; 3],
+        gravity: GRAVITY,
+        rotors: RotorSpec {
+            arm_length: 0.225,
+            thrust_coeff: 2.98e-6,
+            torque_coeff: 1.14e-7,
+            speed_min: 0.0,
+            speed_max: NGUYEN_SPEED_MAX,
+            time_constant: 0.0,
+            rotor_inertia: 0.0,
+            accel_max: Some(1000.0),
+        },
+        aero: AeroSpec { cd: 1.0, rho: 1.225, area: [0.015, 0.015, 0.05] },
+    }
+}
+
+/// The paper's plan: waypoints (0,0,5), (0.4,0.9,6), (1.4,1.2,6.5), (2,0.8,5.7), (1.5,−0.5,5)
+/// at 0, 3, 5.5, 7, 10 s; 12 control points; order 6 (degree 5); minimum length; at rest
+/// at both ends; yaw from 0 to 10° (z₄ minimum jerk, the quintic).
+pub fn nguyen_waypoints() -> Scenario {
+    let w = [
+        (0.0, [0.0, 0.0, 5.0]),
+        (3.0, [0.4, 0.9, 6.0]),
+        (5.5, [1.4, 1.2, 6.5]),
+        (7.0, [2.0, 0.8, 5.7]),
+        (10.0, [1.5, -0.5, 5.0]),
+    ];
+    Scenario {
+        name: "nguyen-waypoints".into(),
+        description:
+            "Nguyen, Prodan, Lefèvre Sec. 5: the five-waypoint B-spline plan flown by the combined strategy, no wind"
+                .into(),
+        model: ModelKind::EulerQuad,
+        vehicle: nguyen_vehicle(),
+        trajectory: TrajectorySpec {
+            path: PathSpec::Waypoints {
+                waypoints: w.iter().map(|&(t, p)| Waypoint { t, p }).collect(),
+                control_points: 12,
+                degree: 5,
+                cost: PlanCost::Length,
+                rest_start: true,
+                rest_end: true,
+                bounds: PlanBounds::default(),
+            },
+            yaw: YawSpec::Waypoints {
+                waypoints: vec![YawWaypoint { t: 0.0, yaw: 0.0 }, YawWaypoint { t: 10.0, yaw: 10f64.to_radians() }],
+            },
+        },
+        controller: ControllerSpec { strategy: Strategy::Combined, drag_compensation: false, ..faessler_controller() },
+        wind: None,
+        sim: SimSpec {
+            duration: 10.0,
+            physics_dt: 1e-3,
+            rate_loop_hz: 1000.0,
+            high_level_hz: 100.0,
+            state_delay: 0.0,
+            log_hz: 100.0,
+            seed: 1,
+            noise: NoiseSpec::default(),
+            limits: LimitSpec { max_speed: 40.0, max_body_rate: 60.0, max_distance: 100.0 },
+            actuation: ActuationSpec::Rotors,
+        },
+    }
+}
+
+/// Kilometres per hour in m/s.
+const KMH: Real = 1.0 / 3.6;
+
+/// [`nguyen_waypoints`] with wind from the north-east: 12 km/h mean, two gusts, turbulence
+/// (σ = 1 m/s, τ = 1.5 s), capped at 25 km/h.
+pub fn nguyen_waypoints_wind() -> Scenario {
+    let mut s = nguyen_waypoints();
+    s.name = "nguyen-waypoints-wind".into();
+    s.description =
+        "Nguyen, Prodan, Lefèvre Table 2: the five-waypoint plan with gusty wind up to 25 km/h from the north-east"
+            .into();
+    s.wind = Some(WindSpec {
+        speed: 12.0 * KMH,
+        from_deg: 45.0,
+        gusts: vec![
+            GustSpec { start: 2.0, duration: 3.0, speed: 13.0 * KMH },
+            GustSpec { start: 6.5, duration: 2.5, speed: 10.0 * KMH },
+        ],
+        turbulence: 1.0,
+        correlation_time: 1.5,
+        max_speed: 25.0 * KMH,
+    });
+    s
 }
 
 #[cfg(test)]

@@ -1,10 +1,12 @@
 //! Fixed-step simulation with multi-rate scheduling, divergence detection, streaming
 //! samples and metrics.
 
+pub mod euler;
 pub mod metrics;
 pub mod noise;
 pub mod rigid;
 
+pub use euler::{EulerSample, EulerSim};
 pub use metrics::{ErrorStats, Metrics};
 pub use rigid::{RigidSample, RigidSim};
 
@@ -25,6 +27,11 @@ pub enum Divergence {
     SpinLimit {
         /// Body-rate norm reached, rad/s.
         rate: Real,
+    },
+    /// Pitch neared ±90°, where the Euler angles of (2) are singular.
+    EulerSingularity {
+        /// Pitch reached, rad.
+        pitch: Real,
     },
     /// Distance from the reference exceeded the scenario's limit, m.
     DistanceLimit {
@@ -56,6 +63,7 @@ impl ExitStatus {
             Self::Diverged { cause: Divergence::SpeedLimit { .. }, .. } => "diverged_speed",
             Self::Diverged { cause: Divergence::SpinLimit { .. }, .. } => "diverged_spin",
             Self::Diverged { cause: Divergence::DistanceLimit { .. }, .. } => "diverged_distance",
+            Self::Diverged { cause: Divergence::EulerSingularity { .. }, .. } => "diverged_euler_singularity",
         }
     }
 }

@@ -1,0 +1,229 @@
+//! Closed-loop simulation of the Euler-angle quadcopter under Nguyen's strategies.
+
+use super::metrics::ErrorStats;
+use super::{ActuationMode, Divergence, ExitStatus, Limits, Metrics};
+use crate::control::nguyen::{NguyenCommand, NguyenController};
+use crate::flat::FlatOutput;
+use crate::flat::euler::{EulerFlatState, euler_map};
+use crate::math::{Real, Vec3, Vec4};
+use crate::model::euler_quad::{EulerParams, EulerState, rk4_step};
+use crate::model::wind::WindField;
+use crate::traj::Trajectory;
+use std::sync::Arc;
+
+/// Timing of an Euler run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EulerSimConfig {
+    /// Run length, s.
+    pub duration: Real,
+    /// Physics step, s.
+    pub physics_dt: Real,
+    /// The controller runs every this many physics steps (paper: 0.01 s).
+    pub control_every: u64,
+    /// A sample is emitted every this many physics steps.
+    pub log_every: u64,
+    /// Divergence limits.
+    pub limits: Limits,
+    /// Rotors (speed and acceleration bounds) or ideal actuation.
+    pub actuation: ActuationMode,
+}
+
+/// Everything an Euler run needs, validated.
+#[derive(Clone, Debug)]
+pub struct EulerSetup {
+    /// The true vehicle.
+    pub params: EulerParams,
+    /// The controller (with the model it inverts).
+    pub controller: NguyenController,
+    /// The reference.
+    pub trajectory: Arc<dyn Trajectory>,
+    /// The wind.
+    pub wind: WindField,
+    /// Timing.
+    pub sim: EulerSimConfig,
+}
+
+/// One logged instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EulerSample {
+    /// Time, s.
+    pub t: Real,
+    /// True state.
+    pub state: EulerState,
+    /// Reference flat outputs.
+    pub reference: FlatOutput,
+    /// The flat map at the reference (None where undefined).
+    pub flat: Option<EulerFlatState>,
+    /// The last command.
+    pub command: NguyenCommand,
+    /// Rotor speeds, rad/s.
+    pub rotor_speeds: Vec4,
+    /// Wind, m/s.
+    pub wind: Vec3,
+}
+
+/// A stepping Euler run.
+#[derive(Debug)]
+pub struct EulerSim {
+    setup: EulerSetup,
+    state: EulerState,
+    rotors: Vec4,
+    rotor_cmd: Vec4,
+    command: NguyenCommand,
+    step: u64,
+    total: u64,
+    errors: ErrorStats,
+    status: Option<ExitStatus>,
+}
+
+/// η̇ = W(η)⁻¹ ω.
+pub fn euler_rates(x: &EulerState) -> Vec3 {
+    let (sp, cp) = libm::sincos(x.eta.x);
+    let (st, ct) = libm::sincos(x.eta.y);
+    let w = x.rates;
+    Vec3::new(w.x + (sp * w.y + cp * w.z) * st / ct, cp * w.y - sp * w.z, (sp * w.y + cp * w.z) / ct)
+}
+
+impl EulerSim {
+    /// Starts at the reference's initial state.
+    pub fn new(setup: EulerSetup) -> Self {
+        let r0 = setup.trajectory.eval(0.0);
+        let m0 = euler_map(&setup.controller.model, &r0);
+        let (eta, rates, thrust, torque) = m0
+            .map_or((Vec3::new(0.0, 0.0, r0.yaw), Vec3::zeros(), 0.0, Vec3::zeros()), |m| {
+                (m.eta, m.rates, m.thrust_n, m.torque)
+            });
+        let state = EulerState { pos: r0.pos, vel: r0.vel, eta, rates };
+        let (rotors, _) = setup.params.speeds_for(thrust, &torque);
+        let total = libm::round(setup.sim.duration / setup.sim.physics_dt) as u64;
+        Self {
+            state,
+            rotors,
+            rotor_cmd: rotors,
+            command: NguyenCommand { thrust_n: thrust, torque, eta_ref: eta, ..NguyenCommand::default() },
+            step: 0,
+            total,
+            errors: ErrorStats::default(),
+            status: None,
+            setup,
+        }
+    }
+
+    /// The setup.
+    pub fn setup(&self) -> &EulerSetup {
+        &self.setup
+    }
+    /// Time, s.
+    pub fn time(&self) -> Real {
+        self.step as Real * self.setup.sim.physics_dt
+    }
+    /// Steps so far.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    /// Steps of the whole run.
+    pub fn total_steps(&self) -> u64 {
+        self.total
+    }
+    /// True state.
+    pub fn state(&self) -> &EulerState {
+        &self.state
+    }
+    /// Metrics over the control updates (IAE = ∫‖ξ̄ − ξ‖ dt).
+    pub fn metrics(&self) -> Metrics {
+        self.errors.metrics()
+    }
+    /// `Some` once ended.
+    pub fn status(&self) -> Option<ExitStatus> {
+        self.status
+    }
+
+    /// The current sample.
+    pub fn sample(&self) -> EulerSample {
+        let t = self.time();
+        let reference = self.setup.trajectory.eval(t);
+        EulerSample {
+            t,
+            state: self.state,
+            reference,
+            flat: euler_map(&self.setup.controller.model, &reference),
+            command: self.command,
+            rotor_speeds: self.rotors,
+            wind: self.setup.wind.at(t),
+        }
+    }
+
+    /// One physics step; the exit status once ended.
+    pub fn step(&mut self) -> Option<ExitStatus> {
+        if self.status.is_some() {
+            return self.status;
+        }
+        if self.step >= self.total {
+            self.status = Some(ExitStatus::Completed);
+            return self.status;
+        }
+        let cfg = &self.setup.sim;
+        let (dt, every, actuation) = (cfg.physics_dt, cfg.control_every, cfg.actuation);
+        let t = self.time();
+        if self.step.is_multiple_of(every) {
+            let r = self.setup.trajectory.eval(t);
+            let dt_ctrl = every as Real * dt;
+            self.errors.push((r.pos - self.state.pos).norm(), dt_ctrl);
+            if let Some(flat) = euler_map(&self.setup.controller.model, &r) {
+                let eta_dot = euler_rates(&self.state);
+                self.command = self.setup.controller.update(dt_ctrl, &self.state, &eta_dot, &r, &flat);
+            }
+            self.rotor_cmd = self.setup.params.speeds_for(self.command.thrust_n, &self.command.torque).0;
+        }
+        let p = &self.setup.params;
+        let (thrust, torque) = match actuation {
+            ActuationMode::Rotors => {
+                let dw = p.accel_max * dt;
+                for i in 0..4 {
+                    self.rotors[i] += (self.rotor_cmd[i] - self.rotors[i]).clamp(-dw, dw);
+                }
+                p.wrench(&self.rotors)
+            }
+            ActuationMode::Ideal => (self.command.thrust_n, self.command.torque),
+        };
+        self.state = rk4_step(p, &self.state, t, dt, |_| (thrust, torque), &self.setup.wind);
+        self.step += 1;
+        let lim = &self.setup.sim.limits;
+        let cause = if !self.state.is_finite() {
+            Some(Divergence::NonFinite)
+        } else if self.state.eta.y.abs() > 85f64.to_radians() {
+            Some(Divergence::EulerSingularity { pitch: self.state.eta.y })
+        } else if self.state.vel.norm() > lim.max_speed {
+            Some(Divergence::SpeedLimit { speed: self.state.vel.norm() })
+        } else if self.state.rates.norm() > lim.max_body_rate {
+            Some(Divergence::SpinLimit { rate: self.state.rates.norm() })
+        } else {
+            let d = (self.state.pos - self.setup.trajectory.eval(self.time()).pos).norm();
+            (d > lim.max_distance && self.step.is_multiple_of(every))
+                .then_some(Divergence::DistanceLimit { distance: d })
+        };
+        if let Some(cause) = cause {
+            self.status = Some(ExitStatus::Diverged { t: self.time(), cause });
+        } else if self.step >= self.total {
+            self.status = Some(ExitStatus::Completed);
+        }
+        self.status
+    }
+
+    /// Runs to the end, handing every `log_every`-th sample (and the first and last) to `sink`.
+    pub fn run(&mut self, mut sink: impl FnMut(&EulerSample)) -> ExitStatus {
+        let log_every = self.setup.sim.log_every.max(1);
+        if self.step == 0 {
+            sink(&self.sample());
+        }
+        loop {
+            let status = self.step();
+            if self.step.is_multiple_of(log_every) || status.is_some() {
+                sink(&self.sample());
+            }
+            if let Some(s) = status {
+                return s;
+            }
+        }
+    }
+}
