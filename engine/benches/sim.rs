@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quadflat_engine::scenario::{overrides, presets};
-use quadflat_engine::sim::RigidSim;
+use quadflat_engine::sim::{EulerSim, RigidSim};
 use std::hint::black_box;
 
 fn closed_loop(c: &mut Criterion) {
@@ -25,5 +25,24 @@ fn closed_loop(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop);
+/// Euler model (target ≥ 2 M steps/s): RK4 at 1 kHz with wind drag and seeded turbulence,
+/// rotor acceleration bounds, the combined strategy at 100 Hz with the flatness map.
+fn euler_closed_loop(c: &mut Criterion) {
+    let mut group = c.benchmark_group("euler_closed_loop");
+    for name in ["nguyen-waypoints", "nguyen-waypoints-wind"] {
+        let Ok(setup) = presets::get(name).and_then(|s| s.validate()).and_then(|s| s.into_euler()) else { return };
+        let steps = EulerSim::new(setup.clone()).total_steps();
+        group.throughput(Throughput::Elements(steps));
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim = EulerSim::new(black_box(setup.clone()));
+                black_box(sim.run(|_| {}));
+                black_box(sim.metrics())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop, euler_closed_loop);
 criterion_main!(benches);

@@ -3,7 +3,6 @@
 //! drag (12)–(13), rotation I ω̇ + ω × Iω = τ (27; eq. 11's ω̇ × (Iω̇) is a typo).
 
 use super::wind::WindField;
-use crate::flat::euler::rotation;
 use crate::math::{Real, Vec3, Vec4};
 
 /// Aerodynamic drag of the airframe (12)–(13).
@@ -111,16 +110,30 @@ impl EulerState {
 
 /// Time derivative of the state for thrust `t` (N), torques `tau` (N·m) and wind `wind`.
 pub fn deriv(p: &EulerParams, x: &EulerState, t: Real, tau: &Vec3, wind: &Vec3) -> EulerState {
-    let r = rotation(&x.eta);
-    let mut acc = r.column(2) * (t / p.mass) - Vec3::new(0.0, 0.0, p.gravity);
-    if p.aero.area != Vec3::zeros() {
-        acc += p.drag_force(&r, &x.vel, wind) / p.mass;
-    }
     let (sp, cp) = libm::sincos(x.eta.x);
     let (st, ct) = libm::sincos(x.eta.y);
+    let (ss, cs) = libm::sincos(x.eta.z);
+    // z_B of R = R_z(ψ) R_y(θ) R_x(φ), eq. (1).
+    let z_b = Vec3::new(cp * st * cs + sp * ss, cp * st * ss - sp * cs, cp * ct);
+    let mut acc = z_b * (t / p.mass) - Vec3::new(0.0, 0.0, p.gravity);
+    if p.aero.area != Vec3::zeros() {
+        let r = crate::math::Mat3::new(
+            ct * cs,
+            sp * st * cs - cp * ss,
+            z_b.x,
+            ct * ss,
+            sp * st * ss + cp * cs,
+            z_b.y,
+            -st,
+            sp * ct,
+            z_b.z,
+        );
+        acc += p.drag_force(&r, &x.vel, wind) / p.mass;
+    }
     let w = x.rates;
     // η̇ = W⁻¹ ω (singular at θ = ±π/2: the simulation stops before).
-    let eta_dot = Vec3::new(w.x + (sp * w.y + cp * w.z) * st / ct, cp * w.y - sp * w.z, (sp * w.y + cp * w.z) / ct);
+    let q = (sp * w.y + cp * w.z) / ct;
+    let eta_dot = Vec3::new(w.x + q * st, cp * w.y - sp * w.z, q);
     let i = p.inertia;
     let w_dot = (tau - w.cross(&i.component_mul(&w))).component_div(&i);
     EulerState { pos: x.vel, vel: acc, eta: eta_dot, rates: w_dot }
@@ -139,14 +152,13 @@ pub fn rk4_step(
     mut input: impl FnMut(Real) -> (Real, Vec3),
     wind: &WindField,
 ) -> EulerState {
-    let mut f = |s: Real, y: &EulerState| {
-        let (t, tau) = input(s);
-        deriv(p, y, t, &tau, &wind.at(s))
-    };
-    let k1 = f(t0, x);
-    let k2 = f(t0 + 0.5 * h, &axpy(x, &k1, 0.5 * h));
-    let k3 = f(t0 + 0.5 * h, &axpy(x, &k2, 0.5 * h));
-    let k4 = f(t0 + h, &axpy(x, &k3, h));
+    // Stages 2 and 3 share their time: the wind and inputs are evaluated three times.
+    let (w0, wm, w1) = (wind.at(t0), wind.at(t0 + 0.5 * h), wind.at(t0 + h));
+    let (u0, um, u1) = (input(t0), input(t0 + 0.5 * h), input(t0 + h));
+    let k1 = deriv(p, x, u0.0, &u0.1, &w0);
+    let k2 = deriv(p, &axpy(x, &k1, 0.5 * h), um.0, &um.1, &wm);
+    let k3 = deriv(p, &axpy(x, &k2, 0.5 * h), um.0, &um.1, &wm);
+    let k4 = deriv(p, &axpy(x, &k3, h), u1.0, &u1.1, &w1);
     let s = h / 6.0;
     EulerState {
         pos: x.pos + (k1.pos + (k2.pos + k3.pos) * 2.0 + k4.pos) * s,

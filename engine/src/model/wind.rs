@@ -27,12 +27,20 @@ pub struct WindField {
     turbulence_dt: Real,
     /// Largest wind speed, m/s (the total is scaled down to it).
     pub max_speed: Real,
+    calm: bool,
 }
 
 impl WindField {
     /// No wind.
     pub fn calm() -> Self {
-        Self { mean: Vec3::zeros(), gusts: Vec::new(), turbulence: Vec::new(), turbulence_dt: 1.0, max_speed: 0.0 }
+        Self {
+            mean: Vec3::zeros(),
+            gusts: Vec::new(),
+            turbulence: Vec::new(),
+            turbulence_dt: 1.0,
+            max_speed: 0.0,
+            calm: true,
+        }
     }
 
     /// Builds a field. Turbulence with standard deviation `sigma` (m/s per axis, vertical
@@ -60,12 +68,13 @@ impl WindField {
                 x = x * a + Vec3::new(g.sample() * s, g.sample() * s, 0.5 * g.sample() * s);
             }
         }
-        Self { mean, gusts, turbulence, turbulence_dt: dt, max_speed }
+        let calm = max_speed == 0.0 || (mean == Vec3::zeros() && gusts.is_empty() && turbulence.is_empty());
+        Self { mean, gusts, turbulence, turbulence_dt: dt, max_speed, calm }
     }
 
     /// True when there is never any wind.
     pub fn is_calm(&self) -> bool {
-        self.max_speed == 0.0 || (self.mean == Vec3::zeros() && self.gusts.is_empty() && self.turbulence.is_empty())
+        self.calm
     }
 
     /// Wind velocity at `t`, m/s.

@@ -197,10 +197,11 @@ impl EulerSim {
             Some(Divergence::SpeedLimit { speed: self.state.vel.norm() })
         } else if self.state.rates.norm() > lim.max_body_rate {
             Some(Divergence::SpinLimit { rate: self.state.rates.norm() })
-        } else {
+        } else if self.step.is_multiple_of(every) {
             let d = (self.state.pos - self.setup.trajectory.eval(self.time()).pos).norm();
-            (d > lim.max_distance && self.step.is_multiple_of(every))
-                .then_some(Divergence::DistanceLimit { distance: d })
+            (d > lim.max_distance).then_some(Divergence::DistanceLimit { distance: d })
+        } else {
+            None
         };
         if let Some(cause) = cause {
             self.status = Some(ExitStatus::Diverged { t: self.time(), cause });

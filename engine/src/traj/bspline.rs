@@ -61,64 +61,97 @@ pub fn basis_recursive(knots: &[Real], i: usize, p: usize, t: Real) -> Real {
     v
 }
 
+/// Reusable work space of [`basis_derivatives_into`], so that evaluation allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct BasisScratch {
+    ndu: Vec<Real>,
+    left: Vec<Real>,
+    right: Vec<Real>,
+    a: Vec<Real>,
+}
+
 /// The non-zero basis functions at `t` and their derivatives up to order `n_der`
 /// (Piegl & Tiller's algorithm A2.3). Returns the span s; `out[k][j]` is the k-th derivative
 /// of B_{s−p+j, p}(t). `out` must hold n_der + 1 rows of p + 1 entries.
 pub fn basis_derivatives(knots: &[Real], p: usize, t: Real, n_der: usize, out: &mut [Vec<Real>]) -> usize {
+    let mut flat = vec![0.0; (n_der + 1) * (p + 1)];
+    let s = basis_derivatives_into(knots, p, t, n_der, &mut BasisScratch::default(), &mut flat);
+    for (k, row) in out.iter_mut().enumerate().take(n_der + 1) {
+        row.copy_from_slice(&flat[k * (p + 1)..(k + 1) * (p + 1)]);
+    }
+    s
+}
+
+/// [`basis_derivatives`] into a flat row-major `out` of (n_der + 1)·(p + 1) entries, with
+/// caller-owned work space.
+pub fn basis_derivatives_into(
+    knots: &[Real],
+    p: usize,
+    t: Real,
+    n_der: usize,
+    sc: &mut BasisScratch,
+    out: &mut [Real],
+) -> usize {
     let s = find_span(knots, p, t);
-    let mut ndu = vec![vec![0.0; p + 1]; p + 1];
-    let mut left = vec![0.0; p + 1];
-    let mut right = vec![0.0; p + 1];
-    ndu[0][0] = 1.0;
+    let w = p + 1;
+    sc.ndu.clear();
+    sc.ndu.resize(w * w, 0.0);
+    sc.left.clear();
+    sc.left.resize(w, 0.0);
+    sc.right.clear();
+    sc.right.resize(w, 0.0);
+    sc.a.clear();
+    sc.a.resize(2 * w, 0.0);
+    let (ndu, left, right, a) = (&mut sc.ndu, &mut sc.left, &mut sc.right, &mut sc.a);
+    let nd = |i: usize, j: usize| i * w + j;
+    ndu[0] = 1.0;
     for j in 1..=p {
         left[j] = t - knots[s + 1 - j];
         right[j] = knots[s + j] - t;
         let mut saved = 0.0;
         for r in 0..j {
-            ndu[j][r] = right[r + 1] + left[j - r];
-            let temp = ndu[r][j - 1] / ndu[j][r];
-            ndu[r][j] = saved + right[r + 1] * temp;
+            ndu[nd(j, r)] = right[r + 1] + left[j - r];
+            let temp = ndu[nd(r, j - 1)] / ndu[nd(j, r)];
+            ndu[nd(r, j)] = saved + right[r + 1] * temp;
             saved = left[j - r] * temp;
         }
-        ndu[j][j] = saved;
+        ndu[nd(j, j)] = saved;
     }
-    for row in out.iter_mut() {
-        row.iter_mut().for_each(|x| *x = 0.0);
-    }
+    let n_der = n_der.min(p);
+    out.iter_mut().for_each(|x| *x = 0.0);
     for j in 0..=p {
-        out[0][j] = ndu[j][p];
+        out[j] = ndu[nd(j, p)];
     }
-    let mut a = vec![vec![0.0; p + 1]; 2];
     for r in 0..=p {
-        let (mut s1, mut s2) = (0usize, 1usize);
-        a[0][0] = 1.0;
-        for k in 1..=n_der.min(p) {
+        let (mut s1, mut s2) = (0usize, w);
+        a[0] = 1.0;
+        for k in 1..=n_der {
             let mut d = 0.0;
             let rk = r as isize - k as isize;
             let pk = p - k;
             if r >= k {
-                a[s2][0] = a[s1][0] / ndu[pk + 1][rk as usize];
-                d = a[s2][0] * ndu[rk as usize][pk];
+                a[s2] = a[s1] / ndu[nd(pk + 1, rk as usize)];
+                d = a[s2] * ndu[nd(rk as usize, pk)];
             }
             let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
             let j2 = if (r as isize - 1) <= pk as isize { k - 1 } else { p - r };
             for j in j1..=j2 {
                 let idx = (rk + j as isize) as usize;
-                a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][idx];
-                d += a[s2][j] * ndu[idx][pk];
+                a[s2 + j] = (a[s1 + j] - a[s1 + j - 1]) / ndu[nd(pk + 1, idx)];
+                d += a[s2 + j] * ndu[nd(idx, pk)];
             }
             if r <= pk {
-                a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
-                d += a[s2][k] * ndu[r][pk];
+                a[s2 + k] = -a[s1 + k - 1] / ndu[nd(pk + 1, r)];
+                d += a[s2 + k] * ndu[nd(r, pk)];
             }
-            out[k][r] = d;
+            out[k * w + r] = d;
             std::mem::swap(&mut s1, &mut s2);
         }
     }
     let mut f = p as Real;
-    for k in 1..=n_der.min(p) {
+    for k in 1..=n_der {
         for j in 0..=p {
-            out[k][j] *= f;
+            out[k * w + j] *= f;
         }
         f *= (p - k) as Real;
     }
@@ -134,11 +167,13 @@ pub struct BSpline<const D: usize> {
     pub knots: Vec<Real>,
     /// Control points.
     pub control_points: Vec<[Real; D]>,
-    /// Piecewise-polynomial form: per span, Taylor coefficients at the span start,
-    /// `coeffs[span][k][axis]` = z⁽ᵏ⁾(τ_s)/k!, for fast evaluation.
-    spans: Vec<(Real, Vec<[Real; D]>)>,
-    /// falling[k][j] = j!/(j−k)!, the factor of u^{j−k} in the k-th derivative of u^j.
-    falling: Vec<Vec<Real>>,
+    /// Piecewise-polynomial form for fast evaluation: span starts, and per span and
+    /// derivative order k the coefficients of z⁽ᵏ⁾ in powers of (t − start), flattened as
+    /// `poly[(span·(p+1) + k)·(p+1) + j]`.
+    starts: Vec<Real>,
+    poly: Vec<[Real; D]>,
+    /// Span width when the spans are uniform (direct indexing), else 0.
+    uniform_width: Real,
 }
 
 impl<const D: usize> BSpline<D> {
@@ -148,12 +183,7 @@ impl<const D: usize> BSpline<D> {
         if n <= degree || knots.len() != n + degree + 1 || knots.windows(2).any(|w| w[1] < w[0]) {
             return None;
         }
-        let falling = (0..=degree)
-            .map(|k| {
-                (0..=degree).map(|j| if j < k { 0.0 } else { ((j - k + 1)..=j).map(|m| m as Real).product() }).collect()
-            })
-            .collect();
-        let mut c = Self { degree, knots, control_points, spans: Vec::new(), falling };
+        let mut c = Self { degree, knots, control_points, starts: Vec::new(), poly: Vec::new(), uniform_width: 0.0 };
         c.build_spans();
         Some(c)
     }
@@ -161,33 +191,55 @@ impl<const D: usize> BSpline<D> {
     fn build_spans(&mut self) {
         let p = self.degree;
         let n = self.control_points.len();
-        let mut rows = vec![vec![0.0; p + 1]; p + 1];
-        let mut spans = Vec::new();
+        let mut rows = vec![0.0; (p + 1) * (p + 1)];
+        let mut scratch = BasisScratch::default();
+        let (mut starts, mut poly) = (Vec::new(), Vec::new());
         for s in p..n {
             let t0 = self.knots[s];
             if self.knots[s + 1] <= t0 {
                 continue;
             }
-            let span = basis_derivatives(&self.knots, p, t0, p, &mut rows);
-            let mut coeffs = vec![[0.0; D]; p + 1];
+            let span = basis_derivatives_into(&self.knots, p, t0, p, &mut scratch, &mut rows);
+            // Taylor coefficients c_j = z⁽ʲ⁾(t0)/j!.
+            let mut taylor = vec![[0.0; D]; p + 1];
             let mut fact = 1.0;
-            for (k, c) in coeffs.iter_mut().enumerate() {
-                if k > 0 {
-                    fact *= k as Real;
+            for (j, c) in taylor.iter_mut().enumerate() {
+                if j > 0 {
+                    fact *= j as Real;
                 }
-                for j in 0..=p {
-                    let cp = &self.control_points[span - p + j];
+                for i in 0..=p {
+                    let cp = &self.control_points[span - p + i];
                     for a in 0..D {
-                        c[a] += rows[k][j] * cp[a];
+                        c[a] += rows[j * (p + 1) + i] * cp[a];
                     }
                 }
                 for a in 0..D {
                     c[a] /= fact;
                 }
             }
-            spans.push((t0, coeffs));
+            // z⁽ᵏ⁾(t0 + u) = Σ_{j≥k} c_j j!/(j−k)! u^{j−k}.
+            for k in 0..=p {
+                for jj in 0..=p {
+                    let j = jj + k;
+                    let mut v = [0.0; D];
+                    if j <= p {
+                        let f: Real = ((j - k + 1)..=j).map(|m| m as Real).product();
+                        for a in 0..D {
+                            v[a] = taylor[j][a] * f;
+                        }
+                    }
+                    poly.push(v);
+                }
+            }
+            starts.push(t0);
         }
-        self.spans = spans;
+        let w = if starts.len() > 1 { starts[1] - starts[0] } else { 0.0 };
+        let uniform = starts.len() > 1
+            && starts.windows(2).all(|x| ((x[1] - x[0]) - w).abs() <= 1e-12 * w.abs().max(1.0))
+            && (self.t_end() - starts[starts.len() - 1] - w).abs() <= 1e-12 * w.abs().max(1.0);
+        self.uniform_width = if uniform { w } else { 0.0 };
+        self.starts = starts;
+        self.poly = poly;
     }
 
     /// Start of the curve, s.
@@ -205,28 +257,34 @@ impl<const D: usize> BSpline<D> {
     #[inline]
     pub fn eval_derivs<const N: usize>(&self, t: Real) -> [[Real; D]; N] {
         let mut out = [[0.0; D]; N];
-        if self.spans.is_empty() {
+        let ns = self.starts.len();
+        if ns == 0 {
             return out;
         }
         let t = t.clamp(self.t_start(), self.t_end());
-        // Last span whose start ≤ t.
-        let idx = match self.spans.binary_search_by(|(s, _)| s.total_cmp(&t)) {
-            Ok(i) => i,
-            Err(i) => i.saturating_sub(1),
+        let idx = if self.uniform_width > 0.0 {
+            (((t - self.starts[0]) / self.uniform_width) as usize).min(ns - 1)
+        } else {
+            match self.starts.binary_search_by(|s| s.total_cmp(&t)) {
+                Ok(i) => i,
+                Err(i) => i.saturating_sub(1),
+            }
         };
-        let (t0, coeffs) = &self.spans[idx];
-        let u = t - t0;
+        // Guard the uniform shortcut against rounding at span edges.
+        let idx = if idx + 1 < ns && t >= self.starts[idx + 1] { idx + 1 } else { idx };
+        let idx = if t < self.starts[idx] && idx > 0 { idx - 1 } else { idx };
+        let u = t - self.starts[idx];
         let p = self.degree;
+        let base = idx * (p + 1) * (p + 1);
         for (k, o) in out.iter_mut().enumerate() {
             if k > p {
                 break;
             }
-            // d^k/du^k Σ c_j u^j = Σ_{j≥k} c_j j!/(j−k)! u^{j−k}, by Horner.
-            let ff = &self.falling[k];
-            let mut acc = [0.0; D];
-            for j in (k..=p).rev() {
+            let c = &self.poly[base + k * (p + 1)..base + (k + 1) * (p + 1)];
+            let mut acc = c[p - k];
+            for jj in (0..p - k).rev() {
                 for a in 0..D {
-                    acc[a] = acc[a] * u + coeffs[j][a] * ff[j];
+                    acc[a] = acc[a] * u + c[jj][a];
                 }
             }
             *o = acc;
@@ -298,7 +356,7 @@ impl Trajectory for BSplineTrajectory {
     fn eval(&self, t: Real) -> FlatOutput {
         let d = self.position.eval_derivs::<5>(t);
         let v = |k: usize| Vec3::new(d[k][0], d[k][1], d[k][2]);
-        let [z, z1, z2, _, _] = self.z4_derivs(t);
+        let [[z], [z1], [z2]] = self.z4.eval_derivs::<3>(t);
         // ψ = 2 atan z₄, ψ̇ = 2ż₄/(1+z₄²), ψ̈ = 2z̈₄/(1+z₄²) − 4 z₄ ż₄²/(1+z₄²)².
         let q = 1.0 + z * z;
         FlatOutput {

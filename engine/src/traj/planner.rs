@@ -9,7 +9,7 @@
 //! control points themselves, which are sufficient for the curve. Equality-only problems are
 //! solved exactly through their KKT system; with bounds, each axis is a QP for Clarabel.
 
-use super::bspline::{BSpline, BSplineTrajectory, basis_derivatives, clamped_uniform_knots};
+use super::bspline::{BSpline, BSplineTrajectory, BasisScratch, basis_derivatives_into, clamped_uniform_knots};
 use crate::math::Real;
 use nalgebra::{DMatrix, DVector};
 
@@ -225,6 +225,12 @@ pub enum PlanError {
     },
 }
 
+/// Reweighting stops when an iteration changes the length by less than this fraction
+/// (for the paper's plan: 5 iterations, within 6 µm of the value after 50).
+pub const LENGTH_RTOL: Real = 1e-5;
+/// Largest number of reweighting iterations for the length cost.
+pub const LENGTH_MAX_ITERATIONS: usize = 50;
+
 fn cost_order(cost: PlanCost) -> usize {
     match cost {
         PlanCost::Length => 1,
@@ -271,14 +277,15 @@ struct Basis {
     degree: usize,
     n: usize,
     knots: Vec<Real>,
-    /// Quadrature points: (weight·dt, span, basis derivatives rows 0..=4).
-    quad: Vec<(Real, usize, Vec<Vec<Real>>)>,
+    /// Quadrature points: (weight·dt, span, basis derivatives 0..=4, row-major by order).
+    quad: Vec<(Real, usize, Vec<Real>)>,
 }
 
 impl Basis {
     fn new(degree: usize, n: usize, t0: Real, t1: Real) -> Self {
         let knots = clamped_uniform_knots(degree, n, t0, t1);
         let mut quad = Vec::new();
+        let mut scratch = BasisScratch::default();
         for s in degree..n {
             let (a, b) = (knots[s], knots[s + 1]);
             if b <= a {
@@ -286,8 +293,8 @@ impl Basis {
             }
             for q in 0..8 {
                 let t = 0.5 * (a + b) + 0.5 * (b - a) * GL_X[q];
-                let mut rows = vec![vec![0.0; degree + 1]; 5];
-                let span = basis_derivatives(&knots, degree, t, 4.min(degree), &mut rows);
+                let mut rows = vec![0.0; 5 * (degree + 1)];
+                let span = basis_derivatives_into(&knots, degree, t, 4.min(degree), &mut scratch, &mut rows);
                 quad.push((0.5 * (b - a) * GL_W[q], span, rows));
             }
         }
@@ -297,11 +304,11 @@ impl Basis {
     /// Row of the k-th derivative of the basis at t (length n).
     fn row(&self, t: Real, k: usize) -> DVector<Real> {
         let p = self.degree;
-        let mut rows = vec![vec![0.0; p + 1]; k + 1];
-        let s = basis_derivatives(&self.knots, p, t, k, &mut rows);
+        let mut rows = vec![0.0; (k + 1) * (p + 1)];
+        let s = basis_derivatives_into(&self.knots, p, t, k, &mut BasisScratch::default(), &mut rows);
         let mut r = DVector::zeros(self.n);
         for j in 0..=p {
-            r[s - p + j] = rows[k][j];
+            r[s - p + j] = rows[k * (p + 1) + j];
         }
         r
     }
@@ -312,9 +319,11 @@ impl Basis {
         let mut h = DMatrix::zeros(self.n, self.n);
         for (qi, (w, s, rows)) in self.quad.iter().enumerate() {
             let w = w * weights.map_or(1.0, |ws| ws[qi]);
+            let row = &rows[k * (p + 1)..(k + 1) * (p + 1)];
             for a in 0..=p {
+                let wa = w * row[a];
                 for b in 0..=p {
-                    h[(s - p + a, s - p + b)] += w * rows[k][a] * rows[k][b];
+                    h[(s - p + a, s - p + b)] += wa * row[b];
                 }
             }
         }
@@ -420,6 +429,60 @@ fn solve_axis(
             Err(PlanError::Infeasible { axis, detail: String::new() })
         }
         other => Err(PlanError::IllPosed { axis, detail: format!("solver stopped with status {other:?}") }),
+    }
+}
+
+/// Equality constraints eliminated once: every x = x_p + N z meets A x = B, with N a basis
+/// of A's null space and x_p the minimum-norm solution (one column per axis). Each
+/// reweighting then solves only the small reduced system (NᵀHN) z = −NᵀH x_p.
+struct NullSpace {
+    basis: DMatrix<Real>,
+    particular: DMatrix<Real>,
+}
+
+impl NullSpace {
+    fn new(a: &DMatrix<Real>, b: &DMatrix<Real>) -> Result<Self, PlanError> {
+        let n = a.ncols();
+        let eig = (a.transpose() * a).symmetric_eigen();
+        let max = eig.eigenvalues.amax();
+        let free: Vec<usize> = (0..n).filter(|&i| eig.eigenvalues[i] <= 1e-10 * max).collect();
+        if n - free.len() < a.nrows() {
+            return Err(PlanError::IllPosed {
+                axis: 0,
+                detail: "the waypoint and rest conditions are not independent".into(),
+            });
+        }
+        let basis = eig.eigenvectors.select_columns(free.iter());
+        let aat = a * a.transpose();
+        let chol = aat.cholesky().ok_or_else(|| PlanError::IllPosed {
+            axis: 0,
+            detail: "the waypoint and rest conditions are not independent".into(),
+        })?;
+        let particular = a.transpose() * chol.solve(b);
+        Ok(Self { basis, particular })
+    }
+
+    /// Minimiser of ½xᵀHx over the constraint set, one column per axis.
+    fn solve(&self, h: &DMatrix<Real>) -> Result<DMatrix<Real>, PlanError> {
+        if self.basis.ncols() == 0 {
+            return Ok(self.particular.clone());
+        }
+        let hn = h * &self.basis;
+        let reduced = self.basis.transpose() * &hn;
+        let scale = reduced.amax().max(Real::MIN_POSITIVE);
+        let undetermined = || PlanError::IllPosed {
+            axis: 0,
+            detail: "the cost and the conditions leave the curve undetermined; add waypoints or rest conditions, \
+                     or choose a lower-order cost"
+                .into(),
+        };
+        let eig_min = reduced.clone().symmetric_eigen().eigenvalues.min();
+        if eig_min <= 1e-11 * scale {
+            return Err(undetermined());
+        }
+        let chol = reduced.cholesky().ok_or_else(undetermined)?;
+        let z = chol.solve(&(-(hn.transpose() * &self.particular)));
+        Ok(&self.particular + &self.basis * z)
     }
 }
 
@@ -557,7 +620,6 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
         }
     }
     let a_eq = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
-    determined(&basis.gram(k, None), &a_eq, 0)?;
 
     // Inequalities per axis.
     let b = &r.bounds;
@@ -595,7 +657,15 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
         (g, h, names)
     };
 
-    let iterations = if r.cost == PlanCost::Length { 30 } else { 1 };
+    let bounded = b.velocity.is_some() || b.acceleration.is_some() || b.box_min.is_some() || b.box_max.is_some();
+    let null_space = if bounded {
+        determined(&basis.gram(k, None), &a_eq, 0)?;
+        None
+    } else {
+        let rhs_m = DMatrix::from_fn(rhs.len(), 3, |i, axis| rhs[i][axis]);
+        Some(NullSpace::new(&a_eq, &rhs_m)?)
+    };
+    let iterations = if r.cost == PlanCost::Length { LENGTH_MAX_ITERATIONS } else { 1 };
     let mut weights: Option<Vec<Real>> = None;
     let mut cps = vec![[0.0; 3]; n];
     let mut solver = PlanSolver::Kkt;
@@ -604,23 +674,32 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
     for _ in 0..iterations {
         used += 1;
         let h = basis.gram(k, weights.as_deref());
-        for axis in 0..3 {
-            let bv = DVector::from_fn(rhs.len(), |i, _| rhs[i][axis]);
-            let (g, hv, names) = ineq(axis);
-            let (x, s) = solve_axis(axis, &h, &a_eq, &bv, &g, &hv).map_err(|e| match e {
-                PlanError::Infeasible { axis, .. } => PlanError::Infeasible {
-                    axis,
-                    detail: format!(
-                        "the bounds {} cannot all hold through the waypoints with {n} control points; \
-                         loosen them or add control points",
-                        names.join(", ")
-                    ),
-                },
-                other => other,
-            })?;
-            solver = s;
+        if let Some(ns) = &null_space {
+            let x = ns.solve(&h)?;
             for i in 0..n {
-                cps[i][axis] = x[i];
+                for axis in 0..3 {
+                    cps[i][axis] = x[(i, axis)];
+                }
+            }
+        } else {
+            for axis in 0..3 {
+                let bv = DVector::from_fn(rhs.len(), |i, _| rhs[i][axis]);
+                let (g, hv, names) = ineq(axis);
+                let (x, s) = solve_axis(axis, &h, &a_eq, &bv, &g, &hv).map_err(|e| match e {
+                    PlanError::Infeasible { axis, .. } => PlanError::Infeasible {
+                        axis,
+                        detail: format!(
+                            "the bounds {} cannot all hold through the waypoints with {n} control points; \
+                             loosen them or add control points",
+                            names.join(", ")
+                        ),
+                    },
+                    other => other,
+                })?;
+                solver = s;
+                for i in 0..n {
+                    cps[i][axis] = x[i];
+                }
             }
         }
         if r.cost != PlanCost::Length {
@@ -634,7 +713,7 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
                 let mut v = [0.0; 3];
                 for j in 0..=r.degree {
                     for a in 0..3 {
-                        v[a] += rows[1][j] * cps[s - r.degree + j][a];
+                        v[a] += rows[r.degree + 1 + j] * cps[s - r.degree + j][a];
                     }
                 }
                 libm::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
@@ -644,7 +723,7 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
         let mean = length / (t1 - t0);
         let floor = 1e-3 * mean.max(1e-9);
         weights = Some(speeds.iter().map(|s| 1.0 / s.max(floor)).collect());
-        if (last_cost - length).abs() <= 1e-9 * length {
+        if (last_cost - length).abs() <= LENGTH_RTOL * length {
             break;
         }
         last_cost = length;
@@ -701,7 +780,7 @@ fn curve_cost(c: &BSpline<3>, cost: PlanCost, basis: &Basis) -> Real {
             let mut v = [0.0; 3];
             for j in 0..=p {
                 for a in 0..3 {
-                    v[a] += rows[k][j] * c.control_points[s - p + j][a];
+                    v[a] += rows[k * (p + 1) + j] * c.control_points[s - p + j][a];
                 }
             }
             let sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
@@ -739,10 +818,13 @@ fn plan_z4(r: &PlanRequest, basis: &Basis, t0: Real, t1: Real) -> Result<BSpline
         });
     }
     let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
-    let b = DVector::from_vec(rhs);
+    let b = DMatrix::from_vec(rhs.len(), 1, rhs);
     let h = basis.gram(cost_order(PlanCost::Jerk).min(r.degree), None);
-    determined(&h, &a, 3)?;
-    let (x, _) = solve_axis(3, &h, &a, &b, &DMatrix::zeros(0, n), &DVector::zeros(0))?;
+    let at_axis = |e: PlanError| match e {
+        PlanError::IllPosed { detail, .. } => PlanError::IllPosed { axis: 3, detail },
+        other => other,
+    };
+    let x = NullSpace::new(&a, &b).and_then(|ns| ns.solve(&h)).map_err(at_axis)?;
     BSpline::new(r.degree, basis.knots.clone(), x.iter().map(|v| [*v]).collect())
         .ok_or_else(|| PlanError::IllPosed { axis: 3, detail: "inconsistent sizes".into() })
 }

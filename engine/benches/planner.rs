@@ -1,0 +1,80 @@
+//! Planner and curve speed: the paper's plan (5 waypoints, 12 control points, minimum
+//! length; target ≤ 200 µs), a 50-waypoint plan (target ≤ 5 ms), and evaluation of a
+//! planned curve with derivatives to snap (target ≥ 10 million points per second).
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use quadflat_engine::traj::Trajectory;
+use quadflat_engine::traj::planner::{PlanBounds, PlanCost, PlanRequest, Waypoint, plan};
+use std::hint::black_box;
+
+fn paper() -> PlanRequest {
+    let w = [
+        (0.0, [0.0, 0.0, 5.0]),
+        (3.0, [0.4, 0.9, 6.0]),
+        (5.5, [1.4, 1.2, 6.5]),
+        (7.0, [2.0, 0.8, 5.7]),
+        (10.0, [1.5, -0.5, 5.0]),
+    ];
+    PlanRequest {
+        waypoints: w.iter().map(|&(t, p)| Waypoint { t, p }).collect(),
+        control_points: 12,
+        degree: 5,
+        cost: PlanCost::Length,
+        rest_start: true,
+        rest_end: true,
+        bounds: PlanBounds::default(),
+        yaw: vec![(0.0, 0.0), (10.0, 10f64.to_radians())],
+    }
+}
+
+fn fifty(cost: PlanCost) -> PlanRequest {
+    // A deterministic wandering path: 50 waypoints, one per second, 60 control points.
+    let waypoints = (0..50)
+        .map(|k| {
+            let s = k as f64;
+            Waypoint { t: s, p: [2.0 * libm::sin(0.3 * s), 1.5 * libm::cos(0.21 * s), 2.0 + 0.5 * libm::sin(0.13 * s)] }
+        })
+        .collect();
+    PlanRequest { waypoints, control_points: 60, cost, yaw: vec![(0.0, 0.0), (49.0, 1.0)], ..paper() }
+}
+
+fn planner(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plan");
+    let req = paper();
+    g.bench_function("paper_5_waypoints_min_length", |b| b.iter(|| black_box(plan(black_box(&req)))));
+    let req = PlanRequest { cost: PlanCost::Snap, ..paper() };
+    g.bench_function("paper_5_waypoints_min_snap", |b| b.iter(|| black_box(plan(black_box(&req)))));
+    let req = fifty(PlanCost::Snap);
+    g.bench_function("50_waypoints_min_snap", |b| b.iter(|| black_box(plan(black_box(&req)))));
+    let req = fifty(PlanCost::Length);
+    g.sample_size(20);
+    g.bench_function("50_waypoints_min_length", |b| b.iter(|| black_box(plan(black_box(&req)))));
+    g.finish();
+
+    let Ok(p) = plan(&paper()) else { return };
+    let traj = p.trajectory;
+    let mut g = c.benchmark_group("curve");
+    g.throughput(Throughput::Elements(1000));
+    g.bench_function("eval_to_snap_with_yaw", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for k in 0..1000 {
+                acc += traj.eval(black_box(k as f64 * 0.01)).snap.x;
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("position_to_snap", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for k in 0..1000 {
+                acc += traj.position.eval_derivs::<5>(black_box(k as f64 * 0.01))[4][0];
+            }
+            black_box(acc)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, planner);
+criterion_main!(benches);
