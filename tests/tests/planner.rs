@@ -201,3 +201,35 @@ fn ill_posed_requests_name_the_fault() {
     let e = err(&r);
     assert!(e.contains("ill-posed") && e.contains("undetermined"), "{e}");
 }
+
+#[test]
+fn planned_trajectory_derivatives_match_finite_differences() {
+    let p = plan(&paper_request(PlanCost::Snap)).unwrap();
+    let traj = &p.trajectory;
+    let h = 1e-5;
+    for k in 1..100 {
+        let t = 0.1 * k as f64 + 0.013;
+        let (f, fp, fm) = (traj.eval(t), traj.eval(t + h), traj.eval(t - h));
+        let d = |a: nalgebra::Vector3<f64>, b: nalgebra::Vector3<f64>| (a - b) / (2.0 * h);
+        assert!((d(fp.pos, fm.pos) - f.vel).norm() < 1e-7, "vel at {t}");
+        assert!((d(fp.vel, fm.vel) - f.acc).norm() < 1e-7, "acc at {t}");
+        assert!((d(fp.acc, fm.acc) - f.jerk).norm() < 1e-6, "jerk at {t}");
+        assert!((d(fp.jerk, fm.jerk) - f.snap).norm() < 1e-5, "snap at {t}");
+        assert!(((fp.yaw - fm.yaw) / (2.0 * h) - f.yaw_rate).abs() < 1e-8, "yaw rate at {t}");
+        assert!(((fp.yaw_rate - fm.yaw_rate) / (2.0 * h) - f.yaw_acc).abs() < 1e-7, "yaw acc at {t}");
+    }
+}
+
+#[test]
+fn the_rigid_drag_vehicle_flies_its_waypoint_plan() {
+    use quadflat_engine::scenario::presets;
+    use quadflat_engine::sim::{ExitStatus, RigidSim};
+    let setup = presets::faessler_waypoints().validate().unwrap().into_rigid().unwrap();
+    let end = setup.trajectory.eval(8.0);
+    assert!((end.yaw - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    let mut sim = RigidSim::new(setup);
+    assert_eq!(sim.run(|_| {}), ExitStatus::Completed);
+    let m = sim.metrics();
+    assert!(m.max_error_m < 0.02, "{m:?}");
+    assert!((sim.state().pos - end.pos).norm() < 0.01);
+}

@@ -99,3 +99,39 @@ impl WindField {
         if s > self.max_speed { w * (self.max_speed / s) } else { w }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gusts_peak_mid_way_and_the_cap_holds() {
+        let dir = Vec3::new(-1.0, 0.0, 0.0);
+        let w =
+            WindField::new(dir * 2.0, vec![Gust { start: 1.0, duration: 2.0, peak: dir * 3.0 }], 0.0, 1.0, 5.0, 0, 4.0);
+        assert!((w.at(0.5) - dir * 2.0).norm() < 1e-12);
+        // 2 + 3 = 5 m/s at the gust's middle, capped to 4 m/s.
+        assert!((w.at(2.0).norm() - 4.0).abs() < 1e-12);
+        assert!((w.at(1.5) - dir * (2.0 + 1.5)).norm() < 1e-12);
+        assert!((w.at(3.5) - dir * 2.0).norm() < 1e-12);
+        assert!(WindField::calm().at(1.0) == Vec3::zeros());
+    }
+
+    #[test]
+    fn turbulence_is_seeded_bounded_and_continuous() {
+        let a = WindField::new(Vec3::zeros(), Vec::new(), 1.0, 1.5, 20.0, 3, 7.0);
+        let b = WindField::new(Vec3::zeros(), Vec::new(), 1.0, 1.5, 20.0, 3, 7.0);
+        let c = WindField::new(Vec3::zeros(), Vec::new(), 1.0, 1.5, 20.0, 4, 7.0);
+        let (mut sq, n) = (0.0, 4000);
+        for k in 0..n {
+            let t = k as Real * 0.005;
+            assert_eq!(a.at(t), b.at(t));
+            assert!(a.at(t).norm() <= 7.0 + 1e-12);
+            assert!((a.at(t + 1e-4) - a.at(t)).norm() < 0.05, "jump at {t}");
+            sq += a.at(t).x * a.at(t).x;
+        }
+        assert_ne!(a.at(3.3), c.at(3.3));
+        let rms = (sq / n as Real).sqrt();
+        assert!(rms > 0.3 && rms < 2.0, "rms {rms}");
+    }
+}

@@ -21,8 +21,9 @@ pub fn apply_assignment(scenario: &Scenario, assignment: &str) -> Result<Scenari
     apply(scenario, path.trim(), value.trim())
 }
 
-/// Sets the field at dotted `path` to `value` (JSON syntax; bare words are strings) and
-/// re-reads the scenario, so types are checked exactly as for a file.
+/// Sets the field at dotted `path` to `value` (JSON syntax; bare words are strings; `null`
+/// clears an optional field) and re-reads the scenario, so types are checked exactly as
+/// for a file.
 pub fn apply(scenario: &Scenario, path: &str, value: &str) -> Result<Scenario, ScenarioError> {
     let segs = segments(path);
     if segs.is_empty() {
@@ -72,6 +73,7 @@ pub fn apply(scenario: &Scenario, path: &str, value: &str) -> Result<Scenario, S
             | (Value::Array(_), Value::Array(_))
             | (Value::Object(_), Value::Object(_))
             | (Value::Null, _)
+            | (_, Value::Null)
     );
     if !compatible {
         return Err(err(path, format!("expected {}, got `{value}`", type_name(node))));
@@ -108,5 +110,10 @@ mod tests {
         assert!(e.contains("not a finite number"), "{e}");
         let e = apply_assignment(&s, "vehicle.mass").unwrap_err().to_string();
         assert!(e.contains("PATH=VALUE"), "{e}");
+        let e = apply(&s, "vehicle.mass", "null").unwrap_err().to_string();
+        assert!(e.contains("vehicle.mass") && e.contains("invalid type: null"), "{e}");
+        let t = apply(&s, "trajectory.path.ramp_time", "5").unwrap();
+        let t = apply(&t, "trajectory.path.ramp_time", "null").unwrap();
+        assert_eq!(t, s);
     }
 }
