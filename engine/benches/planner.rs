@@ -3,27 +3,25 @@
 //! planned curve with derivatives to snap (target ≥ 10 million points per second).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use quadflat_engine::scenario::presets;
 use quadflat_engine::traj::Trajectory;
 use quadflat_engine::traj::planner::{PlanBounds, PlanCost, PlanRequest, Waypoint, plan};
 use std::hint::black_box;
 
+/// The `nguyen-waypoints` preset's planning problem.
 fn paper() -> PlanRequest {
-    let w = [
-        (0.0, [0.0, 0.0, 5.0]),
-        (3.0, [0.4, 0.9, 6.0]),
-        (5.5, [1.4, 1.2, 6.5]),
-        (7.0, [2.0, 0.8, 5.7]),
-        (10.0, [1.5, -0.5, 5.0]),
-    ];
-    PlanRequest {
-        waypoints: w.iter().map(|&(t, p)| Waypoint { t, p }).collect(),
-        control_points: 12,
-        degree: 5,
-        cost: PlanCost::Length,
-        rest_start: true,
-        rest_end: true,
-        bounds: PlanBounds::default(),
-        yaw: vec![(0.0, 0.0), (10.0, 10f64.to_radians())],
+    match presets::nguyen_waypoints().plan_request() {
+        Ok(Some(r)) => r,
+        _ => PlanRequest {
+            waypoints: Vec::new(),
+            control_points: 0,
+            degree: 0,
+            cost: PlanCost::Length,
+            rest_start: false,
+            rest_end: false,
+            bounds: PlanBounds::default(),
+            yaw: Vec::new(),
+        },
     }
 }
 
