@@ -44,5 +44,26 @@ fn euler_closed_loop(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop, euler_closed_loop);
+/// The playground's edit loop (issue target ≤ 5 ms native): after a waypoint drag, replan
+/// the 10 s `nguyen-waypoints` scenario and fly it at 1 kHz, keeping every 100 Hz sample.
+fn replan_and_rerun(c: &mut Criterion) {
+    let base = presets::nguyen_waypoints();
+    let mut k = 0u32;
+    c.bench_function("interactive/replan_and_rerun_nguyen_10s_1khz", |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            let mut s = base.clone();
+            if let quadflat_engine::scenario::PathSpec::Waypoints { waypoints, .. } = &mut s.trajectory.path {
+                waypoints[2].p[1] = 1.2 + 1e-3 * (k % 100) as f64;
+            }
+            let Ok(setup) = s.validate().and_then(|s| s.into_euler()) else { return 0 };
+            let mut sim = EulerSim::new(setup);
+            let mut samples = Vec::with_capacity(1001);
+            sim.run(|x| samples.push(x.state.pos));
+            black_box(samples.len())
+        })
+    });
+}
+
+criterion_group!(benches, closed_loop, euler_closed_loop, replan_and_rerun);
 criterion_main!(benches);

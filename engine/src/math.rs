@@ -140,6 +140,16 @@ pub fn matrix_from_quat(q: &Quat) -> Mat3 {
     )
 }
 
+/// ZYX Euler angles (roll φ, pitch θ, yaw ψ) of an attitude, R = R_z(ψ) R_y(θ) R_x(φ).
+pub fn euler_from_quat(q: &Quat) -> Vec3 {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    Vec3::new(
+        atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
+        asin(2.0 * (w * y - z * x)),
+        atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)),
+    )
+}
+
 /// Rotation angle between two attitudes, rad, in [0, π].
 pub fn angle_between(a: &Quat, b: &Quat) -> Real {
     let d = (a.w * b.w + a.i * b.i + a.j * b.j + a.k * b.k).abs().min(1.0);
@@ -164,6 +174,14 @@ mod tests {
             let r_na = q.to_rotation_matrix().into_inner();
             assert!((r - r_na).norm() < 1e-12, "case {i}");
         }
+    }
+
+    #[test]
+    fn euler_angles_round_trip_through_the_zyx_matrix() {
+        let eta = Vec3::new(0.3, -0.4, 2.5);
+        let r = crate::flat::euler::rotation(&eta);
+        let back = euler_from_quat(&quat_from_matrix(&r));
+        assert!((back - eta).norm() < 1e-12, "{back:?}");
     }
 
     #[test]

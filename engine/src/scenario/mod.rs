@@ -524,6 +524,34 @@ impl Setup {
         }
     }
 
+    /// Rotor speeds (rad/s, unlimited) the reference needs at `t` through the flatness map
+    /// with the controller's model, and whether they lie within the rotor limits; `None`
+    /// where the map is undefined (zero thrust for the Euler model).
+    pub fn reference_rotor_speeds(&self, t: Real) -> Option<(crate::math::Vec4, bool)> {
+        match self {
+            Setup::Rigid(r) => {
+                let f = r.trajectory.eval(t);
+                let m = crate::flat::rigid_drag::flat_map(&r.controller.model, &f, &Default::default());
+                let (_, w) = crate::flat::rigid_drag::rotor_inputs(&m, r.plant.params.mass, &r.mixer);
+                let p = r.mixer.params();
+                Some((w, w.iter().all(|&s| s >= p.speed_min - 1e-9 && s <= p.speed_max + 1e-9)))
+            }
+            Setup::Euler(e) => {
+                let m = crate::flat::euler::euler_map(&e.controller.model, &e.trajectory.eval(t))?;
+                let (w, clipped) = e.params.speeds_for(m.thrust_n, &m.torque);
+                Some((w, !clipped))
+            }
+        }
+    }
+
+    /// The rotors' speed limits (min, max), rad/s.
+    pub fn rotor_speed_limits(&self) -> (Real, Real) {
+        match self {
+            Setup::Rigid(r) => (r.mixer.params().speed_min, r.mixer.params().speed_max),
+            Setup::Euler(e) => (0.0, e.params.speed_max),
+        }
+    }
+
     /// The reference trajectory.
     pub fn trajectory(&self) -> &Arc<dyn Trajectory> {
         match self {

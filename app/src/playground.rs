@@ -1,0 +1,306 @@
+//! The playground's model, independent of any window: the scenario being edited, its plan,
+//! the closed-loop run and a pinned run to compare with, and the edits a person makes —
+//! drag a waypoint, change its time, add or delete one, move a slider. Every edit replans
+//! and reruns at once; an edit the engine refuses leaves the last valid state in place and
+//! says why. The GUI draws this model; tests drive it directly.
+
+use quadflat_engine::flat::euler::rotation;
+use quadflat_engine::math::{Real, Vec3, euler_from_quat, quat_from_matrix};
+use quadflat_engine::scenario::{PathSpec, Scenario, Setup, YawSpec, overrides, presets};
+use quadflat_engine::sim::{EulerSim, ExitStatus, Metrics, RigidSim};
+use quadflat_engine::traj::planner::Waypoint;
+
+/// A run sampled for plotting and playback (one entry per logged sample).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    /// Time, s.
+    pub t: Vec<Real>,
+    /// Position, m.
+    pub pos: Vec<[Real; 3]>,
+    /// Reference position, m.
+    pub pos_ref: Vec<[Real; 3]>,
+    /// Attitude quaternion (w, x, y, z), body → world.
+    pub att: Vec<[Real; 4]>,
+    /// Reference attitude from the flatness map (the ghost).
+    pub att_ref: Vec<[Real; 4]>,
+    /// Roll, pitch, yaw (ZYX), rad.
+    pub euler: Vec<[Real; 3]>,
+    /// Reference roll, pitch, yaw, rad.
+    pub euler_ref: Vec<[Real; 3]>,
+    /// Commanded collective thrust, N.
+    pub thrust_n: Vec<Real>,
+    /// Body rates, rad/s.
+    pub rates: Vec<[Real; 3]>,
+    /// Commanded torques, N·m.
+    pub torque: Vec<[Real; 3]>,
+    /// Rotor speeds, rad/s.
+    pub rotor_speeds: Vec<[Real; 4]>,
+    /// ‖p − p_ref‖, m.
+    pub error_m: Vec<Real>,
+    /// Wind, m/s.
+    pub wind: Vec<[Real; 3]>,
+}
+
+/// One closed-loop run and its summary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOutcome {
+    /// The samples.
+    pub trace: Trace,
+    /// RMSE, max, σ, IAE.
+    pub metrics: Metrics,
+    /// How it ended.
+    pub status: ExitStatus,
+    /// Rotor speed limits (min, max), rad/s.
+    pub rotor_limits: (Real, Real),
+    /// Reference samples where the rotors would leave their limits: (t, feasible).
+    pub feasibility: Vec<(Real, bool)>,
+}
+
+/// What the planner made, for drawing the control polygon.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanView {
+    /// Control points, m.
+    pub control_points: Vec<[Real; 3]>,
+    /// Cost (length in m, or ∫‖z⁽ᵏ⁾‖²).
+    pub cost: Real,
+}
+
+/// The playground's state.
+#[derive(Clone, Debug)]
+pub struct Playground {
+    scenario: Scenario,
+    plan: Option<PlanView>,
+    run: RunOutcome,
+    compare: Option<(String, RunOutcome)>,
+    message: Option<String>,
+}
+
+fn q4(q: &quadflat_engine::math::Quat) -> [Real; 4] {
+    [q.w, q.i, q.j, q.k]
+}
+
+/// Validates, plans and flies `scenario`.
+pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), String> {
+    let setup = scenario.validate().map_err(|e| e.to_string())?;
+    let plan = scenario
+        .plan()
+        .map_err(|e| e.to_string())?
+        .map(|p| PlanView { control_points: p.trajectory.position.control_points.clone(), cost: p.cost });
+    let rotor_limits = setup.rotor_speed_limits();
+    let duration = setup.trajectory().duration().min(scenario.sim.duration);
+    let feasibility = (0..=200)
+        .map(|k| {
+            let t = duration * k as Real / 200.0;
+            (t, setup.reference_rotor_speeds(t).is_some_and(|(_, ok)| ok))
+        })
+        .collect();
+    let mut trace = Trace::default();
+    let (status, metrics) = match setup {
+        Setup::Rigid(r) => {
+            let mass = r.plant.params.mass;
+            let mut sim = RigidSim::new(r);
+            let status = sim.run(|s| {
+                let x = &s.state;
+                trace.t.push(s.t);
+                trace.pos.push(x.pos.into());
+                trace.pos_ref.push(s.reference.pos.into());
+                trace.att.push(q4(&x.att));
+                trace.att_ref.push(q4(&s.command.reference.att));
+                trace.euler.push(euler_from_quat(&x.att).into());
+                trace.euler_ref.push(euler_from_quat(&s.command.reference.att).into());
+                trace.thrust_n.push(s.command.thrust_cmd * mass);
+                trace.rates.push(x.rates.into());
+                trace.torque.push(s.torque_cmd.into());
+                trace.rotor_speeds.push(x.rotor_speeds.into());
+                trace.error_m.push((x.pos - s.reference.pos).norm());
+                trace.wind.push([0.0; 3]);
+            });
+            (status, sim.metrics())
+        }
+        Setup::Euler(e) => {
+            let mut sim = EulerSim::new(e);
+            let status = sim.run(|s| {
+                let x = &s.state;
+                let att = quat_from_matrix(&rotation(&x.eta));
+                let eta_ref = s.flat.map_or(Vec3::new(0.0, 0.0, s.reference.yaw), |f| f.eta);
+                trace.t.push(s.t);
+                trace.pos.push(x.pos.into());
+                trace.pos_ref.push(s.reference.pos.into());
+                trace.att.push(q4(&att));
+                trace.att_ref.push(q4(&quat_from_matrix(&rotation(&eta_ref))));
+                trace.euler.push(x.eta.into());
+                trace.euler_ref.push(eta_ref.into());
+                trace.thrust_n.push(s.command.thrust_n);
+                trace.rates.push(x.rates.into());
+                trace.torque.push(s.command.torque.into());
+                trace.rotor_speeds.push(s.rotor_speeds.into());
+                trace.error_m.push((x.pos - s.reference.pos).norm());
+                trace.wind.push(s.wind.into());
+            });
+            (status, sim.metrics())
+        }
+    };
+    Ok((plan, RunOutcome { trace, metrics, status, rotor_limits, feasibility }))
+}
+
+impl Playground {
+    /// A playground on `scenario`; an error when it cannot be flown.
+    pub fn new(scenario: Scenario) -> Result<Self, String> {
+        let (plan, run) = evaluate(&scenario)?;
+        Ok(Self { scenario, plan, run, compare: None, message: None })
+    }
+
+    /// A playground on the preset `name`.
+    pub fn from_preset(name: &str) -> Result<Self, String> {
+        Self::new(presets::get(name).map_err(|e| e.to_string())?)
+    }
+
+    /// The scenario as last accepted.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+    /// The current plan (waypoint paths only).
+    pub fn plan(&self) -> Option<&PlanView> {
+        self.plan.as_ref()
+    }
+    /// The current run.
+    pub fn run(&self) -> &RunOutcome {
+        &self.run
+    }
+    /// The pinned run, with its label.
+    pub fn compare(&self) -> Option<&(String, RunOutcome)> {
+        self.compare.as_ref()
+    }
+    /// Why the last edit was refused (cleared by the next accepted edit).
+    pub fn message(&self) -> Option<&str> {
+        self.message.as_deref()
+    }
+
+    /// The waypoints of a waypoint path.
+    pub fn waypoints(&self) -> Option<&[Waypoint]> {
+        match &self.scenario.trajectory.path {
+            PathSpec::Waypoints { waypoints, .. } => Some(waypoints),
+            _ => None,
+        }
+    }
+
+    /// Tries `candidate`: on success it becomes the scenario with a fresh plan and run; on
+    /// failure the last valid state stays and the reason is kept in [`Playground::message`].
+    pub fn try_scenario(&mut self, candidate: Scenario) -> Result<(), String> {
+        match evaluate(&candidate) {
+            Ok((plan, run)) => {
+                self.scenario = candidate;
+                self.plan = plan;
+                self.run = run;
+                self.message = None;
+                Ok(())
+            }
+            Err(e) => {
+                self.message = Some(e.clone());
+                Err(e)
+            }
+        }
+    }
+
+    /// Sets a field by its dotted path (sliders, text fields), e.g.
+    /// `controller.kp[0]` = `8` or `controller.strategy` = `"flat_angle"`.
+    pub fn set(&mut self, path: &str, value: &str) -> Result<(), String> {
+        match overrides::apply(&self.scenario, path, value) {
+            Ok(c) => self.try_scenario(c),
+            Err(e) => {
+                let e = e.to_string();
+                self.message = Some(e.clone());
+                Err(e)
+            }
+        }
+    }
+
+    fn edit_waypoints(&mut self, f: impl FnOnce(&mut Vec<Waypoint>) -> Result<(), String>) -> Result<(), String> {
+        let mut c = self.scenario.clone();
+        let PathSpec::Waypoints { waypoints, .. } = &mut c.trajectory.path else {
+            let e = "this scenario's path is not a waypoint plan".to_string();
+            self.message = Some(e.clone());
+            return Err(e);
+        };
+        let span = |w: &Vec<Waypoint>| w.first().zip(w.last()).map(|(a, b)| (a.t, b.t));
+        let old = span(waypoints);
+        if let Err(e) = f(waypoints) {
+            self.message = Some(e.clone());
+            return Err(e);
+        }
+        // What was pinned to the plan's ends follows them: the run's length and the first
+        // and last heading waypoints.
+        if let (Some((a0, a1)), Some((b0, b1))) = (old, span(waypoints)) {
+            if (c.sim.duration - a1).abs() < 1e-9 {
+                c.sim.duration = b1;
+            }
+            if let YawSpec::Waypoints { waypoints: yaw } = &mut c.trajectory.yaw {
+                for y in yaw.iter_mut() {
+                    if (y.t - a0).abs() < 1e-9 {
+                        y.t = b0;
+                    } else if (y.t - a1).abs() < 1e-9 {
+                        y.t = b1;
+                    }
+                }
+            }
+        }
+        self.try_scenario(c)
+    }
+
+    /// Moves waypoint `i` to `p` (a drag).
+    pub fn move_waypoint(&mut self, i: usize, p: [Real; 3]) -> Result<(), String> {
+        self.edit_waypoints(|w| {
+            let n = w.len();
+            let wp = w.get_mut(i).ok_or_else(|| format!("no waypoint {i} (there are {n})"))?;
+            wp.p = p;
+            Ok(())
+        })
+    }
+
+    /// Sets the time of waypoint `i`, s.
+    pub fn set_waypoint_time(&mut self, i: usize, t: Real) -> Result<(), String> {
+        self.edit_waypoints(|w| {
+            let n = w.len();
+            let wp = w.get_mut(i).ok_or_else(|| format!("no waypoint {i} (there are {n})"))?;
+            wp.t = t;
+            Ok(())
+        })
+    }
+
+    /// Inserts a waypoint half-way (in time and space) between waypoints `i` and `i + 1`.
+    pub fn insert_waypoint_after(&mut self, i: usize) -> Result<(), String> {
+        self.edit_waypoints(|w| {
+            if i + 1 >= w.len() {
+                return Err(format!("a waypoint goes between two others: {i} is the last"));
+            }
+            let (a, b) = (w[i], w[i + 1]);
+            let mid = Waypoint {
+                t: 0.5 * (a.t + b.t),
+                p: [0.5 * (a.p[0] + b.p[0]), 0.5 * (a.p[1] + b.p[1]), 0.5 * (a.p[2] + b.p[2])],
+            };
+            w.insert(i + 1, mid);
+            Ok(())
+        })
+    }
+
+    /// Deletes waypoint `i`.
+    pub fn delete_waypoint(&mut self, i: usize) -> Result<(), String> {
+        self.edit_waypoints(|w| {
+            if i >= w.len() {
+                return Err(format!("no waypoint {i} (there are {})", w.len()));
+            }
+            w.remove(i);
+            Ok(())
+        })
+    }
+
+    /// Pins the current run for comparison under `label`.
+    pub fn pin_compare(&mut self, label: &str) {
+        self.compare = Some((label.to_string(), self.run.clone()));
+    }
+
+    /// Drops the pinned run.
+    pub fn clear_compare(&mut self) {
+        self.compare = None;
+    }
+}

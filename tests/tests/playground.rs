@@ -1,0 +1,105 @@
+//! Guards the playground's model without a window: dragging a waypoint changes the
+//! scenario, the plan passes through the new position and the run is redone; a gain change
+//! changes the run; a bad value is refused with a message and the last valid state stays.
+
+use quadflat::playground::Playground;
+use quadflat_engine::traj::planner::PlanCost;
+
+fn near(a: [f64; 3], b: [f64; 3]) -> bool {
+    (0..3).all(|i| (a[i] - b[i]).abs() < 1e-9)
+}
+
+#[test]
+fn dragging_a_waypoint_replans_and_reruns() {
+    let mut pg = Playground::from_preset("nguyen-waypoints").unwrap();
+    let before = pg.run().clone();
+    let target = [1.0, 1.6, 6.2];
+    pg.move_waypoint(2, target).unwrap();
+    assert!(pg.message().is_none());
+    assert_eq!(pg.waypoints().unwrap()[2].p, target);
+    // The new plan passes through the dragged waypoint: the reference sample at t = 5.5 s.
+    let tr = &pg.run().trace;
+    let k = tr.t.iter().position(|&t| (t - 5.5).abs() < 1e-9).unwrap();
+    assert!(near(tr.pos_ref[k], target), "{:?}", tr.pos_ref[k]);
+    // And the closed loop was flown again: it now follows the new reference closely.
+    assert_ne!(before.trace.pos, tr.pos);
+    let p = tr.pos[k];
+    assert!((0..3).map(|i| (p[i] - target[i]).powi(2)).sum::<f64>().sqrt() < 0.01);
+    assert!(pg.plan().unwrap().control_points.len() == 12);
+}
+
+#[test]
+fn waypoint_edits_keep_the_plan_consistent() {
+    let mut pg = Playground::from_preset("faessler-waypoints").unwrap();
+    pg.insert_waypoint_after(1).unwrap();
+    assert_eq!(pg.waypoints().unwrap().len(), 6);
+    assert_eq!(pg.waypoints().unwrap()[2].t, 3.0);
+    pg.set_waypoint_time(5, 9.0).unwrap();
+    assert_eq!(pg.scenario().sim.duration, 9.0, "the run follows the plan's end");
+    assert!((pg.run().trace.t.last().unwrap() - 9.0).abs() < 1e-9);
+    pg.delete_waypoint(2).unwrap();
+    assert_eq!(pg.waypoints().unwrap().len(), 5);
+    // Out-of-order times are refused, naming the waypoint; the last valid plan stays.
+    let kept = pg.scenario().clone();
+    let e = pg.set_waypoint_time(2, 0.5).unwrap_err();
+    assert!(e.contains("waypoint 2") && e.contains("is not after waypoint 1"), "{e}");
+    assert_eq!(pg.scenario(), &kept);
+    assert_eq!(pg.message(), Some(e.as_str()));
+    // A plan too small for its waypoints says so.
+    let e = pg.set("trajectory.path.control_points", "7").unwrap_err();
+    assert!(e.contains("7 control points cannot meet 9 conditions"), "{e}");
+    let e = pg.delete_waypoint(9).unwrap_err();
+    assert!(e.contains("no waypoint 9"));
+    // Editing waypoints needs a waypoint path.
+    let mut circle = Playground::from_preset("faessler-circle").unwrap();
+    assert!(circle.move_waypoint(0, [0.0; 3]).unwrap_err().contains("not a waypoint plan"));
+}
+
+#[test]
+fn a_gain_change_changes_the_run_and_bad_values_are_refused() {
+    let mut pg = Playground::from_preset("nguyen-waypoints-wind").unwrap();
+    let iae = pg.run().metrics.iae_m_s;
+    pg.set("controller.attitude_gains.kp[0]", "5").unwrap();
+    assert_ne!(pg.run().metrics.iae_m_s, iae);
+    pg.set("controller.strategy", "\"flat_angle\"").unwrap();
+    assert!(pg.run().metrics.iae_m_s > 10.0 * iae, "flat angle in wind drifts");
+    pg.pin_compare("flat angle");
+    pg.set("controller.strategy", "\"combined\"").unwrap();
+    let (label, pinned) = pg.compare().unwrap();
+    assert_eq!(label, "flat angle");
+    assert!(pinned.metrics.iae_m_s > pg.run().metrics.iae_m_s);
+
+    let kept = pg.scenario().clone();
+    for (path, value, needle) in [
+        ("vehicle.mass", "-1", "vehicle.mass"),
+        ("vehicle.mass", "NaN", "not a finite number"),
+        ("sim.physics_dt", "0", "sim.physics_dt"),
+        ("controller.nope", "1", "no field `nope`"),
+        ("trajectory.path.cost", "\"shortest\"", "length"),
+    ] {
+        let e = pg.set(path, value).unwrap_err();
+        assert!(e.contains(needle), "{path}={value}: {e}");
+        assert_eq!(pg.scenario(), &kept, "{path}={value} changed the scenario");
+        assert_eq!(pg.message(), Some(e.as_str()));
+    }
+    pg.set("trajectory.path.cost", "\"snap\"").unwrap();
+    assert!(pg.message().is_none());
+    assert!(matches!(
+        pg.scenario().trajectory.path,
+        quadflat_engine::scenario::PathSpec::Waypoints { cost: PlanCost::Snap, .. }
+    ));
+}
+
+#[test]
+fn feasibility_marks_where_the_rotors_would_saturate() {
+    let mut pg = Playground::from_preset("faessler-waypoints").unwrap();
+    assert!(pg.run().feasibility.iter().all(|&(_, ok)| ok));
+    // Squeeze the same path into a fifth of the time: the rotors cannot follow everywhere.
+    for i in 1..5 {
+        let t = pg.waypoints().unwrap()[i].t;
+        pg.set_waypoint_time(i, t / 5.0).unwrap();
+    }
+    let bad = pg.run().feasibility.iter().filter(|&&(_, ok)| !ok).count();
+    assert!(bad > 0, "no infeasible sample on a 1.6 s plan");
+    assert!(pg.run().rotor_limits.1 > 0.0);
+}
