@@ -5,4 +5,5 @@
 
 pub mod cli;
 pub mod csv;
+pub mod gui;
 pub mod playground;

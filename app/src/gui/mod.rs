@@ -1,0 +1,823 @@
+//! The playground window: panels to pick a preset and tune the model, controller and
+//! simulation; a 3D viewport where waypoints are picked and dragged; plots with a cursor
+//! linked to the playback head. It draws [`crate::playground::Playground`] and sends it
+//! edits; it computes nothing the engine already does.
+
+pub mod scene;
+
+use crate::playground::{Playground, RunOutcome};
+use eframe::egui::{self, Color32, Sense};
+use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+use quadflat_engine::math::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use quadflat_engine::scenario::{ModelKind, presets};
+use scene::{Camera, SceneCallback, SceneGeometry, SceneResources};
+use std::sync::Arc;
+
+/// Which quantity the plot panel shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlotTab {
+    /// Position components against their reference, and the error norm.
+    Position,
+    /// Roll, pitch, yaw against the flatness reference.
+    Attitude,
+    /// Collective thrust.
+    Thrust,
+    /// Body rates.
+    Rates,
+    /// Torques.
+    Torques,
+    /// Rotor speeds against their limits.
+    Rotors,
+}
+
+/// The native (and later web) application.
+#[derive(Debug)]
+pub struct QuadflatApp {
+    /// The model being edited.
+    pub playground: Playground,
+    preset: String,
+    /// Playback head, s.
+    pub playhead: f64,
+    playing: bool,
+    speed: f64,
+    camera: Camera,
+    show_polygon: bool,
+    tab: PlotTab,
+    /// Selected waypoint.
+    pub selected: Option<usize>,
+    drag_plane_z: Option<f32>,
+    gpu_ok: bool,
+}
+
+const C_GRID: [f32; 4] = [0.35, 0.37, 0.42, 1.0];
+const C_REF: [f32; 4] = [0.25, 0.55, 1.0, 1.0];
+const C_BAD: [f32; 4] = [1.0, 0.25, 0.2, 1.0];
+const C_TRAIL: [f32; 4] = [1.0, 0.62, 0.15, 1.0];
+const C_COMPARE: [f32; 4] = [0.7, 0.7, 0.7, 0.8];
+const C_WP: [f32; 4] = [0.2, 0.85, 0.45, 1.0];
+const C_SEL: [f32; 4] = [1.0, 0.9, 0.2, 1.0];
+
+impl QuadflatApp {
+    /// The app on preset `name`.
+    pub fn with_preset(name: &str) -> Result<Self, String> {
+        let playground = Playground::from_preset(name)?;
+        let camera = frame_camera(&playground);
+        Ok(Self {
+            playground,
+            preset: name.to_string(),
+            playhead: 0.0,
+            playing: true,
+            speed: 1.0,
+            camera,
+            show_polygon: true,
+            tab: PlotTab::Position,
+            selected: None,
+            drag_plane_z: None,
+            gpu_ok: false,
+        })
+    }
+
+    /// Called by eframe at start: registers the scene's GPU resources.
+    pub fn new(cc: &eframe::CreationContext<'_>, preset: &str) -> Result<Self, String> {
+        let mut app = Self::with_preset(preset)?;
+        if let Some(rs) = cc.wgpu_render_state.as_ref() {
+            let res = SceneResources::new(&rs.device, rs.target_format);
+            rs.renderer.write().callback_resources.insert(res);
+            app.gpu_ok = true;
+        }
+        Ok(app)
+    }
+
+    fn duration(&self) -> f64 {
+        self.playground.run().trace.t.last().copied().unwrap_or(0.0)
+    }
+
+    /// Index of the trace sample at the playhead.
+    pub fn sample_index(&self) -> usize {
+        let t = &self.playground.run().trace.t;
+        t.partition_point(|&x| x < self.playhead).min(t.len().saturating_sub(1))
+    }
+
+    fn load_preset(&mut self, name: &str) {
+        match Playground::from_preset(name) {
+            Ok(pg) => {
+                self.playground = pg;
+                self.preset = name.to_string();
+                self.playhead = 0.0;
+                self.selected = None;
+                self.camera = frame_camera(&self.playground);
+            }
+            Err(e) => {
+                let _ = self.playground.set("name", &format!("{e:?}"));
+            }
+        }
+    }
+
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.strong("quadflat");
+            egui::ComboBox::from_id_salt("preset").selected_text(self.preset.clone()).show_ui(ui, |ui| {
+                for p in presets::PRESETS {
+                    if ui.selectable_label(self.preset == p.name, p.name).on_hover_text(p.summary).clicked() {
+                        let name = p.name;
+                        self.load_preset(name);
+                    }
+                }
+            });
+            ui.separator();
+            if ui.button(if self.playing { "Pause" } else { "Play" }).clicked() {
+                self.playing = !self.playing;
+            }
+            ui.add(egui::Slider::new(&mut self.speed, 0.1..=10.0).logarithmic(true).text("× speed"));
+            let d = self.duration();
+            ui.add(egui::Slider::new(&mut self.playhead, 0.0..=d).text("t (s)").fixed_decimals(2));
+            ui.separator();
+            if ui.button("Top").on_hover_text("Look straight down").clicked() {
+                self.camera.pitch = 1.5;
+                self.camera.yaw = -std::f32::consts::FRAC_PI_2;
+            }
+            if ui.button("Side").on_hover_text("Look along +y").clicked() {
+                self.camera.pitch = 0.0;
+                self.camera.yaw = -std::f32::consts::FRAC_PI_2;
+            }
+            if ui.button("Reset view").clicked() {
+                self.camera = frame_camera(&self.playground);
+            }
+            ui.checkbox(&mut self.show_polygon, "control polygon");
+            ui.separator();
+            if ui.button("Pin for compare").on_hover_text("Overlay this run on the next ones").clicked() {
+                let label = format!("{} (pinned)", self.playground.scenario().name);
+                self.playground.pin_compare(&label);
+            }
+            if self.playground.compare().is_some() && ui.button("Clear compare").clicked() {
+                self.playground.clear_compare();
+            }
+        });
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        let sc = self.playground.scenario().clone();
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            ui.heading(&sc.name);
+            ui.label(&sc.description);
+            let run = self.playground.run();
+            let m = run.metrics;
+            ui.label(format!(
+                "RMSE {:.2} cm · max {:.2} cm · IAE {:.4} m·s · {}",
+                m.rmse_m * 100.0,
+                m.max_error_m * 100.0,
+                m.iae_m_s,
+                run.status.name()
+            ));
+            if let Some(msg) = self.playground.message() {
+                ui.colored_label(Color32::from_rgb(255, 110, 90), msg);
+            }
+            ui.separator();
+            let mut edits: Vec<(String, String)> = Vec::new();
+            egui::CollapsingHeader::new("Controller").default_open(true).show(ui, |ui| match sc.model {
+                ModelKind::RigidDrag => {
+                    let mut comp = sc.controller.drag_compensation;
+                    if ui
+                        .checkbox(&mut comp, "drag compensation")
+                        .on_hover_text("a_rd and the rotor-drag feed-forward, Faessler 2018 (31)–(36)")
+                        .changed()
+                    {
+                        edits.push(("controller.drag_compensation".into(), comp.to_string()));
+                    }
+                    for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+                        slider(
+                            ui,
+                            &mut edits,
+                            &format!("controller.kp[{i}]"),
+                            sc.controller.kp[i],
+                            0.5..=40.0,
+                            &format!("K_pos {axis} (1/s²)"),
+                            "Position gain of (32)",
+                        );
+                        slider(
+                            ui,
+                            &mut edits,
+                            &format!("controller.kd[{i}]"),
+                            sc.controller.kd[i],
+                            0.5..=20.0,
+                            &format!("K_vel {axis} (1/s)"),
+                            "Velocity gain of (32)",
+                        );
+                    }
+                    slider(
+                        ui,
+                        &mut edits,
+                        "controller.k_tilt",
+                        sc.controller.k_tilt,
+                        1.0..=40.0,
+                        "k_tilt (1/s)",
+                        "Tilt-prioritised attitude gain",
+                    );
+                    slider(
+                        ui,
+                        &mut edits,
+                        "controller.k_yaw",
+                        sc.controller.k_yaw,
+                        0.5..=20.0,
+                        "k_yaw (1/s)",
+                        "Yaw attitude gain",
+                    );
+                }
+                ModelKind::EulerQuad => {
+                    let cur = serde_json::to_value(sc.controller.strategy)
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_string))
+                        .unwrap_or_default();
+                    egui::ComboBox::from_label("strategy").selected_text(cur.clone()).show_ui(ui, |ui| {
+                        for s in ["flat_angle", "flat_position", "combined"] {
+                            if ui
+                                .selectable_label(cur == s, s)
+                                .on_hover_text("Nguyen et al. Sec. 4.4 / 4.5 / 4.6")
+                                .clicked()
+                            {
+                                edits.push(("controller.strategy".into(), format!("\"{s}\"")));
+                            }
+                        }
+                    });
+                    for (name, g) in
+                        [("torque_gains", sc.controller.torque_gains), ("attitude_gains", sc.controller.attitude_gains)]
+                    {
+                        ui.label(format!("{name} (Table 1)"));
+                        for i in 0..3 {
+                            slider(
+                                ui,
+                                &mut edits,
+                                &format!("controller.{name}.kp[{i}]"),
+                                g.kp[i],
+                                0.0..=400.0,
+                                &format!("K_p[{i}]"),
+                                "Proportional gain of (40c)/(49)",
+                            );
+                            slider(
+                                ui,
+                                &mut edits,
+                                &format!("controller.{name}.kd[{i}]"),
+                                g.kd[i],
+                                0.0..=60.0,
+                                &format!("K_d[{i}]"),
+                                "Derivative gain",
+                            );
+                            slider(
+                                ui,
+                                &mut edits,
+                                &format!("controller.{name}.ki[{i}]"),
+                                g.ki[i],
+                                0.0..=20.0,
+                                &format!("K_i[{i}]"),
+                                "Integral gain",
+                            );
+                            let (kp, kd, ki) = (g.kp[i], g.kd[i], g.ki[i]);
+                            if kp <= 0.0 || kd <= 0.0 || (ki > 0.0 && kp * kd <= ki) {
+                                ui.colored_label(
+                                    Color32::from_rgb(255, 110, 90),
+                                    format!("axis {i} violates Proposition 1 (K_p K_d > K_i > 0)"),
+                                );
+                            }
+                        }
+                    }
+                }
+            });
+            egui::CollapsingHeader::new("Vehicle").show(ui, |ui| {
+                slider(ui, &mut edits, "vehicle.mass", sc.vehicle.mass, 0.05..=3.0, "mass (kg)", "Vehicle mass");
+                for (i, a) in ["xx", "yy", "zz"].iter().enumerate() {
+                    slider(
+                        ui,
+                        &mut edits,
+                        &format!("vehicle.inertia[{i}]"),
+                        sc.vehicle.inertia[i],
+                        1e-4..=2e-2,
+                        &format!("J_{a} (kg·m²)"),
+                        "Principal inertia",
+                    );
+                }
+                if sc.model == ModelKind::RigidDrag {
+                    slider(
+                        ui,
+                        &mut edits,
+                        "vehicle.drag.dx",
+                        sc.vehicle.drag.dx,
+                        0.0..=1.5,
+                        "d_x (1/s)",
+                        "True rotor drag, Faessler (2)",
+                    );
+                    slider(
+                        ui,
+                        &mut edits,
+                        "vehicle.drag.dy",
+                        sc.vehicle.drag.dy,
+                        0.0..=1.5,
+                        "d_y (1/s)",
+                        "True rotor drag, Faessler (2)",
+                    );
+                }
+                slider(
+                    ui,
+                    &mut edits,
+                    "vehicle.rotors.speed_max",
+                    sc.vehicle.rotors.speed_max,
+                    100.0..=10000.0,
+                    "rotor max (rad/s)",
+                    "Rotor speed limit",
+                );
+            });
+            if let Some(w) = &sc.wind {
+                egui::CollapsingHeader::new("Wind").show(ui, |ui| {
+                    slider(ui, &mut edits, "wind.speed", w.speed, 0.0..=10.0, "mean (m/s)", "Mean wind speed");
+                    slider(
+                        ui,
+                        &mut edits,
+                        "wind.from_deg",
+                        w.from_deg,
+                        0.0..=360.0,
+                        "from (°)",
+                        "Direction the wind blows from, clockwise from north",
+                    );
+                    slider(
+                        ui,
+                        &mut edits,
+                        "wind.turbulence",
+                        w.turbulence,
+                        0.0..=3.0,
+                        "turbulence σ (m/s)",
+                        "Seeded Gauss–Markov turbulence",
+                    );
+                });
+            }
+            egui::CollapsingHeader::new("Simulation").show(ui, |ui| {
+                slider(ui, &mut edits, "sim.duration", sc.sim.duration, 0.5..=60.0, "duration (s)", "Run length");
+                slider(
+                    ui,
+                    &mut edits,
+                    "sim.state_delay",
+                    sc.sim.state_delay,
+                    0.0..=0.1,
+                    "state delay (s)",
+                    "Delay of the state the high-level loop sees (Faessler: 32 ms)",
+                );
+            });
+            if let Some(wps) = self.playground.waypoints().map(|w| w.to_vec()) {
+                egui::CollapsingHeader::new("Waypoints").default_open(true).show(ui, |ui| {
+                    egui::Grid::new("waypoints").striped(true).show(ui, |ui| {
+                        ui.label("#");
+                        ui.label("t (s)");
+                        ui.label("x (m)");
+                        ui.label("y (m)");
+                        ui.label("z (m)");
+                        ui.end_row();
+                        for (i, w) in wps.iter().enumerate() {
+                            let sel = self.selected == Some(i);
+                            if ui.selectable_label(sel, i.to_string()).clicked() {
+                                self.selected = Some(i);
+                            }
+                            let mut t = w.t;
+                            if ui.add(egui::DragValue::new(&mut t).speed(0.05).suffix(" s")).changed() {
+                                edits.push((format!("trajectory.path.waypoints[{i}].t"), format!("{t:?}")));
+                            }
+                            for a in 0..3 {
+                                let mut v = w.p[a];
+                                if ui.add(egui::DragValue::new(&mut v).speed(0.02).suffix(" m")).changed() {
+                                    edits.push((format!("trajectory.path.waypoints[{i}].p[{a}]"), format!("{v:?}")));
+                                }
+                            }
+                            ui.end_row();
+                        }
+                    });
+                    ui.horizontal(|ui| {
+                        if let Some(i) = self.selected {
+                            if ui.button("Insert after").clicked() {
+                                let _ = self.playground.insert_waypoint_after(i);
+                            }
+                            if ui.button("Delete").clicked() && self.playground.delete_waypoint(i).is_ok() {
+                                self.selected = None;
+                            }
+                        } else {
+                            ui.label("Select a waypoint to insert or delete");
+                        }
+                    });
+                });
+            }
+            for (path, value) in edits {
+                let _ = self.playground.set(&path, &value);
+            }
+        });
+    }
+
+    fn plots(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            for (tab, name) in [
+                (PlotTab::Position, "Position & error"),
+                (PlotTab::Attitude, "Attitude"),
+                (PlotTab::Thrust, "Thrust"),
+                (PlotTab::Rates, "Body rates"),
+                (PlotTab::Torques, "Torques"),
+                (PlotTab::Rotors, "Rotor speeds"),
+            ] {
+                ui.selectable_value(&mut self.tab, tab, name);
+            }
+        });
+        let run = self.playground.run().clone();
+        let compare = self.playground.compare().cloned();
+        let tab = self.tab;
+        let playhead = self.playhead;
+        let (y_label, series) = plot_series(&run, tab);
+        Plot::new("plot")
+            .legend(Legend::default())
+            .height(ui.available_height().max(80.0))
+            .x_axis_label("t (s)")
+            .y_axis_label(y_label)
+            .show(ui, |p| {
+                for (name, pts, color) in series {
+                    p.line(Line::new(name, PlotPoints::from(pts)).stroke((1.5, color)));
+                }
+                if let Some((label, c)) = &compare {
+                    for (name, pts, _) in plot_series(c, tab).1 {
+                        p.line(
+                            Line::new(format!("{name} · {label}"), PlotPoints::from(pts)).stroke((1.0, Color32::GRAY)),
+                        );
+                    }
+                }
+                p.vline(VLine::new("playhead", playhead).stroke((1.0, Color32::WHITE)));
+            });
+    }
+
+    fn viewport(&mut self, ui: &mut egui::Ui) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, Sense::click_and_drag());
+        let aspect = (rect.width() / rect.height().max(1.0)).max(0.01);
+        let to_ndc = |p: egui::Pos2| {
+            [2.0 * (p.x - rect.left()) / rect.width() - 1.0, 1.0 - 2.0 * (p.y - rect.top()) / rect.height()]
+        };
+        let shift = ui.input(|i| i.modifiers.shift);
+
+        // Picking: the waypoint nearest the pointer on screen, within 14 points.
+        if response.drag_started_by(egui::PointerButton::Primary) || response.clicked() {
+            self.selected = None;
+            if let (Some(pos), Some(wps)) = (response.interact_pointer_pos(), self.playground.waypoints()) {
+                let mut best = (14.0f32, None);
+                for (i, w) in wps.iter().enumerate() {
+                    if let Some(n) = self.camera.project(aspect, [w.p[0] as f32, w.p[1] as f32, w.p[2] as f32]) {
+                        let sx = rect.left() + (n[0] + 1.0) * 0.5 * rect.width();
+                        let sy = rect.top() + (1.0 - n[1]) * 0.5 * rect.height();
+                        let d = (egui::pos2(sx, sy) - pos).length();
+                        if d < best.0 {
+                            best = (d, Some(i));
+                        }
+                    }
+                }
+                self.selected = best.1;
+                self.drag_plane_z = best.1.and_then(|i| self.playground.waypoints().map(|w| w[i].p[2] as f32));
+            }
+        }
+        if response.dragged_by(egui::PointerButton::Primary) {
+            match (self.selected, response.interact_pointer_pos()) {
+                (Some(i), Some(pos)) => self.drag_waypoint(i, to_ndc(pos), aspect, shift, response.drag_delta().y),
+                _ => {
+                    let d = response.drag_delta();
+                    self.camera.yaw -= d.x * 0.01;
+                    self.camera.pitch = (self.camera.pitch + d.y * 0.01).clamp(-1.55, 1.55);
+                }
+            }
+        }
+        if response.dragged_by(egui::PointerButton::Secondary) || response.dragged_by(egui::PointerButton::Middle) {
+            let d = response.drag_delta();
+            let (sy, cy) = self.camera.yaw.sin_cos();
+            let k = 0.0015 * self.camera.distance;
+            self.camera.target[0] += k * d.x * sy;
+            self.camera.target[1] -= k * (d.x * cy);
+            self.camera.target[2] += k * d.y;
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.camera.distance = (self.camera.distance * (1.0 - scroll * 0.002)).clamp(0.3, 500.0);
+            }
+        }
+
+        if !self.gpu_ok {
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "No GPU renderer (WebGL2/WebGPU/Vulkan) available: 3D view off",
+                egui::FontId::proportional(16.0),
+                Color32::LIGHT_RED,
+            );
+            return;
+        }
+        let geometry = Arc::new(self.build_scene());
+        let vp = self.camera.view_proj(aspect);
+        let mut view_proj = [0.0f32; 16];
+        view_proj.copy_from_slice(vp.as_slice());
+        ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, SceneCallback { view_proj, geometry }));
+        ui.painter().text(rect.left_top() + egui::vec2(8.0, 8.0), egui::Align2::LEFT_TOP, "grid 1 m · x red, y green, z blue · drag: orbit or move waypoint (Shift: vertical) · right-drag: pan · wheel: zoom", egui::FontId::proportional(12.0), Color32::from_gray(170));
+    }
+
+    fn drag_waypoint(&mut self, i: usize, ndc: [f32; 2], aspect: f32, vertical: bool, dy: f32) {
+        let Some(w) = self.playground.waypoints().and_then(|w| w.get(i)).copied() else { return };
+        let mut p = w.p;
+        if vertical {
+            p[2] -= f64::from(dy) * 0.004 * f64::from(self.camera.distance);
+        } else if let Some((o, d)) = self.camera.ray(aspect, ndc) {
+            let z = self.drag_plane_z.unwrap_or(w.p[2] as f32);
+            if d.z.abs() > 1e-4 {
+                let s = (z - o.z) / d.z;
+                if s > 0.0 {
+                    let q = o + d * s;
+                    p = [f64::from(q.x), f64::from(q.y), f64::from(z)];
+                }
+            }
+        }
+        if p != w.p {
+            let _ = self.playground.move_waypoint(i, p);
+        }
+    }
+
+    /// The scene at the playhead.
+    pub fn build_scene(&self) -> SceneGeometry {
+        let mut g = SceneGeometry::default();
+        let run = self.playground.run();
+        let tr = &run.trace;
+        let f = |p: [f64; 3]| [p[0] as f32, p[1] as f32, p[2] as f32];
+        // Ground grid 1 m, 20 m wide, and axes.
+        for k in -10..=10 {
+            let k = k as f32;
+            g.line([k, -10.0, 0.0], [k, 10.0, 0.0], C_GRID);
+            g.line([-10.0, k, 0.0], [10.0, k, 0.0], C_GRID);
+        }
+        g.line([0.0; 3], [1.0, 0.0, 0.0], [1.0, 0.2, 0.2, 1.0]);
+        g.line([0.0; 3], [0.0, 1.0, 0.0], [0.2, 1.0, 0.2, 1.0]);
+        g.line([0.0; 3], [0.0, 0.0, 1.0], [0.3, 0.5, 1.0, 1.0]);
+        // Reference curve, red where the rotors would leave their limits.
+        for w in tr.t.windows(2).zip(tr.pos_ref.windows(2)) {
+            let (ts, ps) = w;
+            let ok = feasible_at(run, ts[0]);
+            g.line(f(ps[0]), f(ps[1]), if ok { C_REF } else { C_BAD });
+        }
+        if let Some((_, c)) = self.playground.compare() {
+            let pts: Vec<[f32; 3]> = c.trace.pos.iter().map(|&p| f(p)).collect();
+            g.polyline(&pts, C_COMPARE);
+        }
+        let k = self.sample_index();
+        let trail: Vec<[f32; 3]> = tr.pos.iter().take(k + 1).map(|&p| f(p)).collect();
+        g.polyline(&trail, C_TRAIL);
+        if let Some(wps) = self.playground.waypoints() {
+            for (i, w) in wps.iter().enumerate() {
+                g.sphere(f(w.p), 0.06, if self.selected == Some(i) { C_SEL } else { C_WP });
+            }
+        }
+        if let (true, Some(plan)) = (self.show_polygon, self.playground.plan()) {
+            let pts: Vec<[f32; 3]> = plan.control_points.iter().map(|&p| f(p)).collect();
+            g.polyline(&pts, [0.6, 0.6, 0.6, 0.6]);
+        }
+        if k < tr.t.len() {
+            let pos = Vector3::new(tr.pos[k][0] as f32, tr.pos[k][1] as f32, tr.pos[k][2] as f32);
+            let r = rot(tr.att[k]);
+            let arm = vehicle_arm(&self.playground) as f32;
+            self.vehicle(&mut g, pos, &r, arm, tr.rotor_speeds[k], tr.t[k], false);
+            let pref = Vector3::new(tr.pos_ref[k][0] as f32, tr.pos_ref[k][1] as f32, tr.pos_ref[k][2] as f32);
+            self.vehicle(&mut g, pref, &rot(tr.att_ref[k]), arm, [0.0; 4], 0.0, true);
+            // Thrust arrow along z_B, 0.1 m per newton... scaled to the weight.
+            let len = 0.3 * tr.thrust_n[k] as f32 / (9.81 * self.playground.scenario().vehicle.mass as f32);
+            let tip = pos + r.column(2) * len;
+            g.line([pos.x, pos.y, pos.z], [tip.x, tip.y, tip.z], [1.0, 0.9, 0.3, 1.0]);
+            let w = tr.wind[k];
+            if w != [0.0; 3] {
+                let base = pos + Vector3::new(0.0, 0.0, 0.6);
+                let tip = base + Vector3::new(w[0] as f32, w[1] as f32, w[2] as f32) * 0.15;
+                g.line([base.x, base.y, base.z], [tip.x, tip.y, tip.z], [0.5, 0.9, 1.0, 1.0]);
+            }
+        }
+        g
+    }
+
+    #[expect(clippy::too_many_arguments, reason = "one vehicle draw")]
+    fn vehicle(
+        &self,
+        g: &mut SceneGeometry,
+        pos: Vector3<f32>,
+        r: &Matrix3<f32>,
+        arm: f32,
+        speeds: [f64; 4],
+        t: f64,
+        ghost: bool,
+    ) {
+        let alpha = if ghost { 0.25 } else { 1.0 };
+        g.cuboid(pos, r, [0.06, 0.045, 0.02], [0.25, 0.27, 0.3, alpha], ghost);
+        let front = pos + r * Vector3::new(0.07, 0.0, 0.0);
+        g.cuboid(front, r, [0.015, 0.015, 0.015], [0.9, 0.15, 0.1, alpha], ghost);
+        let d = arm * std::f32::consts::FRAC_1_SQRT_2;
+        for (i, (x, y)) in [(d, d), (-d, d), (-d, -d), (d, -d)].into_iter().enumerate() {
+            let tip = pos + r * Vector3::new(x, y, 0.0);
+            if !ghost {
+                g.line([pos.x, pos.y, pos.z], [tip.x, tip.y, tip.z], [0.8, 0.8, 0.85, 1.0]);
+            }
+            let hub = tip + r.column(2) * 0.02;
+            let (u, v) = (r.column(0).into_owned(), r.column(1).into_owned());
+            g.disc(hub, u, v, 0.35 * arm, [0.55, 0.6, 0.7, if ghost { 0.15 } else { 0.35 }], true);
+            if !ghost {
+                // A blade turning with the rotor speed (slowed for the eye).
+                let a = (speeds[i] * t * 0.01) as f32 * if i % 2 == 0 { 1.0 } else { -1.0 };
+                let b = (u * a.cos() + v * a.sin()) * 0.33 * arm;
+                g.line(
+                    [(hub - b).x, (hub - b).y, (hub - b).z],
+                    [(hub + b).x, (hub + b).y, (hub + b).z],
+                    [0.95, 0.95, 1.0, 1.0],
+                );
+            }
+        }
+    }
+}
+
+/// A slider for the scenario field at `path`; a change is queued in `edits`.
+fn slider(
+    ui: &mut egui::Ui,
+    edits: &mut Vec<(String, String)>,
+    path: &str,
+    value: f64,
+    range: std::ops::RangeInclusive<f64>,
+    label: &str,
+    tip: &str,
+) {
+    let mut v = value;
+    if ui.add(egui::Slider::new(&mut v, range).text(label)).on_hover_text(tip).changed() {
+        edits.push((path.to_string(), format!("{v:?}")));
+    }
+}
+
+fn rot(q: [f64; 4]) -> Matrix3<f32> {
+    let uq = UnitQuaternion::new_normalize(Quaternion::new(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32));
+    uq.to_rotation_matrix().into_inner()
+}
+
+fn vehicle_arm(pg: &Playground) -> f64 {
+    pg.scenario().vehicle.rotors.arm_length
+}
+
+fn feasible_at(run: &RunOutcome, t: f64) -> bool {
+    let f = &run.feasibility;
+    let i = f.partition_point(|&(x, _)| x <= t).saturating_sub(1);
+    f.get(i).is_none_or(|&(_, ok)| ok)
+}
+
+fn frame_camera(pg: &Playground) -> Camera {
+    let pts = &pg.run().trace.pos_ref;
+    let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+    for p in pts {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a] as f32);
+            hi[a] = hi[a].max(p[a] as f32);
+        }
+    }
+    if pts.is_empty() {
+        return Camera::framing([0.0; 3], 2.0);
+    }
+    let c = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, (lo[2] + hi[2]) / 2.0];
+    let ext = (0..3).map(|a| hi[a] - lo[a]).fold(0.5f32, f32::max);
+    Camera::framing(c, ext)
+}
+
+type Series = (String, Vec<[f64; 2]>, Color32);
+
+fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<Series>) {
+    let tr = &run.trace;
+    let col = [
+        Color32::from_rgb(240, 90, 80),
+        Color32::from_rgb(90, 200, 110),
+        Color32::from_rgb(90, 140, 250),
+        Color32::from_rgb(230, 200, 80),
+    ];
+    let s3 = |name: &str, data: &[[f64; 3]], scale: f64, dim: bool| -> Vec<Series> {
+        ["x", "y", "z"]
+            .iter()
+            .enumerate()
+            .map(|(a, ax)| {
+                let c = if dim { col[a].gamma_multiply(0.5) } else { col[a] };
+                (format!("{name} {ax}"), tr.t.iter().zip(data).map(|(&t, v)| [t, v[a] * scale]).collect(), c)
+            })
+            .collect()
+    };
+    match tab {
+        PlotTab::Position => {
+            let mut v = s3("p", &tr.pos, 1.0, false);
+            v.extend(s3("p_ref", &tr.pos_ref, 1.0, true));
+            v.push((
+                "‖e‖ ×10".into(),
+                tr.t.iter().zip(&tr.error_m).map(|(&t, &e)| [t, 10.0 * e]).collect(),
+                Color32::WHITE,
+            ));
+            ("m", v)
+        }
+        PlotTab::Attitude => {
+            let mut v = s3("η", &tr.euler, 180.0 / std::f64::consts::PI, false);
+            v.extend(s3("η_ref", &tr.euler_ref, 180.0 / std::f64::consts::PI, true));
+            ("deg (roll, pitch, yaw)", v)
+        }
+        PlotTab::Thrust => {
+            ("N", vec![("thrust".into(), tr.t.iter().zip(&tr.thrust_n).map(|(&t, &f)| [t, f]).collect(), col[3])])
+        }
+        PlotTab::Rates => ("rad/s", s3("ω", &tr.rates, 1.0, false)),
+        PlotTab::Torques => ("N·m", s3("τ", &tr.torque, 1.0, false)),
+        PlotTab::Rotors => {
+            let mut v: Vec<Series> = (0..4)
+                .map(|i| {
+                    (format!("rotor {i}"), tr.t.iter().zip(&tr.rotor_speeds).map(|(&t, w)| [t, w[i]]).collect(), col[i])
+                })
+                .collect();
+            let (lo, hi) = run.rotor_limits;
+            let t1 = tr.t.last().copied().unwrap_or(0.0);
+            v.push(("limit max".into(), vec![[0.0, hi], [t1, hi]], Color32::LIGHT_RED));
+            v.push(("limit min".into(), vec![[0.0, lo], [t1, lo]], Color32::LIGHT_RED));
+            ("rad/s", v)
+        }
+    }
+}
+
+impl eframe::App for QuadflatApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if self.playing {
+            let dt = ui.input(|i| i.stable_dt).min(0.1) as f64;
+            self.playhead += dt * self.speed;
+            if self.playhead > self.duration() {
+                self.playhead = 0.0;
+            }
+            ui.ctx().request_repaint();
+        }
+        egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
+        egui::Panel::left("side").resizable(true).default_size(330.0).show(ui, |ui| self.side_panel(ui));
+        egui::Panel::bottom("plots").resizable(true).default_size(260.0).show(ui, |ui| self.plots(ui));
+        egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
+    }
+}
+
+/// Opens the native window.
+pub fn run_native() -> eframe::Result {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]).with_title("quadflat"),
+        depth_buffer: 32,
+        ..Default::default()
+    };
+    eframe::run_native(
+        "quadflat",
+        options,
+        Box::new(|cc| Ok(Box::new(QuadflatApp::new(cc, "nguyen-waypoints")?) as Box<dyn eframe::App>)),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn camera_projection_and_picking_ray_agree() {
+        let cam = Camera::framing([1.0, 0.5, 5.5], 2.0);
+        let p = [1.4f32, 1.2, 6.5];
+        let ndc = cam.project(1.6, p).unwrap();
+        let (o, d) = cam.ray(1.6, ndc).unwrap();
+        // The ray through the projected point meets the horizontal plane z = 6.5 at p.
+        let s = (p[2] - o.z) / d.z;
+        let q = o + d * s;
+        assert!((q - Vector3::from(p)).norm() < 1e-3, "{q:?}");
+    }
+
+    #[test]
+    fn the_scene_holds_grid_reference_waypoints_and_vehicle() {
+        let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        app.playhead = 5.0;
+        let g = app.build_scene();
+        // 42 grid lines + 3 axes + reference + trail + polygon: well over 100 segments.
+        assert!(g.lines.len() / 2 > 100);
+        // Five waypoint spheres (8 triangles each) and the vehicle's boxes.
+        assert!(g.solid.len() >= 5 * 8 * 3 + 2 * 36);
+        // The ghost at the reference attitude is translucent.
+        assert!(!g.ghost.is_empty() && g.ghost.iter().all(|v| v.color[3] < 1.0));
+        // Selecting a waypoint recolours it.
+        app.selected = Some(2);
+        let h = app.build_scene();
+        assert_ne!(
+            g.solid.iter().map(|v| v.color).collect::<Vec<_>>(),
+            h.solid.iter().map(|v| v.color).collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn every_plot_tab_has_data_for_every_preset() {
+        for p in presets::PRESETS {
+            let app = QuadflatApp::with_preset(p.name).unwrap();
+            for tab in [
+                PlotTab::Position,
+                PlotTab::Attitude,
+                PlotTab::Thrust,
+                PlotTab::Rates,
+                PlotTab::Torques,
+                PlotTab::Rotors,
+            ] {
+                let (_, series) = plot_series(app.playground.run(), tab);
+                assert!(series.iter().all(|(_, pts, _)| pts.len() >= 2), "{} {tab:?}", p.name);
+            }
+        }
+    }
+}
