@@ -17,11 +17,26 @@ if cargo tree --locked -p quadflat-engine -e normal --prefix none | grep -E '^(e
     exit 1
 fi
 
+echo "== packages for the window smoke test: Xvfb and Mesa's software Vulkan (lavapipe)"
+need=()
+command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb xauth)
+ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 || need+=(mesa-vulkan-drivers)
+if [ ${#need[@]} -gt 0 ]; then
+    sudo=""
+    [ "$(id -u)" = 0 ] || sudo=sudo
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${need[@]}" libegl1 >/dev/null
+fi
+
 echo "== tests (release: the paper reproductions fly thousands of closed loops)"
 log=$(mktemp)
 set +e
 cargo test --locked --release --workspace 2>&1 | tee "$log"
 status=${PIPESTATUS[0]}
+echo "== window smoke test under Xvfb"
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
+cargo test --locked --release --workspace --test gui_smoke -- --ignored 2>&1 | tee -a "$log"
+[ "${PIPESTATUS[0]}" = 0 ] || status=1
 set -e
 # One closing line over every test binary and the doc-tests.
 awk '/^test result:/ { p += $4; f += $6 } END { printf "tests: %d passed, %d failed\n", p, f }' "$log"

@@ -33,6 +33,18 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Open the playground window (the default with no subcommand).
+    Gui {
+        /// Preset to open.
+        #[arg(long, default_value = "nguyen-waypoints")]
+        preset: String,
+        /// Save a PNG screenshot here after --frames frames, then close.
+        #[arg(long)]
+        screenshot: Option<PathBuf>,
+        /// Frames to render before the screenshot.
+        #[arg(long, default_value_t = 20)]
+        frames: u32,
+    },
     /// List the built-in scenarios.
     Presets,
     /// Write a preset as JSON (stdout, or --out FILE).
@@ -159,14 +171,26 @@ fn stream<T>(
 }
 
 fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Result<i32> {
-    let Some(command) = cli.command else {
-        writeln!(
-            err,
-            "quadflat: the interactive playground is not built yet; use a subcommand (see `quadflat --help`)."
-        )?;
-        return Ok(EXIT_USAGE);
-    };
+    let command =
+        cli.command.unwrap_or(Command::Gui { preset: "nguyen-waypoints".into(), screenshot: None, frames: 20 });
     match command {
+        Command::Gui { preset, screenshot, frames } => {
+            presets::get(&preset)?;
+            if let Some(p) = &screenshot {
+                let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+                if !dir.is_dir() {
+                    bail!("invalid `--screenshot`: directory `{}` does not exist", dir.display());
+                }
+            }
+            let launch = crate::gui::LaunchOptions { preset, screenshot: screenshot.clone(), frames };
+            crate::gui::run_native(launch).map_err(|e| {
+                anyhow::anyhow!("cannot open the playground window: {e} (the subcommands work without a display)")
+            })?;
+            if let Some(p) = screenshot.filter(|p| !p.is_file()) {
+                bail!("the window closed before the screenshot `{}` was saved", p.display());
+            }
+            Ok(0)
+        }
         Command::Presets => {
             for p in presets::PRESETS {
                 writeln!(out, "{:<28} {}", p.name, p.summary)?;

@@ -47,6 +47,16 @@ pub struct QuadflatApp {
     pub selected: Option<usize>,
     drag_plane_z: Option<f32>,
     gpu_ok: bool,
+    screenshot: Option<ScreenshotJob>,
+}
+
+/// "Render a few frames, save a screenshot, close": the smoke tests' switch.
+#[derive(Debug)]
+struct ScreenshotJob {
+    path: std::path::PathBuf,
+    frames_left: u32,
+    requested: bool,
+    image: Arc<std::sync::Mutex<Option<Arc<egui::ColorImage>>>>,
 }
 
 const C_GRID: [f32; 4] = [0.35, 0.37, 0.42, 1.0];
@@ -74,7 +84,59 @@ impl QuadflatApp {
             selected: None,
             drag_plane_z: None,
             gpu_ok: false,
+            screenshot: None,
         })
+    }
+
+    /// After `frames` frames, saves a PNG screenshot to `path` and closes the window.
+    pub fn screenshot_and_exit(mut self, path: std::path::PathBuf, frames: u32) -> Self {
+        self.screenshot = Some(ScreenshotJob { path, frames_left: frames, requested: false, image: Arc::default() });
+        self.playing = false;
+        self.playhead = 0.6 * self.duration();
+        self
+    }
+
+    fn drive_screenshot(&mut self, ctx: &egui::Context) {
+        let Some(job) = &mut self.screenshot else { return };
+        ctx.request_repaint();
+        if job.frames_left > 0 {
+            job.frames_left -= 1;
+            return;
+        }
+        if !job.requested {
+            job.requested = true;
+            let slot = job.image.clone();
+            let repaint = ctx.clone();
+            ctx.request_screenshot(move |img| {
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some(img);
+                }
+                repaint.request_repaint();
+            });
+            return;
+        }
+        let img = job.image.lock().ok().and_then(|mut s| s.take());
+        if let Some(img) = img {
+            let [w, h] = img.size;
+            let bytes: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
+            let result = crate::csv::write_atomic(&job.path, |out| {
+                let mut png = Vec::new();
+                image::write_buffer_with_format(
+                    &mut std::io::Cursor::new(&mut png),
+                    &bytes,
+                    w as u32,
+                    h as u32,
+                    image::ExtendedColorType::Rgba8,
+                    image::ImageFormat::Png,
+                )?;
+                out.write_all(&png)?;
+                Ok(())
+            });
+            if let Err(e) = result {
+                eprintln!("error: cannot save the screenshot: {e:#}");
+            }
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
     }
 
     /// Called by eframe at start: registers the scene's GPU resources.
@@ -705,7 +767,7 @@ fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<Series>) {
             let mut v = s3("p", &tr.pos, 1.0, false);
             v.extend(s3("p_ref", &tr.pos_ref, 1.0, true));
             v.push((
-                "‖e‖ ×10".into(),
+                "|e| x10".into(),
                 tr.t.iter().zip(&tr.error_m).map(|(&t, &e)| [t, 10.0 * e]).collect(),
                 Color32::WHITE,
             ));
@@ -738,6 +800,8 @@ fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<Series>) {
 
 impl eframe::App for QuadflatApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        self.drive_screenshot(&ctx);
         if self.playing {
             let dt = ui.input(|i| i.stable_dt).min(0.1) as f64;
             self.playhead += dt * self.speed;
@@ -753,8 +817,28 @@ impl eframe::App for QuadflatApp {
     }
 }
 
+/// How the window starts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LaunchOptions {
+    /// Preset to open.
+    pub preset: String,
+    /// Save a screenshot here after `frames` frames, then close.
+    pub screenshot: Option<std::path::PathBuf>,
+    /// Frames to render before the screenshot.
+    pub frames: u32,
+}
+
+impl Default for LaunchOptions {
+    fn default() -> Self {
+        Self { preset: "nguyen-waypoints".into(), screenshot: None, frames: 20 }
+    }
+}
+
 /// Opens the native window.
-pub fn run_native() -> eframe::Result {
+pub fn run_native(launch: LaunchOptions) -> eframe::Result {
+    if let Err(e) = presets::get(&launch.preset) {
+        return Err(eframe::Error::AppCreation(e.to_string().into()));
+    }
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]).with_title("quadflat"),
         depth_buffer: 32,
@@ -763,7 +847,13 @@ pub fn run_native() -> eframe::Result {
     eframe::run_native(
         "quadflat",
         options,
-        Box::new(|cc| Ok(Box::new(QuadflatApp::new(cc, "nguyen-waypoints")?) as Box<dyn eframe::App>)),
+        Box::new(move |cc| {
+            let mut app = QuadflatApp::new(cc, &launch.preset)?;
+            if let Some(path) = launch.screenshot.clone() {
+                app = app.screenshot_and_exit(path, launch.frames);
+            }
+            Ok(Box::new(app) as Box<dyn eframe::App>)
+        }),
     )
 }
 
