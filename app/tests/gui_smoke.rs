@@ -2,7 +2,6 @@
 //! --screenshot` opens the window, renders the 3D scene and saves a picture that shows the
 //! grid, the reference curve, the flown trail and the waypoints — not a blank frame.
 //! Needs `xvfb-run` and Mesa: `tests/run.sh` installs them and runs this with `--ignored`.
-#![expect(clippy::expect_used, clippy::panic, reason = "a smoke test fails loudly")]
 
 use std::process::Command;
 
