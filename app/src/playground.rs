@@ -304,3 +304,83 @@ impl Playground {
         self.compare = None;
     }
 }
+
+/// A drag identification running on a worker thread (Faessler Sec. VI), with progress and
+/// cancellation for the UI. Native only: the browser build runs without threads.
+#[cfg(not(target_arch = "wasm32"))]
+#[derive(Debug)]
+pub struct Identification {
+    cancel: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    progress: std::sync::Arc<std::sync::Mutex<(usize, usize, Real)>>,
+    handle: std::thread::JoinHandle<quadflat_engine::ident::IdentResult>,
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl Identification {
+    /// Starts identifying `params` on the playground's scenario (rigid-drag model only), at
+    /// most `max_runs` closed-loop runs, from zero drag.
+    pub fn start(
+        pg: &Playground,
+        params: Vec<quadflat_engine::ident::DragParam>,
+        max_runs: usize,
+    ) -> Result<Self, String> {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        use std::sync::{Arc, Mutex};
+        let setup = pg.scenario.validate().map_err(|e| e.to_string())?.into_rigid().map_err(|e| e.to_string())?;
+        if params.is_empty() || max_runs < params.len() + 1 {
+            return Err(format!("identification needs at least one coefficient and {} runs", params.len() + 1));
+        }
+        let cancel = Arc::new(AtomicBool::new(false));
+        let progress = Arc::new(Mutex::new((0, max_runs, Real::INFINITY)));
+        let (c, p) = (cancel.clone(), progress.clone());
+        let opts = quadflat_engine::ident::IdentOptions { params, max_runs, ..Default::default() };
+        let handle = std::thread::spawn(move || {
+            quadflat_engine::ident::identify_drag(&setup, &opts, |pr| {
+                if let Ok(mut g) = p.lock() {
+                    *g = (pr.runs, pr.max_runs, pr.best_rmse_m);
+                }
+                !c.load(Ordering::Relaxed)
+            })
+        });
+        Ok(Self { cancel, progress, handle })
+    }
+
+    /// (runs done, run budget, best RMSE so far in m).
+    pub fn progress(&self) -> (usize, usize, Real) {
+        self.progress.lock().map(|g| *g).unwrap_or((0, 1, Real::INFINITY))
+    }
+
+    /// Asks the worker to stop after its current run.
+    pub fn cancel(&self) {
+        self.cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// True once the worker has returned.
+    pub fn is_finished(&self) -> bool {
+        self.handle.is_finished()
+    }
+
+    /// Waits for the result.
+    pub fn finish(self) -> Result<quadflat_engine::ident::IdentResult, String> {
+        self.handle.join().map_err(|_| "the identification worker panicked".to_string())
+    }
+}
+
+impl Playground {
+    /// Puts identified coefficients into the controller's drag model and turns drag
+    /// compensation on, then replans and reruns.
+    pub fn apply_identified(&mut self, r: &quadflat_engine::ident::IdentResult) -> Result<(), String> {
+        let mut c = self.scenario.clone();
+        for (p, v) in &r.values {
+            let d = &mut c.controller.drag;
+            match p {
+                quadflat_engine::ident::DragParam::Dx => d.dx = *v,
+                quadflat_engine::ident::DragParam::Dy => d.dy = *v,
+                quadflat_engine::ident::DragParam::Dz => d.dz = *v,
+                quadflat_engine::ident::DragParam::KH => d.k_h = *v,
+            }
+        }
+        c.controller.drag_compensation = true;
+        self.try_scenario(c)
+    }
+}

@@ -103,3 +103,32 @@ fn feasibility_marks_where_the_rotors_would_saturate() {
     assert!(bad > 0, "no infeasible sample on a 1.6 s plan");
     assert!(pg.run().rotor_limits.1 > 0.0);
 }
+
+#[test]
+fn identification_runs_in_the_background_reports_progress_and_applies() {
+    use quadflat::playground::Identification;
+    use quadflat_engine::ident::DragParam;
+    let mut pg = Playground::from_preset("faessler-circle").unwrap();
+    // Two loops after the smooth start, drag model wiped: the controller knows nothing.
+    pg.set("sim.duration", "7.65").unwrap();
+    pg.set("controller.drag", r#"{"dx":0.0,"dy":0.0,"dz":0.0,"k_h":0.009}"#).unwrap();
+    let before = pg.run().metrics.rmse_m;
+    let job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
+    let r = job.finish().unwrap();
+    assert!(!r.cancelled && r.runs <= 150);
+    assert!((r.values[0].1 - 0.544).abs() < 0.0544 && (r.values[1].1 - 0.386).abs() < 0.0386, "{r:?}");
+    pg.apply_identified(&r).unwrap();
+    assert!(pg.scenario().controller.drag_compensation);
+    assert!(pg.run().metrics.rmse_m < 0.5 * before, "{} vs {before}", pg.run().metrics.rmse_m);
+
+    // Cancelling stops it early; progress was reported.
+    let job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
+    job.cancel();
+    let r = job.finish().unwrap();
+    assert!(r.cancelled && r.runs < 150, "{r:?}");
+
+    // The Euler model has no drag to identify.
+    let euler = Playground::from_preset("nguyen-waypoints").unwrap();
+    let e = Identification::start(&euler, vec![DragParam::Dx], 10).unwrap_err();
+    assert!(e.contains("rigid_drag"), "{e}");
+}

@@ -48,6 +48,9 @@ pub struct QuadflatApp {
     drag_plane_z: Option<f32>,
     gpu_ok: bool,
     screenshot: Option<ScreenshotJob>,
+    #[cfg(not(target_arch = "wasm32"))]
+    ident: Option<crate::playground::Identification>,
+    ident_report: Option<String>,
 }
 
 /// "Render a few frames, save a screenshot, close": the smoke tests' switch.
@@ -85,6 +88,9 @@ impl QuadflatApp {
             drag_plane_z: None,
             gpu_ok: false,
             screenshot: None,
+            #[cfg(not(target_arch = "wasm32"))]
+            ident: None,
+            ident_report: None,
         })
     }
 
@@ -266,6 +272,8 @@ impl QuadflatApp {
                             "Velocity gain of (32)",
                         );
                     }
+                    #[cfg(not(target_arch = "wasm32"))]
+                    self.identification_ui(ui);
                     slider(
                         ui,
                         &mut edits,
@@ -467,6 +475,55 @@ impl QuadflatApp {
                 let _ = self.playground.set(&path, &value);
             }
         });
+    }
+
+    /// Nelder–Mead drag identification (Faessler Sec. VI) on a worker thread, with a
+    /// progress bar and a cancel button; the result goes into the controller's drag model.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn identification_ui(&mut self, ui: &mut egui::Ui) {
+        use quadflat_engine::ident::DragParam;
+        if let Some(job) = &self.ident {
+            let (runs, max, best) = job.progress();
+            ui.add(
+                egui::ProgressBar::new(runs as f32 / max.max(1) as f32)
+                    .text(format!("run {runs}/{max}, best E_a {:.2} cm", best * 100.0)),
+            );
+            if ui.button("Cancel identification").clicked() {
+                job.cancel();
+            }
+            ui.ctx().request_repaint();
+            let finished = job.is_finished();
+            if finished && let Some(job) = self.ident.take() {
+                self.ident_report = Some(match job.finish() {
+                    Ok(r) => {
+                        let vals: Vec<String> =
+                            r.values.iter().map(|(p, v)| format!("{} = {v:.3}", p.name())).collect();
+                        let applied = !r.cancelled && self.playground.apply_identified(&r).is_ok();
+                        format!(
+                            "{}{} after {} runs (E_a {:.2} cm){}",
+                            if r.cancelled { "cancelled: " } else { "" },
+                            vals.join(", "),
+                            r.runs,
+                            r.rmse_m * 100.0,
+                            if applied { ", applied" } else { "" }
+                        )
+                    }
+                    Err(e) => e,
+                });
+            }
+        } else if ui
+            .button("Identify d_x, d_y from zero")
+            .on_hover_text("Nelder–Mead over closed-loop runs of this scenario, cost E_a (Faessler 2018 Sec. VI)")
+            .clicked()
+        {
+            match crate::playground::Identification::start(&self.playground, vec![DragParam::Dx, DragParam::Dy], 150) {
+                Ok(job) => self.ident = Some(job),
+                Err(e) => self.ident_report = Some(e),
+            }
+        }
+        if let Some(r) = &self.ident_report {
+            ui.label(r);
+        }
     }
 
     fn plots(&mut self, ui: &mut egui::Ui) {
