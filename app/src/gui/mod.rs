@@ -58,6 +58,8 @@ pub struct QuadflatApp {
 struct ScreenshotJob {
     path: std::path::PathBuf,
     frames_left: u32,
+    /// CPU time of each frame's UI pass (panels, plots, scene geometry), s.
+    frame_cpu_s: Vec<f64>,
     requested: bool,
     image: Arc<std::sync::Mutex<Option<Arc<egui::ColorImage>>>>,
 }
@@ -96,8 +98,14 @@ impl QuadflatApp {
 
     /// After `frames` frames, saves a PNG screenshot to `path` and closes the window.
     pub fn screenshot_and_exit(mut self, path: std::path::PathBuf, frames: u32) -> Self {
-        self.screenshot = Some(ScreenshotJob { path, frames_left: frames, requested: false, image: Arc::default() });
-        self.playing = false;
+        self.screenshot = Some(ScreenshotJob {
+            path,
+            frames_left: frames,
+            frame_cpu_s: Vec::new(),
+            requested: false,
+            image: Arc::default(),
+        });
+        self.playing = true;
         self.playhead = 0.6 * self.duration();
         self
     }
@@ -140,6 +148,18 @@ impl QuadflatApp {
             });
             if let Err(e) = result {
                 eprintln!("error: cannot save the screenshot: {e:#}");
+            }
+            // Playback frame cost, for the README: mean and max UI-pass CPU time.
+            let f = &job.frame_cpu_s;
+            if !f.is_empty() {
+                let mean = f.iter().sum::<f64>() / f.len() as f64;
+                let max = f.iter().copied().fold(0.0, f64::max);
+                eprintln!(
+                    "{{\"frames\":{},\"frame_cpu_mean_ms\":{:.3},\"frame_cpu_max_ms\":{:.3}}}",
+                    f.len(),
+                    mean * 1e3,
+                    max * 1e3
+                );
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
@@ -857,6 +877,7 @@ fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<Series>) {
 
 impl eframe::App for QuadflatApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let started = std::time::Instant::now();
         let ctx = ui.ctx().clone();
         self.drive_screenshot(&ctx);
         if self.playing {
@@ -871,6 +892,9 @@ impl eframe::App for QuadflatApp {
         egui::Panel::left("side").resizable(true).default_size(330.0).show(ui, |ui| self.side_panel(ui));
         egui::Panel::bottom("plots").resizable(true).default_size(260.0).show(ui, |ui| self.plots(ui));
         egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
+        if let Some(job) = &mut self.screenshot {
+            job.frame_cpu_s.push(started.elapsed().as_secs_f64());
+        }
     }
 }
 
