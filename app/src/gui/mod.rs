@@ -153,12 +153,15 @@ impl QuadflatApp {
             let f = &job.frame_cpu_s;
             if !f.is_empty() {
                 let mean = f.iter().sum::<f64>() / f.len() as f64;
-                let max = f.iter().copied().fold(0.0, f64::max);
+                let (worst, max) =
+                    f.iter().copied().enumerate().fold((0, 0.0), |a, (i, x)| if x > a.1 { (i, x) } else { a });
+                let later = f.iter().skip(3).copied().fold(0.0, f64::max);
                 eprintln!(
-                    "{{\"frames\":{},\"frame_cpu_mean_ms\":{:.3},\"frame_cpu_max_ms\":{:.3}}}",
+                    "{{\"frames\":{},\"frame_cpu_mean_ms\":{:.3},\"frame_cpu_max_ms\":{:.3},\"slowest_frame\":{worst},\"max_after_3_frames_ms\":{:.3}}}",
                     f.len(),
                     mean * 1e3,
-                    max * 1e3
+                    max * 1e3,
+                    later * 1e3
                 );
             }
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
