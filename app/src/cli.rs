@@ -144,6 +144,61 @@ fn load(spec: &str, sets: &[String]) -> anyhow::Result<(Scenario, Setup)> {
     Ok((sc, setup))
 }
 
+/// A finished closed-loop run.
+#[derive(Debug)]
+pub struct Flight {
+    /// How it ended.
+    pub status: ExitStatus,
+    /// Physics steps.
+    pub steps: u64,
+    /// Simulated time, s.
+    pub sim_time: f64,
+    /// Tracking metrics.
+    pub metrics: quadflat_engine::sim::Metrics,
+    /// Model-specific summary fields.
+    pub extra: serde_json::Value,
+    /// Warnings for the user (Proposition 1 violations).
+    pub warnings: Vec<String>,
+}
+
+/// Flies a validated scenario, streaming its CSV to `file` when given (atomically).
+pub fn fly(setup: Setup, file: Option<&PathBuf>) -> anyhow::Result<Flight> {
+    let file = file.cloned();
+    Ok(match setup {
+        Setup::Rigid(rigid) => {
+            let mut sim = RigidSim::new(rigid);
+            let status = stream(&file, RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| run_row(w, s))))?;
+            let extra = serde_json::json!({ "saturation_fraction": sim.saturation_fraction() });
+            Flight {
+                status,
+                steps: sim.steps(),
+                sim_time: sim.time(),
+                metrics: sim.metrics(),
+                extra,
+                warnings: Vec::new(),
+            }
+        }
+        Setup::Euler(euler) => {
+            let mut warnings = Vec::new();
+            let mut notes = Vec::new();
+            for (name, g) in [("torque", &euler.controller.torque), ("attitude", &euler.controller.attitude)] {
+                let (bad, note) = proposition1(name, g);
+                warnings.extend(bad);
+                notes.extend(note);
+            }
+            let strategy = serde_json::to_value(euler.controller.strategy)?;
+            let mut sim = EulerSim::new(euler);
+            let status = stream(&file, EULER_RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| euler_run_row(w, s))))?;
+            let extra = serde_json::json!({
+                "strategy": strategy,
+                "proposition1_violations": warnings,
+                "proposition1_notes": notes,
+            });
+            Flight { status, steps: sim.steps(), sim_time: sim.time(), metrics: sim.metrics(), extra, warnings }
+        }
+    })
+}
+
 type RowWriter<'a> = &'a dyn Fn(&mut dyn Write) -> std::io::Result<()>;
 
 /// Runs `body` with a sink for rows: into `file` (atomically, with a header) or nowhere.
@@ -223,35 +278,10 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
         Command::Run { scenario, set, out: file } => {
             let (sc, setup) = load(&scenario, &set)?;
             let started = std::time::Instant::now();
-            let (status, steps, sim_time, metrics, extra) = match setup {
-                Setup::Rigid(rigid) => {
-                    let mut sim = RigidSim::new(rigid);
-                    let status = stream(&file, RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| run_row(w, s))))?;
-                    let extra = serde_json::json!({ "saturation_fraction": sim.saturation_fraction() });
-                    (status, sim.steps(), sim.time(), sim.metrics(), extra)
-                }
-                Setup::Euler(euler) => {
-                    let mut warnings = Vec::new();
-                    let mut notes = Vec::new();
-                    for (name, g) in [("torque", &euler.controller.torque), ("attitude", &euler.controller.attitude)] {
-                        let (bad, note) = proposition1(name, g);
-                        warnings.extend(bad);
-                        notes.extend(note);
-                    }
-                    for w in &warnings {
-                        writeln!(err, "warning: {w}")?;
-                    }
-                    let strategy = serde_json::to_value(euler.controller.strategy)?;
-                    let mut sim = EulerSim::new(euler);
-                    let status = stream(&file, EULER_RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| euler_run_row(w, s))))?;
-                    let extra = serde_json::json!({
-                        "strategy": strategy,
-                        "proposition1_violations": warnings,
-                        "proposition1_notes": notes,
-                    });
-                    (status, sim.steps(), sim.time(), sim.metrics(), extra)
-                }
-            };
+            let Flight { status, steps, sim_time, metrics, extra, warnings } = fly(setup, file.as_ref())?;
+            for w in &warnings {
+                writeln!(err, "warning: {w}")?;
+            }
             let wall_s = started.elapsed().as_secs_f64();
             let mut summary = serde_json::json!({
                 "scenario": sc.name,

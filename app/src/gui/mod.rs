@@ -51,6 +51,9 @@ pub struct QuadflatApp {
     #[cfg(not(target_arch = "wasm32"))]
     ident: Option<crate::playground::Identification>,
     ident_report: Option<String>,
+    scenario_path: String,
+    csv_path: String,
+    file_report: Option<String>,
 }
 
 /// "Render a few frames, save a screenshot, close": the smoke tests' switch.
@@ -93,6 +96,9 @@ impl QuadflatApp {
             #[cfg(not(target_arch = "wasm32"))]
             ident: None,
             ident_report: None,
+            scenario_path: "scenario.json".into(),
+            csv_path: "run.csv".into(),
+            file_report: None,
         })
     }
 
@@ -263,6 +269,8 @@ impl QuadflatApp {
             if let Some(msg) = self.playground.message() {
                 ui.colored_label(Color32::from_rgb(255, 110, 90), msg);
             }
+            #[cfg(not(target_arch = "wasm32"))]
+            self.files_ui(ui);
             ui.separator();
             let mut edits: Vec<(String, String)> = Vec::new();
             egui::CollapsingHeader::new("Controller").default_open(true).show(ui, |ui| match sc.model {
@@ -496,6 +504,64 @@ impl QuadflatApp {
             }
             for (path, value) in edits {
                 let _ = self.playground.set(&path, &value);
+            }
+        });
+    }
+
+    /// Open and save the scenario as JSON (or TOML to open), export the run as CSV — the
+    /// same files and columns as the command line.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn files_ui(&mut self, ui: &mut egui::Ui) {
+        egui::CollapsingHeader::new("Files").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label("scenario");
+                ui.text_edit_singleline(&mut self.scenario_path).on_hover_text(".json or .toml path");
+            });
+            ui.horizontal(|ui| {
+                if ui.button("Open").clicked() {
+                    self.file_report = Some(match quadflat_engine::scenario::load(&self.scenario_path) {
+                        Ok(sc) => match self.playground.try_scenario(sc) {
+                            Ok(()) => {
+                                self.preset = self.playground.scenario().name.clone();
+                                self.camera = frame_camera(&self.playground);
+                                self.selected = None;
+                                format!("opened {}", self.scenario_path)
+                            }
+                            Err(e) => e,
+                        },
+                        Err(e) => e.to_string(),
+                    });
+                }
+                if ui.button("Save").clicked() {
+                    let json = self.playground.scenario().to_json();
+                    let path = std::path::PathBuf::from(&self.scenario_path);
+                    self.file_report = Some(match crate::csv::write_atomic(&path, |w| Ok(writeln!(w, "{json}")?)) {
+                        Ok(()) => format!("saved {}", path.display()),
+                        Err(e) => format!("{e:#}"),
+                    });
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("run CSV");
+                ui.text_edit_singleline(&mut self.csv_path);
+                if ui.button("Export").clicked() {
+                    let path = std::path::PathBuf::from(&self.csv_path);
+                    self.file_report = Some(
+                        match self
+                            .playground
+                            .scenario()
+                            .validate()
+                            .map_err(anyhow::Error::from)
+                            .and_then(|s| crate::cli::fly(s, Some(&path)))
+                        {
+                            Ok(f) => format!("wrote {} ({})", path.display(), f.status.name()),
+                            Err(e) => format!("{e:#}"),
+                        },
+                    );
+                }
+            });
+            if let Some(r) = &self.file_report {
+                ui.label(r);
             }
         });
     }
