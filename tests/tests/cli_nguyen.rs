@@ -162,6 +162,18 @@ fn model_mismatches_are_refused() {
     let (code, _, err) = cli(&["run", "nguyen-waypoints-wind", "--set", "wind.gusts[0].duration=0"]);
     assert_ne!(code, 0);
     assert!(err.contains("wind.gusts[0].duration"), "{err}");
+    for (set, field) in [
+        ("vehicle.drag.dx=0.5", "vehicle.drag"),
+        ("sim.state_delay=0.03", "sim.state_delay"),
+        ("sim.noise.position=0.001", "sim.noise"),
+    ] {
+        let (code, _, err) = cli(&["run", "nguyen-waypoints", "--set", set]);
+        assert_ne!(code, 0, "{set} accepted");
+        assert!(
+            err.contains(field) && err.contains("euler") || err.contains(field) && err.contains("rigid_drag"),
+            "{err}"
+        );
+    }
     let (code, _, err) = cli(&["run", "nguyen-waypoints", "--set", "sim.high_level_hz=300"]);
     assert_ne!(code, 0);
     assert!(err.contains("sim.high_level_hz"), "{err}");

@@ -772,6 +772,20 @@ impl Scenario {
     fn euler_setup(&self, trajectory: Arc<dyn Trajectory>, sim: &SimConfig) -> Result<Setup, ScenarioError> {
         let v = &self.vehicle;
         let s = &self.sim;
+        // What the Euler model does not have is refused rather than silently ignored.
+        let d = &v.drag;
+        if d.dx != 0.0 || d.dy != 0.0 || d.dz != 0.0 || d.k_h != 0.0 {
+            return Err(invalid(
+                "vehicle.drag",
+                "rotor drag belongs to `rigid_drag`; the Euler model feels `wind` through `vehicle.aero`",
+            ));
+        }
+        if s.state_delay != 0.0 {
+            return Err(invalid("sim.state_delay", "the `euler_quad` controllers see the state without delay; set 0"));
+        }
+        if s.noise != NoiseSpec::default() {
+            return Err(invalid("sim.noise", "sensor noise is modelled for `rigid_drag` only; set every σ to 0"));
+        }
         let ratio = 1.0 / (s.physics_dt * s.high_level_hz);
         let every = libm::round(ratio);
         if every < 1.0 || (ratio - every).abs() > 1e-6 * ratio {
