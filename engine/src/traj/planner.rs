@@ -353,7 +353,7 @@ impl Basis {
     }
 }
 
-/// One axis's problem: minimise ½xᵀHx s.t. A x = b, G x ≤ h.
+/// One axis's bounded problem for Clarabel: minimise ½xᵀHx s.t. A x = b, G x ≤ h.
 fn solve_axis(
     axis: usize,
     h: &DMatrix<Real>,
@@ -364,25 +364,6 @@ fn solve_axis(
 ) -> Result<(DVector<Real>, PlanSolver), PlanError> {
     let n = h.nrows();
     let m = a.nrows();
-    if g.nrows() == 0 {
-        let mut kkt = DMatrix::zeros(n + m, n + m);
-        kkt.view_mut((0, 0), (n, n)).copy_from(h);
-        kkt.view_mut((n, 0), (m, n)).copy_from(a);
-        kkt.view_mut((0, n), (n, m)).copy_from(&a.transpose());
-        let mut rhs = DVector::zeros(n + m);
-        rhs.rows_mut(n, m).copy_from(b);
-        let sol = kkt.full_piv_lu().solve(&rhs).ok_or_else(|| PlanError::IllPosed {
-            axis,
-            detail: "the cost and the conditions leave the curve undetermined; add waypoints or rest conditions, \
-                     or choose a lower-order cost"
-                .into(),
-        })?;
-        let x = sol.rows(0, n).into_owned();
-        if x.iter().any(|v| !v.is_finite()) || (a * &x - b).amax() > 1e-6 {
-            return Err(PlanError::IllPosed { axis, detail: "singular KKT system".into() });
-        }
-        return Ok((x, PlanSolver::Kkt));
-    }
     use clarabel::algebra::CscMatrix;
     use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
     let to_csc = |mat: &DMatrix<Real>, upper: bool| {
