@@ -7,7 +7,8 @@
 //! converges to the length minimiser. Bounds use the convex-hull property: per-axis limits
 //! on the control points of the velocity and acceleration curves and on the position
 //! control points themselves, which are sufficient for the curve. Equality-only problems are
-//! solved exactly through their KKT system; with bounds, each axis is a QP for Clarabel.
+//! solved exactly by eliminating the equalities through their null space; with bounds, each
+//! axis is a QP for Clarabel.
 
 use super::bspline::{BSpline, BSplineTrajectory, BasisScratch, basis_derivatives_into, clamped_uniform_knots};
 use crate::math::Real;
@@ -81,7 +82,7 @@ pub struct PlanRequest {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PlanSolver {
-    /// Exact KKT solve (equalities only).
+    /// Exact equality-constrained solve (waypoints and rest eliminated by their null space).
     Kkt,
     /// Clarabel interior-point QP (with bounds).
     Clarabel,
