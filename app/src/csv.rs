@@ -116,6 +116,14 @@ fn write_row(w: &mut dyn Write, values: &[Real]) -> std::io::Result<()> {
     w.write_all(b"\n")
 }
 
+/// t and the flat outputs' position derivatives, the first 16 columns of every reference.
+fn flat_columns(t: Real, f: &FlatOutput) -> [Real; 16] {
+    [
+        t, f.pos.x, f.pos.y, f.pos.z, f.vel.x, f.vel.y, f.vel.z, f.acc.x, f.acc.y, f.acc.z, f.jerk.x, f.jerk.y,
+        f.jerk.z, f.snap.x, f.snap.y, f.snap.z,
+    ]
+}
+
 /// Writes the header row.
 pub fn write_header(w: &mut dyn Write, columns: &[&str]) -> std::io::Result<()> {
     w.write_all(columns.join(",").as_bytes())?;
@@ -132,52 +140,35 @@ pub fn reference_row(
     feasible: bool,
 ) -> std::io::Result<()> {
     let q = m.att;
-    write_row(
-        w,
-        &[
-            t,
-            f.pos.x,
-            f.pos.y,
-            f.pos.z,
-            f.vel.x,
-            f.vel.y,
-            f.vel.z,
-            f.acc.x,
-            f.acc.y,
-            f.acc.z,
-            f.jerk.x,
-            f.jerk.y,
-            f.jerk.z,
-            f.snap.x,
-            f.snap.y,
-            f.snap.z,
-            f.yaw,
-            f.yaw_rate,
-            f.yaw_acc,
-            q.w,
-            q.i,
-            q.j,
-            q.k,
-            m.thrust,
-            m.thrust_cmd,
-            m.thrust_dot,
-            m.rates.x,
-            m.rates.y,
-            m.rates.z,
-            m.rates_dot.x,
-            m.rates_dot.y,
-            m.rates_dot.z,
-            m.torque.x,
-            m.torque.y,
-            m.torque.z,
-            speeds[0],
-            speeds[1],
-            speeds[2],
-            speeds[3],
-            if feasible { 1.0 } else { 0.0 },
-            if m.singular.any() { 1.0 } else { 0.0 },
-        ],
-    )
+    let mut row = flat_columns(t, f).to_vec();
+    row.extend_from_slice(&[
+        f.yaw,
+        f.yaw_rate,
+        f.yaw_acc,
+        q.w,
+        q.i,
+        q.j,
+        q.k,
+        m.thrust,
+        m.thrust_cmd,
+        m.thrust_dot,
+        m.rates.x,
+        m.rates.y,
+        m.rates.z,
+        m.rates_dot.x,
+        m.rates_dot.y,
+        m.rates_dot.z,
+        m.torque.x,
+        m.torque.y,
+        m.torque.z,
+        speeds[0],
+        speeds[1],
+        speeds[2],
+        speeds[3],
+        if feasible { 1.0 } else { 0.0 },
+        if m.singular.any() { 1.0 } else { 0.0 },
+    ]);
+    write_row(w, &row)
 }
 
 /// Streams the reference of `setup` sampled every `dt` seconds. The map uses the
@@ -314,49 +305,32 @@ pub fn write_euler_reference(w: &mut dyn Write, setup: &EulerSetup, dt: Real) ->
             return Err(std::io::Error::other(format!("the flatness map is undefined at t = {t} s (zero thrust)")));
         };
         let (speeds, clipped) = p.speeds_for(m.thrust_n, &m.torque);
-        write_row(
-            w,
-            &[
-                t,
-                f.pos.x,
-                f.pos.y,
-                f.pos.z,
-                f.vel.x,
-                f.vel.y,
-                f.vel.z,
-                f.acc.x,
-                f.acc.y,
-                f.acc.z,
-                f.jerk.x,
-                f.jerk.y,
-                f.jerk.z,
-                f.snap.x,
-                f.snap.y,
-                f.snap.z,
-                libm::tan(0.5 * f.yaw),
-                m.eta.x,
-                m.eta.y,
-                m.eta.z,
-                m.eta_dot.x,
-                m.eta_dot.y,
-                m.eta_dot.z,
-                m.eta_ddot.x,
-                m.eta_ddot.y,
-                m.eta_ddot.z,
-                m.rates.x,
-                m.rates.y,
-                m.rates.z,
-                m.thrust_n,
-                m.torque.x,
-                m.torque.y,
-                m.torque.z,
-                speeds[0],
-                speeds[1],
-                speeds[2],
-                speeds[3],
-                if clipped { 0.0 } else { 1.0 },
-            ],
-        )?;
+        let mut row = flat_columns(t, &f).to_vec();
+        row.extend_from_slice(&[
+            libm::tan(0.5 * f.yaw),
+            m.eta.x,
+            m.eta.y,
+            m.eta.z,
+            m.eta_dot.x,
+            m.eta_dot.y,
+            m.eta_dot.z,
+            m.eta_ddot.x,
+            m.eta_ddot.y,
+            m.eta_ddot.z,
+            m.rates.x,
+            m.rates.y,
+            m.rates.z,
+            m.thrust_n,
+            m.torque.x,
+            m.torque.y,
+            m.torque.z,
+            speeds[0],
+            speeds[1],
+            speeds[2],
+            speeds[3],
+            if clipped { 0.0 } else { 1.0 },
+        ]);
+        write_row(w, &row)?;
     }
     Ok(n as usize + 1)
 }
