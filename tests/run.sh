@@ -18,14 +18,16 @@ if cargo tree --locked -p quadflat-engine -e normal --prefix none | grep -E '^(e
 fi
 
 echo "== packages for the window smoke test: Xvfb and Mesa's software Vulkan (lavapipe)"
+# winit loads the X11 and xkbcommon libraries at run time; wgpu loads the Vulkan loader.
 need=()
-command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb xauth)
-ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1 || need+=(mesa-vulkan-drivers)
+for pkg in xvfb xauth mesa-vulkan-drivers libvulkan1 libegl1 libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxi6 libxrandr2; do
+    dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
+done
 if [ ${#need[@]} -gt 0 ]; then
     sudo=""
     [ "$(id -u)" = 0 ] || sudo=sudo
     $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${need[@]}" libegl1 >/dev/null
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
 fi
 
 echo "== tests (release: the paper reproductions fly thousands of closed loops)"
