@@ -10,24 +10,13 @@ use quadflat_engine::sim::rigid::{RigidSample, RigidSetup};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Columns of the reference CSV.
+/// t and the flat outputs' position derivatives: the first 16 columns of every reference
+/// CSV.
+pub const FLAT_COLUMNS: &[&str] =
+    &["t", "px", "py", "pz", "vx", "vy", "vz", "ax", "ay", "az", "jx", "jy", "jz", "sx", "sy", "sz"];
+
+/// Columns of the rigid-drag reference CSV after [`FLAT_COLUMNS`].
 pub const REFERENCE_COLUMNS: &[&str] = &[
-    "t",
-    "px",
-    "py",
-    "pz",
-    "vx",
-    "vy",
-    "vz",
-    "ax",
-    "ay",
-    "az",
-    "jx",
-    "jy",
-    "jz",
-    "sx",
-    "sy",
-    "sz",
     "yaw",
     "yaw_rate",
     "yaw_acc",
@@ -116,7 +105,7 @@ fn write_row(w: &mut dyn Write, values: &[Real]) -> std::io::Result<()> {
     w.write_all(b"\n")
 }
 
-/// t and the flat outputs' position derivatives, the first 16 columns of every reference.
+/// The values of [`FLAT_COLUMNS`].
 fn flat_columns(t: Real, f: &FlatOutput) -> [Real; 16] {
     [
         t, f.pos.x, f.pos.y, f.pos.z, f.vel.x, f.vel.y, f.vel.z, f.acc.x, f.acc.y, f.acc.z, f.jerk.x, f.jerk.y,
@@ -174,7 +163,7 @@ pub fn reference_row(
 /// Streams the reference of `setup` sampled every `dt` seconds. The map uses the
 /// controller's model: the feed-forward the controller will apply.
 pub fn write_reference(w: &mut dyn Write, setup: &RigidSetup, dt: Real) -> std::io::Result<usize> {
-    write_header(w, REFERENCE_COLUMNS)?;
+    write_header(w, &[FLAT_COLUMNS, REFERENCE_COLUMNS].concat())?;
     let duration = setup.trajectory.duration();
     let n = libm::floor(duration / dt + 1e-9) as u64;
     let mut hint = AxisHint::default();
@@ -250,24 +239,8 @@ pub fn run_row(w: &mut dyn Write, s: &RigidSample) -> std::io::Result<()> {
     )
 }
 
-/// Columns of the Euler model's reference CSV.
+/// Columns of the Euler model's reference CSV after [`FLAT_COLUMNS`].
 pub const EULER_REFERENCE_COLUMNS: &[&str] = &[
-    "t",
-    "px",
-    "py",
-    "pz",
-    "vx",
-    "vy",
-    "vz",
-    "ax",
-    "ay",
-    "az",
-    "jx",
-    "jy",
-    "jz",
-    "sx",
-    "sy",
-    "sz",
     "z4",
     "roll",
     "pitch",
@@ -294,7 +267,7 @@ pub const EULER_REFERENCE_COLUMNS: &[&str] = &[
 
 /// Streams the Euler model's reference (eqs. 28–33) sampled every `dt` seconds.
 pub fn write_euler_reference(w: &mut dyn Write, setup: &EulerSetup, dt: Real) -> std::io::Result<usize> {
-    write_header(w, EULER_REFERENCE_COLUMNS)?;
+    write_header(w, &[FLAT_COLUMNS, EULER_REFERENCE_COLUMNS].concat())?;
     let duration = setup.trajectory.duration();
     let n = libm::floor(duration / dt + 1e-9) as u64;
     let p = &setup.params;

@@ -212,19 +212,23 @@ impl EulerSim {
     }
 
     /// Runs to the end, handing every `log_every`-th sample (and the first and last) to `sink`.
-    pub fn run(&mut self, mut sink: impl FnMut(&EulerSample)) -> ExitStatus {
-        let log_every = self.setup.sim.log_every.max(1);
-        if self.step == 0 {
-            sink(&self.sample());
-        }
-        loop {
-            let status = self.step();
-            if self.step.is_multiple_of(log_every) || status.is_some() {
-                sink(&self.sample());
-            }
-            if let Some(s) = status {
-                return s;
-            }
-        }
+    pub fn run(&mut self, sink: impl FnMut(&EulerSample)) -> ExitStatus {
+        super::run_logged(self, sink)
+    }
+}
+
+impl super::Stepping for EulerSim {
+    type Sample = EulerSample;
+    fn advance(&mut self) -> Option<ExitStatus> {
+        EulerSim::step(self)
+    }
+    fn steps_taken(&self) -> u64 {
+        self.step
+    }
+    fn sample_now(&self) -> EulerSample {
+        EulerSim::sample(self)
+    }
+    fn log_every(&self) -> u64 {
+        self.setup.sim.log_every
     }
 }

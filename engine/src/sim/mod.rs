@@ -12,6 +12,38 @@ pub use rigid::{RigidSample, RigidSim};
 
 use crate::math::Real;
 
+/// A run that advances one physics step at a time and can be sampled.
+pub(crate) trait Stepping {
+    /// What is logged.
+    type Sample;
+    /// One physics step; the exit status once ended.
+    fn advance(&mut self) -> Option<ExitStatus>;
+    /// Steps taken so far.
+    fn steps_taken(&self) -> u64;
+    /// The sample now.
+    fn sample_now(&self) -> Self::Sample;
+    /// A sample is emitted every this many steps.
+    fn log_every(&self) -> u64;
+}
+
+/// Runs `sim` to its end, handing the first sample, every `log_every`-th and the last one to
+/// `sink`; the one run loop of every model.
+pub(crate) fn run_logged<S: Stepping>(sim: &mut S, mut sink: impl FnMut(&S::Sample)) -> ExitStatus {
+    let log_every = sim.log_every().max(1);
+    if sim.steps_taken() == 0 {
+        sink(&sim.sample_now());
+    }
+    loop {
+        let status = sim.advance();
+        if sim.steps_taken().is_multiple_of(log_every) || status.is_some() {
+            sink(&sim.sample_now());
+        }
+        if let Some(s) = status {
+            return s;
+        }
+    }
+}
+
 /// Why a run stopped early.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 #[serde(tag = "reason", rename_all = "snake_case")]

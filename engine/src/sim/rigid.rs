@@ -342,19 +342,23 @@ impl RigidSim {
 
     /// Runs to the end, handing every `log_every`-th sample (and the first and last) to
     /// `sink`. Returns the exit status.
-    pub fn run(&mut self, mut sink: impl FnMut(&RigidSample)) -> ExitStatus {
-        let log_every = self.setup.sim.log_every.max(1);
-        if self.step == 0 {
-            sink(&self.sample());
-        }
-        loop {
-            let status = self.step();
-            if self.step.is_multiple_of(log_every) || status.is_some() {
-                sink(&self.sample());
-            }
-            if let Some(s) = status {
-                return s;
-            }
-        }
+    pub fn run(&mut self, sink: impl FnMut(&RigidSample)) -> ExitStatus {
+        super::run_logged(self, sink)
+    }
+}
+
+impl super::Stepping for RigidSim {
+    type Sample = RigidSample;
+    fn advance(&mut self) -> Option<ExitStatus> {
+        RigidSim::step(self)
+    }
+    fn steps_taken(&self) -> u64 {
+        self.step
+    }
+    fn sample_now(&self) -> RigidSample {
+        RigidSim::sample(self)
+    }
+    fn log_every(&self) -> u64 {
+        self.setup.sim.log_every
     }
 }
