@@ -8,8 +8,8 @@ cd "$(dirname "$0")/.."
 if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
     rustup target add wasm32-unknown-unknown
 fi
-echo "== engine for wasm32-unknown-unknown"
-cargo build --locked --release -p quadflat-engine -p quadflat-web --target wasm32-unknown-unknown
+echo "== engine for wasm32-unknown-unknown, on its own"
+cargo build --locked --release -p quadflat-engine --target wasm32-unknown-unknown
 
 echo "== the engine depends on no graphics, window or browser crate"
 if cargo tree --locked -p quadflat-engine -e normal --prefix none | grep -E '^(egui|eframe|wgpu|winit|web-sys|wasm-bindgen) '; then
@@ -17,10 +17,10 @@ if cargo tree --locked -p quadflat-engine -e normal --prefix none | grep -E '^(e
     exit 1
 fi
 
-echo "== packages for the window smoke test: Xvfb and Mesa's software Vulkan (lavapipe)"
+echo "== packages: Xvfb and Mesa's software Vulkan (lavapipe) for the window, Chromium for the browser"
 # winit loads the X11 and xkbcommon libraries at run time; wgpu loads the Vulkan loader.
 need=()
-for pkg in xvfb xauth mesa-vulkan-drivers libvulkan1 libegl1 libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxi6 libxrandr2; do
+for pkg in xvfb xauth mesa-vulkan-drivers libvulkan1 libegl1 libxkbcommon-x11-0 libx11-xcb1 libxcursor1 libxi6 libxrandr2 chromium; do
     dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then
@@ -39,6 +39,14 @@ echo "== window smoke test under Xvfb"
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 cargo test --locked --release --workspace --test gui_smoke -- --ignored 2>&1 | tee -a "$log"
 [ "${PIPESTATUS[0]}" = 0 ] || status=1
+echo "== browser version (web/build.sh) and the browser tests in headless Chromium"
+if bash web/build.sh 2>&1 | tee -a "$log" && (cd tests/browser && npm ci --no-audit --no-fund --loglevel=error); then
+    node tests/browser/run.mjs dist target/browser 2>&1 | tee -a "$log"
+    [ "${PIPESTATUS[0]}" = 0 ] || status=1
+else
+    echo "test result: FAILED. 0 passed; 1 failed; (the browser build or its npm install failed)" | tee -a "$log"
+    status=1
+fi
 set -e
 # One closing line over every test binary and the doc-tests.
 awk '/^test result:/ { p += $4; f += $6 } END { printf "tests: %d passed, %d failed\n", p, f }' "$log"

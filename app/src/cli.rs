@@ -163,11 +163,19 @@ pub struct Flight {
 
 /// Flies a validated scenario, streaming its CSV to `file` when given (atomically).
 pub fn fly(setup: Setup, file: Option<&PathBuf>) -> anyhow::Result<Flight> {
-    let file = file.cloned();
+    match file {
+        None => fly_into(setup, None),
+        Some(path) => write_atomic(path, |w| fly_into(setup, Some(w))),
+    }
+}
+
+/// Flies a validated scenario, writing its CSV (header and rows) into `out` when given:
+/// the same bytes as `quadflat run --out` (the playground's export uses it).
+pub fn fly_into(setup: Setup, mut out: Option<&mut dyn Write>) -> anyhow::Result<Flight> {
     Ok(match setup {
         Setup::Rigid(rigid) => {
             let mut sim = RigidSim::new(rigid);
-            let status = stream(&file, RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| run_row(w, s))))?;
+            let status = stream(&mut out, RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| run_row(w, s))))?;
             let extra = serde_json::json!({ "saturation_fraction": sim.saturation_fraction() });
             Flight {
                 status,
@@ -188,7 +196,7 @@ pub fn fly(setup: Setup, file: Option<&PathBuf>) -> anyhow::Result<Flight> {
             }
             let strategy = serde_json::to_value(euler.controller.strategy)?;
             let mut sim = EulerSim::new(euler);
-            let status = stream(&file, EULER_RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| euler_run_row(w, s))))?;
+            let status = stream(&mut out, EULER_RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| euler_run_row(w, s))))?;
             let extra = serde_json::json!({
                 "strategy": strategy,
                 "proposition1_violations": warnings,
@@ -201,28 +209,39 @@ pub fn fly(setup: Setup, file: Option<&PathBuf>) -> anyhow::Result<Flight> {
 
 type RowWriter<'a> = &'a dyn Fn(&mut dyn Write) -> std::io::Result<()>;
 
-/// Runs `body` with a sink for rows: into `file` (atomically, with a header) or nowhere.
+/// Runs `body` with a sink for rows: into `out` (after a header) or nowhere.
 fn stream<T>(
-    file: &Option<PathBuf>,
+    out: &mut Option<&mut dyn Write>,
     columns: &[&str],
     body: impl FnOnce(&mut dyn FnMut(RowWriter<'_>)) -> T,
 ) -> anyhow::Result<T> {
-    match file {
+    match out {
         None => Ok(body(&mut |_row| {})),
-        Some(path) => write_atomic(path, |w| {
-            write_header(w, columns)?;
+        Some(w) => {
+            write_header(*w, columns)?;
             let mut io_err = None;
             let value = body(&mut |row| {
                 if io_err.is_none() {
-                    io_err = row(w).err();
+                    io_err = row(*w).err();
                 }
             });
             match io_err {
                 Some(e) => Err(e.into()),
                 None => Ok(value),
             }
-        }),
+        }
     }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn open_window(launch: crate::gui::LaunchOptions) -> anyhow::Result<()> {
+    crate::gui::run_native(launch)
+        .map_err(|e| anyhow::anyhow!("cannot open the playground window: {e} (the subcommands work without a display)"))
+}
+
+#[cfg(target_arch = "wasm32")]
+fn open_window(launch: crate::gui::LaunchOptions) -> anyhow::Result<()> {
+    bail!("the browser starts the playground through the `web` crate, not `gui` ({launch:?})")
 }
 
 fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Result<i32> {
@@ -238,9 +257,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 }
             }
             let launch = crate::gui::LaunchOptions { preset, screenshot: screenshot.clone(), frames };
-            crate::gui::run_native(launch).map_err(|e| {
-                anyhow::anyhow!("cannot open the playground window: {e} (the subcommands work without a display)")
-            })?;
+            open_window(launch)?;
             if let Some(p) = screenshot.filter(|p| !p.is_file()) {
                 bail!("the window closed before the screenshot `{}` was saved", p.display());
             }

@@ -63,6 +63,8 @@ pub struct PlanView {
     pub control_points: Vec<[Real; 3]>,
     /// Cost (length in m, or ∫‖z⁽ᵏ⁾‖²).
     pub cost: Real,
+    /// The planned reference position at each waypoint's time, m (equals the waypoint).
+    pub at_waypoints: Vec<[Real; 3]>,
 }
 
 /// The playground's state.
@@ -73,6 +75,8 @@ pub struct Playground {
     run: RunOutcome,
     compare: Option<(String, RunOutcome)>,
     message: Option<String>,
+    revision: u64,
+    last_evaluation_s: Option<Real>,
 }
 
 fn q4(q: &quadflat_engine::math::Quat) -> [Real; 4] {
@@ -82,10 +86,17 @@ fn q4(q: &quadflat_engine::math::Quat) -> [Real; 4] {
 /// Validates, plans and flies `scenario`.
 pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), String> {
     let setup = scenario.validate().map_err(|e| e.to_string())?;
-    let plan = scenario
-        .plan()
-        .map_err(|e| e.to_string())?
-        .map(|p| PlanView { control_points: p.trajectory.position.control_points.clone(), cost: p.cost });
+    let at_waypoints: Vec<[Real; 3]> = match &scenario.trajectory.path {
+        PathSpec::Waypoints { waypoints, .. } => {
+            waypoints.iter().map(|w| setup.trajectory().eval(w.t).pos.into()).collect()
+        }
+        _ => Vec::new(),
+    };
+    let plan = scenario.plan().map_err(|e| e.to_string())?.map(|p| PlanView {
+        control_points: p.trajectory.position.control_points.clone(),
+        cost: p.cost,
+        at_waypoints,
+    });
     let rotor_limits = setup.rotor_speed_limits();
     let duration = setup.trajectory().duration().min(scenario.sim.duration);
     let feasibility = (0..=200)
@@ -147,7 +158,7 @@ impl Playground {
     /// A playground on `scenario`; an error when it cannot be flown.
     pub fn new(scenario: Scenario) -> Result<Self, String> {
         let (plan, run) = evaluate(&scenario)?;
-        Ok(Self { scenario, plan, run, compare: None, message: None })
+        Ok(Self { scenario, plan, run, compare: None, message: None, revision: 0, last_evaluation_s: None })
     }
 
     /// A playground on the preset `name`.
@@ -176,6 +187,15 @@ impl Playground {
         self.message.as_deref()
     }
 
+    /// Counts accepted edits: changes whenever the scenario, plan and run are replaced.
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+    /// Wall time of the last replan + rerun (validate, plan, feed-forward, closed loop), s.
+    pub fn last_evaluation_s(&self) -> Option<Real> {
+        self.last_evaluation_s
+    }
+
     /// The waypoints of a waypoint path.
     pub fn waypoints(&self) -> Option<&[Waypoint]> {
         match &self.scenario.trajectory.path {
@@ -187,12 +207,16 @@ impl Playground {
     /// Tries `candidate`: on success it becomes the scenario with a fresh plan and run; on
     /// failure the last valid state stays and the reason is kept in [`Playground::message`].
     pub fn try_scenario(&mut self, candidate: Scenario) -> Result<(), String> {
-        match evaluate(&candidate) {
+        let started = web_time::Instant::now();
+        let result = evaluate(&candidate);
+        self.last_evaluation_s = Some(started.elapsed().as_secs_f64());
+        match result {
             Ok((plan, run)) => {
                 self.scenario = candidate;
                 self.plan = plan;
                 self.run = run;
                 self.message = None;
+                self.revision += 1;
                 Ok(())
             }
             Err(e) => {
@@ -305,17 +329,13 @@ impl Playground {
     }
 }
 
-/// A drag identification running on a worker thread (Faessler Sec. VI), with progress and
-/// cancellation for the UI. Native only: the browser build runs without threads.
-#[cfg(not(target_arch = "wasm32"))]
-#[derive(Debug)]
+/// A drag identification (Faessler Sec. VI) the UI advances a few closed-loop runs per
+/// frame, with progress and cancellation. No thread: the same code runs in the browser.
+#[derive(Clone, Debug)]
 pub struct Identification {
-    cancel: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    progress: std::sync::Arc<std::sync::Mutex<(usize, usize, Real)>>,
-    handle: std::thread::JoinHandle<quadflat_engine::ident::IdentResult>,
+    job: quadflat_engine::ident::DragIdentification,
 }
 
-#[cfg(not(target_arch = "wasm32"))]
 impl Identification {
     /// Starts identifying `params` on the playground's scenario (rigid-drag model only), at
     /// most `max_runs` closed-loop runs, from zero drag.
@@ -324,45 +344,52 @@ impl Identification {
         params: Vec<quadflat_engine::ident::DragParam>,
         max_runs: usize,
     ) -> Result<Self, String> {
-        use std::sync::atomic::{AtomicBool, Ordering};
-        use std::sync::{Arc, Mutex};
         let setup = pg.scenario.validate().map_err(|e| e.to_string())?.into_rigid().map_err(|e| e.to_string())?;
         if params.is_empty() || max_runs < params.len() + 1 {
             return Err(format!("identification needs at least one coefficient and {} runs", params.len() + 1));
         }
-        let cancel = Arc::new(AtomicBool::new(false));
-        let progress = Arc::new(Mutex::new((0, max_runs, Real::INFINITY)));
-        let (c, p) = (cancel.clone(), progress.clone());
         let opts = quadflat_engine::ident::IdentOptions { params, max_runs, ..Default::default() };
-        let handle = std::thread::spawn(move || {
-            quadflat_engine::ident::identify_drag(&setup, &opts, |pr| {
-                if let Ok(mut g) = p.lock() {
-                    *g = (pr.runs, pr.max_runs, pr.best_rmse_m);
-                }
-                !c.load(Ordering::Relaxed)
-            })
-        });
-        Ok(Self { cancel, progress, handle })
+        Ok(Self { job: quadflat_engine::ident::DragIdentification::new(&setup, &opts) })
+    }
+
+    /// Flies closed-loop runs until `budget_s` seconds of wall time have passed (at least
+    /// one run), measured by `elapsed_s`; returns the runs flown.
+    pub fn advance(&mut self, budget_s: Real, elapsed_s: impl Fn() -> Real) -> usize {
+        let mut runs = 0;
+        while self.job.step().is_some() {
+            runs += 1;
+            if elapsed_s() >= budget_s {
+                break;
+            }
+        }
+        runs
     }
 
     /// (runs done, run budget, best RMSE so far in m).
     pub fn progress(&self) -> (usize, usize, Real) {
-        self.progress.lock().map(|g| *g).unwrap_or((0, 1, Real::INFINITY))
+        let p = self.job.progress();
+        (p.runs, p.max_runs, p.best_rmse_m)
     }
 
-    /// Asks the worker to stop after its current run.
-    pub fn cancel(&self) {
-        self.cancel.store(true, std::sync::atomic::Ordering::Relaxed);
+    /// Stops after the runs flown so far.
+    pub fn cancel(&mut self) {
+        self.job.cancel();
     }
 
-    /// True once the worker has returned.
+    /// True once there is nothing left to fly.
     pub fn is_finished(&self) -> bool {
-        self.handle.is_finished()
+        self.job.is_finished()
     }
 
-    /// Waits for the result.
-    pub fn finish(self) -> Result<quadflat_engine::ident::IdentResult, String> {
-        self.handle.join().map_err(|_| "the identification worker panicked".to_string())
+    /// Runs to the end and returns the result (the command line's behaviour; tests).
+    pub fn finish(mut self) -> quadflat_engine::ident::IdentResult {
+        while self.job.step().is_some() {}
+        self.job.result()
+    }
+
+    /// The result so far.
+    pub fn result(&self) -> quadflat_engine::ident::IdentResult {
+        self.job.result()
     }
 }
 

@@ -105,7 +105,7 @@ fn feasibility_marks_where_the_rotors_would_saturate() {
 }
 
 #[test]
-fn identification_runs_in_the_background_reports_progress_and_applies() {
+fn identification_runs_frame_by_frame_reports_progress_and_applies() {
     use quadflat::playground::Identification;
     use quadflat_engine::ident::DragParam;
     let mut pg = Playground::from_preset("faessler-circle").unwrap();
@@ -113,19 +113,36 @@ fn identification_runs_in_the_background_reports_progress_and_applies() {
     pg.set("sim.duration", "7.65").unwrap();
     pg.set("controller.drag", r#"{"dx":0.0,"dy":0.0,"dz":0.0,"k_h":0.009}"#).unwrap();
     let before = pg.run().metrics.rmse_m;
-    let job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
-    let r = job.finish().unwrap();
-    assert!(!r.cancelled && r.runs <= 150);
+    // As the UI does it: a few runs per "frame" (here a budget of zero: one run per call).
+    let mut job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
+    let mut frames = 0;
+    while !job.is_finished() {
+        assert_eq!(job.advance(0.0, || 1.0), 1);
+        frames += 1;
+        assert_eq!(job.progress().0, frames);
+    }
+    let r = job.result();
+    // Frame by frame gives exactly what the command line's loop gives.
+    let direct = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap().finish();
+    assert_eq!(r, direct);
+    assert_eq!(r.runs, frames);
+    assert!(!r.cancelled && r.converged && r.runs <= 150);
     assert!((r.values[0].1 - 0.544).abs() < 0.0544 && (r.values[1].1 - 0.386).abs() < 0.0386, "{r:?}");
     pg.apply_identified(&r).unwrap();
     assert!(pg.scenario().controller.drag_compensation);
     assert!(pg.run().metrics.rmse_m < 0.5 * before, "{} vs {before}", pg.run().metrics.rmse_m);
 
-    // Cancelling stops it early; progress was reported.
-    let job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
+    // Cancelling after three runs stops it there, with the best of those three.
+    let mut job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
+    for _ in 0..3 {
+        job.advance(0.0, || 1.0);
+    }
     job.cancel();
-    let r = job.finish().unwrap();
-    assert!(r.cancelled && r.runs < 150, "{r:?}");
+    assert!(job.is_finished());
+    assert_eq!(job.advance(10.0, || 0.0), 0);
+    let r = job.result();
+    assert!(r.cancelled && r.runs == 3, "{r:?}");
+    assert!((r.rmse_m - job.progress().2).abs() < 1e-12);
 
     // The Euler model has no drag to identify.
     let euler = Playground::from_preset("nguyen-waypoints").unwrap();

@@ -1,9 +1,20 @@
-//! WebAssembly entry of quadflat.
+//! WebAssembly entry of quadflat: a small handle that starts the playground (the `app`
+//! crate's [`quadflat::gui::QuadflatApp`]) on a canvas, stops it, reports a panic, and lets
+//! a page or a test read what the app shows. `bash web/build.sh` builds the site into
+//! `dist/`; `index.html` is its page.
 //!
-//! The browser build arrives with the playground issue; until then this crate only proves
-//! that the engine links into a `cdylib` for `wasm32-unknown-unknown`.
+//! The page address carries the scenario ([`fragment`]); files are uploaded and downloaded
+//! (`WebFiles`).
 
-/// Names of the presets the web page will offer (kept here so the crate links the engine).
+pub mod fragment;
+
+/// Names of the presets (the page lists them when the app cannot start).
 pub fn preset_names() -> Vec<&'static str> {
     quadflat_engine::scenario::presets::names().to_vec()
 }
+
+#[cfg(target_arch = "wasm32")]
+mod browser;
+
+#[cfg(target_arch = "wasm32")]
+pub use browser::WebHandle;

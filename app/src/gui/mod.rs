@@ -3,11 +3,13 @@
 //! linked to the playback head. It draws [`crate::playground::Playground`] and sends it
 //! edits; it computes nothing the engine already does.
 
+pub mod files;
 pub mod scene;
 
-use crate::playground::{Playground, RunOutcome};
+use crate::playground::{Identification, Playground, RunOutcome};
 use eframe::egui::{self, Color32, Sense};
 use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+use files::{FileEvent, FileHost, FileKind, FileRequest};
 use quadflat_engine::math::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use quadflat_engine::scenario::{ModelKind, presets};
 use scene::{Camera, SceneCallback, SceneGeometry, SceneResources};
@@ -30,7 +32,7 @@ pub enum PlotTab {
     Rotors,
 }
 
-/// The native (and later web) application.
+/// The application, native and in the browser.
 #[derive(Debug)]
 pub struct QuadflatApp {
     /// The model being edited.
@@ -48,12 +50,17 @@ pub struct QuadflatApp {
     drag_plane_z: Option<f32>,
     gpu_ok: bool,
     screenshot: Option<ScreenshotJob>,
-    #[cfg(not(target_arch = "wasm32"))]
-    ident: Option<crate::playground::Identification>,
+    ident: Option<Identification>,
     ident_report: Option<String>,
-    scenario_path: String,
-    csv_path: String,
+    files: Box<dyn FileHost>,
     file_report: Option<String>,
+    notified: Option<u64>,
+    /// Frames drawn so far.
+    pub frames: u64,
+    /// The viewport's rectangle (points) and camera at the last frame, for picking and for
+    /// the browser test's probe.
+    view: Option<(egui::Rect, Camera)>,
+    renderer: String,
 }
 
 /// "Render a few frames, save a screenshot, close": the smoke tests' switch.
@@ -66,6 +73,13 @@ struct ScreenshotJob {
     requested: bool,
     image: Arc<std::sync::Mutex<Option<Arc<egui::ColorImage>>>>,
 }
+
+/// The wind the Wind checkbox switches on: 2 m/s from the north-east, no gusts yet, capped
+/// at Nguyen et al.'s 25 km/h.
+const DEFAULT_WIND_JSON: &str =
+    r#"{"speed":2.0,"from_deg":45.0,"gusts":[],"turbulence":0.0,"correlation_time":1.0,"max_speed":6.94}"#;
+/// The gust "Add a gust" adds: 2 m/s peak, 2 s long, from t = 2 s.
+const DEFAULT_GUSTS_JSON: &str = r#"[{"start":2.0,"duration":2.0,"speed":2.0}]"#;
 
 const C_GRID: [f32; 4] = [0.35, 0.37, 0.42, 1.0];
 const C_REF: [f32; 4] = [0.25, 0.55, 1.0, 1.0];
@@ -93,13 +107,137 @@ impl QuadflatApp {
             drag_plane_z: None,
             gpu_ok: false,
             screenshot: None,
-            #[cfg(not(target_arch = "wasm32"))]
             ident: None,
             ident_report: None,
-            scenario_path: "scenario.json".into(),
-            csv_path: "run.csv".into(),
+            files: Box::new(files::NoFiles::default()),
             file_report: None,
+            notified: None,
+            frames: 0,
+            view: None,
+            renderer: "none".into(),
         })
+    }
+
+    /// The app on `scenario` (a link's fragment); the preset picker shows its name.
+    pub fn with_scenario(scenario: quadflat_engine::scenario::Scenario) -> Result<Self, String> {
+        let mut app = Self::with_preset("nguyen-waypoints")?;
+        app.preset = scenario.name.clone();
+        app.playground = Playground::new(scenario)?;
+        app.camera = frame_camera(&app.playground);
+        Ok(app)
+    }
+
+    /// Uses `host` for opening and saving files.
+    pub fn with_files(mut self, host: Box<dyn FileHost>) -> Self {
+        self.files = host;
+        self
+    }
+
+    /// Registers the scene's GPU resources with eframe's wgpu renderer (at start).
+    pub fn attach_gpu(&mut self, cc: &eframe::CreationContext<'_>) {
+        if let Some(rs) = cc.wgpu_render_state.as_ref() {
+            let res = SceneResources::new(&rs.device, rs.target_format);
+            rs.renderer.write().callback_resources.insert(res);
+            self.gpu_ok = true;
+            let info = rs.adapter.get_info();
+            self.renderer = format!("{:?} ({})", info.backend, info.name);
+        }
+    }
+
+    /// What the app shows, as JSON, for tests that cannot read pixels' meaning (the browser
+    /// test reads it through the web handle): waypoints and where they are on screen, the
+    /// plan at the waypoint times, the run's summary, the last replan time, the renderer.
+    pub fn probe_json(&self) -> String {
+        let pg = &self.playground;
+        let run = pg.run();
+        let wps: Vec<[f64; 4]> =
+            pg.waypoints().map(|w| w.iter().map(|w| [w.p[0], w.p[1], w.p[2], w.t]).collect()).unwrap_or_default();
+        serde_json::json!({
+            "frames": self.frames,
+            "preset": self.preset,
+            "scenario": pg.scenario().name,
+            "revision": pg.revision(),
+            "waypoints": wps,
+            "screen": self.waypoint_screen_positions(),
+            "viewport": self.viewport_rect(),
+            "selected": self.selected,
+            "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
+            "status": run.status.name(),
+            "rmse_m": run.metrics.rmse_m,
+            "samples": run.trace.t.len(),
+            "message": pg.message(),
+            "file_report": self.file_report,
+            "last_replan_ms": pg.last_evaluation_s().map(|s| s * 1e3),
+            "gpu": self.gpu_ok,
+            "renderer": self.renderer,
+            "playhead_s": self.playhead,
+        })
+        .to_string()
+    }
+
+    /// Replan + rerun timing: moves waypoint 1 by ±1 cm `n` times (restoring it after) and
+    /// returns each replan + rerun's wall time, ms.
+    pub fn replan_timings_ms(&mut self, n: usize) -> Result<Vec<f64>, String> {
+        let Some(w) = self.playground.waypoints().and_then(|w| w.get(1)).copied() else {
+            return Err("the scenario has no waypoint 1 to move".into());
+        };
+        let mut out = Vec::with_capacity(n);
+        for k in 0..n {
+            let dx = if k % 2 == 0 { 0.01 } else { -0.01 };
+            self.playground.move_waypoint(1, [w.p[0] + dx, w.p[1], w.p[2]])?;
+            out.push(self.playground.last_evaluation_s().unwrap_or(0.0) * 1e3);
+        }
+        self.playground.move_waypoint(1, w.p)?;
+        Ok(out)
+    }
+
+    /// True when the 3D scene has a GPU renderer.
+    pub fn gpu_ok(&self) -> bool {
+        self.gpu_ok
+    }
+
+    /// Where each waypoint appears on screen at the last frame, in points (CSS pixels in
+    /// the browser), or `None` when it is behind the camera.
+    pub fn waypoint_screen_positions(&self) -> Vec<Option<[f32; 2]>> {
+        let (Some((rect, cam)), Some(wps)) = (&self.view, self.playground.waypoints()) else { return Vec::new() };
+        let aspect = (rect.width() / rect.height().max(1.0)).max(0.01);
+        wps.iter()
+            .map(|w| {
+                cam.project(aspect, [w.p[0] as f32, w.p[1] as f32, w.p[2] as f32]).map(|n| {
+                    [rect.left() + (n[0] + 1.0) * 0.5 * rect.width(), rect.top() + (1.0 - n[1]) * 0.5 * rect.height()]
+                })
+            })
+            .collect()
+    }
+
+    /// The viewport's rectangle at the last frame: left, top, width, height in points.
+    pub fn viewport_rect(&self) -> Option<[f32; 4]> {
+        self.view.map(|(r, _)| [r.left(), r.top(), r.width(), r.height()])
+    }
+
+    /// Opens a scenario from a file's text (`.toml` by name, JSON otherwise).
+    pub fn open_text(&mut self, name: &str, text: &str) -> Result<(), String> {
+        use quadflat_engine::scenario::Scenario;
+        let sc = if name.to_ascii_lowercase().ends_with(".toml") {
+            Scenario::from_toml(text)
+        } else {
+            Scenario::from_json(text)
+        }
+        .map_err(|e| format!("{name}: {e}"))?;
+        self.playground.try_scenario(sc).map_err(|e| format!("{name}: {e}"))?;
+        self.preset = self.playground.scenario().name.clone();
+        self.camera = frame_camera(&self.playground);
+        self.selected = None;
+        self.playhead = 0.0;
+        Ok(())
+    }
+
+    /// The run's CSV, the bytes `quadflat run --out` writes.
+    pub fn run_csv(&self) -> Result<Vec<u8>, String> {
+        let setup = self.playground.scenario().validate().map_err(|e| e.to_string())?;
+        let mut bytes = Vec::new();
+        crate::cli::fly_into(setup, Some(&mut bytes)).map_err(|e| format!("{e:#}"))?;
+        Ok(bytes)
     }
 
     /// After `frames` frames, saves a PNG screenshot to `path` and closes the window.
@@ -139,20 +277,7 @@ impl QuadflatApp {
         if let Some(img) = img {
             let [w, h] = img.size;
             let bytes: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
-            let result = crate::csv::write_atomic(&job.path, |out| {
-                let mut png = Vec::new();
-                image::write_buffer_with_format(
-                    &mut std::io::Cursor::new(&mut png),
-                    &bytes,
-                    w as u32,
-                    h as u32,
-                    image::ExtendedColorType::Rgba8,
-                    image::ImageFormat::Png,
-                )?;
-                out.write_all(&png)?;
-                Ok(())
-            });
-            if let Err(e) = result {
+            if let Err(e) = save_png(&job.path, w as u32, h as u32, &bytes) {
                 eprintln!("error: cannot save the screenshot: {e:#}");
             }
             // Playback frame cost, for the README: mean and max UI-pass CPU time.
@@ -177,11 +302,7 @@ impl QuadflatApp {
     /// Called by eframe at start: registers the scene's GPU resources.
     pub fn new(cc: &eframe::CreationContext<'_>, preset: &str) -> Result<Self, String> {
         let mut app = Self::with_preset(preset)?;
-        if let Some(rs) = cc.wgpu_render_state.as_ref() {
-            let res = SceneResources::new(&rs.device, rs.target_format);
-            rs.renderer.write().callback_resources.insert(res);
-            app.gpu_ok = true;
-        }
+        app.attach_gpu(cc);
         Ok(app)
     }
 
@@ -269,7 +390,6 @@ impl QuadflatApp {
             if let Some(msg) = self.playground.message() {
                 ui.colored_label(Color32::from_rgb(255, 110, 90), msg);
             }
-            #[cfg(not(target_arch = "wasm32"))]
             self.files_ui(ui);
             ui.separator();
             let mut edits: Vec<(String, String)> = Vec::new();
@@ -291,7 +411,7 @@ impl QuadflatApp {
                             sc.controller.kp[i],
                             0.5..=40.0,
                             &format!("K_pos {axis} (1/s²)"),
-                            "Position gain of (32)",
+                            "Position gain K_pos of the reference acceleration, Faessler 2018 eq. (32)",
                         );
                         slider(
                             ui,
@@ -300,10 +420,9 @@ impl QuadflatApp {
                             sc.controller.kd[i],
                             0.5..=20.0,
                             &format!("K_vel {axis} (1/s)"),
-                            "Velocity gain of (32)",
+                            "Velocity gain K_vel of the reference acceleration, Faessler 2018 eq. (32)",
                         );
                     }
-                    #[cfg(not(target_arch = "wasm32"))]
                     self.identification_ui(ui);
                     slider(
                         ui,
@@ -312,7 +431,7 @@ impl QuadflatApp {
                         sc.controller.k_tilt,
                         1.0..=40.0,
                         "k_tilt (1/s)",
-                        "Tilt-prioritised attitude gain",
+                        "Tilt gain of the tilt-prioritised attitude controller (Brescianini et al. 2013), used for Faessler eq. (35)",
                     );
                     slider(
                         ui,
@@ -321,7 +440,7 @@ impl QuadflatApp {
                         sc.controller.k_yaw,
                         0.5..=20.0,
                         "k_yaw (1/s)",
-                        "Yaw attitude gain",
+                        "Yaw gain of the tilt-prioritised attitude controller (Brescianini et al. 2013)",
                     );
                 }
                 ModelKind::EulerQuad => {
@@ -352,7 +471,7 @@ impl QuadflatApp {
                                 g.kp[i],
                                 0.0..=400.0,
                                 &format!("K_p[{i}]"),
-                                "Proportional gain of (40c)/(49)",
+                                "Proportional gain, Nguyen et al. eqs. (40c) and (49), Table 1",
                             );
                             slider(
                                 ui,
@@ -361,7 +480,7 @@ impl QuadflatApp {
                                 g.kd[i],
                                 0.0..=60.0,
                                 &format!("K_d[{i}]"),
-                                "Derivative gain",
+                                "Derivative gain, Nguyen et al. eqs. (40c) and (49), Table 1 (Proposition 1: K_p K_d > K_i)",
                             );
                             slider(
                                 ui,
@@ -370,7 +489,7 @@ impl QuadflatApp {
                                 g.ki[i],
                                 0.0..=20.0,
                                 &format!("K_i[{i}]"),
-                                "Integral gain",
+                                "Integral gain, Nguyen et al. eqs. (40c) and (49), Table 1 (Proposition 1: K_i > 0)",
                             );
                             let (kp, kd, ki) = (g.kp[i], g.kd[i], g.ki[i]);
                             if kp <= 0.0 || kd <= 0.0 || (ki > 0.0 && kp * kd <= ki) {
@@ -384,7 +503,7 @@ impl QuadflatApp {
                 }
             });
             egui::CollapsingHeader::new("Vehicle").show(ui, |ui| {
-                slider(ui, &mut edits, "vehicle.mass", sc.vehicle.mass, 0.05..=3.0, "mass (kg)", "Vehicle mass");
+                slider(ui, &mut edits, "vehicle.mass", sc.vehicle.mass, 0.05..=3.0, "mass (kg)", "Vehicle mass m (Faessler eq. (1); Nguyen eq. (2))");
                 for (i, a) in ["xx", "yy", "zz"].iter().enumerate() {
                     slider(
                         ui,
@@ -393,7 +512,7 @@ impl QuadflatApp {
                         sc.vehicle.inertia[i],
                         1e-4..=2e-2,
                         &format!("J_{a} (kg·m²)"),
-                        "Principal inertia",
+                        "Principal moment of inertia, body axes (J of Faessler eq. (3); I of Nguyen eq. (27))",
                     );
                 }
                 if sc.model == ModelKind::RigidDrag {
@@ -404,7 +523,7 @@ impl QuadflatApp {
                         sc.vehicle.drag.dx,
                         0.0..=1.5,
                         "d_x (1/s)",
-                        "True rotor drag, Faessler (2)",
+                        "Rotor-drag coefficient of the simulated vehicle, D = diag(d_x, d_y, d_z) in Faessler 2018 eq. (2); the controller has its own copy (identified or set)",
                     );
                     slider(
                         ui,
@@ -413,7 +532,7 @@ impl QuadflatApp {
                         sc.vehicle.drag.dy,
                         0.0..=1.5,
                         "d_y (1/s)",
-                        "True rotor drag, Faessler (2)",
+                        "Rotor-drag coefficient of the simulated vehicle, D = diag(d_x, d_y, d_z) in Faessler 2018 eq. (2); the controller has its own copy (identified or set)",
                     );
                 }
                 slider(
@@ -423,34 +542,82 @@ impl QuadflatApp {
                     sc.vehicle.rotors.speed_max,
                     100.0..=10000.0,
                     "rotor max (rad/s)",
-                    "Rotor speed limit",
+                    "Upper rotor speed limit (saturates in the allocation; the reference turns red beyond it)",
+                );
+                slider(
+                    ui,
+                    &mut edits,
+                    "vehicle.rotors.speed_min",
+                    sc.vehicle.rotors.speed_min,
+                    0.0..=2000.0,
+                    "rotor min (rad/s)",
+                    "Lower rotor speed limit (idle); the allocation saturates here",
                 );
             });
-            if let Some(w) = &sc.wind {
-                egui::CollapsingHeader::new("Wind").show(ui, |ui| {
-                    slider(ui, &mut edits, "wind.speed", w.speed, 0.0..=10.0, "mean (m/s)", "Mean wind speed");
+            // Wind acts on the Euler model (Nguyen et al.); the rigid-drag model has none.
+            egui::CollapsingHeader::new("Wind").enabled(sc.model == ModelKind::EulerQuad).show(ui, |ui| {
+                let mut on = sc.wind.is_some();
+                if ui
+                    .checkbox(&mut on, "wind")
+                    .on_hover_text("Wind field: mean, 1 − cos gusts, Gauss–Markov turbulence (Nguyen et al. Sec. 5)")
+                    .changed()
+                {
+                    edits.push(("wind".into(), if on { DEFAULT_WIND_JSON.into() } else { "null".into() }));
+                }
+                let Some(w) = &sc.wind else { return };
+                slider(ui, &mut edits, "wind.speed", w.speed, 0.0..=10.0, "mean (m/s)", "Mean wind speed, capped with the gusts and turbulence at the largest wind speed (Nguyen: 25 km/h)");
+                slider(
+                    ui,
+                    &mut edits,
+                    "wind.from_deg",
+                    w.from_deg,
+                    0.0..=360.0,
+                    "from (°)",
+                    "Direction the wind blows from, degrees clockwise from north (45: north-east, Nguyen et al. Sec. 5)",
+                );
+                slider(
+                    ui,
+                    &mut edits,
+                    "wind.turbulence",
+                    w.turbulence,
+                    0.0..=3.0,
+                    "turbulence σ (m/s)",
+                    "Standard deviation of the seeded Gauss–Markov turbulence per horizontal axis (vertical: half)",
+                );
+                if let Some(g) = w.gusts.first() {
                     slider(
                         ui,
                         &mut edits,
-                        "wind.from_deg",
-                        w.from_deg,
-                        0.0..=360.0,
-                        "from (°)",
-                        "Direction the wind blows from, clockwise from north",
+                        "wind.gusts[0].speed",
+                        g.speed,
+                        0.0..=10.0,
+                        "gust peak (m/s)",
+                        "1 − cos gust added to the mean (Nguyen et al. Sec. 5)",
                     );
                     slider(
                         ui,
                         &mut edits,
-                        "wind.turbulence",
-                        w.turbulence,
-                        0.0..=3.0,
-                        "turbulence σ (m/s)",
-                        "Seeded Gauss–Markov turbulence",
+                        "wind.gusts[0].start",
+                        g.start,
+                        0.0..=60.0,
+                        "gust start (s)",
+                        "Start of the first 1 − cos gust",
                     );
-                });
-            }
+                    slider(
+                        ui,
+                        &mut edits,
+                        "wind.gusts[0].duration",
+                        g.duration,
+                        0.1..=10.0,
+                        "gust length (s)",
+                        "Length of the first 1 − cos gust",
+                    );
+                } else if ui.button("Add a gust").clicked() {
+                    edits.push(("wind.gusts".into(), DEFAULT_GUSTS_JSON.into()));
+                }
+            });
             egui::CollapsingHeader::new("Simulation").show(ui, |ui| {
-                slider(ui, &mut edits, "sim.duration", sc.sim.duration, 0.5..=60.0, "duration (s)", "Run length");
+                slider(ui, &mut edits, "sim.duration", sc.sim.duration, 0.5..=60.0, "duration (s)", "Length of the closed-loop run");
                 slider(
                     ui,
                     &mut edits,
@@ -458,8 +625,55 @@ impl QuadflatApp {
                     sc.sim.state_delay,
                     0.0..=0.1,
                     "state delay (s)",
-                    "Delay of the state the high-level loop sees (Faessler: 32 ms)",
+                    "Delay of the state the high-level loop sees (Faessler Sec. VII: 32 ms, compensated by prediction)",
                 );
+                slider(
+                    ui,
+                    &mut edits,
+                    "sim.high_level_hz",
+                    sc.sim.high_level_hz,
+                    10.0..=1000.0,
+                    "position loop (Hz)",
+                    "Rate of the position/attitude controller (Faessler: 55 Hz on the vehicle)",
+                );
+                slider(
+                    ui,
+                    &mut edits,
+                    "sim.rate_loop_hz",
+                    sc.sim.rate_loop_hz,
+                    50.0..=4000.0,
+                    "rate loop (Hz)",
+                    "Rate of the body-rate loop, Faessler eq. (38), and the rotor allocation",
+                );
+                slider(
+                    ui,
+                    &mut edits,
+                    "sim.physics_dt",
+                    sc.sim.physics_dt,
+                    1e-4..=5e-3,
+                    "physics step (s)",
+                    "Fixed RK4 step of the plant (Nguyen presets 1 ms; Faessler presets 0.25 ms)",
+                );
+                slider(
+                    ui,
+                    &mut edits,
+                    "sim.log_hz",
+                    sc.sim.log_hz,
+                    10.0..=1000.0,
+                    "log rate (Hz)",
+                    "Samples kept for the plots and the exported CSV",
+                );
+                ui.horizontal(|ui| {
+                    let mut seed = sc.sim.seed;
+                    if ui
+                        .add(egui::DragValue::new(&mut seed))
+                        .on_hover_text("Seed of the sensor noise and turbulence: same seed, same run, bit for bit")
+                        .changed()
+                    {
+                        edits.push(("sim.seed".into(), seed.to_string()));
+                    }
+                    ui.label("seed");
+                });
             });
             if let Some(wps) = self.playground.waypoints().map(|w| w.to_vec()) {
                 egui::CollapsingHeader::new("Waypoints").default_open(true).show(ui, |ui| {
@@ -509,69 +723,79 @@ impl QuadflatApp {
     }
 
     /// Open and save the scenario as JSON (or TOML to open), export the run as CSV — the
-    /// same files and columns as the command line.
-    #[cfg(not(target_arch = "wasm32"))]
+    /// same files and columns as the command line. Natively through a file dialog, in the
+    /// browser through upload and download.
     fn files_ui(&mut self, ui: &mut egui::Ui) {
         egui::CollapsingHeader::new("Files").show(ui, |ui| {
             ui.horizontal(|ui| {
-                ui.label("scenario");
-                ui.text_edit_singleline(&mut self.scenario_path).on_hover_text(".json or .toml path");
-            });
-            ui.horizontal(|ui| {
-                if ui.button("Open").clicked() {
-                    self.file_report = Some(match quadflat_engine::scenario::load(&self.scenario_path) {
-                        Ok(sc) => match self.playground.try_scenario(sc) {
-                            Ok(()) => {
-                                self.preset = self.playground.scenario().name.clone();
-                                self.camera = frame_camera(&self.playground);
-                                self.selected = None;
-                                format!("opened {}", self.scenario_path)
-                            }
-                            Err(e) => e,
-                        },
-                        Err(e) => e.to_string(),
-                    });
+                if ui.button("Open…").on_hover_text("Open a scenario (.json or .toml)").clicked() {
+                    self.request_open();
                 }
-                if ui.button("Save").clicked() {
-                    let json = self.playground.scenario().to_json();
-                    let path = std::path::PathBuf::from(&self.scenario_path);
-                    self.file_report = Some(match crate::csv::write_atomic(&path, |w| Ok(writeln!(w, "{json}")?)) {
-                        Ok(()) => format!("saved {}", path.display()),
-                        Err(e) => format!("{e:#}"),
-                    });
+                if ui.button("Save…").on_hover_text("Save this scenario as JSON").clicked() {
+                    let bytes = format!("{}\n", self.playground.scenario().to_json()).into_bytes();
+                    let suggested = format!("{}.json", self.playground.scenario().name);
+                    self.files.request(FileRequest::Save { kind: FileKind::Scenario, suggested, bytes });
+                }
+                if ui.button("Export CSV…").on_hover_text("The run's CSV, as `quadflat run --out` writes it").clicked()
+                {
+                    self.request_export_csv();
                 }
             });
-            ui.horizontal(|ui| {
-                ui.label("run CSV");
-                ui.text_edit_singleline(&mut self.csv_path);
-                if ui.button("Export").clicked() {
-                    let path = std::path::PathBuf::from(&self.csv_path);
-                    self.file_report = Some(
-                        match self
-                            .playground
-                            .scenario()
-                            .validate()
-                            .map_err(anyhow::Error::from)
-                            .and_then(|s| crate::cli::fly(s, Some(&path)))
-                        {
-                            Ok(f) => format!("wrote {} ({})", path.display(), f.status.name()),
-                            Err(e) => format!("{e:#}"),
-                        },
-                    );
-                }
-            });
-            if let Some(r) = &self.file_report {
-                ui.label(r);
-            }
         });
+        if let Some(r) = &self.file_report {
+            ui.label(r);
+        }
     }
 
-    /// Nelder–Mead drag identification (Faessler Sec. VI) on a worker thread, with a
-    /// progress bar and a cancel button; the result goes into the controller's drag model.
-    #[cfg(not(target_arch = "wasm32"))]
+    /// Asks the file host for a scenario to open (Files › Open…).
+    pub fn request_open(&mut self) {
+        self.files.request(FileRequest::Open);
+    }
+
+    /// Hands the run's CSV to the file host (Files › Export CSV…).
+    pub fn request_export_csv(&mut self) {
+        match self.run_csv() {
+            Ok(bytes) => {
+                let suggested = format!("{}-run.csv", self.playground.scenario().name);
+                self.files.request(FileRequest::Save { kind: FileKind::RunCsv, suggested, bytes });
+            }
+            Err(e) => self.file_report = Some(e),
+        }
+    }
+
+    /// Shows `text` under the run summary (e.g. why a link's scenario was not opened).
+    pub fn notify(&mut self, text: &str) {
+        self.file_report = Some(text.to_string());
+    }
+
+    /// Answers from the file host: open what was picked, report what was saved.
+    fn poll_files(&mut self) {
+        while let Some(ev) = self.files.poll() {
+            self.file_report = Some(match ev {
+                FileEvent::Opened { name, text } => match self.open_text(&name, &text) {
+                    Ok(()) => format!("opened {name}"),
+                    Err(e) => e,
+                },
+                FileEvent::Saved { name } => format!("saved {name}"),
+                FileEvent::Failed(e) => e,
+            });
+        }
+        let rev = self.playground.revision();
+        if self.notified != Some(rev) {
+            self.notified = Some(rev);
+            self.files.scenario_changed(self.playground.scenario());
+        }
+    }
+
+    /// Nelder–Mead drag identification (Faessler Sec. VI), a few closed-loop runs per
+    /// frame (no thread, so the browser does the same), with a progress bar and a cancel
+    /// button; the result goes into the controller's drag model.
     fn identification_ui(&mut self, ui: &mut egui::Ui) {
         use quadflat_engine::ident::DragParam;
-        if let Some(job) = &self.ident {
+        if let Some(job) = &mut self.ident {
+            // About half a 60 Hz frame of closed-loop runs (at least one).
+            let started = web_time::Instant::now();
+            job.advance(0.008, || started.elapsed().as_secs_f64());
             let (runs, max, best) = job.progress();
             ui.add(
                 egui::ProgressBar::new(runs as f32 / max.max(1) as f32)
@@ -581,31 +805,26 @@ impl QuadflatApp {
                 job.cancel();
             }
             ui.ctx().request_repaint();
-            let finished = job.is_finished();
-            if finished && let Some(job) = self.ident.take() {
-                self.ident_report = Some(match job.finish() {
-                    Ok(r) => {
-                        let vals: Vec<String> =
-                            r.values.iter().map(|(p, v)| format!("{} = {v:.3}", p.name())).collect();
-                        let applied = !r.cancelled && self.playground.apply_identified(&r).is_ok();
-                        format!(
-                            "{}{} after {} runs (E_a {:.2} cm){}",
-                            if r.cancelled { "cancelled: " } else { "" },
-                            vals.join(", "),
-                            r.runs,
-                            r.rmse_m * 100.0,
-                            if applied { ", applied" } else { "" }
-                        )
-                    }
-                    Err(e) => e,
-                });
+            if job.is_finished() {
+                let r = job.result();
+                self.ident = None;
+                let vals: Vec<String> = r.values.iter().map(|(p, v)| format!("{} = {v:.3} 1/s", p.name())).collect();
+                let applied = !r.cancelled && self.playground.apply_identified(&r).is_ok();
+                self.ident_report = Some(format!(
+                    "{}{} after {} runs (E_a {:.2} cm){}",
+                    if r.cancelled { "cancelled: " } else { "" },
+                    vals.join(", "),
+                    r.runs,
+                    r.rmse_m * 100.0,
+                    if applied { ", applied" } else { "" }
+                ));
             }
         } else if ui
             .button("Identify d_x, d_y from zero")
             .on_hover_text("Nelder–Mead over closed-loop runs of this scenario, cost E_a (Faessler 2018 Sec. VI)")
             .clicked()
         {
-            match crate::playground::Identification::start(&self.playground, vec![DragParam::Dx, DragParam::Dy], 150) {
+            match Identification::start(&self.playground, vec![DragParam::Dx, DragParam::Dy], 150) {
                 Ok(job) => self.ident = Some(job),
                 Err(e) => self.ident_report = Some(e),
             }
@@ -657,15 +876,19 @@ impl QuadflatApp {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
         let aspect = (rect.width() / rect.height().max(1.0)).max(0.01);
+        self.view = Some((rect, self.camera));
         let to_ndc = |p: egui::Pos2| {
             [2.0 * (p.x - rect.left()) / rect.width() - 1.0, 1.0 - 2.0 * (p.y - rect.top()) / rect.height()]
         };
         let shift = ui.input(|i| i.modifiers.shift);
 
-        // Picking: the waypoint nearest the pointer on screen, within 14 points.
+        // Picking: the waypoint nearest the press on screen, within 14 points.
         if response.drag_started_by(egui::PointerButton::Primary) || response.clicked() {
             self.selected = None;
-            if let (Some(pos), Some(wps)) = (response.interact_pointer_pos(), self.playground.waypoints()) {
+            // Where the button went down, not where the pointer is once the drag is
+            // recognised (a fast drag is already several points away by then).
+            let pressed_at = ui.input(|i| i.pointer.press_origin()).or(response.interact_pointer_pos());
+            if let (Some(pos), Some(wps)) = (pressed_at, self.playground.waypoints()) {
                 let mut best = (14.0f32, None);
                 for (i, w) in wps.iter().enumerate() {
                     if let Some(n) = self.camera.project(aspect, [w.p[0] as f32, w.p[1] as f32, w.p[2] as f32]) {
@@ -856,6 +1079,30 @@ fn slider(
     }
 }
 
+/// Writes an RGBA image as PNG, atomically (the smoke test's screenshot).
+#[cfg(not(target_arch = "wasm32"))]
+fn save_png(path: &std::path::Path, w: u32, h: u32, rgba: &[u8]) -> anyhow::Result<()> {
+    crate::csv::write_atomic(path, |out| {
+        let mut png = Vec::new();
+        image::write_buffer_with_format(
+            &mut std::io::Cursor::new(&mut png),
+            rgba,
+            w,
+            h,
+            image::ExtendedColorType::Rgba8,
+            image::ImageFormat::Png,
+        )?;
+        out.write_all(&png)?;
+        Ok(())
+    })
+}
+
+/// The browser has no files to write a screenshot to (a page screenshots itself).
+#[cfg(target_arch = "wasm32")]
+fn save_png(path: &std::path::Path, _w: u32, _h: u32, _rgba: &[u8]) -> anyhow::Result<()> {
+    anyhow::bail!("screenshots to `{}` are native only", path.display())
+}
+
 fn rot(q: [f64; 4]) -> Matrix3<f32> {
     let uq = UnitQuaternion::new_normalize(Quaternion::new(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32));
     uq.to_rotation_matrix().into_inner()
@@ -945,10 +1192,16 @@ fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<Series>) {
 }
 
 impl eframe::App for QuadflatApp {
+    #[cfg(target_arch = "wasm32")]
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        let started = std::time::Instant::now();
+        let started = web_time::Instant::now();
         let ctx = ui.ctx().clone();
         self.drive_screenshot(&ctx);
+        self.poll_files();
         if self.playing {
             let dt = ui.input(|i| i.stable_dt).min(0.1) as f64;
             self.playhead += dt * self.speed;
@@ -961,6 +1214,8 @@ impl eframe::App for QuadflatApp {
         egui::Panel::left("side").resizable(true).default_size(330.0).show(ui, |ui| self.side_panel(ui));
         egui::Panel::bottom("plots").resizable(true).default_size(260.0).show(ui, |ui| self.plots(ui));
         egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
+        self.files.ui(&ctx);
+        self.frames += 1;
         if let Some(job) = &mut self.screenshot {
             job.frame_cpu_s.push(started.elapsed().as_secs_f64());
         }
@@ -985,6 +1240,7 @@ impl Default for LaunchOptions {
 }
 
 /// Opens the native window.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run_native(launch: LaunchOptions) -> eframe::Result {
     if let Err(e) = presets::get(&launch.preset) {
         return Err(eframe::Error::AppCreation(e.to_string().into()));
@@ -998,7 +1254,7 @@ pub fn run_native(launch: LaunchOptions) -> eframe::Result {
         "quadflat",
         options,
         Box::new(move |cc| {
-            let mut app = QuadflatApp::new(cc, &launch.preset)?;
+            let mut app = QuadflatApp::new(cc, &launch.preset)?.with_files(Box::new(files::NativeFiles::default()));
             if let Some(path) = launch.screenshot.clone() {
                 app = app.screenshot_and_exit(path, launch.frames);
             }
@@ -1041,6 +1297,68 @@ mod tests {
             g.solid.iter().map(|v| v.color).collect::<Vec<_>>(),
             h.solid.iter().map(|v| v.color).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn the_wind_switch_and_gust_button_give_valid_scenarios() {
+        // The rigid-drag model has no wind (the panel is disabled there): refused, with why.
+        let mut rigid = QuadflatApp::with_preset("faessler-circle").unwrap();
+        let e = rigid.playground.set("wind", DEFAULT_WIND_JSON).unwrap_err();
+        assert!(e.contains("euler_quad"), "{e}");
+        for preset in ["nguyen-waypoints", "nguyen-waypoints-wind"] {
+            let mut app = QuadflatApp::with_preset(preset).unwrap();
+            app.playground.set("wind", DEFAULT_WIND_JSON).unwrap();
+            app.playground.set("wind.gusts", DEFAULT_GUSTS_JSON).unwrap();
+            let w = app.playground.scenario().wind.clone().unwrap();
+            assert_eq!((w.speed, w.gusts.len()), (2.0, 1), "{preset}");
+            app.playground.set("wind", "null").unwrap();
+            assert!(app.playground.scenario().wind.is_none());
+        }
+    }
+
+    #[test]
+    fn the_probe_reports_waypoints_the_plan_through_them_and_the_replan_time() {
+        let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        let t = app.replan_timings_ms(3).unwrap();
+        assert!(t.len() == 3 && t.iter().all(|&x| x > 0.0));
+        // Restored after timing.
+        assert_eq!(app.playground.waypoints().unwrap(), presets_waypoints("nguyen-waypoints").as_slice());
+        let v: serde_json::Value = serde_json::from_str(&app.probe_json()).unwrap();
+        let wps = v["waypoints"].as_array().unwrap();
+        let plan = v["plan_at_waypoints"].as_array().unwrap();
+        assert_eq!(wps.len(), 5);
+        for (w, p) in wps.iter().zip(plan) {
+            for a in 0..3 {
+                assert!((w[a].as_f64().unwrap() - p[a].as_f64().unwrap()).abs() < 1e-9, "{w} vs {p}");
+            }
+        }
+        assert!(v["last_replan_ms"].as_f64().unwrap() > 0.0);
+        assert_eq!(v["status"], "completed");
+        // No frame drawn yet: no viewport, no screen positions.
+        assert!(v["viewport"].is_null() && v["screen"].as_array().unwrap().is_empty());
+    }
+
+    fn presets_waypoints(name: &str) -> Vec<quadflat_engine::traj::planner::Waypoint> {
+        Playground::from_preset(name).unwrap().waypoints().unwrap().to_vec()
+    }
+
+    #[test]
+    fn files_open_what_save_wrote_and_refuse_bad_text() {
+        let mut app = QuadflatApp::with_preset("faessler-circle").unwrap();
+        let json = app.playground.scenario().to_json();
+        let mut other = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        other.open_text("c.json", &json).unwrap();
+        assert_eq!(other.playground.scenario(), app.playground.scenario());
+        let e = other.open_text("bad.json", "{\"name\": 3}").unwrap_err();
+        assert!(e.starts_with("bad.json: "), "{e}");
+        assert_eq!(other.playground.scenario().name, "faessler-circle");
+        // The exported CSV is the command line's.
+        let csv = String::from_utf8(app.run_csv().unwrap()).unwrap();
+        assert!(csv.starts_with("t,px,py,pz"));
+        assert_eq!(csv.lines().count() - 1, app.playground.run().trace.t.len());
+        app.request_export_csv();
+        app.poll_files();
+        assert!(app.file_report.as_deref().unwrap_or("").contains("not available"));
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 pub mod nelder_mead;
 
-pub use nelder_mead::{NelderMeadOptions, NelderMeadResult, nelder_mead};
+pub use nelder_mead::{NelderMead, NelderMeadOptions, NelderMeadResult, nelder_mead};
 
 use crate::math::Real;
 use crate::sim::ExitStatus;
@@ -98,6 +98,89 @@ pub struct IdentResult {
 /// Cost of a diverged run: larger than any tracking error a completed run reaches.
 const DIVERGED_COST: Real = 1e3;
 
+/// A drag identification advanced one closed-loop run at a time, so a caller without
+/// threads (the browser) can spread it over frames; [`identify_drag`] loops over it.
+#[derive(Clone, Debug)]
+pub struct DragIdentification {
+    setup: RigidSetup,
+    opts: IdentOptions,
+    search: NelderMead,
+    best: (Real, Vec<Real>),
+    cancelled: bool,
+}
+
+impl DragIdentification {
+    /// Identification of `opts.params` on `setup`, from zero.
+    pub fn new(setup: &RigidSetup, opts: &IdentOptions) -> Self {
+        let steps: Vec<Real> = opts
+            .params
+            .iter()
+            .map(|p| if *p == DragParam::KH { 0.1 * opts.initial_step } else { opts.initial_step })
+            .collect();
+        let search = NelderMead::new(
+            &vec![0.0; opts.params.len()],
+            &NelderMeadOptions { initial_step: steps, x_tol: opts.x_tol, max_evals: opts.max_runs },
+        );
+        Self {
+            setup: setup.clone(),
+            opts: opts.clone(),
+            search,
+            best: (Real::INFINITY, vec![0.0; opts.params.len()]),
+            cancelled: false,
+        }
+    }
+
+    /// Flies one closed-loop run and returns the progress after it, or `None` when the
+    /// search has converged, spent its runs or was cancelled.
+    pub fn step(&mut self) -> Option<IdentProgress> {
+        if self.cancelled {
+            return None;
+        }
+        let x = self.search.ask()?.to_vec();
+        let (rmse, penalty) = evaluate(&self.setup, &self.opts.params, &x);
+        let c = rmse + penalty;
+        if c < self.best.0 {
+            self.best = (c, x);
+        }
+        self.search.tell(c);
+        Some(self.progress())
+    }
+
+    /// Progress so far.
+    pub fn progress(&self) -> IdentProgress {
+        IdentProgress {
+            runs: self.search.evaluations(),
+            max_runs: self.opts.max_runs,
+            best: self.best.1.clone(),
+            best_rmse_m: self.best.0,
+        }
+    }
+
+    /// Stops the search; [`Self::result`] then reports the best point so far.
+    pub fn cancel(&mut self) {
+        self.cancelled = true;
+    }
+
+    /// True once [`Self::step`] has nothing left to do.
+    pub fn is_finished(&self) -> bool {
+        self.cancelled || self.search.ask().is_none()
+    }
+
+    /// The identified coefficients (negative ones clamped to zero).
+    pub fn result(&self) -> IdentResult {
+        let nm = self.search.result();
+        let x: Vec<Real> = nm.x.iter().map(|v| v.max(0.0)).collect();
+        IdentResult {
+            values: self.opts.params.iter().copied().zip(x.iter().copied()).collect(),
+            iterations: nm.iterations,
+            runs: nm.evaluations,
+            rmse_m: nm.fx,
+            converged: nm.converged,
+            cancelled: self.cancelled,
+        }
+    }
+}
+
 /// Identifies the controller's drag coefficients from zero by Nelder–Mead, each cost
 /// evaluation a whole closed-loop run of `setup` with drag compensation on. Negative
 /// coefficients are evaluated at zero with a quadratic penalty. `progress` is called after
@@ -107,44 +190,13 @@ pub fn identify_drag(
     opts: &IdentOptions,
     mut progress: impl FnMut(&IdentProgress) -> bool,
 ) -> IdentResult {
-    let mut runs = 0usize;
-    let mut best = (Real::INFINITY, vec![0.0; opts.params.len()]);
-    let mut cancelled = false;
-    let cost = |x: &[Real]| -> Option<Real> {
-        if cancelled || runs >= opts.max_runs {
-            return None;
+    let mut job = DragIdentification::new(setup, opts);
+    while let Some(p) = job.step() {
+        if !progress(&p) {
+            job.cancel();
         }
-        let (rmse, penalty) = evaluate(setup, &opts.params, x);
-        runs += 1;
-        let c = rmse + penalty;
-        if c < best.0 {
-            best = (c, x.to_vec());
-        }
-        let go = progress(&IdentProgress { runs, max_runs: opts.max_runs, best: best.1.clone(), best_rmse_m: best.0 });
-        if !go {
-            cancelled = true;
-        }
-        Some(c)
-    };
-    let steps: Vec<Real> = opts
-        .params
-        .iter()
-        .map(|p| if *p == DragParam::KH { 0.1 * opts.initial_step } else { opts.initial_step })
-        .collect();
-    let nm = nelder_mead(
-        cost,
-        &vec![0.0; opts.params.len()],
-        &NelderMeadOptions { initial_step: steps, x_tol: opts.x_tol, max_evals: opts.max_runs },
-    );
-    let x: Vec<Real> = nm.x.iter().map(|v| v.max(0.0)).collect();
-    IdentResult {
-        values: opts.params.iter().copied().zip(x.iter().copied()).collect(),
-        iterations: nm.iterations,
-        runs,
-        rmse_m: nm.fx,
-        converged: nm.converged,
-        cancelled,
     }
+    job.result()
 }
 
 /// E_a of one closed-loop run with the controller's coefficients set to `x` (clamped at

@@ -1,0 +1,271 @@
+// Browser tests of the playground: Debian's headless Chromium driven by playwright-core, on
+// the WebGL2 path (SwiftShader through ANGLE) and on the WebGPU path (SwiftShader Vulkan).
+// Serves dist/ (bash web/build.sh) on 127.0.0.1 and checks, per path: no console error or
+// "ERROR" warning, a canvas that is not blank, the renderer really taken, a mouse drag on a
+// waypoint that moves it and replans through it, the scenario in the address; once: a link
+// reopening the scenario, a bad link, CSV download, scenario upload, a page without WebGL2 or
+// WebGPU. Prints `test result: ok. N passed; M failed;` like cargo so tests/run.sh counts it,
+// and one JSON line of measurements (first frame, replan times, wasm size).
+//
+// usage: node tests/browser/run.mjs [dist dir] [output dir for screenshots]
+
+import { chromium } from 'playwright-core';
+import http from 'node:http';
+import fs from 'node:fs';
+import path from 'node:path';
+import zlib from 'node:zlib';
+
+const dist = path.resolve(process.argv[2] ?? 'dist');
+const outDir = path.resolve(process.argv[3] ?? 'target/browser');
+fs.mkdirSync(outDir, { recursive: true });
+const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
+
+const COMMON = ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking',
+  '--disable-component-update', '--disable-sync'];
+const PATHS = {
+  webgl: { args: [...COMMON, '--disable-gpu'], renderer: /^Gl/ },
+  webgpu: {
+    args: [...COMMON, '--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader',
+      '--use-webgpu-adapter=swiftshader', '--use-angle=swiftshader'],
+    renderer: /^BrowserWebGpu/,
+  },
+};
+
+// ---- a static server for dist/ ---------------------------------------------------------
+const MIME = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm' };
+const server = http.createServer((req, res) => {
+  const url = new URL(req.url, 'http://x');
+  const file = path.join(dist, url.pathname === '/' ? 'index.html' : decodeURIComponent(url.pathname));
+  if (!file.startsWith(dist) || !fs.existsSync(file) || fs.statSync(file).isDirectory()) {
+    res.writeHead(404).end('not found');
+    return;
+  }
+  res.writeHead(200, { 'content-type': MIME[path.extname(file)] ?? 'application/octet-stream' });
+  fs.createReadStream(file).pipe(res);
+});
+await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
+const base = `http://127.0.0.1:${server.address().port}/`;
+
+// ---- a tiny test runner ----------------------------------------------------------------
+let passed = 0;
+let failed = 0;
+const measures = {};
+async function test(name, body) {
+  try {
+    await body();
+    passed += 1;
+    console.log(`test browser::${name} ... ok`);
+  } catch (e) {
+    failed += 1;
+    console.log(`test browser::${name} ... FAILED\n    ${String(e?.stack ?? e).split('\n').join('\n    ')}`);
+  }
+}
+function check(cond, what) {
+  if (!cond) throw new Error(what);
+}
+
+const state = (page) => page.evaluate(() => JSON.parse(window.quadflat?.handle?.state() ?? 'null'));
+
+/** Waits until the app has drawn `n` more frames (software WebGPU draws only a few per
+ * second: a gesture sent faster than that would reach egui as one event batch). */
+async function frames(page, n = 1) {
+  const f0 = (await state(page)).frames;
+  await page.waitForFunction((f) => JSON.parse(window.quadflat.handle.state()).frames >= f, f0 + n,
+    { timeout: 30_000 });
+}
+
+/** Opens the page, collects console problems, waits for frames; returns first-frame ms. */
+async function open(context, query, hash = '') {
+  const page = await context.newPage();
+  const problems = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error' || m.text().includes('ERROR')) problems.push(`${m.type()}: ${m.text()}`);
+  });
+  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
+  await page.setViewportSize({ width: 1280, height: 800 });
+  await page.goto(`${base}${query}${hash}`);
+  const firstFrameMs = await page.waitForFunction(() => {
+    const s = window.quadflat?.handle?.state();
+    return s && JSON.parse(s)?.frames > 0 ? performance.now() : null;
+  }, null, { timeout: 60_000, polling: 'raf' }).then((h) => h.jsonValue());
+  // A few more frames so the layout has settled and the scene has been drawn.
+  await page.waitForFunction(() => JSON.parse(window.quadflat.handle.state()).frames > 10, null,
+    { timeout: 30_000 });
+  return { page, problems, firstFrameMs };
+}
+
+/** Pixel statistics of a PNG inside a rectangle, decoded by the browser itself. */
+async function pixelStats(page, png, rect) {
+  return page.evaluate(async ({ b64, rect }) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width;
+    c.height = img.height;
+    const g = c.getContext('2d');
+    g.drawImage(img, 0, 0);
+    const [x, y, w, h] = rect.map(Math.round);
+    const d = g.getImageData(x, y, w, h).data;
+    const counts = new Map();
+    let bluish = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      const [r, gg, b] = [d[i], d[i + 1], d[i + 2]];
+      counts.set((r << 16) | (gg << 8) | b, (counts.get((r << 16) | (gg << 8) | b) ?? 0) + 1);
+      if (b > 150 && b > r + 60 && b > gg + 20) bluish += 1;
+    }
+    const dominant = Math.max(...counts.values());
+    const total = d.length / 4;
+    return { total, distinct: counts.size, notBackground: (total - dominant) / total, bluish };
+  }, { b64: png.toString('base64'), rect });
+}
+
+const browsers = {};
+async function browserFor(kind) {
+  browsers[kind] ??= await chromium.launch({ executablePath: chromiumPath, headless: true, args: PATHS[kind].args });
+  return browsers[kind];
+}
+
+let movedHash = null;
+for (const kind of ['webgl', 'webgpu']) {
+  await test(`${kind}_draws_the_scene_and_a_drag_moves_a_waypoint`, async () => {
+    const browser = await browserFor(kind);
+    const context = await browser.newContext({ acceptDownloads: true });
+    const { page, problems, firstFrameMs } = await open(context, `?backend=${kind}`);
+    measures[`${kind}_first_frame_ms`] = Math.round(firstFrameMs);
+    const s0 = await state(page);
+    check(s0.gpu && PATHS[kind].renderer.test(s0.renderer), `renderer ${s0.renderer} is not the ${kind} path`);
+    check(s0.status === 'completed', `status ${s0.status}`);
+
+    // Not blank: the viewport holds grid, reference curve and vehicle, not one colour.
+    const shot = await page.screenshot({ path: path.join(outDir, `${kind}.png`) });
+    const st = await pixelStats(page, shot, s0.viewport);
+    measures[`${kind}_viewport_pixels`] = st;
+    check(st.distinct > 60 && st.notBackground > 0.02, `viewport looks blank: ${JSON.stringify(st)}`);
+    check(st.bluish > 150, `no reference curve (blue) in the viewport: ${JSON.stringify(st)}`);
+
+    // Drag waypoint 2 sideways with the mouse; the app replans through the new point.
+    const canvas = await page.locator('canvas#quadflat-canvas').boundingBox();
+    const i = 2;
+    const [sx, sy] = s0.screen[i];
+    const from = [canvas.x + sx, canvas.y + sy];
+    await page.mouse.move(from[0], from[1]);
+    await frames(page);
+    await page.mouse.down();
+    await frames(page);
+    for (let k = 1; k <= 5; k += 1) {
+      await page.mouse.move(from[0] + 16 * k, from[1] + 6 * k);
+      await frames(page);
+    }
+    await page.mouse.up();
+    await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s0.revision,
+      { timeout: 10_000 });
+    const s1 = await state(page);
+    const [a, b] = [s0.waypoints[i], s1.waypoints[i]];
+    const moved = Math.hypot(b[0] - a[0], b[1] - a[1]);
+    check(s1.selected === i, `waypoint ${i} not selected after the drag (selected ${s1.selected})`);
+    check(moved > 0.05, `waypoint ${i} moved only ${moved} m`);
+    check(Math.abs(b[2] - a[2]) < 1e-9 && b[3] === a[3], 'a horizontal drag changed z or t');
+    const planAt = s1.plan_at_waypoints[i];
+    check(Math.hypot(planAt[0] - b[0], planAt[1] - b[1], planAt[2] - b[2]) < 1e-6,
+      `the new plan misses the moved waypoint: ${planAt} vs ${b}`);
+    check(s1.status === 'completed' && s1.samples === s0.samples, 'the run was not redone');
+    measures[`${kind}_drag_replan_ms`] = s1.last_replan_ms;
+    // The scenario is in the address.
+    const hash = await page.evaluate(() => location.hash);
+    check(hash.startsWith('#scenario='), `address fragment ${hash.slice(0, 40)}`);
+    const linked = JSON.parse(decodeURIComponent(hash.slice('#scenario='.length)));
+    check(linked.trajectory.path.waypoints[i].p[0] === b[0], 'the fragment does not hold the moved waypoint');
+    movedHash ??= { hash, waypoints: s1.waypoints };
+
+    // Replan + rerun of the 10 s scenario at 1 kHz, in the browser.
+    const t = Array.from(await page.evaluate(() => window.quadflat.handle.replan_timings_ms(21))).sort((x, y) => x - y);
+    measures[`${kind}_replan_ms`] = { median: +t[10].toFixed(2), max: +t[20].toFixed(2) };
+
+    await page.screenshot({ path: path.join(outDir, `${kind}-after-drag.png`) });
+    check(problems.length === 0, `console problems:\n${problems.join('\n')}`);
+    await context.close();
+  });
+}
+
+await test('a_link_reopens_the_scenario_and_a_bad_link_says_why', async () => {
+  check(movedHash, 'no link from the drag test');
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const { page, problems } = await open(context, '?backend=webgl', movedHash.hash);
+  const s = await state(page);
+  check(JSON.stringify(s.waypoints) === JSON.stringify(movedHash.waypoints), 'the link did not reproduce the waypoints');
+  check(problems.length === 0, problems.join('\n'));
+  const bad = await open(context, '?backend=webgl', '#preset=no-such-preset');
+  const sb = await state(bad.page);
+  check(sb.scenario === 'nguyen-waypoints' && /no-such-preset/.test(sb.file_report ?? ''),
+    `bad link: ${sb.scenario}, ${sb.file_report}`);
+  await context.close();
+});
+
+await test('export_downloads_the_run_csv_and_open_uploads_a_scenario', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext({ acceptDownloads: true });
+  const { page, problems } = await open(context, '?backend=webgl');
+  const s0 = await state(page);
+  const [download] = await Promise.all([
+    page.waitForEvent('download'),
+    page.evaluate(() => window.quadflat.handle.request_export_csv()),
+  ]);
+  const csv = fs.readFileSync(await download.path(), 'utf8').trimEnd().split('\n');
+  check(download.suggestedFilename() === 'nguyen-waypoints-run.csv', download.suggestedFilename());
+  check(csv[0].startsWith('t,px,py,pz'), `CSV header ${csv[0].slice(0, 40)}`);
+  check(csv.length - 1 === s0.samples, `${csv.length - 1} CSV rows for ${s0.samples} samples`);
+
+  const hash = await page.evaluate(() => location.hash);
+  const sc = JSON.parse(decodeURIComponent(hash.slice('#scenario='.length)));
+  sc.name = 'uploaded';
+  sc.trajectory.path.waypoints[1].p[2] += 0.5;
+  const upload = async (name, text) => {
+    const [chooser] = await Promise.all([
+      page.waitForEvent('filechooser'),
+      page.evaluate(() => window.quadflat.handle.request_open()),
+    ]);
+    await chooser.setFiles({ name, mimeType: 'application/json', buffer: Buffer.from(text) });
+  };
+  await upload('uploaded.json', JSON.stringify(sc));
+  await page.waitForFunction(() => JSON.parse(window.quadflat.handle.state()).scenario === 'uploaded', null,
+    { timeout: 10_000 });
+  const s1 = await state(page);
+  check(Math.abs(s1.waypoints[1][2] - (s0.waypoints[1][2] + 0.5)) < 1e-12, 'the uploaded waypoint is not used');
+  await upload('broken.json', '{"name": ');
+  await page.waitForFunction(() => /broken\.json/.test(JSON.parse(window.quadflat.handle.state()).file_report ?? ''),
+    null, { timeout: 10_000 });
+  const s2 = await state(page);
+  check(s2.scenario === 'uploaded' && s2.revision === s1.revision, 'a broken upload replaced the scenario');
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
+await test('a_page_without_webgl2_or_webgpu_says_so', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  await context.addInitScript(() => {
+    Object.defineProperty(Navigator.prototype, 'gpu', { get: () => undefined });
+    const get = HTMLCanvasElement.prototype.getContext;
+    HTMLCanvasElement.prototype.getContext = function (kind, ...rest) {
+      return kind === 'webgl2' || kind === 'webgpu' ? null : get.call(this, kind, ...rest);
+    };
+  });
+  const page = await context.newPage();
+  await page.goto(`${base}?backend=auto`);
+  const text = await page.locator('#status').textContent();
+  check(/neither WebGL2 nor WebGPU/.test(text), `status: ${text}`);
+  check(await page.evaluate(() => window.quadflat === undefined), 'the app started anyway');
+  await context.close();
+});
+
+for (const b of Object.values(browsers)) await b.close();
+server.close();
+
+const wasm = fs.readFileSync(path.join(dist, 'quadflat_web_bg.wasm'));
+measures.wasm_raw_bytes = wasm.length;
+measures.wasm_gzip_bytes = zlib.gzipSync(wasm, { level: 9 }).length;
+console.log(`browser measurements: ${JSON.stringify(measures)}`);
+console.log(`\ntest result: ${failed ? 'FAILED' : 'ok'}. ${passed} passed; ${failed} failed;`);
+process.exit(failed ? 1 : 0);

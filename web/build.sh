@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Builds the browser version of the playground into dist/: index.html, the wasm-bindgen JS
+# glue and the optimised .wasm. Installs what it needs on a fresh machine (the wasm32 target
+# and wasm-bindgen-cli at the version Cargo.lock names). Serve it with
+#   python3 -m http.server 8080 --bind 127.0.0.1 --directory dist
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+    rustup target add wasm32-unknown-unknown
+fi
+
+# The CLI must match the wasm-bindgen crate in Cargo.lock exactly.
+want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
+if [ -z "$want" ]; then
+    echo "web/build.sh: Cargo.lock names no wasm-bindgen version" >&2
+    exit 1
+fi
+have=$(wasm-bindgen --version 2>/dev/null | awk '{ print $2 }' || true)
+if [ "$have" != "$want" ]; then
+    echo "== installing wasm-bindgen-cli $want (found: ${have:-none})"
+    # Not --locked: the CLI's own lockfile names a crate version the registry lacks.
+    cargo install wasm-bindgen-cli --version "$want"
+fi
+
+echo "== building quadflat-web for wasm32 (profile web: fat LTO, one codegen unit)"
+cargo build --locked --profile web -p quadflat-web --target wasm32-unknown-unknown
+target_dir=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+wasm="$target_dir/wasm32-unknown-unknown/web/quadflat_web.wasm"
+
+# Build into a fresh directory and swap it in, so dist/ is never half-written.
+tmp=$(mktemp -d dist.tmp.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+wasm-bindgen --target web --no-typescript --out-dir "$tmp" "$wasm"
+cp index.html "$tmp/index.html"
+rm -rf dist
+mv "$tmp" dist
+trap - EXIT
+
+raw=$(stat -c %s dist/quadflat_web_bg.wasm)
+gz=$(gzip -9 -c dist/quadflat_web_bg.wasm | wc -c)
+python3 -c "import sys; r, g = map(int, sys.argv[1:]); print(f'== dist/ ready: quadflat_web_bg.wasm {r / 2**20:.2f} MiB raw, {g / 2**20:.2f} MiB gzip -9')" "$raw" "$gz"
+echo "   serve: python3 -m http.server 8080 --bind 127.0.0.1 --directory dist"

@@ -1,0 +1,229 @@
+//! The browser side: the wasm-bindgen handle and the upload/download file host.
+
+use crate::fragment::{self, Fragment};
+use eframe::egui;
+use eframe::egui_wgpu::{WgpuConfiguration, WgpuSetupCreateNew, wgpu};
+use quadflat::gui::QuadflatApp;
+use quadflat::gui::files::{FileEvent, FileHost, FileKind, FileRequest};
+use std::cell::RefCell;
+use std::collections::VecDeque;
+use std::rc::Rc;
+use wasm_bindgen::JsCast;
+use wasm_bindgen::prelude::*;
+
+/// The page's handle on the app.
+#[wasm_bindgen]
+pub struct WebHandle {
+    runner: eframe::WebRunner,
+}
+
+impl std::fmt::Debug for WebHandle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WebHandle").field("panicked", &self.runner.has_panicked()).finish()
+    }
+}
+
+impl Default for WebHandle {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+#[wasm_bindgen]
+impl WebHandle {
+    /// Installs the panic handler and the console logger.
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> Self {
+        let _ = eframe::WebLogger::init(log::LevelFilter::Info);
+        Self { runner: eframe::WebRunner::new() }
+    }
+
+    /// Starts the app on `canvas` with `backend` = `"webgpu"`, `"webgl"` or `"auto"` (WebGPU
+    /// where the browser has it, else WebGL2). The scenario comes from the address's
+    /// fragment when it has one.
+    pub async fn start(&self, canvas: web_sys::HtmlCanvasElement, backend: String) -> Result<(), JsValue> {
+        let backends = match backend.as_str() {
+            "webgpu" => wgpu::Backends::BROWSER_WEBGPU,
+            "webgl" => wgpu::Backends::GL,
+            "auto" | "" => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
+            other => {
+                return Err(JsValue::from_str(&format!("unknown backend `{other}`: use webgpu, webgl or auto")));
+            }
+        };
+        let mut setup = WgpuSetupCreateNew::without_display_handle();
+        setup.instance_descriptor.backends = backends;
+        let options = eframe::WebOptions {
+            depth_buffer: 32,
+            wgpu_options: WgpuConfiguration { wgpu_setup: setup.into(), ..Default::default() },
+            ..Default::default()
+        };
+        let hash = web_sys::window().and_then(|w| w.location().hash().ok()).unwrap_or_default();
+        self.runner
+            .start(
+                canvas,
+                options,
+                Box::new(move |cc| {
+                    let (app, note) = match fragment::decode(&hash) {
+                        Ok(Fragment::Scenario(sc)) => match QuadflatApp::with_scenario(*sc) {
+                            Ok(app) => (app, None),
+                            Err(e) => (QuadflatApp::with_preset("nguyen-waypoints")?, Some(e)),
+                        },
+                        Ok(Fragment::Empty) => (QuadflatApp::with_preset("nguyen-waypoints")?, None),
+                        Err(e) => (QuadflatApp::with_preset("nguyen-waypoints")?, Some(e)),
+                    };
+                    let mut app = app.with_files(Box::new(WebFiles::default()));
+                    app.attach_gpu(cc);
+                    if let Some(n) = note {
+                        log::warn!("{n}");
+                        app.notify(&n);
+                    }
+                    Ok(Box::new(app) as Box<dyn eframe::App>)
+                }),
+            )
+            .await
+    }
+
+    /// Stops the app and releases the canvas.
+    pub fn stop(&self) {
+        self.runner.destroy();
+    }
+
+    /// True after a panic (the app has stopped).
+    pub fn has_panicked(&self) -> bool {
+        self.runner.has_panicked()
+    }
+
+    /// The panic's message, if there was one.
+    pub fn panic_message(&self) -> Option<String> {
+        self.runner.panic_summary().map(|s| s.message())
+    }
+
+    /// The panic's call stack, if there was one.
+    pub fn panic_callstack(&self) -> Option<String> {
+        self.runner.panic_summary().map(|s| s.callstack())
+    }
+
+    /// What the app shows, as JSON ([`QuadflatApp::probe_json`]); `null` before start.
+    pub fn state(&self) -> String {
+        self.runner.app_mut::<QuadflatApp>().map_or_else(|| "null".to_string(), |a| a.probe_json())
+    }
+
+    /// Replan + rerun wall times in ms for `n` one-centimetre moves of waypoint 1.
+    pub fn replan_timings_ms(&self, n: u32) -> Result<Vec<f64>, JsValue> {
+        let mut app =
+            self.runner.app_mut::<QuadflatApp>().ok_or_else(|| JsValue::from_str("the app is not running"))?;
+        app.replan_timings_ms(n as usize).map_err(|e| JsValue::from_str(&e))
+    }
+
+    /// Opens the upload field, as the Files › Open… button does.
+    pub fn request_open(&self) {
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.request_open();
+        }
+    }
+
+    /// Downloads the run's CSV, as the Files › Export CSV… button does.
+    pub fn request_export_csv(&self) {
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.request_export_csv();
+        }
+    }
+}
+
+/// Upload through a file field, download through an object URL, the scenario in the
+/// address's fragment.
+#[derive(Debug, Default)]
+struct WebFiles {
+    answers: Rc<RefCell<VecDeque<FileEvent>>>,
+    ctx: Option<egui::Context>,
+}
+
+fn js_err(e: JsValue) -> String {
+    e.as_string().unwrap_or_else(|| format!("{e:?}"))
+}
+
+impl WebFiles {
+    fn pick(&self) -> Result<(), String> {
+        let doc = web_sys::window().and_then(|w| w.document()).ok_or("no document")?;
+        let input: web_sys::HtmlInputElement =
+            doc.create_element("input").map_err(js_err)?.dyn_into().map_err(|_| "not an input element")?;
+        input.set_type("file");
+        input.set_accept(".json,.toml,application/json");
+        let answers = self.answers.clone();
+        let ctx = self.ctx.clone();
+        let field = input.clone();
+        let on_change = Closure::once_into_js(move |_e: web_sys::Event| {
+            let Some(file) = field.files().and_then(|f| f.get(0)) else { return };
+            let name = file.name();
+            wasm_bindgen_futures::spawn_local(async move {
+                let ev = match wasm_bindgen_futures::JsFuture::from(file.text()).await {
+                    Ok(v) => FileEvent::Opened { name, text: v.as_string().unwrap_or_default() },
+                    Err(e) => FileEvent::Failed(format!("cannot read `{name}`: {}", js_err(e))),
+                };
+                answers.borrow_mut().push_back(ev);
+                if let Some(c) = ctx {
+                    c.request_repaint();
+                }
+            });
+        });
+        input.set_onchange(Some(on_change.unchecked_ref()));
+        input.click();
+        Ok(())
+    }
+
+    fn download(name: &str, kind: FileKind, bytes: &[u8]) -> Result<(), String> {
+        let window = web_sys::window().ok_or("no window")?;
+        let doc = window.document().ok_or("no document")?;
+        let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes));
+        let opts = web_sys::BlobPropertyBag::new();
+        opts.set_type(match kind {
+            FileKind::Scenario => "application/json",
+            FileKind::RunCsv => "text/csv",
+        });
+        let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &opts).map_err(js_err)?;
+        let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(js_err)?;
+        let a: web_sys::HtmlAnchorElement =
+            doc.create_element("a").map_err(js_err)?.dyn_into().map_err(|_| "not an anchor element")?;
+        a.set_href(&url);
+        a.set_download(name);
+        a.click();
+        // Revoke once the browser has taken the file.
+        let revoke = Closure::once_into_js(move || {
+            let _ = web_sys::Url::revoke_object_url(&url);
+        });
+        window.set_timeout_with_callback_and_timeout_and_arguments_0(revoke.unchecked_ref(), 30_000).map_err(js_err)?;
+        Ok(())
+    }
+}
+
+impl FileHost for WebFiles {
+    fn request(&mut self, request: FileRequest) {
+        let answer = match request {
+            FileRequest::Open => self.pick().err().map(FileEvent::Failed),
+            FileRequest::Save { kind, suggested, bytes } => Some(match Self::download(&suggested, kind, &bytes) {
+                Ok(()) => FileEvent::Saved { name: format!("{suggested} (download, {} bytes)", bytes.len()) },
+                Err(e) => FileEvent::Failed(format!("cannot download `{suggested}`: {e}")),
+            }),
+        };
+        if let Some(a) = answer {
+            self.answers.borrow_mut().push_back(a);
+        }
+    }
+
+    fn poll(&mut self) -> Option<FileEvent> {
+        self.answers.borrow_mut().pop_front()
+    }
+
+    fn ui(&mut self, ctx: &egui::Context) {
+        if self.ctx.is_none() {
+            self.ctx = Some(ctx.clone());
+        }
+    }
+
+    fn scenario_changed(&mut self, scenario: &quadflat_engine::scenario::Scenario) {
+        let link = fragment::encode(scenario);
+        if let Some(h) = web_sys::window().and_then(|w| w.history().ok()) {
+            let _ = h.replace_state_with_url(&JsValue::NULL, "", Some(&link));
+        }
+    }
+}
