@@ -3,6 +3,7 @@
 pub mod euler;
 pub mod jet;
 pub mod rigid_drag;
+pub mod spring_leg;
 
 use crate::math::{Real, Vec3};
 

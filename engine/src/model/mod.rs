@@ -3,6 +3,7 @@
 pub mod euler_quad;
 pub mod rigid_drag;
 pub mod rotors;
+pub mod spring_leg;
 pub mod wind;
 
 pub use rigid_drag::{RigidDragParams, RigidState};

@@ -2,6 +2,7 @@
 //! samples and metrics.
 
 pub mod euler;
+pub mod hopping;
 pub mod metrics;
 pub mod noise;
 pub mod rigid;

@@ -4,6 +4,7 @@ pub mod bspline;
 pub mod phase;
 pub mod planner;
 pub mod shapes;
+pub mod stance;
 pub mod yaw;
 
 pub use phase::PhaseProfile;

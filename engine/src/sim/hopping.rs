@@ -1,0 +1,284 @@
+//! Hybrid simulation of a body on a spring leg: flight (ballistic under gravity and thrust,
+//! massless leg held at l0 along a commanded direction) and stance (foot pinned, leg force
+//! along the leg), with touchdown and liftoff located inside the step, not at its end.
+//!
+//! - Touchdown: the foot, at body − l0 d (d the leg's unit direction, foot → body), reaches
+//!   the ground z = 0 while descending.
+//! - Liftoff: the leg's radial force k (l0 − l) − c l̇ reaches zero — at l = l0 for the
+//!   lossless leg, a little earlier with damping (the normal force vanishes).
+//! - Slip: in stance the ground reaction leaves the friction cone |F_t| ≤ μ F_n; reported as
+//!   an event and the run stops (a pinned foot cannot follow).
+//!
+//! Each event is located by bisection on the length of the RK4 step, so with a constant
+//! thrust over the step it is found to the integrator's accuracy (exactly, for ballistic
+//! flight, which RK4 integrates without error). The thrust is held over each step (zero-order
+//! hold, as a controller would command it).
+
+use crate::math::{Real, Vec3};
+use crate::model::spring_leg::LegParams;
+
+/// Flight or stance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// In the air; the leg is held at its rest length.
+    Flight,
+    /// Foot pinned on the ground.
+    Stance,
+}
+
+/// What happened between two steps.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum HopEvent {
+    /// The foot reached the ground at `t` (s) at `foot` (world, m).
+    Touchdown {
+        /// Time, s.
+        t: Real,
+        /// Contact point, m.
+        foot: [Real; 3],
+    },
+    /// The leg's force reached zero at `t` (s).
+    Liftoff {
+        /// Time, s.
+        t: Real,
+    },
+    /// The ground reaction left the friction cone at `t`: |F_t| / F_n = `ratio` > μ.
+    Slip {
+        /// Time, s.
+        t: Real,
+        /// |F_t| / F_n.
+        ratio: Real,
+    },
+    /// The body itself reached the ground at `t`.
+    BodyContact {
+        /// Time, s.
+        t: Real,
+    },
+}
+
+/// The hybrid state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HopState {
+    /// Time, s.
+    pub t: Real,
+    /// Body position, world, m.
+    pub pos: Vec3,
+    /// Body velocity, world, m/s.
+    pub vel: Vec3,
+    /// Phase.
+    pub phase: Phase,
+    /// Foot position, world, m (in flight: where the held leg puts it).
+    pub foot: Vec3,
+}
+
+impl HopState {
+    /// Body relative to the foot, m.
+    pub fn leg_vector(&self) -> Vec3 {
+        self.pos - self.foot
+    }
+}
+
+/// The simulation.
+#[derive(Clone, Debug)]
+pub struct HopSim {
+    /// Leg and body.
+    pub leg: LegParams,
+    /// Coulomb friction coefficient μ of the ground.
+    pub friction: Real,
+    /// Step, s.
+    pub dt: Real,
+    state: HopState,
+    /// Leg direction in flight (unit, foot → body).
+    leg_dir: Vec3,
+    stopped: bool,
+}
+
+/// Bisection depth for event times: 2⁻⁶⁰ of a step.
+const EVENT_BISECTIONS: u32 = 60;
+
+impl HopSim {
+    /// Starts in flight at `pos`, `vel`, the leg along `leg_dir` (normalised; default
+    /// straight down when zero).
+    pub fn new(leg: LegParams, friction: Real, dt: Real, pos: Vec3, vel: Vec3, leg_dir: Vec3) -> Self {
+        let leg_dir = leg_dir.try_normalize(0.0).unwrap_or_else(Vec3::z);
+        let foot = pos - leg_dir * leg.rest_length;
+        Self {
+            leg,
+            friction,
+            dt,
+            state: HopState { t: 0.0, pos, vel, phase: Phase::Flight, foot },
+            leg_dir,
+            stopped: false,
+        }
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &HopState {
+        &self.state
+    }
+
+    /// True once a slip or a body contact has stopped the run.
+    pub fn stopped(&self) -> bool {
+        self.stopped
+    }
+
+    /// Commands the leg's direction for the flight phase (unit vector foot → body; ignored
+    /// in stance, where the foot is pinned).
+    pub fn set_leg_direction(&mut self, d: Vec3) {
+        if let Some(d) = d.try_normalize(1e-12)
+            && self.state.phase == Phase::Flight
+        {
+            self.leg_dir = d;
+            self.state.foot = self.state.pos - d * self.leg.rest_length;
+        }
+    }
+
+    /// Force of the leg on the body now (zero in flight), world, N — the ground reaction.
+    pub fn leg_force(&self) -> Vec3 {
+        match self.state.phase {
+            Phase::Flight => Vec3::zeros(),
+            Phase::Stance => self.leg.leg_force(&self.state.leg_vector(), &self.state.vel),
+        }
+    }
+
+    fn accel(&self, phase: Phase, foot: &Vec3, p: &Vec3, v: &Vec3, thrust: &Vec3) -> Vec3 {
+        match phase {
+            Phase::Flight => thrust / self.leg.mass - Vec3::new(0.0, 0.0, self.leg.gravity),
+            Phase::Stance => self.leg.stance_accel(&(p - foot), v, thrust),
+        }
+    }
+
+    /// One RK4 step of length `h` in the current phase from `(p, v)`.
+    fn rk4(&self, phase: Phase, foot: &Vec3, p: Vec3, v: Vec3, h: Real, thrust: &Vec3) -> (Vec3, Vec3) {
+        let a1 = self.accel(phase, foot, &p, &v, thrust);
+        let (p2, v2) = (p + v * (h / 2.0), v + a1 * (h / 2.0));
+        let a2 = self.accel(phase, foot, &p2, &v2, thrust);
+        let (p3, v3) = (p + v2 * (h / 2.0), v + a2 * (h / 2.0));
+        let a3 = self.accel(phase, foot, &p3, &v3, thrust);
+        let (p4, v4) = (p + v3 * h, v + a3 * h);
+        let a4 = self.accel(phase, foot, &p4, &v4, thrust);
+        (p + (v + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0), v + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0))
+    }
+
+    /// The event function of the phase: > 0 while the phase goes on.
+    fn guard(&self, phase: Phase, foot: &Vec3, p: &Vec3, v: &Vec3) -> Real {
+        match phase {
+            // Height of the held foot.
+            Phase::Flight => p.z - self.leg.rest_length * self.leg_dir.z,
+            // Radial leg force (compression positive).
+            Phase::Stance => {
+                let r = p - foot;
+                let l = r.norm();
+                let l_dot = if l > 0.0 { r.dot(v) / l } else { 0.0 };
+                self.leg.stiffness * (self.leg.rest_length - l) - self.leg.damping * l_dot
+            }
+        }
+    }
+
+    /// Advances one step of `dt` under `thrust` (world, N, held over the step); returns the
+    /// events met in it, in order. After a slip or body contact the run is stopped and
+    /// further calls do nothing.
+    pub fn step(&mut self, thrust: &Vec3) -> Vec<HopEvent> {
+        let mut events = Vec::new();
+        if self.stopped {
+            return events;
+        }
+        let mut left = self.dt;
+        // At most two phase changes per step (a touchdown and a liftoff, or the reverse).
+        for _ in 0..3 {
+            let s = self.state;
+            let g0 = self.guard(s.phase, &s.foot, &s.pos, &s.vel);
+            let (p1, v1) = self.rk4(s.phase, &s.foot, s.pos, s.vel, left, thrust);
+            let g1 = self.guard(s.phase, &s.foot, &p1, &v1);
+            if !(g0 > 0.0 && g1 <= 0.0) {
+                self.state.pos = p1;
+                self.state.vel = v1;
+                self.state.t += left;
+                if s.phase == Phase::Flight {
+                    self.state.foot = p1 - self.leg_dir * self.leg.rest_length;
+                }
+                break;
+            }
+            // Bisection on the step length for the crossing.
+            let (mut lo, mut hi) = (0.0, left);
+            for _ in 0..EVENT_BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                let (pm, vm) = self.rk4(s.phase, &s.foot, s.pos, s.vel, mid, thrust);
+                if self.guard(s.phase, &s.foot, &pm, &vm) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let (pe, ve) = self.rk4(s.phase, &s.foot, s.pos, s.vel, hi, thrust);
+            self.state.pos = pe;
+            self.state.vel = ve;
+            self.state.t += hi;
+            left -= hi;
+            match s.phase {
+                Phase::Flight => {
+                    let mut foot = pe - self.leg_dir * self.leg.rest_length;
+                    foot.z = 0.0;
+                    self.state.foot = foot;
+                    self.state.phase = Phase::Stance;
+                    events.push(HopEvent::Touchdown { t: self.state.t, foot: foot.into() });
+                }
+                Phase::Stance => {
+                    self.state.phase = Phase::Flight;
+                    if let Some(d) = (pe - s.foot).try_normalize(1e-12) {
+                        self.leg_dir = d;
+                    }
+                    self.state.foot = pe - self.leg_dir * self.leg.rest_length;
+                    events.push(HopEvent::Liftoff { t: self.state.t });
+                }
+            }
+            if left <= 0.0 {
+                break;
+            }
+        }
+        if self.state.phase == Phase::Stance {
+            let f = self.leg_force();
+            let (ft, fn_) = (libm::hypot(f.x, f.y), f.z);
+            if fn_ > 0.0 && ft > self.friction * fn_ {
+                events.push(HopEvent::Slip { t: self.state.t, ratio: ft / fn_ });
+                self.stopped = true;
+            }
+        }
+        if self.state.pos.z <= 0.0 {
+            events.push(HopEvent::BodyContact { t: self.state.t });
+            self.stopped = true;
+        }
+        events
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn leg() -> LegParams {
+        LegParams { mass: 0.61, stiffness: 450.0, rest_length: 0.3, damping: 0.0, gravity: 9.81 }
+    }
+
+    #[test]
+    fn a_slanted_landing_with_little_friction_slips() {
+        let mut sim = HopSim::new(
+            leg(),
+            0.05,
+            1e-4,
+            Vec3::new(0.0, 0.0, 0.6),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(-0.5, 0.0, 1.0),
+        );
+        let mut all = Vec::new();
+        for _ in 0..5000 {
+            all.extend(sim.step(&Vec3::zeros()));
+            if sim.stopped() {
+                break;
+            }
+        }
+        assert!(matches!(all[0], HopEvent::Touchdown { .. }), "{all:?}");
+        assert!(matches!(all.last(), Some(HopEvent::Slip { ratio, .. }) if *ratio > 0.05), "{all:?}");
+    }
+}

@@ -1,0 +1,253 @@
+//! Stance planning for the spring-legged quadrotor: a flat-output trajectory r(t) (body
+//! relative to the foot) from the touchdown state to a chosen liftoff state, checked against
+//! what the rotors can give before it is flown.
+//!
+//! The curve is a quintic Bézier — a clamped B-spline of degree 5 with one span, evaluated by
+//! the engine's [`BSpline`] — fixed by position, velocity and acceleration at both ends
+//! (Hermite data). The thrust it needs comes from the Cartesian stance map
+//! F = m (a + g e_z) + k (l − l0) r / l + c l̇ r / l; along the whole stance it must stay
+//! within the rotors' magnitude limits and the largest tilt, the leg must stay compressed
+//! (0 < l ≤ l0: a contact cannot pull) and the body above the ground. The first violation
+//! is reported with what is violated and when.
+
+use super::bspline::BSpline;
+use crate::flat::FlatOutput;
+use crate::flat::spring_leg::{StanceState, stance_map};
+use crate::math::{Real, Vec3};
+use crate::model::spring_leg::LegParams;
+
+/// What the rotors can give, as a force on the body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThrustLimits {
+    /// Smallest total thrust, N (rotors at their lowest speed).
+    pub min_n: Real,
+    /// Largest total thrust, N.
+    pub max_n: Real,
+    /// Largest angle of the thrust from the vertical, rad (enforced where the thrust is at
+    /// least [`TILT_FREE_FRACTION`] of `max_n`).
+    pub max_tilt: Real,
+}
+
+/// A stance to plan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StanceRequest {
+    /// Body relative to the foot at touchdown, m (‖r0‖ = l0).
+    pub r0: Vec3,
+    /// Velocity at touchdown, m/s.
+    pub v0: Vec3,
+    /// Acceleration at touchdown, m/s² (e.g. what the flight thrust gives there).
+    pub a0: Vec3,
+    /// Body relative to the foot at liftoff, m (‖r1‖ = l0).
+    pub r1: Vec3,
+    /// Velocity at liftoff, m/s (extending: r1 · v1 > 0).
+    pub v1: Vec3,
+    /// Acceleration at liftoff, m/s².
+    pub a1: Vec3,
+    /// Stance duration, s.
+    pub duration: Real,
+}
+
+/// Why a stance cannot be planned or flown; each names what and where.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum StanceError {
+    /// A number is NaN or infinite.
+    #[error("stance request: `{what}` is not finite")]
+    NonFinite {
+        /// Field name.
+        what: &'static str,
+    },
+    /// Duration not positive.
+    #[error("stance duration {duration} s must be positive")]
+    Duration {
+        /// Given, s.
+        duration: Real,
+    },
+    /// The touchdown or liftoff state does not have the leg at its rest length.
+    #[error("{end}: the leg is {length:.6} m long, not its rest length {rest:.6} m (|r| = l0 at {end})")]
+    NotAtRestLength {
+        /// "touchdown" or "liftoff".
+        end: &'static str,
+        /// ‖r‖, m.
+        length: Real,
+        /// l0, m.
+        rest: Real,
+    },
+    /// Liftoff unreachable: the liftoff velocity does not extend the leg or the body is
+    /// not above the foot.
+    #[error("liftoff unreachable: {why}")]
+    LiftoffUnreachable {
+        /// What is wrong.
+        why: String,
+    },
+    /// The leg would be longer than its rest length (it would have to pull the ground) or
+    /// shorter than zero.
+    #[error("leg length {length:.4} m at t = {t:.4} s is outside (0, l0 = {rest} m]")]
+    LegLength {
+        /// Time into the stance, s.
+        t: Real,
+        /// ‖r‖, m.
+        length: Real,
+        /// l0, m.
+        rest: Real,
+    },
+    /// The body would touch the ground.
+    #[error("the body reaches the ground (z = {z:.4} m) at t = {t:.4} s")]
+    BodyBelowGround {
+        /// Time into the stance, s.
+        t: Real,
+        /// Height, m.
+        z: Real,
+    },
+    /// The thrust needed is beyond the rotors.
+    #[error("thrust {thrust_n:.3} N at t = {t:.4} s is outside the rotors' [{min_n}, {max_n}] N")]
+    ThrustMagnitude {
+        /// Time into the stance, s.
+        t: Real,
+        /// Needed, N.
+        thrust_n: Real,
+        /// Limits, N.
+        min_n: Real,
+        /// Limits, N.
+        max_n: Real,
+    },
+    /// The thrust needed tilts more than the vehicle may.
+    #[error("thrust tilt {tilt_deg:.2}° at t = {t:.4} s exceeds the largest tilt {max_deg:.2}°")]
+    ThrustTilt {
+        /// Time into the stance, s.
+        t: Real,
+        /// Needed, degrees.
+        tilt_deg: Real,
+        /// Limit, degrees.
+        max_deg: Real,
+    },
+}
+
+/// A planned stance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StancePlan {
+    /// r(t) on [0, duration], m.
+    pub curve: BSpline<3>,
+    /// Largest thrust along the stance, N.
+    pub peak_thrust_n: Real,
+    /// Largest tilt of the thrust, rad.
+    pub peak_tilt: Real,
+    /// Shortest leg, m.
+    pub min_length: Real,
+}
+
+/// Samples of the feasibility check along the stance (plus both ends).
+pub const CHECK_SAMPLES: usize = 200;
+
+/// Below this fraction of the full thrust the tilt is not enforced: the thrust's direction
+/// is then as free as in free fall (idle rotors near touchdown and liftoff).
+pub const TILT_FREE_FRACTION: Real = 0.05;
+
+/// Relative tolerance on ‖r‖ = l0 at the ends and on l ≤ l0 inside.
+const LENGTH_RTOL: Real = 1e-9;
+
+impl StancePlan {
+    /// Flat outputs at time `t` into the stance (clamped to [0, duration]), up to snap.
+    pub fn eval(&self, t: Real) -> FlatOutput {
+        let [p, v, a, j, s] = self.curve.eval_derivs::<5>(t);
+        FlatOutput {
+            pos: p.into(),
+            vel: v.into(),
+            acc: a.into(),
+            jerk: j.into(),
+            snap: s.into(),
+            ..FlatOutput::default()
+        }
+    }
+
+    /// Duration, s.
+    pub fn duration(&self) -> Real {
+        self.curve.t_end()
+    }
+}
+
+/// Plans the stance and checks it; the error names the first violation.
+pub fn plan_stance(leg: &LegParams, limits: &ThrustLimits, req: &StanceRequest) -> Result<StancePlan, StanceError> {
+    for (what, v) in [("r0", req.r0), ("v0", req.v0), ("a0", req.a0), ("r1", req.r1), ("v1", req.v1), ("a1", req.a1)] {
+        if !v.iter().all(|x| x.is_finite()) {
+            return Err(StanceError::NonFinite { what });
+        }
+    }
+    let t1 = req.duration;
+    if !t1.is_finite() {
+        return Err(StanceError::NonFinite { what: "duration" });
+    }
+    if t1 <= 0.0 {
+        return Err(StanceError::Duration { duration: t1 });
+    }
+    let l0 = leg.rest_length;
+    for (end, r) in [("touchdown", req.r0), ("liftoff", req.r1)] {
+        if (r.norm() - l0).abs() > LENGTH_RTOL * l0.max(1.0) {
+            return Err(StanceError::NotAtRestLength { end, length: r.norm(), rest: l0 });
+        }
+    }
+    if req.r1.z <= 0.0 {
+        return Err(StanceError::LiftoffUnreachable {
+            why: format!("the body is not above the foot (z = {} m)", req.r1.z),
+        });
+    }
+    if req.r1.dot(&req.v1) <= 0.0 {
+        return Err(StanceError::LiftoffUnreachable {
+            why: format!("the liftoff velocity does not extend the leg (l̇ = {:.4} m/s ≤ 0)", req.r1.dot(&req.v1) / l0),
+        });
+    }
+    // Quintic Hermite in Bézier form.
+    let h = t1;
+    let p0 = req.r0;
+    let p1 = req.r0 + req.v0 * (h / 5.0);
+    let p2 = req.r0 + req.v0 * (2.0 * h / 5.0) + req.a0 * (h * h / 20.0);
+    let p5 = req.r1;
+    let p4 = req.r1 - req.v1 * (h / 5.0);
+    let p3 = req.r1 - req.v1 * (2.0 * h / 5.0) + req.a1 * (h * h / 20.0);
+    let mut knots = vec![0.0; 6];
+    knots.extend([t1; 6]);
+    let pts: Vec<[Real; 3]> = [p0, p1, p2, p3, p4, p5].iter().map(|p| [p.x, p.y, p.z]).collect();
+    let curve = BSpline::new(5, knots, pts).ok_or(StanceError::Duration { duration: t1 })?;
+    let mut plan = StancePlan { curve, peak_thrust_n: 0.0, peak_tilt: 0.0, min_length: Real::INFINITY };
+    for k in 0..=CHECK_SAMPLES {
+        let t = t1 * k as Real / CHECK_SAMPLES as Real;
+        let s = stance_map(leg, &plan.eval(t), 0.0, false);
+        check_sample(leg, limits, t, &s, plan.eval(t).pos.z, k == 0 || k == CHECK_SAMPLES)?;
+        let f = s.thrust_force.norm();
+        plan.peak_thrust_n = plan.peak_thrust_n.max(f);
+        if f >= TILT_FREE_FRACTION * limits.max_n {
+            plan.peak_tilt = plan.peak_tilt.max(tilt(&s.thrust_force));
+        }
+        plan.min_length = plan.min_length.min(s.l);
+    }
+    Ok(plan)
+}
+
+fn tilt(f: &Vec3) -> Real {
+    libm::atan2(libm::hypot(f.x, f.y), f.z)
+}
+
+fn check_sample(
+    leg: &LegParams,
+    lim: &ThrustLimits,
+    t: Real,
+    s: &StanceState,
+    z: Real,
+    end: bool,
+) -> Result<(), StanceError> {
+    let l0 = leg.rest_length;
+    if s.l <= 0.0 || (!end && s.l > l0 * (1.0 + LENGTH_RTOL)) {
+        return Err(StanceError::LegLength { t, length: s.l, rest: l0 });
+    }
+    if z <= 0.0 {
+        return Err(StanceError::BodyBelowGround { t, z });
+    }
+    let f = s.thrust_force.norm();
+    if f < lim.min_n || f > lim.max_n {
+        return Err(StanceError::ThrustMagnitude { t, thrust_n: f, min_n: lim.min_n, max_n: lim.max_n });
+    }
+    let tl = tilt(&s.thrust_force);
+    if f >= TILT_FREE_FRACTION * lim.max_n && tl > lim.max_tilt {
+        return Err(StanceError::ThrustTilt { t, tilt_deg: tl.to_degrees(), max_deg: lim.max_tilt.to_degrees() });
+    }
+    Ok(())
+}
