@@ -32,6 +32,16 @@ pub struct LegParams {
 }
 
 impl LegParams {
+    /// The hopper the presets, tests and benchmarks use: the 0.61 kg vehicle of Faessler et
+    /// al. on a 0.30 m leg with k = 450 N/m, so the leg's natural frequency √(k/m) is
+    /// 27 rad/s (a stance of about 0.12 s, a static deflection m g / k of 1.3 cm), and
+    /// c = 0.5 N·s/m (1.5 % of critical damping). Published hopping quadrotors with passive
+    /// legs (PogoX, Hopcopter) sit in the same range of stance times and leg lengths; these
+    /// are our round numbers, not theirs.
+    pub fn reference_hopper() -> Self {
+        Self { mass: 0.61, stiffness: 450.0, rest_length: 0.3, damping: 0.5, gravity: 9.81 }
+    }
+
     /// Force of the leg on the body, world, N: −k (l − l0) e_l − c l̇ e_l (pushes the body
     /// away from the foot while compressed). Zero at l = 0, where the direction is undefined.
     pub fn leg_force(&self, r: &Vec3, v: &Vec3) -> Vec3 {

@@ -91,7 +91,10 @@ pub struct HopSim {
     state: HopState,
     /// Leg direction in flight (unit, foot → body).
     leg_dir: Vec3,
+    /// In flight, keep the leg pointing from this ground point to the body.
+    aim: Option<Vec3>,
     stopped: bool,
+    touchdown: Option<HopState>,
 }
 
 /// Bisection depth for event times: 2⁻⁶⁰ of a step.
@@ -109,13 +112,21 @@ impl HopSim {
             dt,
             state: HopState { t: 0.0, pos, vel, phase: Phase::Flight, foot },
             leg_dir,
+            aim: None,
             stopped: false,
+            touchdown: None,
         }
     }
 
     /// The current state.
     pub fn state(&self) -> &HopState {
         &self.state
+    }
+
+    /// The state at the instant of the last touchdown (the event is inside a step; the
+    /// step's end is already in stance).
+    pub fn last_touchdown(&self) -> Option<&HopState> {
+        self.touchdown.as_ref()
     }
 
     /// True once a slip or a body contact has stopped the run.
@@ -128,6 +139,20 @@ impl HopSim {
     pub fn set_leg_direction(&mut self, d: Vec3) {
         if let Some(d) = d.try_normalize(1e-12)
             && self.state.phase == Phase::Flight
+        {
+            self.leg_dir = d;
+            self.state.foot = self.state.pos - d * self.leg.rest_length;
+        }
+    }
+
+    /// In flight, keeps the leg pointing from the ground point `foothold` to the body
+    /// (within the step too, so the foot lands on it exactly, where |p − f| = l0); `None`
+    /// holds the direction of [`Self::set_leg_direction`].
+    pub fn aim_leg_at(&mut self, foothold: Option<Vec3>) {
+        self.aim = foothold;
+        if let Some(f) = foothold
+            && self.state.phase == Phase::Flight
+            && let Some(d) = (self.state.pos - f).try_normalize(1e-12)
         {
             self.leg_dir = d;
             self.state.foot = self.state.pos - d * self.leg.rest_length;
@@ -164,8 +189,11 @@ impl HopSim {
     /// The event function of the phase: > 0 while the phase goes on.
     fn guard(&self, phase: Phase, foot: &Vec3, p: &Vec3, v: &Vec3) -> Real {
         match phase {
-            // Height of the held foot.
-            Phase::Flight => p.z - self.leg.rest_length * self.leg_dir.z,
+            // Height of the held foot, or the distance past a leg length from the aim point.
+            Phase::Flight => match self.aim {
+                Some(f) if p.z > f.z => (p - f).norm() - self.leg.rest_length,
+                _ => p.z - self.leg.rest_length * self.leg_dir.z,
+            },
             // Radial leg force (compression positive).
             Phase::Stance => {
                 let r = p - foot;
@@ -173,6 +201,14 @@ impl HopSim {
                 let l_dot = if l > 0.0 { r.dot(v) / l } else { 0.0 };
                 self.leg.stiffness * (self.leg.rest_length - l) - self.leg.damping * l_dot
             }
+        }
+    }
+
+    fn follow_aim(&mut self) {
+        if let Some(f) = self.aim
+            && let Some(d) = (self.state.pos - f).try_normalize(1e-12)
+        {
+            self.leg_dir = d;
         }
     }
 
@@ -196,7 +232,8 @@ impl HopSim {
                 self.state.vel = v1;
                 self.state.t += left;
                 if s.phase == Phase::Flight {
-                    self.state.foot = p1 - self.leg_dir * self.leg.rest_length;
+                    self.follow_aim();
+                    self.state.foot = self.state.pos - self.leg_dir * self.leg.rest_length;
                 }
                 break;
             }
@@ -218,10 +255,15 @@ impl HopSim {
             left -= hi;
             match s.phase {
                 Phase::Flight => {
-                    let mut foot = pe - self.leg_dir * self.leg.rest_length;
+                    self.follow_aim();
+                    let mut foot = match self.aim {
+                        Some(f) => f,
+                        None => pe - self.leg_dir * self.leg.rest_length,
+                    };
                     foot.z = 0.0;
                     self.state.foot = foot;
                     self.state.phase = Phase::Stance;
+                    self.touchdown = Some(self.state);
                     events.push(HopEvent::Touchdown { t: self.state.t, foot: foot.into() });
                 }
                 Phase::Stance => {
@@ -251,6 +293,101 @@ impl HopSim {
         }
         events
     }
+}
+
+/// One logged step of a hopping run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HopSample {
+    /// State at the end of the step.
+    pub state: HopState,
+    /// Thrust force held over the step, world, N.
+    pub thrust: Vec3,
+    /// Ground reaction force on the foot (the leg's force, transmitted by the massless leg),
+    /// world, N; zero in flight.
+    pub ground_reaction: Vec3,
+}
+
+/// Summary of a hopping run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HopOutcome {
+    /// Every event, in order.
+    pub events: Vec<HopEvent>,
+    /// Completed hops (liftoffs).
+    pub hops: usize,
+    /// Lowest body height, m.
+    pub min_body_height: Real,
+    /// Largest |F_t| / F_n in stance.
+    pub max_friction_ratio: Real,
+    /// Steps taken.
+    pub steps: usize,
+    /// Stances that could not be planned, with the reason (time, message).
+    pub plan_failures: Vec<(Real, String)>,
+    /// True when a slip or body contact stopped the run.
+    pub stopped: bool,
+}
+
+/// Flies `ctrl` on `sim` for `duration` seconds or `max_hops` hops, logging every step.
+pub fn run_hopping(
+    sim: &mut HopSim,
+    ctrl: &mut crate::control::hopping::HopController,
+    duration: Real,
+    max_hops: usize,
+    mut sink: impl FnMut(&HopSample),
+) -> HopOutcome {
+    let mut out = HopOutcome {
+        events: Vec::new(),
+        hops: 0,
+        min_body_height: Real::INFINITY,
+        max_friction_ratio: 0.0,
+        steps: 0,
+        plan_failures: Vec::new(),
+        stopped: false,
+    };
+    let n = (duration / sim.dt).round().max(0.0) as usize;
+    for _ in 0..n {
+        let s = *sim.state();
+        if s.phase == Phase::Flight {
+            sim.aim_leg_at(Some(ctrl.foothold(ctrl.target_index())));
+        }
+        let thrust = ctrl.thrust(sim.state(), sim.dt);
+        let events = sim.step(&thrust);
+        for e in &events {
+            match e {
+                HopEvent::Touchdown { t, .. } => {
+                    // Plan from the state at the touchdown instant, inside the step.
+                    let st = sim.last_touchdown().copied().unwrap_or(*sim.state());
+                    ctrl.on_touchdown(*t, &st);
+                    if let Some((tf, err)) = &ctrl.last_plan_error
+                        && (*tf - *t).abs() < 1e-12
+                    {
+                        out.plan_failures.push((*t, err.to_string()));
+                    }
+                }
+                HopEvent::Liftoff { .. } => {
+                    out.hops += 1;
+                    ctrl.on_liftoff();
+                }
+                HopEvent::Slip { .. } | HopEvent::BodyContact { .. } => {}
+            }
+        }
+        out.events.extend(events);
+        out.steps += 1;
+        let grf = sim.leg_force();
+        let st = *sim.state();
+        out.min_body_height = out.min_body_height.min(st.pos.z);
+        if st.phase == Phase::Stance && grf.z > 0.0 {
+            out.max_friction_ratio = out.max_friction_ratio.max(libm::hypot(grf.x, grf.y) / grf.z);
+        }
+        sink(&HopSample { state: st, thrust, ground_reaction: grf });
+        if sim.stopped() {
+            out.stopped = true;
+            break;
+        }
+        if out.hops >= max_hops {
+            break;
+        }
+    }
+    out
 }
 
 #[cfg(test)]

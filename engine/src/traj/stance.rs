@@ -48,7 +48,7 @@ pub struct StanceRequest {
 }
 
 /// Why a stance cannot be planned or flown; each names what and where.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Clone, Debug, thiserror::Error, PartialEq)]
 pub enum StanceError {
     /// A number is NaN or infinite.
     #[error("stance request: `{what}` is not finite")]

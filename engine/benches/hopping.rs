@@ -1,0 +1,56 @@
+//! Spring-leg speed: the hybrid hopping simulation with its controller and events (target
+//! ≥ 1 million steps per second), and planning one stance (target ≤ 1 ms, so the playground
+//! can replan on every drag).
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use quadflat_engine::control::hopping::{HopController, HopControllerParams};
+use quadflat_engine::math::Vec3;
+use quadflat_engine::model::spring_leg::LegParams;
+use quadflat_engine::sim::hopping::{HopSim, run_hopping};
+use quadflat_engine::traj::stance::{StanceRequest, plan_stance};
+use std::hint::black_box;
+
+fn hopping(c: &mut Criterion) {
+    let leg = LegParams::reference_hopper();
+    let fly = || {
+        let mut sim = HopSim::new(leg, 0.8, 1e-4, Vec3::new(0.0, 0.0, 0.6), Vec3::zeros(), Vec3::z());
+        let mut ctrl = HopController::new(leg, HopControllerParams::reference(vec![[0.0, 0.0]]));
+        run_hopping(&mut sim, &mut ctrl, 20.0, 10, |s| {
+            black_box(s);
+        })
+    };
+    let steps = fly().steps as u64;
+    let mut g = c.benchmark_group("hopping");
+    g.throughput(Throughput::Elements(steps));
+    g.bench_function("ten_hops_in_place_10khz", |b| b.iter(|| black_box(fly().hops)));
+    g.finish();
+
+    let l0 = leg.rest_length;
+    let a = 0.02f64;
+    let (r0, v0) = (Vec3::new(-l0 * libm::sin(a), 0.0, l0 * libm::cos(a)), Vec3::new(0.1, 0.0, -1.4));
+    let (r1, v1) = (Vec3::new(l0 * libm::sin(a), 0.0, l0 * libm::cos(a)), Vec3::new(0.1, 0.0, 1.4));
+    let bias = Vec3::new(0.0, 0.0, 0.6 * leg.mass * leg.gravity);
+    let req = StanceRequest {
+        r0,
+        v0,
+        a0: leg.stance_accel(&r0, &v0, &bias),
+        r1,
+        v1,
+        a1: leg.stance_accel(&r1, &v1, &bias),
+        duration: 0.125,
+    };
+    let limits = HopControllerParams::reference(Vec::new()).limits;
+    if let Err(e) = plan_stance(&leg, &limits, &req) {
+        eprintln!(
+            "warning: the benchmark's stance is infeasible ({e}); the figure times the check up to the violation"
+        );
+    }
+    let mut g = c.benchmark_group("stance");
+    g.bench_function("plan_and_check_200_samples", |b| {
+        b.iter(|| black_box(plan_stance(&leg, &limits, black_box(&req)).map(|p| p.peak_thrust_n)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, hopping);
+criterion_main!(benches);
