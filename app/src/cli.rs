@@ -4,8 +4,8 @@
 //! field or argument and what is wrong, exit non-zero and leave no output file.
 
 use crate::csv::{
-    EULER_RUN_COLUMNS, RUN_COLUMNS, euler_run_row, run_row, write_atomic, write_euler_reference, write_header,
-    write_reference,
+    EULER_RUN_COLUMNS, LEG_RUN_COLUMNS, RUN_COLUMNS, euler_run_row, leg_run_row, run_row, write_atomic,
+    write_euler_reference, write_header, write_leg_reference, write_reference,
 };
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
@@ -204,6 +204,54 @@ pub fn fly_into(setup: Setup, mut out: Option<&mut dyn Write>) -> anyhow::Result
             });
             Flight { status, steps: sim.steps(), sim_time: sim.time(), metrics: sim.metrics(), extra, warnings }
         }
+        Setup::Leg(leg) => fly_leg(&leg, &mut out)?,
+    })
+}
+
+/// A spring-leg run. Metrics: for a stance, the body's distance from the planned stance at
+/// each logged sample; for hopping, the foot's distance from its foothold at each touchdown.
+fn fly_leg(leg: &quadflat_engine::sim::hopping::LegSetup, out: &mut Option<&mut dyn Write>) -> anyhow::Result<Flight> {
+    use quadflat_engine::sim::ErrorStats;
+    use quadflat_engine::sim::hopping::{HopEvent, LegTask, run_leg};
+    let mut stats = ErrorStats::default();
+    let log_dt = leg.dt * leg.log_every as f64;
+    let mut last_t = 0.0;
+    let outcome = stream(out, LEG_RUN_COLUMNS, |sink| {
+        run_leg(leg, |s| {
+            last_t = s.state.t;
+            if let (LegTask::Stance { .. }, Some(tau)) = (&leg.task, s.since_touchdown) {
+                stats.push((s.state.pos - leg.trajectory.eval(tau).pos).norm(), log_dt);
+            }
+            sink(&|w| leg_run_row(w, s));
+        })
+    })?;
+    if let LegTask::Hopping { params, .. } = &leg.task {
+        let mut i = 0;
+        for e in &outcome.events {
+            if let HopEvent::Touchdown { foot, .. } = e {
+                let f = params.footholds.get(i).or(params.footholds.last()).copied().unwrap_or([0.0, 0.0]);
+                stats.push((foot[0] - f[0]).hypot(foot[1] - f[1]), 1.0);
+                i += 1;
+            }
+        }
+    }
+    let touchdowns = outcome.events.iter().filter(|e| matches!(e, HopEvent::Touchdown { .. })).count();
+    let extra = serde_json::json!({
+        "hops": outcome.hops,
+        "touchdowns": touchdowns,
+        "min_body_height_m": outcome.min_body_height,
+        "max_friction_ratio": outcome.max_friction_ratio,
+        "stance_plan_failures": outcome.plan_failures.iter().map(|(t, e)| format!("t = {t:.4} s: {e}")).collect::<Vec<_>>(),
+        "events": outcome.events,
+    });
+    let warnings = outcome.plan_failures.iter().map(|(t, e)| format!("stance at {t:.4} s not planned: {e}")).collect();
+    Ok(Flight {
+        status: outcome.status(),
+        steps: outcome.steps as u64,
+        sim_time: last_t,
+        metrics: stats.metrics(),
+        extra,
+        warnings,
     })
 }
 
@@ -289,6 +337,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             match &setup {
                 Setup::Rigid(r) => write_atomic(&file, |w| Ok(write_reference(w, r, dt)?))?,
                 Setup::Euler(e) => write_atomic(&file, |w| Ok(write_euler_reference(w, e, dt)?))?,
+                Setup::Leg(l) => write_atomic(&file, |w| write_leg_reference(w, l, dt))?,
             };
             Ok(0)
         }

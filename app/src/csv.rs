@@ -435,3 +435,139 @@ pub fn write_atomic<T>(path: &Path, body: impl FnOnce(&mut dyn Write) -> anyhow:
         }
     }
 }
+
+/// Columns of `quadflat reference` on a spring-leg stance (body relative to the foot; the
+/// seed's spherical quantities; the thrust force; the vehicle's attitude and body rates).
+pub const LEG_REFERENCE_COLUMNS: &[&str] = &[
+    "t",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "ax",
+    "ay",
+    "az",
+    "l",
+    "theta",
+    "phi",
+    "l_dot",
+    "theta_dot",
+    "phi_dot",
+    "f",
+    "tau_theta",
+    "tau_phi",
+    "yaw",
+    "tau_psi",
+    "fx",
+    "fy",
+    "fz",
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "wx",
+    "wy",
+    "wz",
+];
+
+/// Writes the stance reference of a spring-leg setup every `dt` seconds; an error for a
+/// hopping scenario, which has no single reference.
+pub fn write_leg_reference(
+    w: &mut dyn Write,
+    setup: &quadflat_engine::sim::hopping::LegSetup,
+    dt: Real,
+) -> anyhow::Result<usize> {
+    use quadflat_engine::flat::spring_leg::{stance_map, vehicle_map};
+    use quadflat_engine::sim::hopping::LegTask;
+    let LegTask::Stance { plan, foot, planar, .. } = &setup.task else {
+        anyhow::bail!(
+            "a hopping scenario plans each stance at its touchdown and has no single reference: use `quadflat run`"
+        );
+    };
+    write_header(w, LEG_REFERENCE_COLUMNS)?;
+    let n = (plan.duration() / dt).floor() as usize;
+    let mut hint = AxisHint::default();
+    for k in 0..=n {
+        let t = k as Real * dt;
+        let mut out = plan.eval(t);
+        out.yaw = 0.0;
+        let s = stance_map(&setup.leg, &out, setup.yaw_inertia, *planar);
+        let v = vehicle_map(&setup.rigid, &setup.leg, *foot, &out, &hint);
+        hint = AxisHint::from_matrix(&v.rot);
+        let (p, vel, a, f) = (out.pos, out.vel, out.acc, s.thrust_force);
+        write_row(
+            w,
+            &[
+                t,
+                p.x,
+                p.y,
+                p.z,
+                vel.x,
+                vel.y,
+                vel.z,
+                a.x,
+                a.y,
+                a.z,
+                s.l,
+                s.theta,
+                s.phi,
+                s.l_dot,
+                s.theta_dot,
+                s.phi_dot,
+                s.f,
+                s.tau_theta,
+                s.tau_phi,
+                out.yaw,
+                s.tau_psi,
+                f.x,
+                f.y,
+                f.z,
+                v.att.w,
+                v.att.i,
+                v.att.j,
+                v.att.k,
+                v.rates.x,
+                v.rates.y,
+                v.rates.z,
+            ],
+        )?;
+    }
+    Ok(n + 1)
+}
+
+/// Columns of `quadflat run` on a spring-leg scenario.
+pub const LEG_RUN_COLUMNS: &[&str] = &[
+    "t", "px", "py", "pz", "vx", "vy", "vz", "foot_x", "foot_y", "foot_z", "phase", "grf_x", "grf_y", "grf_z", "fx",
+    "fy", "fz",
+];
+
+/// One row of a spring-leg run: phase 0 in flight, 1 in stance; the ground reaction is the
+/// leg's force (zero in flight).
+pub fn leg_run_row(w: &mut dyn Write, s: &quadflat_engine::sim::hopping::HopSample) -> std::io::Result<()> {
+    let st = &s.state;
+    let phase = if st.phase == quadflat_engine::sim::hopping::Phase::Stance { 1.0 } else { 0.0 };
+    write_row(
+        w,
+        &[
+            st.t,
+            st.pos.x,
+            st.pos.y,
+            st.pos.z,
+            st.vel.x,
+            st.vel.y,
+            st.vel.z,
+            st.foot.x,
+            st.foot.y,
+            st.foot.z,
+            phase,
+            s.ground_reaction.x,
+            s.ground_reaction.y,
+            s.ground_reaction.z,
+            s.thrust.x,
+            s.thrust.y,
+            s.thrust.z,
+        ],
+    )
+}

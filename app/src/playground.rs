@@ -39,6 +39,12 @@ pub struct Trace {
     pub error_m: Vec<Real>,
     /// Wind, m/s.
     pub wind: Vec<[Real; 3]>,
+    /// Spring leg only: the foot, m (empty for the other models).
+    pub foot: Vec<[Real; 3]>,
+    /// Spring leg only: in stance.
+    pub stance: Vec<bool>,
+    /// Spring leg only: ground reaction force, N.
+    pub ground_reaction: Vec<[Real; 3]>,
 }
 
 /// One closed-loop run and its summary.
@@ -54,6 +60,9 @@ pub struct RunOutcome {
     pub rotor_limits: (Real, Real),
     /// Reference samples where the rotors would leave their limits: (t, feasible).
     pub feasibility: Vec<(Real, bool)>,
+    /// Spring leg: stances that could not be planned, (touchdown time s, touchdown index,
+    /// why); they are flown on the bias thrust alone.
+    pub stance_failures: Vec<(Real, usize, String)>,
 }
 
 /// What the planner made, for drawing the control polygon.
@@ -106,6 +115,7 @@ pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), S
         })
         .collect();
     let mut trace = Trace::default();
+    let mut stance_failures = Vec::new();
     let (status, metrics) = match setup {
         Setup::Rigid(r) => {
             let mass = r.plant.params.mass;
@@ -150,8 +160,70 @@ pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), S
             });
             (status, sim.metrics())
         }
+        Setup::Leg(l) => leg_trace(&l, &mut trace, &mut stance_failures),
     };
-    Ok((plan, RunOutcome { trace, metrics, status, rotor_limits, feasibility }))
+    Ok((plan, RunOutcome { trace, metrics, status, rotor_limits, feasibility, stance_failures }))
+}
+
+/// Flies a spring-leg setup into `trace`: the attitude is the thrust force's direction
+/// (heading 0), all four rotors alike; error against the planned stance, or none when hopping.
+fn leg_trace(
+    l: &quadflat_engine::sim::hopping::LegSetup,
+    trace: &mut Trace,
+    failures: &mut Vec<(Real, usize, String)>,
+) -> (ExitStatus, Metrics) {
+    use quadflat_engine::flat::spring_leg::stance_map;
+    use quadflat_engine::math::Quat;
+    use quadflat_engine::sim::ErrorStats;
+    use quadflat_engine::sim::hopping::{LegTask, Phase, run_leg};
+    let att_of = |f: &Vec3| Quat::rotation_between(&Vec3::z(), f).unwrap_or_else(Quat::identity);
+    let mut stats = ErrorStats::default();
+    let log_dt = l.dt * l.log_every as Real;
+    let out = run_leg(l, |s| {
+        let st = &s.state;
+        let stance = st.phase == Phase::Stance;
+        let (pos_ref, f_ref) = match (&l.task, s.since_touchdown) {
+            (LegTask::Stance { plan, foot, .. }, Some(tau)) => {
+                let o = plan.eval(tau);
+                (o.pos + foot, stance_map(&l.leg, &o, 0.0, false).thrust_force)
+            }
+            _ => (st.pos, s.thrust),
+        };
+        let att = att_of(&s.thrust);
+        let att_ref = att_of(&f_ref);
+        let e = (st.pos - pos_ref).norm();
+        if stance {
+            stats.push(e, log_dt);
+        }
+        trace.t.push(st.t);
+        trace.pos.push(st.pos.into());
+        trace.pos_ref.push(pos_ref.into());
+        trace.att.push(q4(&att));
+        trace.att_ref.push(q4(&att_ref));
+        trace.euler.push(euler_from_quat(&att).into());
+        trace.euler_ref.push(euler_from_quat(&att_ref).into());
+        trace.thrust_n.push(s.thrust.norm());
+        trace.rates.push([0.0; 3]);
+        trace.torque.push([0.0; 3]);
+        trace.rotor_speeds.push([l.rotor_speed_for(s.thrust.norm()); 4]);
+        trace.error_m.push(e);
+        trace.wind.push([0.0; 3]);
+        trace.foot.push(st.foot.into());
+        trace.stance.push(stance);
+        trace.ground_reaction.push(s.ground_reaction.into());
+    });
+    let touchdowns: Vec<Real> = out
+        .events
+        .iter()
+        .filter_map(
+            |e| if let quadflat_engine::sim::hopping::HopEvent::Touchdown { t, .. } = e { Some(*t) } else { None },
+        )
+        .collect();
+    for (t, why) in &out.plan_failures {
+        let i = touchdowns.iter().position(|x| (x - t).abs() < 1e-12).unwrap_or(0);
+        failures.push((*t, i, why.clone()));
+    }
+    (out.status(), stats.metrics())
 }
 
 impl Playground {
@@ -268,6 +340,39 @@ impl Playground {
                 }
             }
         }
+        self.try_scenario(c)
+    }
+
+    /// The footholds of a hopping scenario, (x, y) on the ground.
+    pub fn footholds(&self) -> Option<&[[Real; 2]]> {
+        match &self.scenario.leg {
+            Some(quadflat_engine::scenario::leg::LegSpec {
+                task: quadflat_engine::scenario::leg::LegTaskSpec::Hopping { footholds, .. },
+                ..
+            }) => Some(footholds),
+            _ => None,
+        }
+    }
+
+    /// Moves foothold `i` to `p` (a drag on the ground); the hops are replanned and rerun.
+    pub fn move_foothold(&mut self, i: usize, p: [Real; 2]) -> Result<(), String> {
+        let mut c = self.scenario.clone();
+        let Some(quadflat_engine::scenario::leg::LegSpec {
+            task: quadflat_engine::scenario::leg::LegTaskSpec::Hopping { footholds, .. },
+            ..
+        }) = &mut c.leg
+        else {
+            let e = "this scenario has no footholds".to_string();
+            self.message = Some(e.clone());
+            return Err(e);
+        };
+        let n = footholds.len();
+        let Some(f) = footholds.get_mut(i) else {
+            let e = format!("no foothold {i} (there are {n})");
+            self.message = Some(e.clone());
+            return Err(e);
+        };
+        *f = p;
         self.try_scenario(c)
     }
 

@@ -149,3 +149,34 @@ fn identification_runs_frame_by_frame_reports_progress_and_applies() {
     let e = Identification::start(&euler, vec![DragParam::Dx], 10).unwrap_err();
     assert!(e.contains("rigid_drag"), "{e}");
 }
+
+#[test]
+fn dragging_a_foothold_moves_the_hops_and_an_unreachable_one_is_reported() {
+    let mut pg = Playground::from_preset("leg-hopping-path").unwrap();
+    assert!(pg.waypoints().is_none());
+    let before = pg.footholds().unwrap().to_vec();
+    let touchdowns = |pg: &Playground| -> Vec<[f64; 3]> {
+        let tr = &pg.run().trace;
+        (1..tr.t.len()).filter(|&k| tr.stance[k] && !tr.stance[k - 1]).map(|k| tr.foot[k]).collect()
+    };
+    let rev = pg.revision();
+    // Move foothold 4 by 5 cm: the fifth touchdown lands there, the run is redone.
+    let p = [before[4][0] + 0.05, before[4][1] - 0.03];
+    pg.move_foothold(4, p).unwrap();
+    assert!(pg.revision() > rev);
+    assert_eq!(pg.footholds().unwrap()[4], p);
+    let td = touchdowns(&pg);
+    assert!(td.len() >= 5);
+    assert!((td[4][0] - p[0]).abs() < 1e-9 && (td[4][1] - p[1]).abs() < 1e-9, "{:?}", td[4]);
+    assert!(pg.run().stance_failures.is_empty());
+    // A foothold 3 m away cannot be reached within the thrust and tilt: the stance before it
+    // is reported (with what is violated), the rest of the run still shown.
+    pg.move_foothold(5, [3.5, 3.0]).unwrap();
+    let f = &pg.run().stance_failures;
+    assert!(!f.is_empty(), "no failure reported");
+    assert!(f.iter().any(|(_, _, why)| why.contains("tilt") || why.contains("thrust")), "{f:?}");
+    // Out of range and on a scenario without footholds: refused with a message.
+    assert!(pg.move_foothold(99, [0.0, 0.0]).unwrap_err().contains("no foothold 99"));
+    let mut other = Playground::from_preset("nguyen-waypoints").unwrap();
+    assert!(other.move_foothold(0, [0.0, 0.0]).unwrap_err().contains("no footholds"));
+}

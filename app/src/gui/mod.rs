@@ -30,6 +30,8 @@ pub enum PlotTab {
     Torques,
     /// Rotor speeds against their limits.
     Rotors,
+    /// Spring leg: ground reaction, thrust, leg length and the phase timeline.
+    Leg,
 }
 
 /// The application, native and in the browser.
@@ -390,6 +392,12 @@ impl QuadflatApp {
             if let Some(msg) = self.playground.message() {
                 ui.colored_label(Color32::from_rgb(255, 110, 90), msg);
             }
+            for (t, i, why) in &run.stance_failures {
+                ui.colored_label(
+                    Color32::from_rgb(255, 110, 90),
+                    format!("stance {i} at {t:.3} s not planned (flown on the bias thrust): {why}"),
+                );
+            }
             self.files_ui(ui);
             ui.separator();
             let mut edits: Vec<(String, String)> = Vec::new();
@@ -442,6 +450,17 @@ impl QuadflatApp {
                         "k_yaw (1/s)",
                         "Yaw gain of the tilt-prioritised attitude controller (Brescianini et al. 2013)",
                     );
+                }
+                ModelKind::SpringLeg => {
+                    let Some(leg) = &sc.leg else { return };
+                    slider(ui, &mut edits, "leg.stiffness", leg.stiffness, 50.0..=3000.0, "k (N/m)", "Leg spring stiffness k, seed 000 eqs. (1a), (9a)");
+                    slider(ui, &mut edits, "leg.rest_length", leg.rest_length, 0.1..=0.6, "l0 (m)", "Leg rest length l0, seed 000 eqs. (1a), (9a)");
+                    slider(ui, &mut edits, "leg.damping", leg.damping, 0.0..=10.0, "c (N·s/m)", "Viscous damping along the leg (not in the seed; 0 is its lossless leg)");
+                    slider(ui, &mut edits, "leg.bias_fraction", leg.bias_fraction, 0.0..=0.95, "bias (× weight)", "Fraction of the weight the rotors carry in flight and at the stance's ends");
+                    slider(ui, &mut edits, "leg.kp", leg.kp, 10.0..=2000.0, "K_p (1/s²)", "Stance feedback position gain, added to the flatness feed-forward F = m(a + g e_z) + k(l − l0) r/l");
+                    slider(ui, &mut edits, "leg.kd", leg.kd, 1.0..=200.0, "K_d (1/s)", "Stance feedback velocity gain");
+                    slider(ui, &mut edits, "leg.friction", leg.friction, 0.05..=2.0, "μ", "Ground friction coefficient: a slip (|F_t| > μ F_n) stops the run");
+                    slider(ui, &mut edits, "leg.max_tilt_deg", leg.max_tilt_deg, 5.0..=80.0, "max tilt (°)", "Largest thrust tilt the stance planner accepts");
                 }
                 ModelKind::EulerQuad => {
                     let cur = serde_json::to_value(sc.controller.strategy)
@@ -843,7 +862,11 @@ impl QuadflatApp {
                 (PlotTab::Rates, "Body rates"),
                 (PlotTab::Torques, "Torques"),
                 (PlotTab::Rotors, "Rotor speeds"),
+                (PlotTab::Leg, "Leg & contact"),
             ] {
+                if tab == PlotTab::Leg && self.playground.run().trace.foot.is_empty() {
+                    continue;
+                }
                 ui.selectable_value(&mut self.tab, tab, name);
             }
         });
@@ -888,10 +911,11 @@ impl QuadflatApp {
             // Where the button went down, not where the pointer is once the drag is
             // recognised (a fast drag is already several points away by then).
             let pressed_at = ui.input(|i| i.pointer.press_origin()).or(response.interact_pointer_pos());
-            if let (Some(pos), Some(wps)) = (pressed_at, self.playground.waypoints()) {
+            let handles = self.handles();
+            if let Some(pos) = pressed_at {
                 let mut best = (14.0f32, None);
-                for (i, w) in wps.iter().enumerate() {
-                    if let Some(n) = self.camera.project(aspect, [w.p[0] as f32, w.p[1] as f32, w.p[2] as f32]) {
+                for (i, w) in handles.iter().enumerate() {
+                    if let Some(n) = self.camera.project(aspect, [w[0] as f32, w[1] as f32, w[2] as f32]) {
                         let sx = rect.left() + (n[0] + 1.0) * 0.5 * rect.width();
                         let sy = rect.top() + (1.0 - n[1]) * 0.5 * rect.height();
                         let d = (egui::pos2(sx, sy) - pos).length();
@@ -901,7 +925,7 @@ impl QuadflatApp {
                     }
                 }
                 self.selected = best.1;
-                self.drag_plane_z = best.1.and_then(|i| self.playground.waypoints().map(|w| w[i].p[2] as f32));
+                self.drag_plane_z = best.1.map(|i| handles[i][2] as f32);
             }
         }
         if response.dragged_by(egui::PointerButton::Primary) {
@@ -947,7 +971,82 @@ impl QuadflatApp {
         ui.painter().text(rect.left_top() + egui::vec2(8.0, 8.0), egui::Align2::LEFT_TOP, "grid 1 m · x red, y green, z blue · drag: orbit or move waypoint (Shift: vertical) · right-drag: pan · wheel: zoom", egui::FontId::proportional(12.0), Color32::from_gray(170));
     }
 
+    /// The spring leg from the body to the foot, its coils compressing with the length, and
+    /// in stance the friction cone and the ground reaction at the foot.
+    fn leg(
+        &self,
+        g: &mut SceneGeometry,
+        body: Vector3<f32>,
+        foot: Vector3<f32>,
+        tr: &crate::playground::Trace,
+        k: usize,
+    ) {
+        const COILS: usize = 8;
+        const C_LEG: [f32; 4] = [0.85, 0.85, 0.9, 1.0];
+        let axis = body - foot;
+        let l = axis.norm().max(1e-6);
+        let d = axis / l;
+        let u = if d.z.abs() < 0.9 { d.cross(&Vector3::z()) } else { d.cross(&Vector3::x()) }.normalize();
+        let v = d.cross(&u);
+        let f = |p: Vector3<f32>| [p.x, p.y, p.z];
+        // Straight ends, a helix in the middle 70 % of the leg.
+        let (a, b) = (foot + d * (0.15 * l), foot + d * (0.85 * l));
+        g.line(f(foot), f(a), C_LEG);
+        g.line(f(b), f(body), C_LEG);
+        let steps = COILS * 12;
+        let pts: Vec<[f32; 3]> = (0..=steps)
+            .map(|i| {
+                let s = i as f32 / steps as f32;
+                let ang = s * COILS as f32 * std::f32::consts::TAU;
+                f(a + (b - a) * s + (u * ang.cos() + v * ang.sin()) * 0.025)
+            })
+            .collect();
+        g.polyline(&pts, C_LEG);
+        g.sphere(f(foot), 0.015, [0.9, 0.9, 0.9, 1.0]);
+        if tr.stance.get(k).copied().unwrap_or(false) {
+            let mu = self.playground.scenario().leg.as_ref().map_or(0.8, |l| l.friction) as f32;
+            let h = 0.15f32;
+            for i in 0..12 {
+                let ang = i as f32 / 12.0 * std::f32::consts::TAU;
+                let rim = foot + Vector3::new(ang.cos() * mu * h, ang.sin() * mu * h, h);
+                g.line(f(foot), f(rim), [0.4, 0.8, 0.5, 0.8]);
+            }
+            if let Some(grf) = tr.ground_reaction.get(k) {
+                let tip = foot + Vector3::new(grf[0] as f32, grf[1] as f32, grf[2] as f32) * 0.01;
+                g.line(f(foot), f(tip), [1.0, 0.5, 0.9, 1.0]);
+            }
+        }
+    }
+
+    /// What can be picked and dragged in the viewport: the waypoints of a planned path, or
+    /// the footholds (on the ground) of a hopping scenario.
+    fn handles(&self) -> Vec<[f64; 3]> {
+        if let Some(w) = self.playground.waypoints() {
+            w.iter().map(|w| w.p).collect()
+        } else if let Some(f) = self.playground.footholds() {
+            f.iter().map(|f| [f[0], f[1], 0.0]).collect()
+        } else {
+            Vec::new()
+        }
+    }
+
     fn drag_waypoint(&mut self, i: usize, ndc: [f32; 2], aspect: f32, vertical: bool, dy: f32) {
+        if let Some(f) = self.playground.footholds().and_then(|f| f.get(i)).copied() {
+            // Footholds stay on the ground: the drag moves them in z = 0.
+            if let Some((o, d)) = self.camera.ray(aspect, ndc)
+                && d.z.abs() > 1e-4
+            {
+                let s = -o.z / d.z;
+                if s > 0.0 {
+                    let q = o + d * s;
+                    let p = [f64::from(q.x), f64::from(q.y)];
+                    if p != f {
+                        let _ = self.playground.move_foothold(i, p);
+                    }
+                }
+            }
+            return;
+        }
         let Some(w) = self.playground.waypoints().and_then(|w| w.get(i)).copied() else { return };
         let mut p = w.p;
         if vertical {
@@ -1000,6 +1099,27 @@ impl QuadflatApp {
                 g.sphere(f(w.p), 0.06, if self.selected == Some(i) { C_SEL } else { C_WP });
             }
         }
+        // Footholds of a hopping scenario, as flat markers on the ground.
+        if let Some(quadflat_engine::scenario::leg::LegSpec {
+            task: quadflat_engine::scenario::leg::LegTaskSpec::Hopping { footholds, .. },
+            ..
+        }) = &self.playground.scenario().leg
+        {
+            let failed: Vec<usize> = run.stance_failures.iter().map(|(_, i, _)| *i).collect();
+            for (i, fh) in footholds.iter().enumerate() {
+                let c = Vector3::new(fh[0] as f32, fh[1] as f32, 0.002);
+                // The stance on foothold i is touchdown i (the last foothold repeats).
+                let bad = failed.iter().any(|&k| k.min(footholds.len() - 1) == i);
+                let color = if bad {
+                    C_BAD
+                } else if self.selected == Some(i) {
+                    C_SEL
+                } else {
+                    C_WP
+                };
+                g.disc(c, Vector3::x(), Vector3::y(), 0.05, color, false);
+            }
+        }
         if let (true, Some(plan)) = (self.show_polygon, self.playground.plan()) {
             let pts: Vec<[f32; 3]> = plan.control_points.iter().map(|&p| f(p)).collect();
             g.polyline(&pts, [0.6, 0.6, 0.6, 0.6]);
@@ -1015,6 +1135,9 @@ impl QuadflatApp {
             let len = 0.3 * tr.thrust_n[k] as f32 / (9.81 * self.playground.scenario().vehicle.mass as f32);
             let tip = pos + r.column(2) * len;
             g.line([pos.x, pos.y, pos.z], [tip.x, tip.y, tip.z], [1.0, 0.9, 0.3, 1.0]);
+            if let Some(foot) = tr.foot.get(k) {
+                self.leg(&mut g, pos, Vector3::new(foot[0] as f32, foot[1] as f32, foot[2] as f32), tr, k);
+            }
             let w = tr.wind[k];
             if w != [0.0; 3] {
                 let base = pos + Vector3::new(0.0, 0.0, 0.6);
@@ -1156,6 +1279,25 @@ fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<Series>) {
             .collect()
     };
     match tab {
+        PlotTab::Leg => {
+            let mut v = s3("GRF", &tr.ground_reaction, 1.0, false);
+            v.push(("|thrust|".into(), tr.t.iter().zip(&tr.thrust_n).map(|(&t, &f)| [t, f]).collect(), Color32::WHITE));
+            let l: Vec<[f64; 2]> =
+                tr.t.iter()
+                    .zip(tr.pos.iter().zip(&tr.foot))
+                    .map(|(&t, (p, f))| {
+                        [t, 100.0 * ((p[0] - f[0]).powi(2) + (p[1] - f[1]).powi(2) + (p[2] - f[2]).powi(2)).sqrt()]
+                    })
+                    .collect();
+            v.push(("leg length (cm)".into(), l, Color32::from_rgb(200, 160, 255)));
+            let top = tr.ground_reaction.iter().map(|g| g[2]).fold(1.0, f64::max);
+            v.push((
+                "stance (phase)".into(),
+                tr.t.iter().zip(&tr.stance).map(|(&t, &s)| [t, if s { top } else { 0.0 }]).collect(),
+                Color32::GRAY,
+            ));
+            ("N (length in cm)", v)
+        }
         PlotTab::Position => {
             let mut v = s3("p", &tr.pos, 1.0, false);
             v.extend(s3("p_ref", &tr.pos_ref, 1.0, true));
@@ -1376,6 +1518,46 @@ mod tests {
                 let (_, series) = plot_series(app.playground.run(), tab);
                 assert!(series.iter().all(|(_, pts, _)| pts.len() >= 2), "{} {tab:?}", p.name);
             }
+            let leg = !app.playground.run().trace.foot.is_empty();
+            assert_eq!(leg, p.name.starts_with("leg-"), "{}", p.name);
+            if leg {
+                let (_, series) = plot_series(app.playground.run(), PlotTab::Leg);
+                assert_eq!(series.len(), 6);
+                assert!(series.iter().all(|(_, pts, _)| pts.len() >= 2), "{}", p.name);
+            }
         }
+    }
+
+    #[test]
+    fn the_leg_is_drawn_as_a_spring_that_compresses_with_its_length() {
+        let mut app = QuadflatApp::with_preset("leg-stance-3d").unwrap();
+        let tr = app.playground.run().trace.clone();
+        let len = |k: usize| {
+            let (p, f) = (tr.pos[k], tr.foot[k]);
+            ((p[0] - f[0]).powi(2) + (p[1] - f[1]).powi(2) + (p[2] - f[2]).powi(2)).sqrt()
+        };
+        // (vertices of the coil, their reach from the lowest one, cone vertices) at sample k.
+        let mut look = |k: usize| {
+            app.playhead = tr.t[k];
+            let g = app.build_scene();
+            let coil: Vec<[f32; 3]> =
+                g.lines.iter().filter(|v| v.color == [0.85, 0.85, 0.9, 1.0]).map(|v| v.pos).collect();
+            let low = coil.iter().copied().fold([0.0f32, 0.0, f32::INFINITY], |a, p| if p[2] < a[2] { p } else { a });
+            let reach = coil
+                .iter()
+                .map(|p| ((p[0] - low[0]).powi(2) + (p[1] - low[1]).powi(2) + (p[2] - low[2]).powi(2)).sqrt())
+                .fold(0.0f32, f32::max);
+            let cone = g.lines.iter().filter(|v| v.color == [0.4, 0.8, 0.5, 0.8]).count();
+            (coil.len(), reach, cone)
+        };
+        let k_mid = (0..tr.t.len()).min_by(|&a, &b| len(a).total_cmp(&len(b))).unwrap();
+        let k_end = tr.t.len() - 1;
+        assert!(tr.stance[k_mid] && !tr.stance[k_end] && len(k_mid) < 0.9 * 0.3, "{}", len(k_mid));
+        let (n_mid, reach_mid, cone_mid) = look(k_mid);
+        let (n_end, reach_end, cone_end) = look(k_end);
+        // The same coils, squeezed into the shorter leg; the friction cone only in stance.
+        assert_eq!(n_mid, n_end);
+        assert!(reach_mid < 0.95 * reach_end, "{reach_mid} vs {reach_end}");
+        assert_eq!((cone_mid, cone_end), (24, 0));
     }
 }

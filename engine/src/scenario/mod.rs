@@ -4,6 +4,7 @@
 //! once by [`Scenario::validate`] into typed values ([`Setup`]); every error names the
 //! dotted path of the field at fault (`vehicle.mass`, `sim.physics_dt`, …).
 
+pub mod leg;
 pub mod overrides;
 pub mod presets;
 
@@ -77,6 +78,9 @@ pub enum ModelKind {
     /// ZYX Euler-angle quadcopter with wind drag (Nguyen, Prodan, Lefèvre), flown by one of
     /// the three flatness-based strategies.
     EulerQuad,
+    /// The vehicle on a spring leg (seed 000): one planned stance or continuous hopping,
+    /// with the thrust force as the input (the section `leg`).
+    SpringLeg,
 }
 
 /// A whole run: vehicle, reference, controller, timing.
@@ -99,6 +103,9 @@ pub struct Scenario {
     /// Wind (Euler model). Absent: no perturbation force at all (the paper's nominal case).
     #[serde(default)]
     pub wind: Option<WindSpec>,
+    /// The spring leg and its task (`spring_leg` model only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub leg: Option<leg::LegSpec>,
     /// Timing, delay, noise and limits.
     pub sim: SimSpec,
 }
@@ -491,6 +498,8 @@ pub enum Setup {
     Rigid(RigidSetup),
     /// An Euler-model run.
     Euler(EulerSetup),
+    /// A spring-leg run.
+    Leg(crate::sim::hopping::LegSetup),
 }
 
 impl Setup {
@@ -498,9 +507,7 @@ impl Setup {
     pub fn rigid(&self) -> Result<&RigidSetup, ScenarioError> {
         match self {
             Setup::Rigid(r) => Ok(r),
-            Setup::Euler(_) => {
-                Err(invalid("model", "this needs the `rigid_drag` model; the scenario flies `euler_quad`"))
-            }
+            other => Err(other.wrong_model("rigid_drag")),
         }
     }
 
@@ -508,9 +515,7 @@ impl Setup {
     pub fn into_rigid(self) -> Result<RigidSetup, ScenarioError> {
         match self {
             Setup::Rigid(r) => Ok(r),
-            Setup::Euler(_) => {
-                Err(invalid("model", "this needs the `rigid_drag` model; the scenario flies `euler_quad`"))
-            }
+            other => Err(other.wrong_model("rigid_drag")),
         }
     }
 
@@ -518,10 +523,21 @@ impl Setup {
     pub fn into_euler(self) -> Result<EulerSetup, ScenarioError> {
         match self {
             Setup::Euler(e) => Ok(e),
-            Setup::Rigid(_) => {
-                Err(invalid("model", "this needs the `euler_quad` model; the scenario flies `rigid_drag`"))
-            }
+            other => Err(other.wrong_model("euler_quad")),
         }
+    }
+
+    /// The model's name in scenario files.
+    pub fn model_name(&self) -> &'static str {
+        match self {
+            Setup::Rigid(_) => "rigid_drag",
+            Setup::Euler(_) => "euler_quad",
+            Setup::Leg(_) => "spring_leg",
+        }
+    }
+
+    fn wrong_model(&self, needed: &str) -> ScenarioError {
+        invalid("model", format!("this needs the `{needed}` model; the scenario flies `{}`", self.model_name()))
     }
 
     /// Rotor speeds (rad/s, unlimited) the reference needs at `t` through the flatness map
@@ -541,6 +557,19 @@ impl Setup {
                 let (w, clipped) = e.params.speeds_for(m.thrust_n, &m.torque);
                 Some((w, !clipped))
             }
+            Setup::Leg(l) => match &l.task {
+                crate::sim::hopping::LegTask::Stance { plan, .. } => {
+                    let s = crate::flat::spring_leg::stance_map(&l.leg, &plan.eval(t), 0.0, false);
+                    let f = s.thrust_force.norm();
+                    let w = l.rotor_speed_for(f);
+                    Some((crate::math::Vec4::repeat(w), w >= l.rotors.1 - 1e-9 && w <= l.rotors.2 + 1e-9))
+                }
+                // Hopping has no reference beyond its start; the rotors hold the bias thrust.
+                crate::sim::hopping::LegTask::Hopping { params, .. } => {
+                    let w = l.rotor_speed_for(params.bias_fraction * l.leg.mass * l.leg.gravity);
+                    Some((crate::math::Vec4::repeat(w), w >= l.rotors.1 - 1e-9 && w <= l.rotors.2 + 1e-9))
+                }
+            },
         }
     }
 
@@ -549,6 +578,7 @@ impl Setup {
         match self {
             Setup::Rigid(r) => (r.mixer.params().speed_min, r.mixer.params().speed_max),
             Setup::Euler(e) => (0.0, e.params.speed_max),
+            Setup::Leg(l) => (l.rotors.1, l.rotors.2),
         }
     }
 
@@ -557,6 +587,7 @@ impl Setup {
         match self {
             Setup::Rigid(r) => &r.trajectory,
             Setup::Euler(e) => &e.trajectory,
+            Setup::Leg(l) => &l.trajectory,
         }
     }
 }
@@ -709,6 +740,7 @@ impl Scenario {
             time_constant: r.time_constant,
             rotor_inertia: r.rotor_inertia,
         };
+        let params_for_leg = params.clone();
         let plant = RigidDragPlant::new(params.clone(), rotors.clone())
             .ok_or_else(|| invalid("vehicle.inertia", "singular inertia matrix"))?;
         let mixer = Mixer::new(rotors).ok_or_else(|| invalid("vehicle.rotors", "singular allocation matrix"))?;
@@ -754,6 +786,12 @@ impl Scenario {
                 ActuationSpec::Ideal => ActuationMode::Ideal,
             },
         };
+        if self.model == ModelKind::SpringLeg {
+            return self.leg_setup(trajectory, params_for_leg, &sim);
+        }
+        if self.leg.is_some() {
+            return Err(invalid("leg", "the leg section belongs to the `spring_leg` model"));
+        }
         if self.model == ModelKind::EulerQuad {
             return self.euler_setup(trajectory, &sim);
         }
@@ -766,6 +804,59 @@ impl Scenario {
             controller: CascadedController::new(gains, model),
             trajectory,
             sim,
+        }))
+    }
+
+    fn leg_setup(
+        &self,
+        trajectory: Arc<dyn Trajectory>,
+        rigid: RigidDragParams,
+        sim: &SimConfig,
+    ) -> Result<Setup, ScenarioError> {
+        let Some(spec) = &self.leg else {
+            return Err(invalid("leg", "the `spring_leg` model needs a `leg` section"));
+        };
+        if self.wind.is_some() {
+            return Err(invalid("wind", "wind acts on the `euler_quad` model only"));
+        }
+        let PathSpec::Hover { position } = self.trajectory.path else {
+            return Err(invalid(
+                "trajectory.path",
+                "the spring leg plans its own stances: trajectory.path must be `hover` (the hopper's start)",
+            ));
+        };
+        let v = &self.vehicle;
+        let d = &v.drag;
+        if d.dx != 0.0 || d.dy != 0.0 || d.dz != 0.0 || d.k_h != 0.0 {
+            return Err(invalid(
+                "vehicle.drag",
+                "the spring-leg model is a point mass under a thrust force: set rotor drag to 0",
+            ));
+        }
+        if self.sim.state_delay != 0.0 {
+            return Err(invalid("sim.state_delay", "the spring-leg controller sees the state without delay; set 0"));
+        }
+        if self.sim.noise != NoiseSpec::default() {
+            return Err(invalid("sim.noise", "sensor noise is modelled for `rigid_drag` only; set every σ to 0"));
+        }
+        let r = &v.rotors;
+        let limits = leg::thrust_limits(r.thrust_coeff, r.speed_min, r.speed_max, spec.max_tilt_deg);
+        let (leg_params, task, stance) = leg::validate_leg(spec, v.mass, v.gravity, &limits, Vec3::from(position))?;
+        let trajectory: Arc<dyn Trajectory> = match stance {
+            Some((foot, plan)) => Arc::new(crate::traj::stance::StanceTrajectory { plan, foot }),
+            None => trajectory,
+        };
+        Ok(Setup::Leg(crate::sim::hopping::LegSetup {
+            leg: leg_params,
+            friction: spec.friction,
+            yaw_inertia: v.inertia[2],
+            rigid,
+            rotors: (r.thrust_coeff, r.speed_min, r.speed_max),
+            dt: self.sim.physics_dt,
+            duration: self.sim.duration,
+            log_every: sim.log_every,
+            task,
+            trajectory,
         }))
     }
 

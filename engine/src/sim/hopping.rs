@@ -129,6 +129,14 @@ impl HopSim {
         self.touchdown.as_ref()
     }
 
+    /// In stance, the time since its touchdown, s.
+    pub fn since_touchdown(&self) -> Option<Real> {
+        match (self.state.phase, &self.touchdown) {
+            (Phase::Stance, Some(td)) => Some(self.state.t - td.t),
+            _ => None,
+        }
+    }
+
     /// True once a slip or a body contact has stopped the run.
     pub fn stopped(&self) -> bool {
         self.stopped
@@ -305,6 +313,8 @@ pub struct HopSample {
     /// Ground reaction force on the foot (the leg's force, transmitted by the massless leg),
     /// world, N; zero in flight.
     pub ground_reaction: Vec3,
+    /// In stance: time since its touchdown, s (the stance plan's clock).
+    pub since_touchdown: Option<Real>,
 }
 
 /// Summary of a hopping run.
@@ -324,6 +334,24 @@ pub struct HopOutcome {
     pub plan_failures: Vec<(Real, String)>,
     /// True when a slip or body contact stopped the run.
     pub stopped: bool,
+}
+
+impl HopOutcome {
+    /// The run's end as an [`crate::sim::ExitStatus`]: a slip or a body contact is a
+    /// divergence at its time.
+    pub fn status(&self) -> crate::sim::ExitStatus {
+        use crate::sim::{Divergence, ExitStatus};
+        for e in &self.events {
+            match *e {
+                HopEvent::Slip { t, ratio } => {
+                    return ExitStatus::Diverged { t, cause: Divergence::FootSlip { ratio } };
+                }
+                HopEvent::BodyContact { t } => return ExitStatus::Diverged { t, cause: Divergence::BodyContact },
+                _ => {}
+            }
+        }
+        ExitStatus::Completed
+    }
 }
 
 /// Flies `ctrl` on `sim` for `duration` seconds or `max_hops` hops, logging every step.
@@ -378,7 +406,8 @@ pub fn run_hopping(
         if st.phase == Phase::Stance && grf.z > 0.0 {
             out.max_friction_ratio = out.max_friction_ratio.max(libm::hypot(grf.x, grf.y) / grf.z);
         }
-        sink(&HopSample { state: st, thrust, ground_reaction: grf });
+        let since_touchdown = sim.since_touchdown();
+        sink(&HopSample { state: st, thrust, ground_reaction: grf, since_touchdown });
         if sim.stopped() {
             out.stopped = true;
             break;
@@ -388,6 +417,151 @@ pub fn run_hopping(
         }
     }
     out
+}
+
+/// What a spring-leg scenario flies.
+#[derive(Clone, Debug)]
+pub enum LegTask {
+    /// One planned stance from touchdown to liftoff, flown with feed-forward + PD.
+    Stance {
+        /// The plan (r relative to `foot`).
+        plan: crate::traj::stance::StancePlan,
+        /// Contact point, world, m.
+        foot: Vec3,
+        /// Thrust at the stance's ends, world, N (the bias the plan assumed).
+        bias: Vec3,
+        /// Position gain, 1/s².
+        kp: Real,
+        /// Velocity gain, 1/s.
+        kd: Real,
+        /// 2D (x–z plane) scenario: θ reported signed, y = 0.
+        planar: bool,
+    },
+    /// Hops along footholds.
+    Hopping {
+        /// Controller settings.
+        params: crate::control::hopping::HopControllerParams,
+        /// Start position (at rest, leg straight down), world, m.
+        start: Vec3,
+        /// Hops to complete.
+        hops: usize,
+    },
+}
+
+/// Everything a spring-leg run needs, validated.
+#[derive(Clone, Debug)]
+pub struct LegSetup {
+    /// Leg and body.
+    pub leg: LegParams,
+    /// Ground friction μ.
+    pub friction: Real,
+    /// Yaw inertia M_zz of (9d), kg·m².
+    pub yaw_inertia: Real,
+    /// The quadrotor's rigid-body parameters (attitude, body rates and torques of the
+    /// vehicle on its leg through [`crate::flat::spring_leg::vehicle_map`]).
+    pub rigid: crate::model::RigidDragParams,
+    /// Rotor thrust coefficient (N per (rad/s)²) and speed limits, rad/s.
+    pub rotors: (Real, Real, Real),
+    /// Physics step, s.
+    pub dt: Real,
+    /// Largest run length, s.
+    pub duration: Real,
+    /// Log every this many steps.
+    pub log_every: u64,
+    /// What to fly.
+    pub task: LegTask,
+    /// The reference as a trajectory in world coordinates (stance: foot + r(t); hopping: the
+    /// start position held).
+    pub trajectory: std::sync::Arc<dyn crate::traj::Trajectory>,
+}
+
+impl LegSetup {
+    /// Rotor speed (all four alike: the point-mass model has no torques) for a total thrust.
+    pub fn rotor_speed_for(&self, thrust_n: Real) -> Real {
+        libm::sqrt((thrust_n / (4.0 * self.rotors.0)).max(0.0))
+    }
+}
+
+/// Flies a spring-leg setup, calling `sink` every `log_every` steps (and at the end).
+pub fn run_leg(setup: &LegSetup, mut sink: impl FnMut(&HopSample)) -> HopOutcome {
+    let mut k = 0u64;
+    let mut log = |s: &HopSample| {
+        if k.is_multiple_of(setup.log_every) {
+            sink(s);
+        }
+        k += 1;
+    };
+    match &setup.task {
+        LegTask::Hopping { params, start, hops } => {
+            let mut sim = HopSim::new(setup.leg, setup.friction, setup.dt, *start, Vec3::zeros(), Vec3::z());
+            let mut ctrl = crate::control::hopping::HopController::new(setup.leg, params.clone());
+            run_hopping(&mut sim, &mut ctrl, setup.duration, *hops, &mut log)
+        }
+        LegTask::Stance { plan, foot, bias, kp, kd, .. } => {
+            let r0 = plan.eval(0.0);
+            // 0.1 µm above touchdown, so the first step lands.
+            let mut sim = HopSim::new(
+                setup.leg,
+                setup.friction,
+                setup.dt,
+                foot + r0.pos + Vec3::new(0.0, 0.0, 1e-7),
+                r0.vel,
+                r0.pos,
+            );
+            sim.aim_leg_at(Some(*foot));
+            let mut out = HopOutcome {
+                events: Vec::new(),
+                hops: 0,
+                min_body_height: Real::INFINITY,
+                max_friction_ratio: 0.0,
+                steps: 0,
+                plan_failures: Vec::new(),
+                stopped: false,
+            };
+            let n = (setup.duration / setup.dt).round().max(0.0) as usize;
+            let mut t0: Option<Real> = None;
+            for _ in 0..n {
+                let s = *sim.state();
+                let thrust = match (s.phase, t0) {
+                    (Phase::Stance, Some(t0)) => {
+                        let t = (s.t + 0.5 * setup.dt - t0).clamp(0.0, plan.duration());
+                        let o = plan.eval(t);
+                        let ff = crate::flat::spring_leg::stance_map(&setup.leg, &o, 0.0, false).thrust_force;
+                        let f = ff + ((o.pos - s.leg_vector()) * *kp + (o.vel - s.vel) * *kd) * setup.leg.mass;
+                        if f.z < 0.0 { Vec3::new(f.x, f.y, 0.0) } else { f }
+                    }
+                    _ => *bias,
+                };
+                let events = sim.step(&thrust);
+                for e in &events {
+                    match e {
+                        HopEvent::Touchdown { t, .. } => t0 = Some(*t),
+                        HopEvent::Liftoff { .. } => out.hops += 1,
+                        _ => {}
+                    }
+                }
+                let liftoff = events.iter().any(|e| matches!(e, HopEvent::Liftoff { .. }));
+                out.events.extend(events);
+                out.steps += 1;
+                let grf = sim.leg_force();
+                let st = *sim.state();
+                out.min_body_height = out.min_body_height.min(st.pos.z);
+                if st.phase == Phase::Stance && grf.z > 0.0 {
+                    out.max_friction_ratio = out.max_friction_ratio.max(libm::hypot(grf.x, grf.y) / grf.z);
+                }
+                let since_touchdown = sim.since_touchdown();
+                log(&HopSample { state: st, thrust, ground_reaction: grf, since_touchdown });
+                if sim.stopped() {
+                    out.stopped = true;
+                    break;
+                }
+                if liftoff {
+                    break;
+                }
+            }
+            out
+        }
+    }
 }
 
 #[cfg(test)]

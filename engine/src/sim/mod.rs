@@ -71,6 +71,13 @@ pub enum Divergence {
         /// Distance reached, m.
         distance: Real,
     },
+    /// The spring leg's foot left the friction cone (|F_t| / F_n = `ratio` > μ).
+    FootSlip {
+        /// |F_t| / F_n.
+        ratio: Real,
+    },
+    /// The body of the hopper reached the ground.
+    BodyContact,
 }
 
 /// How a run ended.
@@ -97,6 +104,8 @@ impl ExitStatus {
             Self::Diverged { cause: Divergence::SpinLimit { .. }, .. } => "diverged_spin",
             Self::Diverged { cause: Divergence::DistanceLimit { .. }, .. } => "diverged_distance",
             Self::Diverged { cause: Divergence::EulerSingularity { .. }, .. } => "diverged_euler_singularity",
+            Self::Diverged { cause: Divergence::FootSlip { .. }, .. } => "diverged_foot_slip",
+            Self::Diverged { cause: Divergence::BodyContact, .. } => "diverged_body_contact",
         }
     }
 }

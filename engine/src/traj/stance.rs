@@ -251,3 +251,23 @@ fn check_sample(
     }
     Ok(())
 }
+
+/// A planned stance as a world-frame [`crate::traj::Trajectory`]: foot + r(t), heading 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StanceTrajectory {
+    /// The plan.
+    pub plan: StancePlan,
+    /// Contact point, world, m.
+    pub foot: Vec3,
+}
+
+impl crate::traj::Trajectory for StanceTrajectory {
+    fn eval(&self, t: Real) -> FlatOutput {
+        let mut o = self.plan.eval(t);
+        o.pos += self.foot;
+        o
+    }
+    fn duration(&self) -> Real {
+        self.plan.duration()
+    }
+}

@@ -1,0 +1,199 @@
+//! The spring-leg part of a scenario (`model = "spring_leg"`): the leg, the ground, and
+//! what to fly — one planned stance, or hops along footholds.
+
+use super::{ScenarioError, finite, invalid, non_negative, positive};
+use crate::control::hopping::HopControllerParams;
+use crate::math::{Real, Vec3};
+use crate::model::spring_leg::LegParams;
+use crate::traj::stance::{StanceRequest, ThrustLimits, plan_stance};
+use serde::{Deserialize, Serialize};
+
+/// Leg, ground and task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegSpec {
+    /// Spring stiffness k, N/m.
+    pub stiffness: Real,
+    /// Rest length l0, m.
+    pub rest_length: Real,
+    /// Viscous damping along the leg, N·s/m.
+    #[serde(default)]
+    pub damping: Real,
+    /// Ground friction coefficient μ.
+    pub friction: Real,
+    /// Largest tilt of the thrust from the vertical, degrees (enforced where the thrust is at
+    /// least 5 % of the rotors' full thrust).
+    pub max_tilt_deg: Real,
+    /// Fraction of the weight the rotors carry in flight and at the stance's ends.
+    pub bias_fraction: Real,
+    /// Stance feedback: position gain, 1/s².
+    pub kp: Real,
+    /// Stance feedback: velocity gain, 1/s.
+    pub kd: Real,
+    /// What to fly.
+    pub task: LegTaskSpec,
+}
+
+/// Body position and velocity relative to the foot at one end of a stance.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegEnd {
+    /// Body relative to the foot, m (‖r‖ = l0).
+    pub r: [Real; 3],
+    /// Velocity, m/s.
+    pub v: [Real; 3],
+}
+
+/// One stance or continuous hopping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LegTaskSpec {
+    /// A stance from `touchdown` to `liftoff` in `duration` seconds, the foot at `foot`.
+    Stance {
+        /// 2D (x–z plane): y must be 0; θ is reported signed.
+        #[serde(default)]
+        planar: bool,
+        /// Contact point (x, y) on the ground, m.
+        foot: [Real; 2],
+        /// State at touchdown.
+        touchdown: LegEnd,
+        /// State at liftoff.
+        liftoff: LegEnd,
+        /// Stance duration, s.
+        duration: Real,
+    },
+    /// Hops along `footholds` from rest at the hover position of `trajectory.path`.
+    Hopping {
+        /// Footholds (x, y), m, in order.
+        footholds: Vec<[Real; 2]>,
+        /// Apex height of the body, m.
+        apex_height: Real,
+        /// Hops to complete.
+        hops: usize,
+    },
+}
+
+/// Thrust limits of four rotors with thrust coefficient `k_t` between `speed_min` and `speed_max`.
+pub fn thrust_limits(k_t: Real, speed_min: Real, speed_max: Real, max_tilt_deg: Real) -> ThrustLimits {
+    ThrustLimits {
+        min_n: 4.0 * k_t * speed_min * speed_min,
+        max_n: 4.0 * k_t * speed_max * speed_max,
+        max_tilt: max_tilt_deg.to_radians(),
+    }
+}
+
+/// A validated leg section: the leg, the task, and for a stance its foot and plan.
+pub(super) type ValidLeg = (LegParams, crate::sim::hopping::LegTask, Option<(Vec3, crate::traj::stance::StancePlan)>);
+
+/// Checks the leg part and builds the leg parameters and the task.
+pub(super) fn validate_leg(
+    spec: &LegSpec,
+    mass: Real,
+    gravity: Real,
+    limits: &ThrustLimits,
+    start: Vec3,
+) -> Result<ValidLeg, ScenarioError> {
+    positive("leg.stiffness", spec.stiffness)?;
+    positive("leg.rest_length", spec.rest_length)?;
+    non_negative("leg.damping", spec.damping)?;
+    non_negative("leg.friction", spec.friction)?;
+    positive("leg.max_tilt_deg", spec.max_tilt_deg)?;
+    if spec.max_tilt_deg >= 90.0 {
+        return Err(invalid("leg.max_tilt_deg", format!("must be below 90°, got {}°", spec.max_tilt_deg)));
+    }
+    non_negative("leg.bias_fraction", spec.bias_fraction)?;
+    if spec.bias_fraction >= 1.0 {
+        return Err(invalid("leg.bias_fraction", "must be below 1 (at 1 the rotors hover: no hop comes down)"));
+    }
+    positive("leg.kp", spec.kp)?;
+    positive("leg.kd", spec.kd)?;
+    let leg =
+        LegParams { mass, stiffness: spec.stiffness, rest_length: spec.rest_length, damping: spec.damping, gravity };
+    let bias = Vec3::new(0.0, 0.0, spec.bias_fraction * mass * gravity);
+    match &spec.task {
+        LegTaskSpec::Stance { planar, foot, touchdown, liftoff, duration } => {
+            for (name, v) in [
+                ("leg.task.foot", &foot[..]),
+                ("leg.task.touchdown.r", &touchdown.r[..]),
+                ("leg.task.touchdown.v", &touchdown.v[..]),
+                ("leg.task.liftoff.r", &liftoff.r[..]),
+                ("leg.task.liftoff.v", &liftoff.v[..]),
+            ] {
+                for (i, x) in v.iter().enumerate() {
+                    finite(&format!("{name}[{i}]"), *x)?;
+                }
+            }
+            if *planar {
+                for (name, x) in [
+                    ("leg.task.touchdown.r[1]", touchdown.r[1]),
+                    ("leg.task.touchdown.v[1]", touchdown.v[1]),
+                    ("leg.task.liftoff.r[1]", liftoff.r[1]),
+                    ("leg.task.liftoff.v[1]", liftoff.v[1]),
+                ] {
+                    if x != 0.0 {
+                        return Err(invalid(name, format!("a planar (2D) stance has y = 0, got {x}")));
+                    }
+                }
+            }
+            let (r0, v0) = (Vec3::from(touchdown.r), Vec3::from(touchdown.v));
+            let (r1, v1) = (Vec3::from(liftoff.r), Vec3::from(liftoff.v));
+            let req = StanceRequest {
+                r0,
+                v0,
+                a0: leg.stance_accel(&r0, &v0, &bias),
+                r1,
+                v1,
+                a1: leg.stance_accel(&r1, &v1, &bias),
+                duration: *duration,
+            };
+            let plan = plan_stance(&leg, limits, &req).map_err(|e| invalid("leg.task", e.to_string()))?;
+            let foot = Vec3::new(foot[0], foot[1], 0.0);
+            let task = crate::sim::hopping::LegTask::Stance {
+                plan: plan.clone(),
+                foot,
+                bias,
+                kp: spec.kp,
+                kd: spec.kd,
+                planar: *planar,
+            };
+            Ok((leg, task, Some((foot, plan))))
+        }
+        LegTaskSpec::Hopping { footholds, apex_height, hops } => {
+            if footholds.is_empty() {
+                return Err(invalid("leg.task.footholds", "needs at least one foothold"));
+            }
+            for (i, f) in footholds.iter().enumerate() {
+                finite(&format!("leg.task.footholds[{i}][0]"), f[0])?;
+                finite(&format!("leg.task.footholds[{i}][1]"), f[1])?;
+            }
+            positive("leg.task.apex_height", *apex_height)?;
+            if *apex_height <= spec.rest_length {
+                return Err(invalid(
+                    "leg.task.apex_height",
+                    format!("must exceed the leg's rest length {} m, got {} m", spec.rest_length, apex_height),
+                ));
+            }
+            if *hops == 0 {
+                return Err(invalid("leg.task.hops", "must be at least 1"));
+            }
+            if start.z <= spec.rest_length {
+                return Err(invalid(
+                    "trajectory.path.position",
+                    format!(
+                        "the hopper starts in flight: its height must exceed l0 = {} m, got {} m",
+                        spec.rest_length, start.z
+                    ),
+                ));
+            }
+            let params = HopControllerParams {
+                footholds: footholds.clone(),
+                apex_height: *apex_height,
+                bias_fraction: spec.bias_fraction,
+                kp: spec.kp,
+                kd: spec.kd,
+                limits: *limits,
+            };
+            Ok((leg, crate::sim::hopping::LegTask::Hopping { params, start, hops: *hops }, None))
+        }
+    }
+}

@@ -1,0 +1,159 @@
+//! The scripting contract of the spring-leg presets: `reference` on a stance, `run` on
+//! hopping, determinism, and errors that name the field at fault.
+
+use quadflat_tests::{cli, scratch_dir};
+use std::path::Path;
+
+fn rows(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let data = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect::<Vec<f64>>()).collect();
+    (header, data)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+}
+
+#[test]
+fn stance_reference_has_the_columns_and_its_spherical_values_agree_with_its_force() {
+    let dir = scratch_dir("cli-leg-ref");
+    for (preset, planar) in [("leg-stance-2d", true), ("leg-stance-3d", false)] {
+        let out = dir.join(format!("{preset}.csv"));
+        let (code, _, err) = cli(&["reference", preset, "--dt", "0.001", "--out", out.to_str().unwrap()]);
+        assert_eq!(code, 0, "{err}");
+        let (h, d) = rows(&out);
+        for c in [
+            "t",
+            "x",
+            "y",
+            "z",
+            "vx",
+            "vy",
+            "vz",
+            "ax",
+            "ay",
+            "az",
+            "l",
+            "theta",
+            "phi",
+            "l_dot",
+            "theta_dot",
+            "phi_dot",
+            "f",
+            "tau_theta",
+            "tau_phi",
+            "yaw",
+            "tau_psi",
+            "fx",
+            "fy",
+            "fz",
+            "qw",
+            "qx",
+            "qy",
+            "qz",
+            "wx",
+            "wy",
+            "wz",
+        ] {
+            col(&h, c);
+        }
+        assert!(d.len() > 100, "{} rows", d.len());
+        let (y, phi, th) = (col(&h, "y"), col(&h, "phi"), col(&h, "theta"));
+        if planar {
+            assert!(d.iter().all(|r| r[y] == 0.0 && r[phi] == 0.0));
+            // θ signed: the leg swings from behind the foot to in front of it.
+            assert!(d.first().unwrap()[th] < 0.0 && d.last().unwrap()[th] > 0.0);
+        } else {
+            assert!(d.iter().any(|r| r[y] != 0.0) && d.iter().all(|r| r[th] >= 0.0));
+        }
+        // f = F · e_l with e_l = r / l, from the columns themselves.
+        let (x, z, l, f) = (col(&h, "x"), col(&h, "z"), col(&h, "l"), col(&h, "f"));
+        let (fx, fy, fz) = (col(&h, "fx"), col(&h, "fy"), col(&h, "fz"));
+        for r in &d {
+            let along = (r[fx] * r[x] + r[fy] * r[y] + r[fz] * r[z]) / r[l];
+            assert!((along - r[f]).abs() < 1e-9, "{preset}: f {} vs F·e_l {along}", r[f]);
+        }
+        // The vehicle's thrust axis is the thrust force's direction: z_B from the quaternion.
+        let (qw, qx, qy, qz) = (col(&h, "qw"), col(&h, "qx"), col(&h, "qy"), col(&h, "qz"));
+        for r in &d {
+            let (w, a, b, c) = (r[qw], r[qx], r[qy], r[qz]);
+            let zb = [2.0 * (a * c + w * b), 2.0 * (b * c - w * a), 1.0 - 2.0 * (a * a + b * b)];
+            let n = (r[fx].powi(2) + r[fy].powi(2) + r[fz].powi(2)).sqrt();
+            let dot = (zb[0] * r[fx] + zb[1] * r[fy] + zb[2] * r[fz]) / n;
+            assert!((dot - 1.0).abs() < 1e-9, "{preset}: z_B · F̂ = {dot}");
+        }
+    }
+    // Hopping has no single reference: refused, and no file.
+    let out = dir.join("hop.csv");
+    let (code, _, err) = cli(&["reference", "leg-hopping", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("use `quadflat run`"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn hopping_run_writes_phases_foot_and_forces_and_is_deterministic() {
+    let dir = scratch_dir("cli-leg-run");
+    let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
+    let (code, stdout, err) = cli(&["run", "leg-hopping", "--out", a.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(v["status"], "completed");
+    assert_eq!(v["hops"], 10);
+    assert_eq!(v["touchdowns"], 10);
+    assert!(v["stance_plan_failures"].as_array().unwrap().is_empty());
+    assert!(v["max_error_m"].as_f64().unwrap() < 1e-9, "foot placement error {}", v["max_error_m"]);
+    let (h, d) = rows(&a);
+    for c in ["t", "px", "py", "pz", "foot_x", "foot_y", "foot_z", "phase", "grf_x", "grf_y", "grf_z", "fx", "fy", "fz"]
+    {
+        col(&h, c);
+    }
+    let (pz, phase, grf_z) = (col(&h, "pz"), col(&h, "phase"), col(&h, "grf_z"));
+    assert!(d.iter().all(|r| r[pz] > 0.15), "the body came near the ground");
+    assert!(d.iter().any(|r| r[phase] == 1.0) && d.iter().any(|r| r[phase] == 0.0));
+    // Ground reaction only in stance, and pushing up.
+    assert!(d.iter().all(|r| if r[phase] == 0.0 { r[grf_z] == 0.0 } else { r[grf_z] >= 0.0 }));
+    let (code, _, err) = cli(&["run", "leg-hopping", "--out", b.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // Along footholds: every touchdown on its foothold.
+    let (code, stdout, err) = cli(&["run", "leg-hopping-path"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!(v["hops"], 8);
+    assert!(v["max_error_m"].as_f64().unwrap() < 1e-9);
+}
+
+#[test]
+fn bad_leg_settings_name_the_field() {
+    let dir = scratch_dir("cli-leg-bad");
+    let out = dir.join("x.csv");
+    let o = out.to_str().unwrap();
+    for (set, needle) in [
+        ("leg.stiffness=-1", "leg.stiffness"),
+        ("leg.task.hops=0", "leg.task.hops"),
+        ("leg.bias_fraction=1.2", "leg.bias_fraction"),
+        ("leg=null", "needs a `leg` section"),
+        ("vehicle.drag.dx=0.3", "vehicle.drag"),
+        ("leg.task.apex_height=0.2", "leg.task.apex_height"),
+    ] {
+        let (code, _, err) = cli(&["run", "leg-hopping", "--set", set, "--out", o]);
+        assert_eq!(code, 1, "{set}: {err}");
+        assert!(err.contains(needle), "{set}: {err}");
+        assert!(!out.exists());
+    }
+    // A stance the rotors cannot fly: named, with the time.
+    let (code, _, err) = cli(&["run", "leg-stance-3d", "--set", "leg.max_tilt_deg=0.5", "--out", o]);
+    assert_eq!(code, 1);
+    assert!(err.contains("leg.task") && err.contains("tilt") && err.contains("t = "), "{err}");
+    let (code, _, err) = cli(&["run", "leg-stance-2d", "--set", "leg.task.touchdown.r[1]=0.01", "--out", o]);
+    assert_eq!(code, 1);
+    assert!(err.contains("planar"), "{err}");
+    // The leg section on another model is refused.
+    let (code, _, err) = cli(&["run", "leg-hopping", "--set", "model=\"rigid_drag\"", "--out", o]);
+    assert_eq!(code, 1);
+    assert!(err.contains("spring_leg"), "{err}");
+    assert!(!out.exists());
+}
