@@ -162,6 +162,21 @@ pub fn leg_force_jets(leg: &LegParams, out: &FlatOutput) -> [Vec3; 3] {
     ]
 }
 
+/// The flat outputs the rigid-body map needs for the vehicle on its leg: position in the
+/// world (foot + r), the velocity unchanged, and a − F_leg / m with its first two
+/// derivatives, exactly.
+pub fn leg_compensated(leg: &LegParams, foot: Vec3, out: &FlatOutput) -> FlatOutput {
+    let [fl, fl1, fl2] = leg_force_jets(leg, out);
+    let m = leg.mass;
+    FlatOutput {
+        pos: foot + out.pos,
+        acc: out.acc - fl / m,
+        jerk: out.jerk - fl1 / m,
+        snap: out.snap - fl2 / m,
+        ..*out
+    }
+}
+
 /// The full quadrotor on its leg in stance: the rigid-body flatness map (attitude, thrust,
 /// body rates, angular accelerations, torques) with the leg force moved to the acceleration:
 /// m (a + g e_z) − F_leg = thrust force, so the rigid map sees a − F_leg / m and its
@@ -174,15 +189,30 @@ pub fn vehicle_map(
     out: &FlatOutput,
     hint: &AxisHint,
 ) -> RigidFlatState {
-    let [fl, fl1, fl2] = leg_force_jets(leg, out);
-    let m = leg.mass;
-    let shifted = FlatOutput {
-        pos: foot + out.pos,
-        acc: out.acc - fl / m,
-        jerk: out.jerk - fl1 / m,
-        snap: out.snap - fl2 / m,
-        ..*out
-    };
-    let params = RigidDragParams { drag: Vec3::zeros(), k_h: 0.0, mass: m, gravity: leg.gravity, ..*rigid };
+    let shifted = leg_compensated(leg, foot, out);
+    let params = RigidDragParams { drag: Vec3::zeros(), k_h: 0.0, mass: leg.mass, gravity: leg.gravity, ..*rigid };
     flat_map(&params, &shifted, hint)
+}
+
+/// A stance plan as the reference of the rigid-body cascade on its leg: position and
+/// velocity are the planned ones (world: foot + r), while acceleration, jerk and snap carry
+/// the leg force moved to the left (a − F_leg / m and its exact derivatives), so the
+/// cascade's thrust and body-rate feed-forward are [`vehicle_map`]'s.
+#[derive(Clone, Debug)]
+pub struct LegCompensatedStance {
+    /// The planned stance (r relative to `foot`).
+    pub plan: crate::traj::stance::StancePlan,
+    /// The contact point, world, m.
+    pub foot: Vec3,
+    /// The leg.
+    pub leg: LegParams,
+}
+
+impl crate::traj::Trajectory for LegCompensatedStance {
+    fn eval(&self, t: Real) -> FlatOutput {
+        leg_compensated(&self.leg, self.foot, &self.plan.eval(t))
+    }
+    fn duration(&self) -> Real {
+        self.plan.duration()
+    }
 }

@@ -110,6 +110,18 @@ pub struct RigidDragPlant {
     pub rotors: RotorParams,
     inertia_inv: Mat3,
     has_ab: bool,
+    /// A spring leg with its foot pinned at a ground point: its force acts at the centre of
+    /// mass (seed 000's stance, with the full rigid body above it).
+    pub contact: Option<LegContact>,
+}
+
+/// A spring leg whose foot is pinned at `foot` (world, m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegContact {
+    /// The leg.
+    pub leg: crate::model::spring_leg::LegParams,
+    /// The contact point, m.
+    pub foot: Vec3,
 }
 
 impl RigidDragPlant {
@@ -117,7 +129,7 @@ impl RigidDragPlant {
     pub fn new(params: RigidDragParams, rotors: RotorParams) -> Option<Self> {
         let inertia_inv = params.inertia.try_inverse()?;
         let has_ab = params.a_matrix != Mat3::zeros() || params.b_matrix != Mat3::zeros();
-        Some(Self { params, rotors, inertia_inv, has_ab })
+        Some(Self { params, rotors, inertia_inv, has_ab, contact: None })
     }
 
     /// Mass-normalised thrust c of (5) for commanded thrust `thrust_n` (N) at attitude `r`.
@@ -147,7 +159,10 @@ impl RigidDragPlant {
         let c = thrust_n / p.mass + p.k_h * (vb.x + vb.y) * (vb.x + vb.y);
         let drag_b = Vec3::new(p.drag.x * vb.x, p.drag.y * vb.y, p.drag.z * vb.z);
         let z_b = r.column(2).into_owned();
-        let acc = c * z_b - Vec3::new(0.0, 0.0, p.gravity) - r * drag_b;
+        let mut acc = c * z_b - Vec3::new(0.0, 0.0, p.gravity) - r * drag_b;
+        if let Some(lc) = &self.contact {
+            acc += lc.leg.leg_force(&(x.pos - lc.foot), &x.vel) / p.mass;
+        }
         let w = x.rates;
         let mut rhs = torque - w.cross(&(p.inertia * w)) - gyro;
         if self.has_ab {
