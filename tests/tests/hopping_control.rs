@@ -5,21 +5,14 @@ use quadflat_engine::control::hopping::{HopController, HopControllerParams};
 use quadflat_engine::math::Vec3;
 use quadflat_engine::model::spring_leg::LegParams;
 use quadflat_engine::sim::hopping::{HopEvent, HopSim, run_hopping};
-use quadflat_engine::traj::stance::ThrustLimits;
 
 fn leg() -> LegParams {
-    LegParams { mass: 0.61, stiffness: 450.0, rest_length: 0.3, damping: 0.5, gravity: 9.81 }
+    LegParams::reference_hopper()
 }
 
+/// The presets' settings: apex 0.6 m, 60 % of the weight on the rotors, up to 16 N at 45°.
 fn params(footholds: Vec<[f64; 2]>) -> HopControllerParams {
-    HopControllerParams {
-        footholds,
-        apex_height: 0.6,
-        bias_fraction: 0.6,
-        kp: 400.0,
-        kd: 40.0,
-        limits: ThrustLimits { min_n: 0.0, max_n: 16.0, max_tilt: 45f64.to_radians() },
-    }
+    HopControllerParams::reference(footholds)
 }
 
 fn touchdowns(events: &[HopEvent]) -> Vec<(f64, [f64; 3])> {

@@ -160,20 +160,34 @@ impl HopController {
     /// Thrust force command (world, N) for the step starting at state `s`, held for `dt`.
     pub fn thrust(&self, s: &HopState, dt: Real) -> Vec3 {
         match (s.phase, &self.plan) {
-            (Phase::Stance, Some((t0, plan))) => {
-                let t = (s.t + 0.5 * dt - t0).clamp(0.0, plan.duration());
-                let out = plan.eval(t);
-                let ff = stance_map(&self.leg, &out, 0.0, false).thrust_force;
-                let e = out.pos - s.leg_vector();
-                let ed = out.vel - s.vel;
-                let f = ff + (e * self.params.kp + ed * self.params.kd) * self.leg.mass;
-                // Rotors push, within their magnitude.
-                let n = f.norm();
-                let max = self.params.limits.max_n;
-                let f = if n > max { f * (max / n) } else { f };
-                if f.z < 0.0 { Vec3::new(f.x, f.y, 0.0) } else { f }
-            }
+            (Phase::Stance, Some((t0, plan))) => stance_thrust(
+                &self.leg,
+                plan,
+                s.t + 0.5 * dt - t0,
+                s,
+                (self.params.kp, self.params.kd),
+                self.params.limits.max_n,
+            ),
             _ => self.bias(),
         }
     }
+}
+
+/// The stance command: the flatness feed-forward of `plan` at time `tau` into it (clamped to
+/// the plan) plus PD feedback on r with `gains` = (K_p, K_d), clipped to `max_n` and to
+/// rotors that push (no downward thrust).
+pub fn stance_thrust(
+    leg: &LegParams,
+    plan: &StancePlan,
+    tau: Real,
+    s: &HopState,
+    gains: (Real, Real),
+    max_n: Real,
+) -> Vec3 {
+    let out = plan.eval(tau.clamp(0.0, plan.duration()));
+    let ff = stance_map(leg, &out, 0.0, false).thrust_force;
+    let f = ff + ((out.pos - s.leg_vector()) * gains.0 + (out.vel - s.vel) * gains.1) * leg.mass;
+    let n = f.norm();
+    let f = if n > max_n { f * (max_n / n) } else { f };
+    if f.z < 0.0 { Vec3::new(f.x, f.y, 0.0) } else { f }
 }

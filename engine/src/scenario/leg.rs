@@ -154,6 +154,7 @@ pub(super) fn validate_leg(
                 bias,
                 kp: spec.kp,
                 kd: spec.kd,
+                max_thrust_n: limits.max_n,
                 planar: *planar,
             };
             Ok((leg, task, Some((foot, plan))))

@@ -337,6 +337,33 @@ pub struct HopOutcome {
 }
 
 impl HopOutcome {
+    fn new() -> Self {
+        Self {
+            events: Vec::new(),
+            hops: 0,
+            min_body_height: Real::INFINITY,
+            max_friction_ratio: 0.0,
+            steps: 0,
+            plan_failures: Vec::new(),
+            stopped: false,
+        }
+    }
+
+    /// Books a step that ended with `events` under `thrust` and returns its sample.
+    fn record(&mut self, sim: &HopSim, thrust: Vec3, events: Vec<HopEvent>) -> HopSample {
+        self.hops += events.iter().filter(|e| matches!(e, HopEvent::Liftoff { .. })).count();
+        self.events.extend(events);
+        self.steps += 1;
+        let grf = sim.leg_force();
+        let st = *sim.state();
+        self.min_body_height = self.min_body_height.min(st.pos.z);
+        if st.phase == Phase::Stance && grf.z > 0.0 {
+            self.max_friction_ratio = self.max_friction_ratio.max(libm::hypot(grf.x, grf.y) / grf.z);
+        }
+        self.stopped = sim.stopped();
+        HopSample { state: st, thrust, ground_reaction: grf, since_touchdown: sim.since_touchdown() }
+    }
+
     /// The run's end as an [`crate::sim::ExitStatus`]: a slip or a body contact is a
     /// divergence at its time.
     pub fn status(&self) -> crate::sim::ExitStatus {
@@ -362,15 +389,7 @@ pub fn run_hopping(
     max_hops: usize,
     mut sink: impl FnMut(&HopSample),
 ) -> HopOutcome {
-    let mut out = HopOutcome {
-        events: Vec::new(),
-        hops: 0,
-        min_body_height: Real::INFINITY,
-        max_friction_ratio: 0.0,
-        steps: 0,
-        plan_failures: Vec::new(),
-        stopped: false,
-    };
+    let mut out = HopOutcome::new();
     let n = (duration / sim.dt).round().max(0.0) as usize;
     for _ in 0..n {
         let s = *sim.state();
@@ -391,25 +410,13 @@ pub fn run_hopping(
                         out.plan_failures.push((*t, err.to_string()));
                     }
                 }
-                HopEvent::Liftoff { .. } => {
-                    out.hops += 1;
-                    ctrl.on_liftoff();
-                }
+                HopEvent::Liftoff { .. } => ctrl.on_liftoff(),
                 HopEvent::Slip { .. } | HopEvent::BodyContact { .. } => {}
             }
         }
-        out.events.extend(events);
-        out.steps += 1;
-        let grf = sim.leg_force();
-        let st = *sim.state();
-        out.min_body_height = out.min_body_height.min(st.pos.z);
-        if st.phase == Phase::Stance && grf.z > 0.0 {
-            out.max_friction_ratio = out.max_friction_ratio.max(libm::hypot(grf.x, grf.y) / grf.z);
-        }
-        let since_touchdown = sim.since_touchdown();
-        sink(&HopSample { state: st, thrust, ground_reaction: grf, since_touchdown });
-        if sim.stopped() {
-            out.stopped = true;
+        let sample = out.record(sim, thrust, events);
+        sink(&sample);
+        if out.stopped {
             break;
         }
         if out.hops >= max_hops {
@@ -434,6 +441,8 @@ pub enum LegTask {
         kp: Real,
         /// Velocity gain, 1/s.
         kd: Real,
+        /// The rotors' full thrust, N (the command is clipped to it).
+        max_thrust_n: Real,
         /// 2D (x–z plane) scenario: θ reported signed, y = 0.
         planar: bool,
     },
@@ -497,7 +506,7 @@ pub fn run_leg(setup: &LegSetup, mut sink: impl FnMut(&HopSample)) -> HopOutcome
             let mut ctrl = crate::control::hopping::HopController::new(setup.leg, params.clone());
             run_hopping(&mut sim, &mut ctrl, setup.duration, *hops, &mut log)
         }
-        LegTask::Stance { plan, foot, bias, kp, kd, .. } => {
+        LegTask::Stance { plan, foot, bias, kp, kd, max_thrust_n, .. } => {
             let r0 = plan.eval(0.0);
             // 0.1 µm above touchdown, so the first step lands.
             let mut sim = HopSim::new(
@@ -509,50 +518,32 @@ pub fn run_leg(setup: &LegSetup, mut sink: impl FnMut(&HopSample)) -> HopOutcome
                 r0.pos,
             );
             sim.aim_leg_at(Some(*foot));
-            let mut out = HopOutcome {
-                events: Vec::new(),
-                hops: 0,
-                min_body_height: Real::INFINITY,
-                max_friction_ratio: 0.0,
-                steps: 0,
-                plan_failures: Vec::new(),
-                stopped: false,
-            };
+            let mut out = HopOutcome::new();
             let n = (setup.duration / setup.dt).round().max(0.0) as usize;
             let mut t0: Option<Real> = None;
             for _ in 0..n {
                 let s = *sim.state();
                 let thrust = match (s.phase, t0) {
-                    (Phase::Stance, Some(t0)) => {
-                        let t = (s.t + 0.5 * setup.dt - t0).clamp(0.0, plan.duration());
-                        let o = plan.eval(t);
-                        let ff = crate::flat::spring_leg::stance_map(&setup.leg, &o, 0.0, false).thrust_force;
-                        let f = ff + ((o.pos - s.leg_vector()) * *kp + (o.vel - s.vel) * *kd) * setup.leg.mass;
-                        if f.z < 0.0 { Vec3::new(f.x, f.y, 0.0) } else { f }
-                    }
+                    (Phase::Stance, Some(t0)) => crate::control::hopping::stance_thrust(
+                        &setup.leg,
+                        plan,
+                        s.t + 0.5 * setup.dt - t0,
+                        &s,
+                        (*kp, *kd),
+                        *max_thrust_n,
+                    ),
                     _ => *bias,
                 };
                 let events = sim.step(&thrust);
                 for e in &events {
-                    match e {
-                        HopEvent::Touchdown { t, .. } => t0 = Some(*t),
-                        HopEvent::Liftoff { .. } => out.hops += 1,
-                        _ => {}
+                    if let HopEvent::Touchdown { t, .. } = e {
+                        t0 = Some(*t);
                     }
                 }
                 let liftoff = events.iter().any(|e| matches!(e, HopEvent::Liftoff { .. }));
-                out.events.extend(events);
-                out.steps += 1;
-                let grf = sim.leg_force();
-                let st = *sim.state();
-                out.min_body_height = out.min_body_height.min(st.pos.z);
-                if st.phase == Phase::Stance && grf.z > 0.0 {
-                    out.max_friction_ratio = out.max_friction_ratio.max(libm::hypot(grf.x, grf.y) / grf.z);
-                }
-                let since_touchdown = sim.since_touchdown();
-                log(&HopSample { state: st, thrust, ground_reaction: grf, since_touchdown });
-                if sim.stopped() {
-                    out.stopped = true;
+                let sample = out.record(&sim, thrust, events);
+                log(&sample);
+                if out.stopped {
                     break;
                 }
                 if liftoff {
