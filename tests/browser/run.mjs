@@ -242,6 +242,44 @@ await test('export_downloads_the_run_csv_and_open_uploads_a_scenario', async () 
   await context.close();
 });
 
+await test('a_hopping_preset_draws_and_a_foothold_drag_replans_the_hops', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const { page, problems } = await open(context, '?backend=webgl', '#preset=leg-hopping-path');
+  const s0 = await state(page);
+  check(s0.scenario === 'leg-hopping-path' && s0.status === 'completed', `${s0.scenario} ${s0.status}`);
+  check(s0.footholds.length === 8 && s0.screen.length === 8, 'footholds are not exposed');
+  const shot = await page.screenshot({ path: path.join(outDir, 'leg-hopping-path.png') });
+  const st = await pixelStats(page, shot, s0.viewport);
+  check(st.distinct > 40 && st.notBackground > 0.01, `viewport looks blank: ${JSON.stringify(st)}`);
+  const canvas = await page.locator('canvas#quadflat-canvas').boundingBox();
+  const i = 4;
+  const [sx, sy] = s0.screen[i];
+  const from = [canvas.x + sx, canvas.y + sy];
+  await page.mouse.move(from[0], from[1]);
+  await frames(page);
+  await page.mouse.down();
+  await frames(page);
+  for (let k = 1; k <= 4; k += 1) {
+    await page.mouse.move(from[0] + 5 * k, from[1] + 3 * k);
+    await frames(page);
+  }
+  await page.mouse.up();
+  await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s0.revision,
+    { timeout: 10_000 });
+  const s1 = await state(page);
+  const moved = Math.hypot(s1.footholds[i][0] - s0.footholds[i][0], s1.footholds[i][1] - s0.footholds[i][1]);
+  check(moved > 0.005, `foothold ${i} moved only ${moved} m`);
+  // The hops were redone: a foothold moved too far may make a stance unplannable or the
+  // foot slip — the run then says so; it must not be the old run.
+  check(s1.samples > 0 && s1.revision > s0.revision, 'the hops were not rerun');
+  measures.leg_foothold_moved_m = +moved.toFixed(3);
+  measures.leg_status_after_drag = s1.status;
+  measures.leg_drag_replan_ms = s1.last_replan_ms;
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
 await test('a_page_without_webgl2_or_webgpu_says_so', async () => {
   const browser = await browserFor('webgl');
   const context = await browser.newContext();

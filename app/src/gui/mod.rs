@@ -164,6 +164,8 @@ impl QuadflatApp {
             "viewport": self.viewport_rect(),
             "selected": self.selected,
             "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
+            "footholds": pg.footholds(),
+            "stance_failures": run.stance_failures.len(),
             "status": run.status.name(),
             "rmse_m": run.metrics.rmse_m,
             "samples": run.trace.t.len(),
@@ -198,14 +200,15 @@ impl QuadflatApp {
         self.gpu_ok
     }
 
-    /// Where each waypoint appears on screen at the last frame, in points (CSS pixels in
-    /// the browser), or `None` when it is behind the camera.
+    /// Where each waypoint (or, for hopping, each foothold) appears on screen at the last
+    /// frame, in points (CSS pixels in the browser), or `None` when it is behind the camera.
     pub fn waypoint_screen_positions(&self) -> Vec<Option<[f32; 2]>> {
-        let (Some((rect, cam)), Some(wps)) = (&self.view, self.playground.waypoints()) else { return Vec::new() };
+        let Some((rect, cam)) = &self.view else { return Vec::new() };
         let aspect = (rect.width() / rect.height().max(1.0)).max(0.01);
-        wps.iter()
+        self.handles()
+            .iter()
             .map(|w| {
-                cam.project(aspect, [w.p[0] as f32, w.p[1] as f32, w.p[2] as f32]).map(|n| {
+                cam.project(aspect, [w[0] as f32, w[1] as f32, w[2] as f32]).map(|n| {
                     [rect.left() + (n[0] + 1.0) * 0.5 * rect.width(), rect.top() + (1.0 - n[1]) * 0.5 * rect.height()]
                 })
             })
