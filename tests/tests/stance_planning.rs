@@ -13,7 +13,7 @@ fn leg() -> LegParams {
 }
 
 fn limits() -> ThrustLimits {
-    ThrustLimits { min_n: 0.0, max_n: 16.0, max_tilt: 35f64.to_radians() }
+    ThrustLimits { min_n: 0.0, max_n: 16.0, max_tilt: 35f64.to_radians(), friction: 0.8 }
 }
 
 /// A hop in place at 0.1 m/s forward with the rotors carrying half the weight throughout:
@@ -106,7 +106,7 @@ fn infeasible_stances_name_what_is_violated_and_when() {
     // The leg would have to get shorter than zero: a long, hard stance through the foot.
     let e = err(
         StanceRequest { v0: Vec3::new(0.0, 0.0, -8.0), duration: 0.5, ..req },
-        ThrustLimits { max_n: 1e6, max_tilt: 3.2, ..lim },
+        ThrustLimits { max_n: 1e6, max_tilt: 3.2, friction: 1e3, ..lim },
     );
     assert!(matches!(e, StanceError::LegLength { .. } | StanceError::BodyBelowGround { .. }), "{e}");
     assert!(e.to_string().contains("t = "), "{e}");
@@ -129,4 +129,8 @@ fn infeasible_stances_name_what_is_violated_and_when() {
         ThrustLimits { max_n: 1e6, max_tilt: 3.2, ..lim },
     );
     assert!(matches!(e, StanceError::LegLength { length, .. } if length > p.rest_length), "{e}");
+    // Slippery ground: the leg leans 1.2° at the ends, μ = 0.01 allows 0.57°.
+    let e = err(req, ThrustLimits { friction: 0.01, ..lim });
+    assert!(matches!(e, StanceError::FrictionCone { t, .. } if t == 0.0), "{e}");
+    assert!(e.to_string().contains("friction cone") && e.to_string().contains("slip"), "{e}");
 }

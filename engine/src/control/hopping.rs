@@ -41,7 +41,7 @@ pub struct HopControllerParams {
 impl HopControllerParams {
     /// The settings the presets start from: apex 0.6 m, the rotors carrying 60 % of the
     /// weight, stance feedback ω_n = 20 rad/s critically damped, up to 16 N of thrust
-    /// (2.7 × the reference hopper's weight) tilted up to 45°.
+    /// (2.7 × the reference hopper's weight) tilted up to 45°, on ground with μ = 0.8.
     pub fn reference(footholds: Vec<[Real; 2]>) -> Self {
         Self {
             footholds,
@@ -49,7 +49,7 @@ impl HopControllerParams {
             bias_fraction: 0.6,
             kp: 400.0,
             kd: 40.0,
-            limits: ThrustLimits { min_n: 0.0, max_n: 16.0, max_tilt: 45f64.to_radians() },
+            limits: ThrustLimits { min_n: 0.0, max_n: 16.0, max_tilt: 45f64.to_radians(), friction: 0.8 },
         }
     }
 }

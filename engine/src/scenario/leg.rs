@@ -73,9 +73,11 @@ pub enum LegTaskSpec {
     },
 }
 
-/// Thrust limits of four rotors with thrust coefficient `k_t` between `speed_min` and `speed_max`.
-pub fn thrust_limits(k_t: Real, speed_min: Real, speed_max: Real, max_tilt_deg: Real) -> ThrustLimits {
+/// Limits of a stance: four rotors with thrust coefficient `k_t` between `speed_min` and
+/// `speed_max`, the largest tilt, and the ground's friction coefficient.
+pub fn thrust_limits(k_t: Real, speed_min: Real, speed_max: Real, max_tilt_deg: Real, friction: Real) -> ThrustLimits {
     ThrustLimits {
+        friction,
         min_n: 4.0 * k_t * speed_min * speed_min,
         max_n: 4.0 * k_t * speed_max * speed_max,
         max_tilt: max_tilt_deg.to_radians(),

@@ -840,7 +840,7 @@ impl Scenario {
             return Err(invalid("sim.noise", "sensor noise is modelled for `rigid_drag` only; set every σ to 0"));
         }
         let r = &v.rotors;
-        let limits = leg::thrust_limits(r.thrust_coeff, r.speed_min, r.speed_max, spec.max_tilt_deg);
+        let limits = leg::thrust_limits(r.thrust_coeff, r.speed_min, r.speed_max, spec.max_tilt_deg, spec.friction);
         let (leg_params, task, stance) = leg::validate_leg(spec, v.mass, v.gravity, &limits, Vec3::from(position))?;
         let trajectory: Arc<dyn Trajectory> = match stance {
             Some((foot, plan)) => Arc::new(crate::traj::stance::StanceTrajectory { plan, foot }),

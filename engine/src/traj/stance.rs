@@ -7,7 +7,8 @@
 //! (Hermite data). The thrust it needs comes from the Cartesian stance map
 //! F = m (a + g e_z) + k (l − l0) r / l + c l̇ r / l; along the whole stance it must stay
 //! within the rotors' magnitude limits and the largest tilt, the leg must stay compressed
-//! (0 < l ≤ l0: a contact cannot pull) and the body above the ground. The first violation
+//! (0 < l ≤ l0: a contact cannot pull), inside the friction cone (the reaction of a massless
+//! leg is along it) and the body above the ground. The first violation
 //! is reported with what is violated and when.
 
 use super::bspline::BSpline;
@@ -26,6 +27,9 @@ pub struct ThrustLimits {
     /// Largest angle of the thrust from the vertical, rad (enforced where the thrust is at
     /// least [`TILT_FREE_FRACTION`] of `max_n`).
     pub max_tilt: Real,
+    /// Ground friction coefficient μ: the leg is massless, so the ground reaction is along
+    /// it, and the foot holds only while the leg stays within atan μ of the vertical.
+    pub friction: Real,
 }
 
 /// A stance to plan.
@@ -97,6 +101,18 @@ pub enum StanceError {
         t: Real,
         /// Height, m.
         z: Real,
+    },
+    /// The leg leans out of the friction cone: the foot would slip.
+    #[error(
+        "the leg leans {angle_deg:.2}° at t = {t:.4} s, outside the friction cone (atan μ = {max_deg:.2}°): the foot would slip"
+    )]
+    FrictionCone {
+        /// Time into the stance, s.
+        t: Real,
+        /// Leg angle from the vertical, degrees.
+        angle_deg: Real,
+        /// atan μ, degrees.
+        max_deg: Real,
     },
     /// The thrust needed is beyond the rotors.
     #[error("thrust {thrust_n:.3} N at t = {t:.4} s is outside the rotors' [{min_n}, {max_n}] N")]
@@ -240,6 +256,10 @@ fn check_sample(
     }
     if z <= 0.0 {
         return Err(StanceError::BodyBelowGround { t, z });
+    }
+    let cone = libm::atan(lim.friction);
+    if s.theta.abs() > cone {
+        return Err(StanceError::FrictionCone { t, angle_deg: s.theta.abs().to_degrees(), max_deg: cone.to_degrees() });
     }
     let f = s.thrust_force.norm();
     if f < lim.min_n || f > lim.max_n {
