@@ -30,15 +30,7 @@ fn hopping(c: &mut Criterion) {
     let (r0, v0) = (Vec3::new(-l0 * libm::sin(a), 0.0, l0 * libm::cos(a)), Vec3::new(0.1, 0.0, -1.4));
     let (r1, v1) = (Vec3::new(l0 * libm::sin(a), 0.0, l0 * libm::cos(a)), Vec3::new(0.1, 0.0, 1.4));
     let bias = Vec3::new(0.0, 0.0, 0.6 * leg.mass * leg.gravity);
-    let req = StanceRequest {
-        r0,
-        v0,
-        a0: leg.stance_accel(&r0, &v0, &bias),
-        r1,
-        v1,
-        a1: leg.stance_accel(&r1, &v1, &bias),
-        duration: 0.125,
-    };
+    let req = StanceRequest::with_end_thrust(&leg, [(r0, v0), (r1, v1)], &bias, 0.125);
     let limits = HopControllerParams::reference(Vec::new()).limits;
     if let Err(e) = plan_stance(&leg, &limits, &req) {
         eprintln!(

@@ -74,6 +74,19 @@ async function frames(page, n = 1) {
     { timeout: 30_000 });
 }
 
+/** A mouse drag from `from` in `steps` moves of (dx, dy) CSS pixels, one app frame apart. */
+async function drag(page, from, steps, dx, dy) {
+  await page.mouse.move(from[0], from[1]);
+  await frames(page);
+  await page.mouse.down();
+  await frames(page);
+  for (let k = 1; k <= steps; k += 1) {
+    await page.mouse.move(from[0] + dx * k, from[1] + dy * k);
+    await frames(page);
+  }
+  await page.mouse.up();
+}
+
 /** Opens the page, collects console problems, waits for frames; returns first-frame ms. */
 async function open(context, query, hash = '') {
   const page = await context.newPage();
@@ -149,15 +162,7 @@ for (const kind of ['webgl', 'webgpu']) {
     const i = 2;
     const [sx, sy] = s0.screen[i];
     const from = [canvas.x + sx, canvas.y + sy];
-    await page.mouse.move(from[0], from[1]);
-    await frames(page);
-    await page.mouse.down();
-    await frames(page);
-    for (let k = 1; k <= 5; k += 1) {
-      await page.mouse.move(from[0] + 16 * k, from[1] + 6 * k);
-      await frames(page);
-    }
-    await page.mouse.up();
+    await drag(page, from, 5, 16, 6);
     await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s0.revision,
       { timeout: 10_000 });
     const s1 = await state(page);
@@ -256,15 +261,7 @@ await test('a_hopping_preset_draws_and_a_foothold_drag_replans_the_hops', async 
   const i = 4;
   const [sx, sy] = s0.screen[i];
   const from = [canvas.x + sx, canvas.y + sy];
-  await page.mouse.move(from[0], from[1]);
-  await frames(page);
-  await page.mouse.down();
-  await frames(page);
-  for (let k = 1; k <= 4; k += 1) {
-    await page.mouse.move(from[0] + 5 * k, from[1] + 3 * k);
-    await frames(page);
-  }
-  await page.mouse.up();
+  await drag(page, from, 4, 5, 3);
   await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s0.revision,
     { timeout: 10_000 });
   const s1 = await state(page);

@@ -19,3 +19,21 @@ pub fn cli(args: &[&str]) -> (i32, String, String) {
     let code = quadflat::cli::run(argv, &mut out, &mut err);
     (code, String::from_utf8_lossy(&out).into_owned(), String::from_utf8_lossy(&err).into_owned())
 }
+
+/// A CSV file written by the CLI: its header and its rows as numbers.
+pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap_or_default().split(',').map(str::to_string).collect();
+    let data = lines
+        .map(|l| {
+            l.split(',').map(|x| x.parse().unwrap_or_else(|e| panic!("`{x}` in {}: {e}", path.display()))).collect()
+        })
+        .collect();
+    (header, data)
+}
+
+/// Index of column `name` in `header`.
+pub fn column(header: &[String], name: &str) -> usize {
+    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+}

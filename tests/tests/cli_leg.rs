@@ -1,20 +1,7 @@
 //! The scripting contract of the spring-leg presets: `reference` on a stance, `run` on
 //! hopping, determinism, and errors that name the field at fault.
 
-use quadflat_tests::{cli, scratch_dir};
-use std::path::Path;
-
-fn rows(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
-    let data = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect::<Vec<f64>>()).collect();
-    (header, data)
-}
-
-fn col(header: &[String], name: &str) -> usize {
-    header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
-}
+use quadflat_tests::{cli, column, read_csv, scratch_dir};
 
 #[test]
 fn stance_reference_has_the_columns_and_its_spherical_values_agree_with_its_force() {
@@ -23,7 +10,7 @@ fn stance_reference_has_the_columns_and_its_spherical_values_agree_with_its_forc
         let out = dir.join(format!("{preset}.csv"));
         let (code, _, err) = cli(&["reference", preset, "--dt", "0.001", "--out", out.to_str().unwrap()]);
         assert_eq!(code, 0, "{err}");
-        let (h, d) = rows(&out);
+        let (h, d) = read_csv(&out);
         for c in [
             "t",
             "x",
@@ -57,10 +44,10 @@ fn stance_reference_has_the_columns_and_its_spherical_values_agree_with_its_forc
             "wy",
             "wz",
         ] {
-            col(&h, c);
+            column(&h, c);
         }
         assert!(d.len() > 100, "{} rows", d.len());
-        let (y, phi, th) = (col(&h, "y"), col(&h, "phi"), col(&h, "theta"));
+        let (y, phi, th) = (column(&h, "y"), column(&h, "phi"), column(&h, "theta"));
         if planar {
             assert!(d.iter().all(|r| r[y] == 0.0 && r[phi] == 0.0));
             // θ signed: the leg swings from behind the foot to in front of it.
@@ -69,14 +56,14 @@ fn stance_reference_has_the_columns_and_its_spherical_values_agree_with_its_forc
             assert!(d.iter().any(|r| r[y] != 0.0) && d.iter().all(|r| r[th] >= 0.0));
         }
         // f = F · e_l with e_l = r / l, from the columns themselves.
-        let (x, z, l, f) = (col(&h, "x"), col(&h, "z"), col(&h, "l"), col(&h, "f"));
-        let (fx, fy, fz) = (col(&h, "fx"), col(&h, "fy"), col(&h, "fz"));
+        let (x, z, l, f) = (column(&h, "x"), column(&h, "z"), column(&h, "l"), column(&h, "f"));
+        let (fx, fy, fz) = (column(&h, "fx"), column(&h, "fy"), column(&h, "fz"));
         for r in &d {
             let along = (r[fx] * r[x] + r[fy] * r[y] + r[fz] * r[z]) / r[l];
             assert!((along - r[f]).abs() < 1e-9, "{preset}: f {} vs F·e_l {along}", r[f]);
         }
         // The vehicle's thrust axis is the thrust force's direction: z_B from the quaternion.
-        let (qw, qx, qy, qz) = (col(&h, "qw"), col(&h, "qx"), col(&h, "qy"), col(&h, "qz"));
+        let (qw, qx, qy, qz) = (column(&h, "qw"), column(&h, "qx"), column(&h, "qy"), column(&h, "qz"));
         for r in &d {
             let (w, a, b, c) = (r[qw], r[qx], r[qy], r[qz]);
             let zb = [2.0 * (a * c + w * b), 2.0 * (b * c - w * a), 1.0 - 2.0 * (a * a + b * b)];
@@ -105,12 +92,12 @@ fn hopping_run_writes_phases_foot_and_forces_and_is_deterministic() {
     assert_eq!(v["touchdowns"], 10);
     assert!(v["stance_plan_failures"].as_array().unwrap().is_empty());
     assert!(v["max_error_m"].as_f64().unwrap() < 1e-9, "foot placement error {}", v["max_error_m"]);
-    let (h, d) = rows(&a);
+    let (h, d) = read_csv(&a);
     for c in ["t", "px", "py", "pz", "foot_x", "foot_y", "foot_z", "phase", "grf_x", "grf_y", "grf_z", "fx", "fy", "fz"]
     {
-        col(&h, c);
+        column(&h, c);
     }
-    let (pz, phase, grf_z) = (col(&h, "pz"), col(&h, "phase"), col(&h, "grf_z"));
+    let (pz, phase, grf_z) = (column(&h, "pz"), column(&h, "phase"), column(&h, "grf_z"));
     assert!(d.iter().all(|r| r[pz] > 0.15), "the body came near the ground");
     assert!(d.iter().any(|r| r[phase] == 1.0) && d.iter().any(|r| r[phase] == 0.0));
     // Ground reaction only in stance, and pushing up.

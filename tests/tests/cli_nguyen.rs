@@ -3,16 +3,7 @@
 //! determinism with seeded turbulence, and errors that name the field at fault.
 
 use quadflat_engine::traj::bspline::BSpline;
-use quadflat_tests::{cli, scratch_dir};
-use std::path::Path;
-
-fn rows(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(str::to_string).collect();
-    let data = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect::<Vec<f64>>()).collect();
-    (header, data)
-}
+use quadflat_tests::{cli, read_csv, scratch_dir};
 
 #[test]
 fn plan_json_reproduces_the_waypoints() {
@@ -70,7 +61,7 @@ fn euler_reference_has_the_contract_columns() {
     let out = dir.join("ref.csv");
     let (code, _, err) = cli(&["reference", "nguyen-waypoints", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    let (h, data) = rows(&out);
+    let (h, data) = read_csv(&out);
     for c in [
         "t",
         "px",
@@ -121,7 +112,7 @@ fn euler_run_reports_strategy_and_proposition1() {
     assert_eq!(v["strategy"], "combined");
     assert!(v["iae_m_s"].as_f64().unwrap() < 0.1);
     assert_eq!(v["proposition1_violations"].as_array().unwrap().len(), 0);
-    let (h, data) = rows(&out);
+    let (h, data) = read_csv(&out);
     assert!(data.iter().all(|r| r.len() == h.len()));
     assert!(h.iter().any(|c| c == "wind_x") && h.iter().any(|c| c == "roll_ref"));
 

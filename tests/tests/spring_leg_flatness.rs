@@ -46,36 +46,36 @@ fn rk4<const N: usize>(x: [f64; N], t: f64, h: f64, f: impl Fn(f64, [f64; N]) ->
     std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
-#[test]
-fn the_seeds_spherical_equations_driven_by_the_map_reproduce_the_3d_stance() {
-    let (p, traj) = (leg(), stance_3d());
-    let s0 = stance_map(&p, &traj.eval(0.0, 0.0), 0.0, false);
+/// Integrates the seed's spherical equations (9a)–(9c) of `plant` over 0.25 s at 10 kHz, with
+/// the inputs f, τθ, τφ the map computes for `map` along `traj`, from the map's initial
+/// state. Returns (largest distance from the plan, distance at the end), m.
+fn spherical_round_trip(map: &LegParams, plant: &LegParams, traj: &Poly3) -> (f64, f64) {
+    let s0 = stance_map(map, &traj.eval(0.0, 0.0), 0.0, false);
     let mut x = [s0.l, s0.theta, s0.phi, s0.l_dot, s0.theta_dot, s0.phi_dot];
     let (h, n) = (1e-4, 2500);
-    let mut worst: f64 = 0.0;
+    let (mut worst, mut last): (f64, f64) = (0.0, 0.0);
     for k in 0..n {
         let t = k as f64 * h;
         x = rk4(x, t, h, |t, s| {
-            let m = stance_map(&p, &traj.eval(t, 0.0), 0.0, false);
-            let acc = p.spherical_accel([s[0], s[1], s[2]], [s[3], s[4], s[5]], m.f, m.tau_theta, m.tau_phi);
+            let m = stance_map(map, &traj.eval(t, 0.0), 0.0, false);
+            let acc = plant.spherical_accel([s[0], s[1], s[2]], [s[3], s[4], s[5]], m.f, m.tau_theta, m.tau_phi);
             [s[3], s[4], s[5], acc[0], acc[1], acc[2]]
         });
         let r = spherical_basis(x[1], x[2])[0] * x[0];
-        worst = worst.max((r - traj.eval(t + h, 0.0).pos).norm());
+        last = (r - traj.eval(t + h, 0.0).pos).norm();
+        worst = worst.max(last);
     }
+    (worst, last)
+}
+
+#[test]
+fn the_seeds_spherical_equations_driven_by_the_map_reproduce_the_3d_stance() {
+    let (p, traj) = (leg(), stance_3d());
+    let (worst, _) = spherical_round_trip(&p, &p, &traj);
     assert!(worst < 1e-6, "round trip drifts {worst} m");
     // The same inputs with a stiffer spring miss the plan: the check can fail.
     let stiff = LegParams { stiffness: 1.1 * p.stiffness, ..p };
-    let s0 = stance_map(&p, &traj.eval(0.0, 0.0), 0.0, false);
-    let mut x = [s0.l, s0.theta, s0.phi, s0.l_dot, s0.theta_dot, s0.phi_dot];
-    for k in 0..n {
-        x = rk4(x, k as f64 * h, h, |t, s| {
-            let m = stance_map(&p, &traj.eval(t, 0.0), 0.0, false);
-            let acc = stiff.spherical_accel([s[0], s[1], s[2]], [s[3], s[4], s[5]], m.f, m.tau_theta, m.tau_phi);
-            [s[3], s[4], s[5], acc[0], acc[1], acc[2]]
-        });
-    }
-    let miss = (spherical_basis(x[1], x[2])[0] * x[0] - traj.eval(n as f64 * h, 0.0).pos).norm();
+    let (_, miss) = spherical_round_trip(&p, &stiff, &traj);
     assert!(miss > 1e-3, "a 10 % stiffer spring still tracks ({miss} m)");
 }
 

@@ -30,8 +30,7 @@ fn request() -> StanceRequest {
     let a = (0.1 * duration / 2.0 / l0).asin();
     let (r0, v0) = (Vec3::new(-l0 * a.sin(), 0.0, l0 * a.cos()), Vec3::new(0.1, 0.0, -1.4));
     let (r1, v1) = (Vec3::new(l0 * a.sin(), 0.0, l0 * a.cos()), Vec3::new(0.1, 0.0, 1.4));
-    let with_bias = |r: Vec3, v: Vec3| p.stance_accel(&r, &v, &bias);
-    StanceRequest { r0, v0, a0: with_bias(r0, v0), r1, v1, a1: with_bias(r1, v1), duration }
+    StanceRequest::with_end_thrust(&p, [(r0, v0), (r1, v1)], &bias, duration)
 }
 
 #[test]

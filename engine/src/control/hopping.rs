@@ -65,14 +65,12 @@ pub struct HopController {
     plan: Option<(Real, StancePlan)>,
     /// The last stance that could not be planned, and why.
     pub last_plan_error: Option<(Real, StanceError)>,
-    /// Stances planned so far.
-    pub stances_planned: usize,
 }
 
 impl HopController {
     /// A controller for `leg` with `params`.
     pub fn new(leg: LegParams, params: HopControllerParams) -> Self {
-        Self { params, leg, target: 0, plan: None, last_plan_error: None, stances_planned: 0 }
+        Self { params, leg, target: 0, plan: None, last_plan_error: None }
     }
 
     /// The foothold `i` (the last one repeated), on the ground.
@@ -84,11 +82,6 @@ impl HopController {
     /// Index of the foothold the next or current stance uses.
     pub fn target_index(&self) -> usize {
         self.target
-    }
-
-    /// The stance plan being flown, with its start time.
-    pub fn plan(&self) -> Option<&(Real, StancePlan)> {
-        self.plan.as_ref()
     }
 
     fn bias(&self) -> Vec3 {
@@ -107,7 +100,6 @@ impl HopController {
         let r0 = s.leg_vector();
         let v0 = s.vel;
         let bias = self.bias();
-        let a0 = leg.stance_accel(&r0, &v0, &bias);
         let l0 = leg.rest_length;
         // Stance time of the undamped leg under the reduced gravity, for the mean speed.
         let w = libm::sqrt(leg.stiffness / leg.mass);
@@ -137,13 +129,9 @@ impl HopController {
             vh = Vec3::new(land.x - p_lo.x, land.y - p_lo.y, 0.0) / t_flight;
         }
         let v1 = Vec3::new(vh.x, vh.y, vz1);
-        let a1 = leg.stance_accel(&r1, &v1, &bias);
-        let req = StanceRequest { r0, v0, a0, r1, v1, a1, duration };
+        let req = StanceRequest::with_end_thrust(&leg, [(r0, v0), (r1, v1)], &bias, duration);
         match plan_stance(&leg, &self.params.limits, &req) {
-            Ok(p) => {
-                self.plan = Some((t, p));
-                self.stances_planned += 1;
-            }
+            Ok(p) => self.plan = Some((t, p)),
             Err(e) => {
                 self.plan = None;
                 self.last_plan_error = Some((t, e));

@@ -139,15 +139,7 @@ pub(super) fn validate_leg(
             }
             let (r0, v0) = (Vec3::from(touchdown.r), Vec3::from(touchdown.v));
             let (r1, v1) = (Vec3::from(liftoff.r), Vec3::from(liftoff.v));
-            let req = StanceRequest {
-                r0,
-                v0,
-                a0: leg.stance_accel(&r0, &v0, &bias),
-                r1,
-                v1,
-                a1: leg.stance_accel(&r1, &v1, &bias),
-                duration: *duration,
-            };
+            let req = StanceRequest::with_end_thrust(&leg, [(r0, v0), (r1, v1)], &bias, *duration);
             let plan = plan_stance(&leg, limits, &req).map_err(|e| invalid("leg.task", e.to_string()))?;
             let foot = Vec3::new(foot[0], foot[1], 0.0);
             let task = crate::sim::hopping::LegTask::Stance {

@@ -142,20 +142,9 @@ impl HopSim {
         self.stopped
     }
 
-    /// Commands the leg's direction for the flight phase (unit vector foot → body; ignored
-    /// in stance, where the foot is pinned).
-    pub fn set_leg_direction(&mut self, d: Vec3) {
-        if let Some(d) = d.try_normalize(1e-12)
-            && self.state.phase == Phase::Flight
-        {
-            self.leg_dir = d;
-            self.state.foot = self.state.pos - d * self.leg.rest_length;
-        }
-    }
-
     /// In flight, keeps the leg pointing from the ground point `foothold` to the body
     /// (within the step too, so the foot lands on it exactly, where |p − f| = l0); `None`
-    /// holds the direction of [`Self::set_leg_direction`].
+    /// holds the current direction.
     pub fn aim_leg_at(&mut self, foothold: Option<Vec3>) {
         self.aim = foothold;
         if let Some(f) = foothold

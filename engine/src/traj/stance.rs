@@ -51,6 +51,23 @@ pub struct StanceRequest {
     pub duration: Real,
 }
 
+impl StanceRequest {
+    /// A stance whose rotors give `thrust` (world, N) at touchdown and at liftoff: the end
+    /// accelerations are what the leg and that thrust give there.
+    pub fn with_end_thrust(leg: &LegParams, ends: [(Vec3, Vec3); 2], thrust: &Vec3, duration: Real) -> Self {
+        let [(r0, v0), (r1, v1)] = ends;
+        StanceRequest {
+            r0,
+            v0,
+            a0: leg.stance_accel(&r0, &v0, thrust),
+            r1,
+            v1,
+            a1: leg.stance_accel(&r1, &v1, thrust),
+            duration,
+        }
+    }
+}
+
 /// Why a stance cannot be planned or flown; each names what and where.
 #[derive(Clone, Debug, thiserror::Error, PartialEq)]
 pub enum StanceError {
