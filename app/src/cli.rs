@@ -4,7 +4,7 @@
 //! field or argument and what is wrong, exit non-zero and leave no output file.
 
 use crate::csv::{
-    EULER_RUN_COLUMNS, LEG_RUN_COLUMNS, RUN_COLUMNS, euler_run_row, leg_run_row, run_row, write_atomic,
+    EULER_RUN_COLUMNS, RUN_COLUMNS, euler_run_row, leg_run_columns, leg_run_row, run_row, write_atomic,
     write_euler_reference, write_header, write_leg_reference, write_reference,
 };
 use anyhow::{Context, bail};
@@ -216,11 +216,12 @@ fn fly_leg(leg: &quadflat_engine::sim::hopping::LegSetup, out: &mut Option<&mut 
     let mut stats = ErrorStats::default();
     let log_dt = leg.dt * leg.log_every as f64;
     let mut last_t = 0.0;
-    let outcome = stream(out, LEG_RUN_COLUMNS, |sink| {
+    let columns = leg_run_columns(leg.vehicle.is_some());
+    let outcome = stream(out, &columns, |sink| {
         run_leg(leg, |s| {
             last_t = s.state.t;
-            if let (LegTask::Stance { .. }, Some(tau)) = (&leg.task, s.since_touchdown) {
-                stats.push((s.state.pos - leg.trajectory.eval(tau).pos).norm(), log_dt);
+            if let (LegTask::Stance { .. }, Some(_)) = (&leg.task, s.since_touchdown) {
+                stats.push((s.state.pos - s.reference).norm(), log_dt);
             }
             sink(&|w| leg_run_row(w, s));
         })
@@ -241,10 +242,13 @@ fn fly_leg(leg: &quadflat_engine::sim::hopping::LegSetup, out: &mut Option<&mut 
         "touchdowns": touchdowns,
         "min_body_height_m": outcome.min_body_height,
         "max_friction_ratio": outcome.max_friction_ratio,
-        "stance_plan_failures": outcome.plan_failures.iter().map(|(t, e)| format!("t = {t:.4} s: {e}")).collect::<Vec<_>>(),
+        "max_stance_error_m": outcome.max_stance_error,
+        "body": if leg.vehicle.is_some() { "rigid" } else { "point_mass" },
+        "plan_failures": outcome.plan_failures.iter().map(|f| serde_json::json!({"t": f.t, "foothold": f.foothold, "why": f.why})).collect::<Vec<_>>(),
         "events": outcome.events,
     });
-    let warnings = outcome.plan_failures.iter().map(|(t, e)| format!("stance at {t:.4} s not planned: {e}")).collect();
+    let warnings =
+        outcome.plan_failures.iter().map(|f| format!("t = {:.4} s, foothold {}: {}", f.t, f.foothold, f.why)).collect();
     Ok(Flight {
         status: outcome.status(),
         steps: outcome.steps as u64,

@@ -540,34 +540,76 @@ pub fn write_leg_reference(
 /// Columns of `quadflat run` on a spring-leg scenario.
 pub const LEG_RUN_COLUMNS: &[&str] = &[
     "t", "px", "py", "pz", "vx", "vy", "vz", "foot_x", "foot_y", "foot_z", "phase", "grf_x", "grf_y", "grf_z", "fx",
-    "fy", "fz",
+    "fy", "fz", "px_ref", "py_ref", "pz_ref",
 ];
 
+/// Columns the full vehicle adds to [`LEG_RUN_COLUMNS`]: attitude, body rates, the
+/// attitude the cascade asked for, rotor speeds and commands, mixer saturation.
+pub const LEG_VEHICLE_COLUMNS: &[&str] = &[
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "wx",
+    "wy",
+    "wz",
+    "qw_des",
+    "qx_des",
+    "qy_des",
+    "qz_des",
+    "rotor_speed_0",
+    "rotor_speed_1",
+    "rotor_speed_2",
+    "rotor_speed_3",
+    "rotor_cmd_0",
+    "rotor_cmd_1",
+    "rotor_cmd_2",
+    "rotor_cmd_3",
+    "saturated",
+];
+
+/// The header of a spring-leg run: the vehicle's columns follow the common ones when the
+/// rigid vehicle flies.
+pub fn leg_run_columns(vehicle: bool) -> Vec<&'static str> {
+    let mut c = LEG_RUN_COLUMNS.to_vec();
+    if vehicle {
+        c.extend_from_slice(LEG_VEHICLE_COLUMNS);
+    }
+    c
+}
+
 /// One row of a spring-leg run: phase 0 in flight, 1 in stance; the ground reaction is the
-/// leg's force (zero in flight).
+/// leg's force (zero in flight); the vehicle's columns when the sample has them.
 pub fn leg_run_row(w: &mut dyn Write, s: &quadflat_engine::sim::hopping::HopSample) -> std::io::Result<()> {
     let st = &s.state;
     let phase = if st.phase == quadflat_engine::sim::hopping::Phase::Stance { 1.0 } else { 0.0 };
-    write_row(
-        w,
-        &[
-            st.t,
-            st.pos.x,
-            st.pos.y,
-            st.pos.z,
-            st.vel.x,
-            st.vel.y,
-            st.vel.z,
-            st.foot.x,
-            st.foot.y,
-            st.foot.z,
-            phase,
-            s.ground_reaction.x,
-            s.ground_reaction.y,
-            s.ground_reaction.z,
-            s.thrust.x,
-            s.thrust.y,
-            s.thrust.z,
-        ],
-    )
+    let mut row = vec![
+        st.t,
+        st.pos.x,
+        st.pos.y,
+        st.pos.z,
+        st.vel.x,
+        st.vel.y,
+        st.vel.z,
+        st.foot.x,
+        st.foot.y,
+        st.foot.z,
+        phase,
+        s.ground_reaction.x,
+        s.ground_reaction.y,
+        s.ground_reaction.z,
+        s.thrust.x,
+        s.thrust.y,
+        s.thrust.z,
+        s.reference.x,
+        s.reference.y,
+        s.reference.z,
+    ];
+    if let Some(v) = &s.vehicle {
+        let (q, qd) = (v.att.coords, v.att_des.coords);
+        row.extend_from_slice(&[q.w, q.x, q.y, q.z, v.rates.x, v.rates.y, v.rates.z, qd.w, qd.x, qd.y, qd.z]);
+        row.extend(v.rotor_speeds.iter().chain(v.rotor_cmd.iter()).copied());
+        row.push(if v.saturated { 1.0 } else { 0.0 });
+    }
+    write_row(w, &row)
 }

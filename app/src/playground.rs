@@ -95,8 +95,8 @@ fn q4(q: &quadflat_engine::math::Quat) -> [Real; 4] {
 /// Validates, plans and flies `scenario`.
 pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), String> {
     let setup = scenario.validate().map_err(|e| e.to_string())?;
-    let at_waypoints: Vec<[Real; 3]> = match &scenario.trajectory.path {
-        PathSpec::Waypoints { waypoints, .. } => {
+    let at_waypoints: Vec<[Real; 3]> = match scenario.trajectory.as_ref().map(|t| &t.path) {
+        Some(PathSpec::Waypoints { waypoints, .. }) => {
             waypoints.iter().map(|w| setup.trajectory().eval(w.t).pos.into()).collect()
         }
         _ => Vec::new(),
@@ -165,8 +165,9 @@ pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), S
     Ok((plan, RunOutcome { trace, metrics, status, rotor_limits, feasibility, stance_failures }))
 }
 
-/// Flies a spring-leg setup into `trace`: the attitude is the thrust force's direction
-/// (heading 0), all four rotors alike; error against the planned stance, or none when hopping.
+/// Flies a spring-leg setup into `trace`: the full vehicle's attitude, rates and rotors, or
+/// for the point mass the thrust force's direction (heading 0) with all four rotors alike;
+/// error against the planned stance, or none when hopping.
 fn leg_trace(
     l: &quadflat_engine::sim::hopping::LegSetup,
     trace: &mut Trace,
@@ -182,46 +183,41 @@ fn leg_trace(
     let out = run_leg(l, |s| {
         let st = &s.state;
         let stance = st.phase == Phase::Stance;
-        let (pos_ref, f_ref) = match (&l.task, s.since_touchdown) {
-            (LegTask::Stance { plan, foot, .. }, Some(tau)) => {
-                let o = plan.eval(tau);
-                (o.pos + foot, stance_map(&l.leg, &o, 0.0, false).thrust_force)
+        let (att, att_ref, rates, rotors) = match &s.vehicle {
+            Some(v) => (v.att, v.att_des, v.rates.into(), v.rotor_speeds.into()),
+            None => {
+                let f_ref = match (&l.task, s.since_touchdown) {
+                    (LegTask::Stance { plan, .. }, Some(tau)) => {
+                        stance_map(&l.leg, &plan.eval(tau), 0.0, false).thrust_force
+                    }
+                    _ => s.thrust,
+                };
+                (att_of(&s.thrust), att_of(&f_ref), [0.0; 3], [l.rotor_speed_for(s.thrust.norm()); 4])
             }
-            _ => (st.pos, s.thrust),
         };
-        let att = att_of(&s.thrust);
-        let att_ref = att_of(&f_ref);
-        let e = (st.pos - pos_ref).norm();
+        let e = (st.pos - s.reference).norm();
         if stance {
             stats.push(e, log_dt);
         }
         trace.t.push(st.t);
         trace.pos.push(st.pos.into());
-        trace.pos_ref.push(pos_ref.into());
+        trace.pos_ref.push(s.reference.into());
         trace.att.push(q4(&att));
         trace.att_ref.push(q4(&att_ref));
         trace.euler.push(euler_from_quat(&att).into());
         trace.euler_ref.push(euler_from_quat(&att_ref).into());
         trace.thrust_n.push(s.thrust.norm());
-        trace.rates.push([0.0; 3]);
+        trace.rates.push(rates);
         trace.torque.push([0.0; 3]);
-        trace.rotor_speeds.push([l.rotor_speed_for(s.thrust.norm()); 4]);
+        trace.rotor_speeds.push(rotors);
         trace.error_m.push(e);
         trace.wind.push([0.0; 3]);
         trace.foot.push(st.foot.into());
         trace.stance.push(stance);
         trace.ground_reaction.push(s.ground_reaction.into());
     });
-    let touchdowns: Vec<Real> = out
-        .events
-        .iter()
-        .filter_map(
-            |e| if let quadflat_engine::sim::hopping::HopEvent::Touchdown { t, .. } = e { Some(*t) } else { None },
-        )
-        .collect();
-    for (t, why) in &out.plan_failures {
-        let i = touchdowns.iter().position(|x| (x - t).abs() < 1e-12).unwrap_or(0);
-        failures.push((*t, i, why.clone()));
+    for f in &out.plan_failures {
+        failures.push((f.t, f.foothold, f.why.clone()));
     }
     (out.status(), stats.metrics())
 }
@@ -270,8 +266,8 @@ impl Playground {
 
     /// The waypoints of a waypoint path.
     pub fn waypoints(&self) -> Option<&[Waypoint]> {
-        match &self.scenario.trajectory.path {
-            PathSpec::Waypoints { waypoints, .. } => Some(waypoints),
+        match self.scenario.trajectory.as_ref().map(|t| &t.path) {
+            Some(PathSpec::Waypoints { waypoints, .. }) => Some(waypoints),
             _ => None,
         }
     }
@@ -313,7 +309,12 @@ impl Playground {
 
     fn edit_waypoints(&mut self, f: impl FnOnce(&mut Vec<Waypoint>) -> Result<(), String>) -> Result<(), String> {
         let mut c = self.scenario.clone();
-        let PathSpec::Waypoints { waypoints, .. } = &mut c.trajectory.path else {
+        let Some(tr) = &mut c.trajectory else {
+            let e = "this scenario has no trajectory of its own (the spring leg plans its own)".to_string();
+            self.message = Some(e.clone());
+            return Err(e);
+        };
+        let PathSpec::Waypoints { waypoints, .. } = &mut tr.path else {
             let e = "this scenario's path is not a waypoint plan".to_string();
             self.message = Some(e.clone());
             return Err(e);
@@ -330,7 +331,7 @@ impl Playground {
             if (c.sim.duration - a1).abs() < 1e-9 {
                 c.sim.duration = b1;
             }
-            if let YawSpec::Waypoints { waypoints: yaw } = &mut c.trajectory.yaw {
+            if let YawSpec::Waypoints { waypoints: yaw } = &mut tr.yaw {
                 for y in yaw.iter_mut() {
                     if (y.t - a0).abs() < 1e-9 {
                         y.t = b0;
@@ -352,6 +353,60 @@ impl Playground {
             }) => Some(footholds),
             _ => None,
         }
+    }
+
+    /// The two ends of a stance scenario's plan, world, m: the body at touchdown and at
+    /// liftoff (foot + r).
+    pub fn stance_ends(&self) -> Option<[[Real; 3]; 2]> {
+        match &self.scenario.leg {
+            Some(quadflat_engine::scenario::leg::LegSpec {
+                task: quadflat_engine::scenario::leg::LegTaskSpec::Stance { foot, touchdown, liftoff, .. },
+                ..
+            }) => {
+                let at = |r: &[Real; 3]| [foot[0] + r[0], foot[1] + r[1], r[2]];
+                Some([at(&touchdown.r), at(&liftoff.r)])
+            }
+            _ => None,
+        }
+    }
+
+    /// Moves the body at the touchdown (`end` 0) or liftoff (`end` 1) of a stance scenario
+    /// towards the world point `p`: the leg keeps its rest length there (|r| = l0, the body
+    /// above the foot; a planar stance stays in the x–z plane), the velocity is kept. The
+    /// stance is replanned and flown; one the planner refuses is not taken, and the message
+    /// says what it violates.
+    pub fn move_stance_end(&mut self, end: usize, p: [Real; 3]) -> Result<(), String> {
+        let mut c = self.scenario.clone();
+        let Some(quadflat_engine::scenario::leg::LegSpec {
+            rest_length,
+            task: quadflat_engine::scenario::leg::LegTaskSpec::Stance { planar, foot, touchdown, liftoff, .. },
+            ..
+        }) = &mut c.leg
+        else {
+            let e = "this scenario is not a single stance".to_string();
+            self.message = Some(e.clone());
+            return Err(e);
+        };
+        let state = match end {
+            0 => touchdown,
+            1 => liftoff,
+            _ => {
+                let e = format!("no stance end {end} (0 touchdown, 1 liftoff)");
+                self.message = Some(e.clone());
+                return Err(e);
+            }
+        };
+        let mut r =
+            Vec3::new(p[0] - foot[0], if *planar { 0.0 } else { p[1] - foot[1] }, p[2].max(1e-3 * *rest_length));
+        let n = r.norm();
+        if !n.is_finite() || n == 0.0 {
+            let e = format!("cannot put the stance's end at {p:?}");
+            self.message = Some(e.clone());
+            return Err(e);
+        }
+        r *= *rest_length / n;
+        state.r = r.into();
+        self.try_scenario(c)
     }
 
     /// Moves foothold `i` to `p` (a drag on the ground); the hops are replanned and rerun.

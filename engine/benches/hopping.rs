@@ -6,7 +6,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quadflat_engine::control::hopping::{HopController, HopControllerParams};
 use quadflat_engine::math::Vec3;
 use quadflat_engine::model::spring_leg::LegParams;
-use quadflat_engine::sim::hopping::{HopSim, run_hopping};
+use quadflat_engine::sim::hopping::{HopSim, ThrustPilot, run_hopping};
 use quadflat_engine::traj::stance::{StanceRequest, plan_stance};
 use std::hint::black_box;
 
@@ -15,7 +15,7 @@ fn hopping(c: &mut Criterion) {
     let fly = || {
         let mut sim = HopSim::new(leg, 0.8, 1e-4, Vec3::new(0.0, 0.0, 0.6), Vec3::zeros(), Vec3::z());
         let mut ctrl = HopController::new(leg, HopControllerParams::reference(vec![[0.0, 0.0]]));
-        run_hopping(&mut sim, &mut ctrl, 20.0, 10, |s| {
+        run_hopping(&mut sim, &mut ctrl, &mut ThrustPilot, 20.0, 10, |s| {
             black_box(s);
         })
     };
@@ -23,6 +23,26 @@ fn hopping(c: &mut Criterion) {
     let mut g = c.benchmark_group("hopping");
     g.throughput(Throughput::Elements(steps));
     g.bench_function("ten_hops_in_place_10khz", |b| b.iter(|| black_box(fly().hops)));
+    g.finish();
+
+    // The full vehicle: rigid body with rotors, the cascade at 1 kHz, body rates and mixer
+    // at 10 kHz (the `leg-hopping` preset).
+    let setup = match quadflat_engine::scenario::presets::leg_hopping().validate() {
+        Ok(quadflat_engine::scenario::Setup::Leg(setup)) => setup,
+        other => {
+            eprintln!("the leg-hopping preset does not give a leg setup: {:?}", other.err());
+            return;
+        }
+    };
+    let fly_vehicle = || {
+        quadflat_engine::sim::hopping::run_leg(&setup, |s| {
+            black_box(s);
+        })
+    };
+    let steps = fly_vehicle().steps as u64;
+    let mut g = c.benchmark_group("hopping");
+    g.throughput(Throughput::Elements(steps));
+    g.bench_function("vehicle_ten_hops_in_place_10khz", |b| b.iter(|| black_box(fly_vehicle().hops)));
     g.finish();
 
     let l0 = leg.rest_length;

@@ -53,7 +53,9 @@ fn replan_and_rerun(c: &mut Criterion) {
         b.iter(|| {
             k = k.wrapping_add(1);
             let mut s = base.clone();
-            if let quadflat_engine::scenario::PathSpec::Waypoints { waypoints, .. } = &mut s.trajectory.path {
+            if let Some(tr) = &mut s.trajectory
+                && let quadflat_engine::scenario::PathSpec::Waypoints { waypoints, .. } = &mut tr.path
+            {
                 waypoints[2].p[1] = 1.2 + 1e-3 * (k % 100) as f64;
             }
             let Ok(setup) = s.validate().and_then(|s| s.into_euler()) else { return 0 };

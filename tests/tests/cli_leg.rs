@@ -90,13 +90,42 @@ fn hopping_run_writes_phases_foot_and_forces_and_is_deterministic() {
     assert_eq!(v["status"], "completed");
     assert_eq!(v["hops"], 10);
     assert_eq!(v["touchdowns"], 10);
-    assert!(v["stance_plan_failures"].as_array().unwrap().is_empty());
+    assert_eq!(v["body"], "rigid");
+    assert!(v["plan_failures"].as_array().unwrap().is_empty());
     assert!(v["max_error_m"].as_f64().unwrap() < 1e-9, "foot placement error {}", v["max_error_m"]);
     let (h, d) = read_csv(&a);
-    for c in ["t", "px", "py", "pz", "foot_x", "foot_y", "foot_z", "phase", "grf_x", "grf_y", "grf_z", "fx", "fy", "fz"]
-    {
+    for c in [
+        "t", "px", "py", "pz", "foot_x", "foot_y", "foot_z", "phase", "grf_x", "grf_y", "grf_z", "fx", "fy", "fz",
+        "px_ref", "py_ref", "pz_ref",
+    ] {
         column(&h, c);
     }
+    // The full vehicle: its attitude, rates and rotors, the speeds within the rotors' range
+    // (200 to 2800 rad/s), the thrust force along the body z axis.
+    let q = ["qw", "qx", "qy", "qz"].map(|c| column(&h, c));
+    let w = ["rotor_speed_0", "rotor_speed_1", "rotor_speed_2", "rotor_speed_3"].map(|c| column(&h, c));
+    for c in ["wx", "wy", "wz", "qw_des", "rotor_cmd_0", "saturated"] {
+        column(&h, c);
+    }
+    let f = ["fx", "fy", "fz"].map(|c| column(&h, c));
+    for r in &d {
+        assert!(w.iter().all(|&i| r[i] >= 200.0 - 1e-6 && r[i] <= 2800.0 + 1e-6), "rotor speeds {r:?}");
+        let (qw, qx, qy, qz) = (r[q[0]], r[q[1]], r[q[2]], r[q[3]]);
+        let zb = [2.0 * (qx * qz + qw * qy), 2.0 * (qy * qz - qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy)];
+        let n = (r[f[0]].powi(2) + r[f[1]].powi(2) + r[f[2]].powi(2)).sqrt();
+        let along = (zb[0] * r[f[0]] + zb[1] * r[f[1]] + zb[2] * r[f[2]]) / n;
+        assert!((along - 1.0).abs() < 1e-9, "thrust off the body axis: {along}");
+    }
+    // The seed's point mass: the common columns only.
+    let pm = dir.join("pm.csv");
+    let (code, stdout, err) =
+        cli(&["run", "leg-hopping", "--set", "leg.body=point_mass", "--out", pm.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
+    assert_eq!((v["body"].as_str(), v["hops"].as_u64()), (Some("point_mass"), Some(10)));
+    let (hp, _) = read_csv(&pm);
+    assert_eq!(hp.len(), 20);
+    assert!(!hp.iter().any(|c| c == "qw"));
     let (pz, phase, grf_z) = (column(&h, "pz"), column(&h, "phase"), column(&h, "grf_z"));
     assert!(d.iter().all(|r| r[pz] > 0.15), "the body came near the ground");
     assert!(d.iter().any(|r| r[phase] == 1.0) && d.iter().any(|r| r[phase] == 0.0));
@@ -125,6 +154,9 @@ fn bad_leg_settings_name_the_field() {
         ("leg=null", "needs a `leg` section"),
         ("vehicle.drag.dx=0.3", "vehicle.drag"),
         ("leg.task.apex_height=0.2", "leg.task.apex_height"),
+        ("leg.task.start[2]=0.25", "leg.task.start"),
+        ("leg.body=\"wheel\"", "leg.body"),
+        ("leg.k_tilt=0", "leg.k_tilt"),
     ] {
         let (code, _, err) = cli(&["run", "leg-hopping", "--set", set, "--out", o]);
         assert_eq!(code, 1, "{set}: {err}");
@@ -138,6 +170,15 @@ fn bad_leg_settings_name_the_field() {
     let (code, _, err) = cli(&["run", "leg-stance-2d", "--set", "leg.task.touchdown.r[1]=0.01", "--out", o]);
     assert_eq!(code, 1);
     assert!(err.contains("planar"), "{err}");
+    // A trajectory section on the spring leg is refused (it plans its own).
+    let mut sc: serde_json::Value =
+        serde_json::from_str(&quadflat_engine::scenario::presets::leg_hopping().to_json()).unwrap();
+    sc["trajectory"] = serde_json::json!({"path": {"kind": "hover", "position": [0.0, 0.0, 1.0]}, "yaw": {"kind": "constant", "yaw": 0.0}});
+    let file = dir.join("with-trajectory.json");
+    std::fs::write(&file, sc.to_string()).unwrap();
+    let (code, _, err) = cli(&["run", file.to_str().unwrap(), "--out", o]);
+    assert_eq!(code, 1);
+    assert!(err.contains("trajectory") && err.contains("plans its own"), "{err}");
     // The leg section on another model is refused.
     let (code, _, err) = cli(&["run", "leg-hopping", "--set", "model=\"rigid_drag\"", "--out", o]);
     assert_eq!(code, 1);

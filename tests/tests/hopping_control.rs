@@ -4,13 +4,14 @@
 use quadflat_engine::control::hopping::{HopController, HopControllerParams};
 use quadflat_engine::math::Vec3;
 use quadflat_engine::model::spring_leg::LegParams;
-use quadflat_engine::sim::hopping::{HopEvent, HopSim, run_hopping};
+use quadflat_engine::sim::hopping::{HopEvent, HopSim, ThrustPilot, run_hopping};
 
 fn leg() -> LegParams {
     LegParams::reference_hopper()
 }
 
-/// The presets' settings: apex 0.6 m, 60 % of the weight on the rotors, up to 16 N at 45°.
+/// The reference settings: apex 0.6 m, 60 % of the weight on the rotors, up to 16 N at 45°,
+/// ballistic flights.
 fn params(footholds: Vec<[f64; 2]>) -> HopControllerParams {
     HopControllerParams::reference(footholds)
 }
@@ -28,7 +29,7 @@ fn ten_hops_in_place() {
     let mut ctrl = HopController::new(leg(), params(vec![[0.0, 0.0]]));
     let mut apexes = Vec::new();
     let mut last_vz = 0.0;
-    let out = run_hopping(&mut sim, &mut ctrl, 20.0, 10, |s| {
+    let out = run_hopping(&mut sim, &mut ctrl, &mut ThrustPilot, 20.0, 10, |s| {
         if last_vz > 0.0 && s.state.vel.z <= 0.0 {
             apexes.push(s.state.pos.z);
         }
@@ -55,7 +56,7 @@ fn hops_follow_footholds_in_3d() {
         vec![[0.0, 0.0], [0.0, 0.0], [0.2, 0.0], [0.4, 0.1], [0.55, 0.25], [0.65, 0.45], [0.65, 0.65], [0.55, 0.8]];
     let mut sim = HopSim::new(leg(), 0.8, 1e-4, Vec3::new(0.0, 0.0, 0.6), Vec3::zeros(), Vec3::z());
     let mut ctrl = HopController::new(leg(), params(footholds.clone()));
-    let out = run_hopping(&mut sim, &mut ctrl, 20.0, footholds.len(), |_| {});
+    let out = run_hopping(&mut sim, &mut ctrl, &mut ThrustPilot, 20.0, footholds.len(), |_| {});
     assert!(!out.stopped && out.plan_failures.is_empty(), "{:?} {:?}", out.plan_failures, out.events);
     assert_eq!(out.hops, footholds.len());
     let td = touchdowns(&out.events);

@@ -85,8 +85,8 @@ fn a_gain_change_changes_the_run_and_bad_values_are_refused() {
     pg.set("trajectory.path.cost", "\"snap\"").unwrap();
     assert!(pg.message().is_none());
     assert!(matches!(
-        pg.scenario().trajectory.path,
-        quadflat_engine::scenario::PathSpec::Waypoints { cost: PlanCost::Snap, .. }
+        pg.scenario().trajectory.as_ref().map(|t| &t.path),
+        Some(quadflat_engine::scenario::PathSpec::Waypoints { cost: PlanCost::Snap, .. })
     ));
 }
 
@@ -179,4 +179,48 @@ fn dragging_a_foothold_moves_the_hops_and_an_unreachable_one_is_reported() {
     assert!(pg.move_foothold(99, [0.0, 0.0]).unwrap_err().contains("no foothold 99"));
     let mut other = Playground::from_preset("nguyen-waypoints").unwrap();
     assert!(other.move_foothold(0, [0.0, 0.0]).unwrap_err().contains("no footholds"));
+}
+
+#[test]
+fn dragging_a_stance_end_replans_the_stance_and_a_refused_one_keeps_the_last() {
+    let mut pg = Playground::from_preset("leg-stance-3d").unwrap();
+    let [td, lo] = pg.stance_ends().unwrap();
+    let l0 = pg.scenario().leg.as_ref().unwrap().rest_length;
+    // Lean the liftoff further forward, asked off the sphere: it is put back on |r| = l0.
+    let p = [lo[0] + 0.02, lo[1] + 0.01, lo[2] + 0.1];
+    let rev = pg.revision();
+    pg.move_stance_end(1, p).unwrap();
+    assert!(pg.revision() > rev && pg.message().is_none());
+    let [td2, lo2] = pg.stance_ends().unwrap();
+    assert_eq!(td2, td);
+    let r = [lo2[0], lo2[1], lo2[2]];
+    assert!(((r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt() - l0).abs() < 1e-12, "{r:?}");
+    // Along the same direction from the foot (at the origin) as asked.
+    let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+    assert!((0..3).all(|i| (r[i] - p[i] * l0 / n).abs() < 1e-12));
+    assert_eq!(pg.run().status.name(), "completed");
+    // The seed's point mass leaves the ground at the new liftoff point (the rigid vehicle,
+    // short of attitude authority at the stance's low thrust, misses this leaning stance
+    // by about 5 cm: README).
+    pg.set("leg.body", "\"point_mass\"").unwrap();
+    let tr = &pg.run().trace;
+    let last = tr.stance.iter().rposition(|&s| s).unwrap();
+    let q = tr.pos[last];
+    assert!((0..3).all(|i| (q[i] - r[i]).abs() < 2e-3), "left from {q:?}, planned {r:?}");
+    let [td2, lo2] = pg.stance_ends().unwrap();
+    // A touchdown far outside the friction cone is refused with what it violates; the
+    // stance stays as it was.
+    let rev = pg.revision();
+    let e = pg.move_stance_end(0, [-0.29, 0.0, 0.05]).unwrap_err();
+    assert!(e.contains("friction cone") || e.contains("tilt") || e.contains("leg"), "{e}");
+    assert_eq!((pg.revision(), pg.stance_ends().unwrap()), (rev, [td2, lo2]));
+    assert!(pg.message().is_some());
+    // The planar stance stays in its plane; no third end; not on a hopping scenario.
+    let mut flat = Playground::from_preset("leg-stance-2d").unwrap();
+    flat.move_stance_end(1, [0.01, 0.3, 0.3]).unwrap();
+    assert_eq!(flat.stance_ends().unwrap()[1][1], 0.0);
+    assert!(flat.move_stance_end(2, [0.0, 0.0, 0.3]).unwrap_err().contains("no stance end 2"));
+    let mut hop = Playground::from_preset("leg-hopping").unwrap();
+    assert!(hop.stance_ends().is_none());
+    assert!(hop.move_stance_end(0, [0.0, 0.0, 0.3]).unwrap_err().contains("not a single stance"));
 }

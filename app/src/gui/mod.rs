@@ -398,7 +398,7 @@ impl QuadflatApp {
             for (t, i, why) in &run.stance_failures {
                 ui.colored_label(
                     Color32::from_rgb(255, 110, 90),
-                    format!("stance {i} at {t:.3} s not planned (flown on the bias thrust): {why}"),
+                    format!("foothold {i} at {t:.3} s: {why}"),
                 );
             }
             self.files_ui(ui);
@@ -456,6 +456,25 @@ impl QuadflatApp {
                 }
                 ModelKind::SpringLeg => {
                     let Some(leg) = &sc.leg else { return };
+                    let body = if leg.body == quadflat_engine::scenario::leg::LegBody::Rigid { "rigid" } else { "point_mass" };
+                    egui::ComboBox::from_label("body").selected_text(body).show_ui(ui, |ui| {
+                        for (b, tip) in [
+                            ("rigid", "The full quadrotor: attitude, body rates and rotors, flown by the Faessler cascade with the leg-aware feed-forward"),
+                            ("point_mass", "Seed 000's model: a point mass whose input is the thrust force itself"),
+                        ] {
+                            if ui.selectable_label(body == b, b).on_hover_text(tip).clicked() {
+                                edits.push(("leg.body".into(), format!("\"{b}\"")));
+                            }
+                        }
+                    });
+                    let mut steer = leg.steer_flight;
+                    if ui
+                        .checkbox(&mut steer, "steer in flight")
+                        .on_hover_text("On: each stance leaves straight up and the flight travels to above the next foothold. Off: ballistic flights on the bias thrust; the stance gives the horizontal momentum (Raibert's neutral point, mirrored)")
+                        .changed()
+                    {
+                        edits.push(("leg.steer_flight".into(), steer.to_string()));
+                    }
                     slider(ui, &mut edits, "leg.stiffness", leg.stiffness, 50.0..=3000.0, "k (N/m)", "Leg spring stiffness k, seed 000 eqs. (1a), (9a)");
                     slider(ui, &mut edits, "leg.rest_length", leg.rest_length, 0.1..=0.6, "l0 (m)", "Leg rest length l0, seed 000 eqs. (1a), (9a)");
                     slider(ui, &mut edits, "leg.damping", leg.damping, 0.0..=10.0, "c (N·s/m)", "Viscous damping along the leg (not in the seed; 0 is its lossless leg)");
@@ -463,7 +482,8 @@ impl QuadflatApp {
                     slider(ui, &mut edits, "leg.kp", leg.kp, 10.0..=2000.0, "K_p (1/s²)", "Stance feedback position gain, added to the flatness feed-forward F = m(a + g e_z) + k(l − l0) r/l");
                     slider(ui, &mut edits, "leg.kd", leg.kd, 1.0..=200.0, "K_d (1/s)", "Stance feedback velocity gain");
                     slider(ui, &mut edits, "leg.friction", leg.friction, 0.05..=2.0, "μ", "Ground friction coefficient: a slip (|F_t| > μ F_n) stops the run");
-                    slider(ui, &mut edits, "leg.max_tilt_deg", leg.max_tilt_deg, 5.0..=80.0, "max tilt (°)", "Largest thrust tilt the stance planner accepts");
+                    slider(ui, &mut edits, "leg.max_tilt_deg", leg.max_tilt_deg, 5.0..=80.0, "max tilt (°)", "Largest thrust tilt the stance and flight plans accept, and the vehicle's cascade commands");
+                    slider(ui, &mut edits, "leg.k_tilt", leg.k_tilt, 1.0..=80.0, "stance k_tilt (1/s)", "The rigid vehicle's attitude gain in stance (controller.k_tilt in flight)");
                 }
                 ModelKind::EulerQuad => {
                     let cur = serde_json::to_value(sc.controller.strategy)
@@ -1021,13 +1041,16 @@ impl QuadflatApp {
         }
     }
 
-    /// What can be picked and dragged in the viewport: the waypoints of a planned path, or
-    /// the footholds (on the ground) of a hopping scenario.
+    /// What can be picked and dragged in the viewport: the waypoints of a planned path, the
+    /// footholds (on the ground) of a hopping scenario, or the body at a stance's touchdown
+    /// and liftoff.
     fn handles(&self) -> Vec<[f64; 3]> {
         if let Some(w) = self.playground.waypoints() {
             w.iter().map(|w| w.p).collect()
         } else if let Some(f) = self.playground.footholds() {
             f.iter().map(|f| [f[0], f[1], 0.0]).collect()
+        } else if let Some(ends) = self.playground.stance_ends() {
+            ends.to_vec()
         } else {
             Vec::new()
         }
@@ -1045,6 +1068,29 @@ impl QuadflatApp {
                     let p = [f64::from(q.x), f64::from(q.y)];
                     if p != f {
                         let _ = self.playground.move_foothold(i, p);
+                    }
+                }
+            }
+            return;
+        }
+        if let Some(ends) = self.playground.stance_ends()
+            && let Some(&end) = ends.get(i)
+        {
+            // The leg keeps its rest length: the body moves on the sphere |p − foot| = l0,
+            // where the ray meets it (or nearest the ray when it misses).
+            let foot = self.playground.run().trace.foot.first().copied().unwrap_or([end[0], end[1], 0.0]);
+            let l0 = self.playground.scenario().leg.as_ref().map_or(0.3, |l| l.rest_length) as f32;
+            if let Some((o, d)) = self.camera.ray(aspect, ndc) {
+                let c = Vector3::new(foot[0] as f32, foot[1] as f32, 0.0);
+                let oc = o - c;
+                let b = oc.dot(&d);
+                let disc = b * b - (oc.norm_squared() - l0 * l0);
+                let s = if disc >= 0.0 { -b - disc.sqrt() } else { -b };
+                if s > 0.0 {
+                    let q = o + d * s;
+                    let p = [f64::from(q.x), f64::from(q.y), f64::from(q.z)];
+                    if (p[0] - end[0]).abs() + (p[1] - end[1]).abs() + (p[2] - end[2]).abs() > 1e-6 {
+                        let _ = self.playground.move_stance_end(i, p);
                     }
                 }
             }
@@ -1111,7 +1157,7 @@ impl QuadflatApp {
             let failed: Vec<usize> = run.stance_failures.iter().map(|(_, i, _)| *i).collect();
             for (i, fh) in footholds.iter().enumerate() {
                 let c = Vector3::new(fh[0] as f32, fh[1] as f32, 0.002);
-                // The stance on foothold i is touchdown i (the last foothold repeats).
+                // Failures name their foothold (the last one repeats).
                 let bad = failed.iter().any(|&k| k.min(footholds.len() - 1) == i);
                 let color = if bad {
                     C_BAD
@@ -1422,6 +1468,29 @@ mod tests {
         let s = (p[2] - o.z) / d.z;
         let q = o + d * s;
         assert!((q - Vector3::from(p)).norm() < 1e-3, "{q:?}");
+    }
+
+    #[test]
+    fn a_stance_end_drags_on_the_sphere_of_the_rest_length() {
+        let mut app = QuadflatApp::with_preset("leg-stance-3d").unwrap();
+        assert_eq!(app.handles().len(), 2);
+        let l0 = 0.3f64;
+        let lo = app.playground.stance_ends().unwrap()[1];
+        // A point on the sphere a little further along, and where it is on screen.
+        let mut p = [lo[0] + 0.01, lo[1] + 0.005, lo[2]];
+        let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        p.iter_mut().for_each(|x| *x *= l0 / n);
+        let ndc = app.camera.project(1.6, [p[0] as f32, p[1] as f32, p[2] as f32]).unwrap();
+        app.drag_waypoint(1, ndc, 1.6, false, 0.0);
+        let got = app.playground.stance_ends().unwrap()[1];
+        let r = (got[0] * got[0] + got[1] * got[1] + got[2] * got[2]).sqrt();
+        assert!((r - l0).abs() < 1e-9, "|r| = {r}");
+        let back = app.camera.project(1.6, [got[0] as f32, got[1] as f32, got[2] as f32]).unwrap();
+        assert!((back[0] - ndc[0]).abs() < 1e-3 && (back[1] - ndc[1]).abs() < 1e-3, "{back:?} vs {ndc:?}");
+        assert_ne!(got, lo);
+        // Hopping: the footholds are the handles.
+        let hop = QuadflatApp::with_preset("leg-hopping-path").unwrap();
+        assert_eq!(hop.handles().len(), 8);
     }
 
     #[test]

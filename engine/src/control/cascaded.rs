@@ -65,12 +65,22 @@ pub struct CascadedController {
     /// The controller's model: inertia, gravity and — when drag compensation is on — the
     /// drag coefficients and k_h; with it off they are zero.
     pub model: RigidDragParams,
+    /// Largest tilt of the desired thrust from the vertical, rad: a desired acceleration
+    /// outside that cone (or pointing down) keeps its vertical part and has its horizontal
+    /// part shortened. π (the default, as in the paper) leaves it alone.
+    pub max_tilt: Real,
 }
 
 impl CascadedController {
     /// Builds a controller with `gains` and model `model`.
     pub fn new(gains: CascadedGains, model: RigidDragParams) -> Self {
-        Self { gains, model }
+        Self { gains, model, max_tilt: core::f64::consts::PI }
+    }
+
+    /// The same controller with the desired thrust kept within `max_tilt` (rad) of the
+    /// vertical.
+    pub fn with_max_tilt(self, max_tilt: Real) -> Self {
+        Self { max_tilt, ..self }
     }
 
     /// The high-level loop: position, thrust and attitude control for the estimated state
@@ -86,7 +96,17 @@ impl CascadedController {
         // a_rd = −R_ref D R_refᵀ v_ref
         let a_rd = -self.model.drag_accel(&reference.rot, &r.vel);
         // (31)
-        let acc_des = a_fb + r.acc - a_rd + Vec3::new(0.0, 0.0, self.model.gravity);
+        let mut acc_des = a_fb + r.acc - a_rd + Vec3::new(0.0, 0.0, self.model.gravity);
+        if self.max_tilt < core::f64::consts::FRAC_PI_2 {
+            // Never ask to fly upside down; at most max_tilt from the vertical.
+            acc_des.z = acc_des.z.max(1e-3 * self.model.gravity);
+            let h = libm::hypot(acc_des.x, acc_des.y);
+            let h_max = acc_des.z * libm::tan(self.max_tilt);
+            if h > h_max {
+                acc_des.x *= h_max / h;
+                acc_des.y *= h_max / h;
+            }
+        }
 
         // (33)–(35)
         let (sy, cy) = libm::sincos(r.yaw);

@@ -12,14 +12,25 @@
 //!   point, with the velocity whose ballistic flight under g' reaches the apex height and
 //!   brings the body over the foothold after next. It is flown with the flatness
 //!   feed-forward F = m (a + g e_z) + k (l − l0) r / l + c l̇ r / l plus PD feedback on r.
-//!   A stance that cannot be planned within the rotors' limits is reported and flown on the
-//!   bias thrust alone.
+//!   A stance that asks more than the rotors give (thrust or tilt) is reported and flown
+//!   clipped; one that cannot be flown at all (outside the friction cone, a leg that would
+//!   stretch) is reported and flown on the bias thrust alone.
+//!
+//! The same decisions drive the full rigid vehicle: [`HopController::reference`] gives the
+//! flat outputs the Faessler cascade tracks — the ballistic flight under g' from the last
+//! liftoff, and in stance the plan with the leg force moved to the left
+//! ([`crate::flat::spring_leg::leg_compensated`]), so the cascade's feed-forward is the
+//! vehicle map's attitude, thrust and body rates.
 
-use crate::flat::spring_leg::stance_map;
+use crate::flat::FlatOutput;
+use crate::flat::spring_leg::{leg_compensated, stance_map};
 use crate::math::{Real, Vec3};
 use crate::model::spring_leg::LegParams;
 use crate::sim::hopping::{HopState, Phase};
-use crate::traj::stance::{StanceError, StancePlan, StanceRequest, ThrustLimits, plan_stance};
+use crate::traj::stance::{StancePlan, StanceRequest, ThrustLimits, plan_stance, plan_stance_unchecked};
+
+/// Fraction of a steered flight in which the body travels to above its next foothold.
+const STEER_FRACTION: Real = 0.85;
 
 /// Settings of the hopping controller.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +47,15 @@ pub struct HopControllerParams {
     pub kd: Real,
     /// What the rotors can give.
     pub limits: ThrustLimits,
+    /// Steer in flight: each stance leaves straight up and the flight carries the body to
+    /// above the next foothold (a degree-7 travel in x, y, at rest for the last 15 % of the
+    /// flight; ballistic in z), tracked with the flight gains. Off, the flight is ballistic on the bias thrust and the stance gives the
+    /// horizontal momentum (Raibert's neutral point, mirrored).
+    pub steer_flight: bool,
+    /// Flight feedback of the point mass: position gains (x, y, z), 1/s².
+    pub flight_kp: Vec3,
+    /// Flight feedback of the point mass: velocity gains (x, y, z), 1/s.
+    pub flight_kd: Vec3,
 }
 
 impl HopControllerParams {
@@ -50,6 +70,9 @@ impl HopControllerParams {
             kp: 400.0,
             kd: 40.0,
             limits: ThrustLimits { min_n: 0.0, max_n: 16.0, max_tilt: 45f64.to_radians(), friction: 0.8 },
+            steer_flight: false,
+            flight_kp: Vec3::new(10.0, 10.0, 15.0),
+            flight_kd: Vec3::new(4.0, 4.0, 6.0),
         }
     }
 }
@@ -63,14 +86,92 @@ pub struct HopController {
     /// Index of the foothold the next (or current) stance uses.
     target: usize,
     plan: Option<(Real, StancePlan)>,
-    /// The last stance that could not be planned, and why.
-    pub last_plan_error: Option<(Real, StanceError)>,
+    /// The flight in progress.
+    flight: Option<Flight>,
+    /// Replan at every touchdown (off for a single stance given in advance).
+    replan: bool,
+    /// Every stance or flight that could not be planned as asked, in order.
+    pub failures: Vec<PlanFailure>,
+}
+
+/// A stance or a flight the controller could not plan as asked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanFailure {
+    /// When: the touchdown (stance) or the liftoff (flight), s.
+    pub t: Real,
+    /// The foothold it was for.
+    pub foothold: usize,
+    /// What was violated, and what is flown instead.
+    pub why: String,
 }
 
 impl HopController {
     /// A controller for `leg` with `params`.
     pub fn new(leg: LegParams, params: HopControllerParams) -> Self {
-        Self { params, leg, target: 0, plan: None, last_plan_error: None }
+        Self { params, leg, target: 0, plan: None, flight: None, replan: true, failures: Vec::new() }
+    }
+
+    /// A controller that flies the one stance `plan`, whose touchdown is at time `t0`, and
+    /// plans no other.
+    pub fn for_stance(leg: LegParams, params: HopControllerParams, t0: Real, plan: StancePlan) -> Self {
+        Self { plan: Some((t0, plan)), replan: false, ..Self::new(leg, params) }
+    }
+
+    /// The stance being flown, with its touchdown time.
+    pub fn stance_plan(&self) -> Option<(Real, &StancePlan)> {
+        self.plan.as_ref().map(|(t, p)| (*t, p))
+    }
+
+    /// A flight starts from `s` (the start of a run, or a liftoff).
+    pub fn begin_flight(&mut self, s: &HopState) {
+        self.flight = Some(self.flight_from(s.t, s.pos, s.vel, self.target));
+    }
+
+    /// The flight from `p0`, `v0` at `t0` towards foothold `target`. A travel the rotors
+    /// cannot fly (tilt or thrust beyond the limits) is shortened to what they can, and
+    /// reported.
+    fn flight_from(&mut self, t0: Real, p0: Vec3, v0: Vec3, target: usize) -> Flight {
+        let g1 = self.g_flight();
+        let mut flight = Flight { t0, p0, v0, g: g1, to: None };
+        if !self.params.steer_flight {
+            return flight;
+        }
+        // Down to the height of a vertical leg's touchdown, from the apex of this flight;
+        // arrive early, level and at rest over the foothold before touchdown.
+        let l0 = self.leg.rest_length;
+        let apex = p0.z + 0.5 * v0.z.max(0.0) * v0.z.max(0.0) / g1;
+        let duration = (STEER_FRACTION * (v0.z.max(0.0) / g1 + libm::sqrt(2.0 * (apex - l0).max(0.0) / g1))).max(1e-3);
+        // The rotors hold the bias vertically; the horizontal acceleration tilts them.
+        let lim = &self.params.limits;
+        let up = self.leg.gravity - g1;
+        let by_force = (lim.max_n / self.leg.mass).powi(2) - up * up;
+        let a_max = (up * libm::tan(lim.max_tilt)).min(libm::sqrt(by_force.max(0.0)));
+        let goal = self.foothold(target);
+        let start = Vec3::new(p0.x, p0.y, 0.0);
+        let toward = |k: Real| Some((start + (goal - start) * k, duration));
+        flight.to = toward(1.0);
+        let need = flight.peak_horizontal_accel();
+        if need > a_max {
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                flight.to = toward(mid);
+                if flight.peak_horizontal_accel() <= a_max { lo = mid } else { hi = mid }
+            }
+            flight.to = toward(lo);
+            self.failures.push(PlanFailure {
+                t: t0,
+                foothold: target,
+                why: format!(
+                    "flight: reaching the foothold needs {need:.2} m/s² sideways, a thrust tilt of {:.2}° (largest {:.2}°, {:.1} N); flown {:.0} % of the way",
+                    libm::atan2(need, up).to_degrees(),
+                    lim.max_tilt.to_degrees(),
+                    lim.max_n,
+                    100.0 * lo
+                ),
+            });
+        }
+        flight
     }
 
     /// The foothold `i` (the last one repeated), on the ground.
@@ -95,6 +196,9 @@ impl HopController {
 
     /// Called at touchdown: plans the stance. `t` is the touchdown time.
     pub fn on_touchdown(&mut self, t: Real, s: &HopState) {
+        if !self.replan {
+            return;
+        }
         let leg = self.leg;
         let g1 = self.g_flight();
         let r0 = s.leg_vector();
@@ -128,21 +232,66 @@ impl HopController {
             let land = next - off;
             vh = Vec3::new(land.x - p_lo.x, land.y - p_lo.y, 0.0) / t_flight;
         }
+        if self.params.steer_flight {
+            // Straight up: the flight does the travelling.
+            r1 = Vec3::new(0.0, 0.0, l0);
+            vz1 = libm::sqrt(2.0 * g1 * (self.params.apex_height - l0).max(1e-3));
+            let alpha = libm::atan2(0.5 * (speed_in + vz1) / w, leg.mass * g1 / leg.stiffness);
+            duration = (2.0 * core::f64::consts::PI - 2.0 * alpha) / w;
+            vh = Vec3::zeros();
+        }
         let v1 = Vec3::new(vh.x, vh.y, vz1);
         let req = StanceRequest::with_end_thrust(&leg, [(r0, v0), (r1, v1)], &bias, duration);
         match plan_stance(&leg, &self.params.limits, &req) {
             Ok(p) => self.plan = Some((t, p)),
             Err(e) => {
-                self.plan = None;
-                self.last_plan_error = Some((t, e));
+                // Beyond the rotors only: fly it clipped. Impossible otherwise: the bias alone.
+                self.plan = if e.is_rotor_limit() {
+                    plan_stance_unchecked(&leg, &self.params.limits, &req).ok().map(|p| (t, p))
+                } else {
+                    None
+                };
+                let instead = if self.plan.is_some() { "flown clipped" } else { "flown on the bias thrust" };
+                self.failures.push(PlanFailure { t, foothold: self.target, why: format!("stance: {e}; {instead}") });
             }
         }
     }
 
-    /// Called at liftoff: the next stance uses the next foothold.
-    pub fn on_liftoff(&mut self) {
+    /// Called at liftoff, in state `s`: the next stance uses the next foothold.
+    pub fn on_liftoff(&mut self, s: &HopState) {
+        // The flight is planned from the state at liftoff, as it is.
         self.plan = None;
+        self.flight = Some(self.flight_from(s.t, s.pos, s.vel, self.target + 1));
         self.target += 1;
+    }
+
+    /// The flat outputs (world) the full vehicle tracks in state `s`: in stance the plan,
+    /// with the leg's force moved to the left so that the rigid-body map gives the vehicle's
+    /// thrust, attitude and rates; in flight the ballistic path under the reduced gravity
+    /// g' from the liftoff (when steering, with the travel to above the next foothold). A stance without a plan is flown on the bias thrust:
+    /// the reference is then the state itself, accelerating as the bias alone would.
+    pub fn reference(&self, s: &HopState) -> FlatOutput {
+        match (s.phase, &self.plan, &self.flight) {
+            (Phase::Stance, Some((t0, plan)), _) => {
+                leg_compensated(&self.leg, s.foot, &plan.eval((s.t - t0).clamp(0.0, plan.duration())))
+            }
+            (Phase::Flight, _, Some(f)) => f.eval(s.t),
+            _ => FlatOutput {
+                pos: s.pos,
+                vel: s.vel,
+                acc: Vec3::new(0.0, 0.0, -self.g_flight()),
+                ..FlatOutput::default()
+            },
+        }
+    }
+
+    /// Where [`Self::reference`] puts the body, m, without the leg force's derivatives.
+    pub fn reference_position(&self, s: &HopState) -> Vec3 {
+        match (s.phase, &self.plan, &self.flight) {
+            (Phase::Stance, Some((t0, plan)), _) => s.foot + plan.position((s.t - t0).clamp(0.0, plan.duration())),
+            (Phase::Flight, _, Some(f)) => f.eval(s.t).pos,
+            _ => s.pos,
+        }
     }
 
     /// Thrust force command (world, N) for the step starting at state `s`, held for `dt`.
@@ -156,9 +305,98 @@ impl HopController {
                 (self.params.kp, self.params.kd),
                 self.params.limits.max_n,
             ),
+            (Phase::Flight, _) if self.params.steer_flight => {
+                let r = self.reference(s);
+                let p = &self.params;
+                let a = r.acc
+                    + p.flight_kp.component_mul(&(r.pos - s.pos))
+                    + p.flight_kd.component_mul(&(r.vel - s.vel))
+                    + Vec3::new(0.0, 0.0, self.leg.gravity);
+                clip_thrust(a * self.leg.mass, p.limits.max_n)
+            }
             _ => self.bias(),
         }
     }
+}
+
+/// A flight: ballistic under the reduced gravity in z; in x, y a degree-7 travel to rest
+/// over a foothold (when steering) or ballistic too.
+#[derive(Clone, Copy, Debug)]
+struct Flight {
+    t0: Real,
+    p0: Vec3,
+    v0: Vec3,
+    /// Reduced gravity g', m/s².
+    g: Real,
+    /// Where to (on the ground) and in how long, s.
+    to: Option<(Vec3, Real)>,
+}
+
+impl Flight {
+    /// Largest horizontal acceleration of the travel, m/s² (sampled; zero when ballistic).
+    fn peak_horizontal_accel(&self) -> Real {
+        let Some((_, duration)) = self.to else { return 0.0 };
+        (0..=64)
+            .map(|k| {
+                let a = self.eval(self.t0 + duration * k as Real / 64.0).acc;
+                libm::hypot(a.x, a.y)
+            })
+            .fold(0.0, Real::max)
+    }
+
+    fn eval(&self, t: Real) -> FlatOutput {
+        let tau = t - self.t0;
+        let down = Vec3::new(0.0, 0.0, -self.g);
+        let mut out = FlatOutput {
+            pos: self.p0 + self.v0 * tau + down * (0.5 * tau * tau),
+            vel: self.v0 + down * tau,
+            acc: down,
+            ..FlatOutput::default()
+        };
+        if let Some((f, duration)) = self.to {
+            for i in 0..2 {
+                let [x, v, a, j, s] = travel_to_rest(self.p0[i], self.v0[i], f[i], duration, tau);
+                out.pos[i] = x;
+                out.vel[i] = v;
+                out.acc[i] = a;
+                out.jerk[i] = j;
+                out.snap[i] = s;
+            }
+        }
+        out
+    }
+}
+
+/// Position and its first four derivatives at `tau` of the degree-7 polynomial from `x0`
+/// at speed `v0` (acceleration and jerk 0) to rest at `x1` (velocity, acceleration and jerk
+/// 0) in `duration`; held at `x1` after. Zero jerk at both ends means zero body rates from
+/// the feed-forward there: the vehicle leaves and arrives level without a jump in its rate
+/// reference.
+fn travel_to_rest(x0: Real, v0: Real, x1: Real, duration: Real, tau: Real) -> [Real; 5] {
+    if tau >= duration {
+        return [x1, 0.0, 0.0, 0.0, 0.0];
+    }
+    let t = duration;
+    let w = v0 * t;
+    let h = x1 - x0 - w;
+    let (a, b, c, d) = (35.0 * h + 15.0 * w, -84.0 * h - 39.0 * w, 70.0 * h + 34.0 * w, -20.0 * h - 10.0 * w);
+    let u = tau.max(0.0) / t;
+    let u2 = u * u;
+    let u3 = u2 * u;
+    [
+        x0 + w * u + u3 * u * (a + u * (b + u * (c + u * d))),
+        (w + u3 * (4.0 * a + u * (5.0 * b + u * (6.0 * c + u * 7.0 * d)))) / t,
+        u2 * (12.0 * a + u * (20.0 * b + u * (30.0 * c + u * 42.0 * d))) / (t * t),
+        u * (24.0 * a + u * (60.0 * b + u * (120.0 * c + u * 210.0 * d))) / (t * t * t),
+        (24.0 * a + u * (120.0 * b + u * (360.0 * c + u * 840.0 * d))) / (t * t * t * t),
+    ]
+}
+
+/// `f` shortened to `max_n` and kept from pulling down (rotors push).
+fn clip_thrust(f: Vec3, max_n: Real) -> Vec3 {
+    let n = f.norm();
+    let f = if n > max_n { f * (max_n / n) } else { f };
+    if f.z < 0.0 { Vec3::new(f.x, f.y, 0.0) } else { f }
 }
 
 /// The stance command: the flatness feed-forward of `plan` at time `tau` into it (clamped to
@@ -175,7 +413,34 @@ pub fn stance_thrust(
     let out = plan.eval(tau.clamp(0.0, plan.duration()));
     let ff = stance_map(leg, &out, 0.0, false).thrust_force;
     let f = ff + ((out.pos - s.leg_vector()) * gains.0 + (out.vel - s.vel) * gains.1) * leg.mass;
-    let n = f.norm();
-    let f = if n > max_n { f * (max_n / n) } else { f };
-    if f.z < 0.0 { Vec3::new(f.x, f.y, 0.0) } else { f }
+    clip_thrust(f, max_n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_travel_meets_its_ends_and_its_derivatives_are_consistent() {
+        let (x0, v0, x1, t) = (0.3, -0.4, 1.1, 0.7);
+        let at = |tau: Real| travel_to_rest(x0, v0, x1, t, tau);
+        let [p, v, a, j, _] = at(0.0);
+        assert!((p - x0).abs() < 1e-15 && (v - v0).abs() < 1e-15 && a.abs() < 1e-15 && j.abs() < 1e-15);
+        let [p, v, a, j, _] = at(t * (1.0 - 1e-12));
+        assert!((p - x1).abs() < 1e-9 && v.abs() < 1e-9 && a.abs() < 1e-8 && j.abs() < 1e-6, "{p} {v} {a} {j}");
+        assert_eq!(at(t + 0.1), [x1, 0.0, 0.0, 0.0, 0.0]);
+        // Each derivative is the central difference of the one before.
+        let h = 1e-5;
+        for tau in [0.1, 0.33, 0.5, 0.61] {
+            let (lo, hi, mid) = (at(tau - h), at(tau + h), at(tau));
+            for k in 0..4 {
+                let fd = (hi[k] - lo[k]) / (2.0 * h);
+                assert!(
+                    (fd - mid[k + 1]).abs() < 1e-6 * (1.0 + mid[k + 1].abs()),
+                    "d{k} at {tau}: {fd} vs {}",
+                    mid[k + 1]
+                );
+            }
+        }
+    }
 }

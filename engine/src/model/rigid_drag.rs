@@ -141,6 +141,12 @@ impl RigidDragPlant {
 
     /// The time derivative of `x` under `u`.
     pub fn deriv(&self, x: &RigidState, u: &Actuation) -> RigidDeriv {
+        self.deriv_with(x, u, self.contact.as_ref())
+    }
+
+    /// The time derivative of `x` under `u` with the leg `contact` (in place of the plant's
+    /// own): the hybrid hopping simulation pins and frees the foot without copying the plant.
+    pub fn deriv_with(&self, x: &RigidState, u: &Actuation, contact: Option<&LegContact>) -> RigidDeriv {
         let p = &self.params;
         let r = matrix_from_quat(&x.att);
         let (thrust_n, torque, gyro, speed_dot) = match *u {
@@ -160,7 +166,7 @@ impl RigidDragPlant {
         let drag_b = Vec3::new(p.drag.x * vb.x, p.drag.y * vb.y, p.drag.z * vb.z);
         let z_b = r.column(2).into_owned();
         let mut acc = c * z_b - Vec3::new(0.0, 0.0, p.gravity) - r * drag_b;
-        if let Some(lc) = &self.contact {
+        if let Some(lc) = contact {
             acc += lc.leg.leg_force(&(x.pos - lc.foot), &x.vel) / p.mass;
         }
         let w = x.rates;
@@ -201,16 +207,28 @@ pub fn rk4_step(
     x: &RigidState,
     t: Real,
     h: Real,
+    u: impl FnMut(Real) -> Actuation,
+) -> RigidState {
+    rk4_step_with(plant, plant.contact.as_ref(), x, t, h, u)
+}
+
+/// [`rk4_step`] with the leg `contact` in place of the plant's own.
+pub fn rk4_step_with(
+    plant: &RigidDragPlant,
+    contact: Option<&LegContact>,
+    x: &RigidState,
+    t: Real,
+    h: Real,
     mut u: impl FnMut(Real) -> Actuation,
 ) -> RigidState {
     let x0 = *x;
     let u0 = u(t);
-    let k1 = plant.deriv(&x0, &u0);
+    let k1 = plant.deriv_with(&x0, &u0, contact);
     let um = u(t + 0.5 * h);
-    let k2 = plant.deriv(&add_scaled(&x0, &k1, 0.5 * h), &um);
-    let k3 = plant.deriv(&add_scaled(&x0, &k2, 0.5 * h), &um);
+    let k2 = plant.deriv_with(&add_scaled(&x0, &k1, 0.5 * h), &um, contact);
+    let k3 = plant.deriv_with(&add_scaled(&x0, &k2, 0.5 * h), &um, contact);
     let u1 = u(t + h);
-    let k4 = plant.deriv(&add_scaled(&x0, &k3, h), &u1);
+    let k4 = plant.deriv_with(&add_scaled(&x0, &k3, h), &u1, contact);
     let s = h / 6.0;
     let q = x0.att.into_inner() + (k1.att + (k2.att + k3.att) * 2.0 + k4.att) * s;
     RigidState {

@@ -30,8 +30,40 @@ pub struct LegSpec {
     pub kp: Real,
     /// Stance feedback: velocity gain, 1/s.
     pub kd: Real,
+    /// Stance attitude gain of the rigid vehicle's cascade, 1/s (`controller.k_tilt` in
+    /// flight).
+    #[serde(default = "default_stance_k_tilt")]
+    pub k_tilt: Real,
+    /// Steer in flight (each stance leaves straight up; the flight carries the body over the
+    /// next foothold) rather than fly ballistic on the bias and travel in stance.
+    #[serde(default = "yes")]
+    pub steer_flight: bool,
+    /// The body on the leg: the full rigid quadrotor under the cascade, or the seed's point
+    /// mass with the thrust force as its input.
+    #[serde(default)]
+    pub body: LegBody,
     /// What to fly.
     pub task: LegTaskSpec,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_stance_k_tilt() -> Real {
+    30.0
+}
+
+/// What sits on the leg.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegBody {
+    /// The rigid-body quadrotor of `vehicle` (attitude, body rates, rotors), flown by the
+    /// Faessler cascade of `controller` with the leg-aware flatness feed-forward.
+    #[default]
+    Rigid,
+    /// The seed's model: a point mass whose input is the thrust force itself.
+    PointMass,
 }
 
 /// Body position and velocity relative to the foot at one end of a stance.
@@ -62,8 +94,10 @@ pub enum LegTaskSpec {
         /// Stance duration, s.
         duration: Real,
     },
-    /// Hops along `footholds` from rest at the hover position of `trajectory.path`.
+    /// Hops along `footholds` from rest at `start`.
     Hopping {
+        /// Where the body starts, at rest, the leg straight down, m (higher than l0).
+        start: [Real; 3],
         /// Footholds (x, y), m, in order.
         footholds: Vec<[Real; 2]>,
         /// Apex height of the body, m.
@@ -93,7 +127,7 @@ pub(super) fn validate_leg(
     mass: Real,
     gravity: Real,
     limits: &ThrustLimits,
-    start: Vec3,
+    flight_gains: (Vec3, Vec3),
 ) -> Result<ValidLeg, ScenarioError> {
     positive("leg.stiffness", spec.stiffness)?;
     positive("leg.rest_length", spec.rest_length)?;
@@ -109,6 +143,7 @@ pub(super) fn validate_leg(
     }
     positive("leg.kp", spec.kp)?;
     positive("leg.kd", spec.kd)?;
+    positive("leg.k_tilt", spec.k_tilt)?;
     let leg =
         LegParams { mass, stiffness: spec.stiffness, rest_length: spec.rest_length, damping: spec.damping, gravity };
     let bias = Vec3::new(0.0, 0.0, spec.bias_fraction * mass * gravity);
@@ -142,18 +177,25 @@ pub(super) fn validate_leg(
             let req = StanceRequest::with_end_thrust(&leg, [(r0, v0), (r1, v1)], &bias, *duration);
             let plan = plan_stance(&leg, limits, &req).map_err(|e| invalid("leg.task", e.to_string()))?;
             let foot = Vec3::new(foot[0], foot[1], 0.0);
-            let task = crate::sim::hopping::LegTask::Stance {
-                plan: plan.clone(),
-                foot,
-                bias,
+            let params = HopControllerParams {
+                footholds: vec![[foot.x, foot.y]],
+                apex_height: spec.rest_length,
+                bias_fraction: spec.bias_fraction,
                 kp: spec.kp,
                 kd: spec.kd,
-                max_thrust_n: limits.max_n,
-                planar: *planar,
+                limits: *limits,
+                steer_flight: spec.steer_flight,
+                flight_kp: flight_gains.0,
+                flight_kd: flight_gains.1,
             };
+            let task = crate::sim::hopping::LegTask::Stance { plan: plan.clone(), foot, params, planar: *planar };
             Ok((leg, task, Some((foot, plan))))
         }
-        LegTaskSpec::Hopping { footholds, apex_height, hops } => {
+        LegTaskSpec::Hopping { start, footholds, apex_height, hops } => {
+            for (i, x) in start.iter().enumerate() {
+                finite(&format!("leg.task.start[{i}]"), *x)?;
+            }
+            let start = Vec3::from(*start);
             if footholds.is_empty() {
                 return Err(invalid("leg.task.footholds", "needs at least one foothold"));
             }
@@ -173,7 +215,7 @@ pub(super) fn validate_leg(
             }
             if start.z <= spec.rest_length {
                 return Err(invalid(
-                    "trajectory.path.position",
+                    "leg.task.start",
                     format!(
                         "the hopper starts in flight: its height must exceed l0 = {} m, got {} m",
                         spec.rest_length, start.z
@@ -187,6 +229,9 @@ pub(super) fn validate_leg(
                 kp: spec.kp,
                 kd: spec.kd,
                 limits: *limits,
+                steer_flight: spec.steer_flight,
+                flight_kp: flight_gains.0,
+                flight_kd: flight_gains.1,
             };
             Ok((leg, crate::sim::hopping::LegTask::Hopping { params, start, hops: *hops }, None))
         }

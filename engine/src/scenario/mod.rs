@@ -79,7 +79,7 @@ pub enum ModelKind {
     /// the three flatness-based strategies.
     EulerQuad,
     /// The vehicle on a spring leg (seed 000): one planned stance or continuous hopping,
-    /// with the thrust force as the input (the section `leg`).
+    /// flown by the full rigid vehicle or by the seed's point mass (the section `leg`).
     SpringLeg,
 }
 
@@ -96,8 +96,10 @@ pub struct Scenario {
     pub model: ModelKind,
     /// The true vehicle.
     pub vehicle: VehicleSpec,
-    /// The reference trajectory.
-    pub trajectory: TrajectorySpec,
+    /// The reference trajectory (`rigid_drag` and `euler_quad`; the spring leg plans its own
+    /// and has none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<TrajectorySpec>,
     /// The controller and the model it believes in.
     pub controller: ControllerSpec,
     /// Wind (Euler model). Absent: no perturbation force at all (the paper's nominal case).
@@ -557,15 +559,22 @@ impl Setup {
                 let (w, clipped) = e.params.speeds_for(m.thrust_n, &m.torque);
                 Some((w, !clipped))
             }
-            Setup::Leg(l) => match &l.task {
-                crate::sim::hopping::LegTask::Stance { plan, .. } => {
+            Setup::Leg(l) => match (&l.task, &l.vehicle) {
+                (crate::sim::hopping::LegTask::Stance { plan, foot, .. }, Some(v)) => {
+                    let f = crate::flat::spring_leg::leg_compensated(&l.leg, *foot, &plan.eval(t));
+                    let m = crate::flat::rigid_drag::flat_map(&v.controller.model, &f, &Default::default());
+                    let (_, w) = crate::flat::rigid_drag::rotor_inputs(&m, v.controller.model.mass, &v.mixer);
+                    let p = v.mixer.params();
+                    Some((w, w.iter().all(|&s| s >= p.speed_min - 1e-9 && s <= p.speed_max + 1e-9)))
+                }
+                (crate::sim::hopping::LegTask::Stance { plan, .. }, None) => {
                     let s = crate::flat::spring_leg::stance_map(&l.leg, &plan.eval(t), 0.0, false);
                     let f = s.thrust_force.norm();
                     let w = l.rotor_speed_for(f);
                     Some((crate::math::Vec4::repeat(w), w >= l.rotors.1 - 1e-9 && w <= l.rotors.2 + 1e-9))
                 }
                 // Hopping has no reference beyond its start; the rotors hold the bias thrust.
-                crate::sim::hopping::LegTask::Hopping { params, .. } => {
+                (crate::sim::hopping::LegTask::Hopping { params, .. }, _) => {
                     let w = l.rotor_speed_for(params.bias_fraction * l.leg.mass * l.leg.gravity);
                     Some((crate::math::Vec4::repeat(w), w >= l.rotors.1 - 1e-9 && w <= l.rotors.2 + 1e-9))
                 }
@@ -661,7 +670,12 @@ impl Scenario {
             ));
         }
 
-        let trajectory = self.trajectory_validated()?;
+        if self.model == ModelKind::SpringLeg && self.trajectory.is_some() {
+            return Err(invalid(
+                "trajectory",
+                "the spring leg plans its own stances and flights: remove the section (the hopper's start is leg.task.start)",
+            ));
+        }
         if let Some(a) = v.rotors.accel_max {
             positive("vehicle.rotors.accel_max", a)?;
         }
@@ -787,11 +801,28 @@ impl Scenario {
             },
         };
         if self.model == ModelKind::SpringLeg {
-            return self.leg_setup(trajectory, params_for_leg, &sim);
+            let stance_gains = self.leg.as_ref().map_or(gains.clone(), |l| CascadedGains {
+                kp: Vec3::repeat(l.kp),
+                kd: Vec3::repeat(l.kd),
+                k_tilt: l.k_tilt,
+                ..gains.clone()
+            });
+            let loops = crate::sim::hopping::VehicleLoops {
+                plant,
+                controller: CascadedController::new(gains, model),
+                stance_gains,
+                max_tilt: self.leg.as_ref().map_or(core::f64::consts::PI, |l| l.max_tilt_deg.to_radians()),
+                mixer,
+                rate_loop_every: sim.rate_loop_every,
+                high_level_hz: sim.high_level_hz,
+                actuation: sim.actuation,
+            };
+            return self.leg_setup(params_for_leg, loops, &sim);
         }
         if self.leg.is_some() {
             return Err(invalid("leg", "the leg section belongs to the `spring_leg` model"));
         }
+        let trajectory = self.trajectory_validated()?;
         if self.model == ModelKind::EulerQuad {
             return self.euler_setup(trajectory, &sim);
         }
@@ -809,8 +840,8 @@ impl Scenario {
 
     fn leg_setup(
         &self,
-        trajectory: Arc<dyn Trajectory>,
         rigid: RigidDragParams,
+        loops: crate::sim::hopping::VehicleLoops,
         sim: &SimConfig,
     ) -> Result<Setup, ScenarioError> {
         let Some(spec) = &self.leg else {
@@ -819,18 +850,12 @@ impl Scenario {
         if self.wind.is_some() {
             return Err(invalid("wind", "wind acts on the `euler_quad` model only"));
         }
-        let PathSpec::Hover { position } = self.trajectory.path else {
-            return Err(invalid(
-                "trajectory.path",
-                "the spring leg plans its own stances: trajectory.path must be `hover` (the hopper's start)",
-            ));
-        };
         let v = &self.vehicle;
         let d = &v.drag;
         if d.dx != 0.0 || d.dy != 0.0 || d.dz != 0.0 || d.k_h != 0.0 {
             return Err(invalid(
                 "vehicle.drag",
-                "the spring-leg model is a point mass under a thrust force: set rotor drag to 0",
+                "the stance planner and the leg's flatness map have no rotor drag: set it to 0",
             ));
         }
         if self.sim.state_delay != 0.0 {
@@ -841,10 +866,27 @@ impl Scenario {
         }
         let r = &v.rotors;
         let limits = leg::thrust_limits(r.thrust_coeff, r.speed_min, r.speed_max, spec.max_tilt_deg, spec.friction);
-        let (leg_params, task, stance) = leg::validate_leg(spec, v.mass, v.gravity, &limits, Vec3::from(position))?;
-        let trajectory: Arc<dyn Trajectory> = match stance {
-            Some((foot, plan)) => Arc::new(crate::traj::stance::StanceTrajectory { plan, foot }),
-            None => trajectory,
+        let (leg_params, task, stance) = leg::validate_leg(
+            spec,
+            v.mass,
+            v.gravity,
+            &limits,
+            (Vec3::from(self.controller.kp), Vec3::from(self.controller.kd)),
+        )?;
+        let trajectory: Arc<dyn Trajectory> = match (stance, &task) {
+            (Some((foot, plan)), _) => Arc::new(crate::traj::stance::StanceTrajectory { plan, foot }),
+            (None, task) => {
+                let position = match task {
+                    crate::sim::hopping::LegTask::Hopping { start, .. } => *start,
+                    crate::sim::hopping::LegTask::Stance { foot, .. } => *foot,
+                };
+                Arc::new(ShapeTrajectory {
+                    shape: Shape::Hover(Hover { position }),
+                    phase: PhaseProfile::constant(0.0, 1.0),
+                    yaw: YawProfile::Constant(0.0),
+                    duration: self.sim.duration,
+                })
+            }
         };
         Ok(Setup::Leg(crate::sim::hopping::LegSetup {
             leg: leg_params,
@@ -852,6 +894,7 @@ impl Scenario {
             yaw_inertia: v.inertia[2],
             rigid,
             rotors: (r.thrust_coeff, r.speed_min, r.speed_max),
+            vehicle: (spec.body == leg::LegBody::Rigid).then_some(loops),
             dt: self.sim.physics_dt,
             duration: self.sim.duration,
             log_every: sim.log_every,
@@ -954,12 +997,12 @@ impl Scenario {
 
     /// The planning problem of a waypoint path, or `None` for analytic shapes.
     pub fn plan_request(&self) -> Result<Option<PlanRequest>, ScenarioError> {
-        let PathSpec::Waypoints { waypoints, control_points, degree, cost, rest_start, rest_end, bounds } =
-            &self.trajectory.path
+        let Some(tr) = &self.trajectory else { return Ok(None) };
+        let PathSpec::Waypoints { waypoints, control_points, degree, cost, rest_start, rest_end, bounds } = &tr.path
         else {
             return Ok(None);
         };
-        let yaw = match &self.trajectory.yaw {
+        let yaw = match &tr.yaw {
             YawSpec::Constant { yaw } => {
                 finite("trajectory.yaw.yaw", *yaw)?;
                 match (waypoints.first(), waypoints.last()) {
@@ -996,6 +1039,9 @@ impl Scenario {
     /// The reference as a typed trajectory, with its fields checked (planned for a
     /// waypoint path; past its last waypoint a plan holds its end values).
     pub fn trajectory_validated(&self) -> Result<Arc<dyn Trajectory>, ScenarioError> {
+        let Some(tr) = &self.trajectory else {
+            return Err(invalid("trajectory", "this model needs a `trajectory` section (a path and a yaw)"));
+        };
         let duration = self.sim.duration;
         positive("sim.duration", duration)?;
         if let Some(plan) = self.plan()? {
@@ -1011,7 +1057,7 @@ impl Scenario {
                 None => PhaseProfile::constant(rate, start),
             })
         };
-        let (shape, phase) = match self.trajectory.path {
+        let (shape, phase) = match tr.path {
             PathSpec::Hover { position } => {
                 vec_finite("trajectory.path.position", &position)?;
                 (Shape::Hover(Hover { position: Vec3::from(position) }), PhaseProfile::constant(0.0, 1.0))
@@ -1031,7 +1077,7 @@ impl Scenario {
             }
             PathSpec::Waypoints { .. } => unreachable_plan()?,
         };
-        let yaw = match self.trajectory.yaw.clone() {
+        let yaw = match tr.yaw.clone() {
             YawSpec::Constant { yaw } => {
                 finite("trajectory.yaw.yaw", yaw)?;
                 YawProfile::Constant(yaw)

@@ -181,7 +181,7 @@ fn scenario(name: &str, description: &str, path: PathSpec, duration: Real) -> Sc
         description: description.to_string(),
         model: ModelKind::RigidDrag,
         vehicle: faessler_2018_vehicle(),
-        trajectory: TrajectorySpec { path, yaw: YawSpec::Constant { yaw: 0.0 } },
+        trajectory: Some(TrajectorySpec { path, yaw: YawSpec::Constant { yaw: 0.0 } }),
         controller: faessler_controller(),
         wind: None,
         leg: None,
@@ -271,9 +271,14 @@ pub fn faessler_waypoints() -> Scenario {
         },
         8.0,
     );
-    s.trajectory.yaw = YawSpec::Waypoints {
-        waypoints: vec![YawWaypoint { t: 0.0, yaw: 0.0 }, YawWaypoint { t: 8.0, yaw: core::f64::consts::FRAC_PI_2 }],
-    };
+    if let Some(tr) = &mut s.trajectory {
+        tr.yaw = YawSpec::Waypoints {
+            waypoints: vec![
+                YawWaypoint { t: 0.0, yaw: 0.0 },
+                YawWaypoint { t: 8.0, yaw: core::f64::consts::FRAC_PI_2 },
+            ],
+        };
+    }
     s
 }
 
@@ -323,7 +328,7 @@ pub fn nguyen_waypoints() -> Scenario {
                 .into(),
         model: ModelKind::EulerQuad,
         vehicle: nguyen_vehicle(),
-        trajectory: TrajectorySpec {
+        trajectory: Some(TrajectorySpec {
             path: PathSpec::Waypoints {
                 waypoints: w.iter().map(|&(t, p)| Waypoint { t, p }).collect(),
                 control_points: 12,
@@ -336,7 +341,7 @@ pub fn nguyen_waypoints() -> Scenario {
             yaw: YawSpec::Waypoints {
                 waypoints: vec![YawWaypoint { t: 0.0, yaw: 0.0 }, YawWaypoint { t: 10.0, yaw: 10f64.to_radians() }],
             },
-        },
+        }),
         controller: ControllerSpec { strategy: Strategy::Combined, drag_compensation: false, ..faessler_controller() },
         wind: None,
         leg: None,
@@ -383,13 +388,7 @@ pub fn nguyen_waypoints_wind() -> Scenario {
 /// The reference hopper ([`crate::model::spring_leg::LegParams::reference_hopper`]) on the
 /// Faessler 2018 vehicle without rotor drag (the leg model is a point mass under a thrust
 /// force): ground μ = 0.8, thrust tilt up to 45°, the rotors carrying 60 % of the weight.
-fn leg_scenario(
-    name: &str,
-    description: &str,
-    task: super::leg::LegTaskSpec,
-    start_z: Real,
-    duration: Real,
-) -> Scenario {
+fn leg_scenario(name: &str, description: &str, task: super::leg::LegTaskSpec, duration: Real) -> Scenario {
     let hopper = crate::model::spring_leg::LegParams::reference_hopper();
     let mut vehicle = faessler_2018_vehicle();
     vehicle.drag = DragSpec { dx: 0.0, dy: 0.0, dz: 0.0, k_h: 0.0 };
@@ -398,10 +397,7 @@ fn leg_scenario(
         description: description.into(),
         model: ModelKind::SpringLeg,
         vehicle,
-        trajectory: TrajectorySpec {
-            path: PathSpec::Hover { position: [0.0, 0.0, start_z] },
-            yaw: YawSpec::Constant { yaw: 0.0 },
-        },
+        trajectory: None,
         controller: ControllerSpec { drag_compensation: false, ..faessler_controller() },
         wind: None,
         leg: Some(super::leg::LegSpec {
@@ -413,6 +409,9 @@ fn leg_scenario(
             bias_fraction: LEG_BIAS,
             kp: 400.0,
             kd: 40.0,
+            k_tilt: 30.0,
+            steer_flight: true,
+            body: super::leg::LegBody::Rigid,
             task,
         }),
         sim: SimSpec {
@@ -431,7 +430,7 @@ fn leg_scenario(
 }
 
 /// Fraction of the weight the rotors carry in the leg presets.
-const LEG_BIAS: Real = 0.6;
+const LEG_BIAS: Real = 0.7;
 
 /// A hop at 1.4 m/s down and up, 0.1 m/s forward along `heading` (rad): the foot where the
 /// body passes over it halfway (Raibert's neutral point), the duration the undamped leg's own
@@ -464,7 +463,6 @@ pub fn leg_stance_2d() -> Scenario {
         "leg-stance-2d",
         "Seed 000 Sec. 1: one stance of the spring-legged quadrotor in the x–z plane, planned from touchdown to liftoff and flown with the flatness feed-forward plus PD",
         leg_stance(0.0),
-        0.6,
         0.5,
     )
 }
@@ -475,7 +473,6 @@ pub fn leg_stance_3d() -> Scenario {
         "leg-stance-3d",
         "Seed 000 Sec. 2: one 3D stance, the leg swinging in a plane at 30° from x, planned and flown with the flatness feed-forward plus PD",
         leg_stance(30f64.to_radians()),
-        0.6,
         0.5,
     )
 }
@@ -484,9 +481,13 @@ pub fn leg_stance_3d() -> Scenario {
 pub fn leg_hopping() -> Scenario {
     leg_scenario(
         "leg-hopping",
-        "Ten hops in place to a 0.6 m apex: ballistic flights on 60 % hover thrust, each stance planned at touchdown",
-        super::leg::LegTaskSpec::Hopping { footholds: vec![[0.0, 0.0]], apex_height: 0.6, hops: 10 },
-        0.6,
+        "Ten hops in place to a 0.6 m apex: flights on 70 % hover thrust, each stance planned at touchdown",
+        super::leg::LegTaskSpec::Hopping {
+            start: [0.0, 0.0, 0.6],
+            footholds: vec![[0.0, 0.0]],
+            apex_height: 0.6,
+            hops: 10,
+        },
         20.0,
     )
 }
@@ -499,8 +500,7 @@ pub fn leg_hopping_path() -> Scenario {
     leg_scenario(
         "leg-hopping-path",
         "Hops along eight footholds (one in place, then a curve): the leg aimed at each foothold in flight, each stance planned to reach the next",
-        super::leg::LegTaskSpec::Hopping { footholds, apex_height: 0.6, hops },
-        0.6,
+        super::leg::LegTaskSpec::Hopping { start: [0.0, 0.0, 0.6], footholds, apex_height: 0.6, hops },
         20.0,
     )
 }

@@ -196,10 +196,40 @@ impl StancePlan {
     pub fn duration(&self) -> Real {
         self.curve.t_end()
     }
+
+    /// Body relative to the foot at `t`, m.
+    pub fn position(&self, t: Real) -> Vec3 {
+        let [p] = self.curve.eval_derivs::<1>(t);
+        p.into()
+    }
 }
 
 /// Plans the stance and checks it; the error names the first violation.
 pub fn plan_stance(leg: &LegParams, limits: &ThrustLimits, req: &StanceRequest) -> Result<StancePlan, StanceError> {
+    survey(leg, limits, curve(leg, req)?, true)
+}
+
+impl StanceError {
+    /// True when the plan only asks more of the rotors than they give (thrust magnitude or
+    /// tilt): it can still be flown, clipped. Other errors make the stance impossible.
+    pub fn is_rotor_limit(&self) -> bool {
+        matches!(self, StanceError::ThrustMagnitude { .. } | StanceError::ThrustTilt { .. })
+    }
+}
+
+/// The stance curve for `req` with its end checks (lengths, liftoff direction) but without
+/// the rotor, friction and leg-length checks along it; the peaks are those of the curve
+/// (the tilt where the thrust is at least 5 % of `limits.max_n`).
+pub fn plan_stance_unchecked(
+    leg: &LegParams,
+    limits: &ThrustLimits,
+    req: &StanceRequest,
+) -> Result<StancePlan, StanceError> {
+    survey(leg, limits, curve(leg, req)?, false)
+}
+
+/// The stance's curve after the end checks, its peaks not yet surveyed.
+fn curve(leg: &LegParams, req: &StanceRequest) -> Result<StancePlan, StanceError> {
     for (what, v) in [("r0", req.r0), ("v0", req.v0), ("a0", req.a0), ("r1", req.r1), ("v1", req.v1), ("a1", req.a1)] {
         if !v.iter().all(|x| x.is_finite()) {
             return Err(StanceError::NonFinite { what });
@@ -240,14 +270,29 @@ pub fn plan_stance(leg: &LegParams, limits: &ThrustLimits, req: &StanceRequest) 
     knots.extend([t1; 6]);
     let pts: Vec<[Real; 3]> = [p0, p1, p2, p3, p4, p5].iter().map(|p| [p.x, p.y, p.z]).collect();
     let curve = BSpline::new(5, knots, pts).ok_or(StanceError::Duration { duration: t1 })?;
-    let mut plan = StancePlan { curve, peak_thrust_n: 0.0, peak_tilt: 0.0, min_length: Real::INFINITY };
+    Ok(StancePlan { curve, peak_thrust_n: 0.0, peak_tilt: 0.0, min_length: Real::INFINITY })
+}
+
+/// Samples `plan` at 200 points for its peaks; with `check`, the first sample that breaks a
+/// limit is the error.
+fn survey(
+    leg: &LegParams,
+    limits: &ThrustLimits,
+    mut plan: StancePlan,
+    check: bool,
+) -> Result<StancePlan, StanceError> {
+    let t1 = plan.duration();
+    let full = TILT_FREE_FRACTION * limits.max_n;
     for k in 0..=CHECK_SAMPLES {
         let t = t1 * k as Real / CHECK_SAMPLES as Real;
-        let s = stance_map(leg, &plan.eval(t), 0.0, false);
-        check_sample(leg, limits, t, &s, plan.eval(t).pos.z, k == 0 || k == CHECK_SAMPLES)?;
+        let out = plan.eval(t);
+        let s = stance_map(leg, &out, 0.0, false);
+        if check {
+            check_sample(leg, limits, t, &s, out.pos.z, k == 0 || k == CHECK_SAMPLES)?;
+        }
         let f = s.thrust_force.norm();
         plan.peak_thrust_n = plan.peak_thrust_n.max(f);
-        if f >= TILT_FREE_FRACTION * limits.max_n {
+        if f >= full {
             plan.peak_tilt = plan.peak_tilt.max(tilt(&s.thrust_force));
         }
         plan.min_length = plan.min_length.min(s.l);
