@@ -1,25 +1,29 @@
-//! Hopping on a spring leg along a sequence of footholds, with the thrust force as the
-//! command (the seed's input F; the vehicle's attitude follows F's direction).
+//! Hopping on a spring leg along a sequence of footholds. The decisions are in flat
+//! outputs; the point mass (the seed's input F) and the full rigid vehicle (through the
+//! Faessler cascade) fly them.
 //!
-//! - Flight: the rotors hold a constant vertical "bias" thrust (a fraction of the weight),
-//!   so the flight is ballistic under the reduced gravity g' = g − F_b / m. The leg is kept
-//!   pointing from the next foothold to the body ([`crate::sim::hopping::HopSim::aim_leg_at`]):
-//!   the foot then reaches the ground exactly at the foothold (|p − f| = l0), wherever the
-//!   flight goes — a placement rule that relies on the flight being known in closed form,
-//!   not Raibert's velocity-error heuristic; Raibert's neutral point sets the liftoff angle.
+//! - Foot placement: in flight the leg is kept pointing from the next foothold to the body
+//!   ([`crate::sim::hopping::HopSim::aim_leg_at`]). The foot then reaches the ground exactly
+//!   at the foothold (|p − f| = l0), wherever the flight goes.
+//! - Steered flights (`steer_flight`): each stance leaves straight up with the speed for the
+//!   apex. The flight is ballistic under the reduced gravity g' = g − F_b / m in z; in x, y
+//!   a degree-7 travel takes the body from its liftoff state to rest over the next foothold
+//!   by 85 % of the flight. A travel beyond the rotors' tilt or thrust is shortened to what
+//!   they can do, and reported. The point mass flies it with feed-forward plus PD; the
+//!   vehicle with the cascade.
+//! - Ballistic flights (otherwise): the rotors hold the vertical bias thrust. Raibert's
+//!   neutral point sets the liftoff: the leg leaves at the mirror angle, with the velocity
+//!   whose flight under g' reaches the apex height and the foothold after next.
 //! - Stance: at touchdown a stance is planned ([`crate::traj::stance`]) from the touchdown
-//!   state to a liftoff state: leaving the leg at the mirror angle of the Raibert neutral
-//!   point, with the velocity whose ballistic flight under g' reaches the apex height and
-//!   brings the body over the foothold after next. It is flown with the flatness
-//!   feed-forward F = m (a + g e_z) + k (l − l0) r / l + c l̇ r / l plus PD feedback on r.
-//!   A stance that asks more than the rotors give (thrust or tilt) is reported and flown
-//!   clipped; one that cannot be flown at all (outside the friction cone, a leg that would
-//!   stretch) is reported and flown on the bias thrust alone.
+//!   state to that liftoff state, and flown with the flatness feed-forward
+//!   F = m (a + g e_z) + k (l − l0) r / l + c l̇ r / l plus feedback on r. A stance that asks
+//!   more than the rotors give (thrust or tilt) is reported and flown clipped. One that
+//!   cannot be flown at all (outside the friction cone, a leg that would stretch) is
+//!   reported and flown on the bias thrust alone.
 //!
-//! The same decisions drive the full rigid vehicle: [`HopController::reference`] gives the
-//! flat outputs the Faessler cascade tracks — the ballistic flight under g' from the last
-//! liftoff, and in stance the plan with the leg force moved to the left
-//! ([`crate::flat::spring_leg::leg_compensated`]), so the cascade's feed-forward is the
+//! [`HopController::reference`] gives the flat outputs the vehicle's cascade tracks: the
+//! flight, and in stance the plan with the leg force moved to the left
+//! ([`crate::flat::spring_leg::leg_compensated`]), so that the cascade's feed-forward is the
 //! vehicle map's attitude, thrust and body rates.
 
 use crate::flat::FlatOutput;
