@@ -277,6 +277,39 @@ await test('a_hopping_preset_draws_and_a_foothold_drag_replans_the_hops', async 
   await context.close();
 });
 
+await test('a_stance_preset_drags_its_liftoff_on_the_rest_length_sphere', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const { page, problems } = await open(context, '?backend=webgl', '#preset=leg-stance-3d');
+  const s0 = await state(page);
+  check(s0.scenario === 'leg-stance-3d' && s0.status === 'completed', `${s0.scenario} ${s0.status}`);
+  check(s0.stance_ends && s0.stance_ends.length === 2 && s0.screen.length === 2, 'stance ends are not exposed');
+  const canvas = await page.locator('canvas#quadflat-canvas').boundingBox();
+  const [sx, sy] = s0.screen[1];
+  await drag(page, [canvas.x + sx, canvas.y + sy], 3, 2, 0);
+  // Either the replanned stance was taken (the liftoff moved, on |r| = l0) or the planner
+  // refused it and the panel says why; nothing else.
+  await page.waitForFunction((rev) => {
+    const s = JSON.parse(window.quadflat.handle.state());
+    return s.revision > rev || s.message;
+  }, s0.revision, { timeout: 10_000 });
+  const s1 = await state(page);
+  if (s1.revision > s0.revision) {
+    const [x, y, z] = s1.stance_ends[1];
+    check(Math.abs(Math.hypot(x, y, z) - 0.3) < 1e-9, `liftoff off the sphere: ${s1.stance_ends[1]}`);
+    const moved = Math.hypot(x - s0.stance_ends[1][0], y - s0.stance_ends[1][1], z - s0.stance_ends[1][2]);
+    check(moved > 1e-4, `the liftoff moved only ${moved} m`);
+    check(s1.status === 'completed', s1.status);
+    measures.stance_liftoff_moved_m = +moved.toFixed(4);
+  } else {
+    check(/leg\.task/.test(s1.message), `refused without a reason: ${s1.message}`);
+    measures.stance_drag_refused = s1.message;
+  }
+  measures.stance_drag_replan_ms = s1.last_replan_ms;
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
 await test('a_page_without_webgl2_or_webgpu_says_so', async () => {
   const browser = await browserFor('webgl');
   const context = await browser.newContext();

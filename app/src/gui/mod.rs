@@ -165,6 +165,7 @@ impl QuadflatApp {
             "selected": self.selected,
             "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
             "footholds": pg.footholds(),
+            "stance_ends": pg.stance_ends(),
             "stance_failures": run.stance_failures.len(),
             "status": run.status.name(),
             "rmse_m": run.metrics.rmse_m,
