@@ -992,7 +992,7 @@ impl QuadflatApp {
         let mut view_proj = [0.0f32; 16];
         view_proj.copy_from_slice(vp.as_slice());
         ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, SceneCallback { view_proj, geometry }));
-        ui.painter().text(rect.left_top() + egui::vec2(8.0, 8.0), egui::Align2::LEFT_TOP, "grid 1 m · x red, y green, z blue · drag: orbit or move waypoint (Shift: vertical) · right-drag: pan · wheel: zoom", egui::FontId::proportional(12.0), Color32::from_gray(170));
+        ui.painter().text(rect.left_top() + egui::vec2(8.0, 8.0), egui::Align2::LEFT_TOP, "grid 1 m · x red, y green, z blue · drag: orbit, or move a waypoint (Shift: vertical), foothold or stance end · right-drag: pan · wheel: zoom", egui::FontId::proportional(12.0), Color32::from_gray(170));
     }
 
     /// The spring leg from the body to the foot, its coils compressing with the length, and
