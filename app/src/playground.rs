@@ -94,14 +94,14 @@ fn q4(q: &quadflat_engine::math::Quat) -> [Real; 4] {
 
 /// Validates, plans and flies `scenario`.
 pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), String> {
-    let setup = scenario.validate().map_err(|e| e.to_string())?;
+    let (setup, planned) = scenario.validate_and_plan().map_err(|e| e.to_string())?;
     let at_waypoints: Vec<[Real; 3]> = match scenario.trajectory.as_ref().map(|t| &t.path) {
         Some(PathSpec::Waypoints { waypoints, .. }) => {
             waypoints.iter().map(|w| setup.trajectory().eval(w.t).pos.into()).collect()
         }
         _ => Vec::new(),
     };
-    let plan = scenario.plan().map_err(|e| e.to_string())?.map(|p| PlanView {
+    let plan = planned.map(|p| PlanView {
         control_points: p.trajectory.position.control_points.clone(),
         cost: p.cost,
         at_waypoints,

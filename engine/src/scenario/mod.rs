@@ -633,6 +633,19 @@ impl Scenario {
 
     /// Checks every field and builds the typed setup.
     pub fn validate(&self) -> Result<Setup, ScenarioError> {
+        self.validate_using(None)
+    }
+
+    /// [`Self::validate`] and [`Self::plan`] at once, planning a waypoint path only once (the
+    /// playground shows the plan's control polygon beside the run).
+    pub fn validate_and_plan(&self) -> Result<(Setup, Option<crate::traj::planner::Plan>), ScenarioError> {
+        let plan = self.plan()?;
+        let setup = self.validate_using(Some(plan.clone()))?;
+        Ok((setup, plan))
+    }
+
+    /// Validation with the waypoint plan already made (`Some`), or to be made (`None`).
+    fn validate_using(&self, planned: Option<Option<crate::traj::planner::Plan>>) -> Result<Setup, ScenarioError> {
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
         for (i, j) in v.inertia.iter().enumerate() {
@@ -822,7 +835,7 @@ impl Scenario {
         if self.leg.is_some() {
             return Err(invalid("leg", "the leg section belongs to the `spring_leg` model"));
         }
-        let trajectory = self.trajectory_validated()?;
+        let trajectory = self.trajectory_using(planned)?;
         if self.model == ModelKind::EulerQuad {
             return self.euler_setup(trajectory, &sim);
         }
@@ -1039,12 +1052,23 @@ impl Scenario {
     /// The reference as a typed trajectory, with its fields checked (planned for a
     /// waypoint path; past its last waypoint a plan holds its end values).
     pub fn trajectory_validated(&self) -> Result<Arc<dyn Trajectory>, ScenarioError> {
+        self.trajectory_using(None)
+    }
+
+    fn trajectory_using(
+        &self,
+        planned: Option<Option<crate::traj::planner::Plan>>,
+    ) -> Result<Arc<dyn Trajectory>, ScenarioError> {
         let Some(tr) = &self.trajectory else {
             return Err(invalid("trajectory", "this model needs a `trajectory` section (a path and a yaw)"));
         };
         let duration = self.sim.duration;
         positive("sim.duration", duration)?;
-        if let Some(plan) = self.plan()? {
+        let plan = match planned {
+            Some(p) => p,
+            None => self.plan()?,
+        };
+        if let Some(plan) = plan {
             return Ok(Arc::new(plan.trajectory));
         }
         let smooth = |start: Real, ramp: Option<Real>, rate: Real| -> Result<PhaseProfile, ScenarioError> {
