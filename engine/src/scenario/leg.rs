@@ -147,6 +147,17 @@ pub(super) fn validate_leg(
     let leg =
         LegParams { mass, stiffness: spec.stiffness, rest_length: spec.rest_length, damping: spec.damping, gravity };
     let bias = Vec3::new(0.0, 0.0, spec.bias_fraction * mass * gravity);
+    let controller = |footholds: Vec<[Real; 2]>, apex_height: Real| HopControllerParams {
+        footholds,
+        apex_height,
+        bias_fraction: spec.bias_fraction,
+        kp: spec.kp,
+        kd: spec.kd,
+        limits: *limits,
+        steer_flight: spec.steer_flight,
+        flight_kp: flight_gains.0,
+        flight_kd: flight_gains.1,
+    };
     match &spec.task {
         LegTaskSpec::Stance { planar, foot, touchdown, liftoff, duration } => {
             for (name, v) in [
@@ -177,17 +188,8 @@ pub(super) fn validate_leg(
             let req = StanceRequest::with_end_thrust(&leg, [(r0, v0), (r1, v1)], &bias, *duration);
             let plan = plan_stance(&leg, limits, &req).map_err(|e| invalid("leg.task", e.to_string()))?;
             let foot = Vec3::new(foot[0], foot[1], 0.0);
-            let params = HopControllerParams {
-                footholds: vec![[foot.x, foot.y]],
-                apex_height: spec.rest_length,
-                bias_fraction: spec.bias_fraction,
-                kp: spec.kp,
-                kd: spec.kd,
-                limits: *limits,
-                steer_flight: spec.steer_flight,
-                flight_kp: flight_gains.0,
-                flight_kd: flight_gains.1,
-            };
+            // One stance: no apex to reach (it flies no flight).
+            let params = controller(vec![[foot.x, foot.y]], spec.rest_length);
             let task = crate::sim::hopping::LegTask::Stance { plan: plan.clone(), foot, params, planar: *planar };
             Ok((leg, task, Some((foot, plan))))
         }
@@ -222,17 +224,7 @@ pub(super) fn validate_leg(
                     ),
                 ));
             }
-            let params = HopControllerParams {
-                footholds: footholds.clone(),
-                apex_height: *apex_height,
-                bias_fraction: spec.bias_fraction,
-                kp: spec.kp,
-                kd: spec.kd,
-                limits: *limits,
-                steer_flight: spec.steer_flight,
-                flight_kp: flight_gains.0,
-                flight_kd: flight_gains.1,
-            };
+            let params = controller(footholds.clone(), *apex_height);
             Ok((leg, crate::sim::hopping::LegTask::Hopping { params, start, hops: *hops }, None))
         }
     }

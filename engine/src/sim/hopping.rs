@@ -235,11 +235,6 @@ impl<B: HopBody> HopSim<B> {
         &self.x
     }
 
-    /// The body.
-    pub fn body(&self) -> &B {
-        &self.body
-    }
-
     /// The current state.
     pub fn state(&self) -> &HopState {
         &self.state
@@ -632,8 +627,7 @@ impl CascadePilot {
 impl Pilot<RigidBody> for CascadePilot {
     fn command(&mut self, ctrl: &HopController, sim: &HopSim<RigidBody>, step: u64) -> Actuation {
         let x = sim.body_state();
-        // The n-th high-level tick fires at the first physics step at or after n / rate.
-        let tick = libm::ceil(self.next_high_level as Real / self.loops.high_level_hz / sim.dt - 1e-9) as u64;
+        let tick = super::tick_step(self.next_high_level, self.loops.high_level_hz, sim.dt);
         if self.command.is_none() || step >= tick {
             let r = ctrl.reference(sim.state());
             self.command = Some(match sim.state().phase {
@@ -778,6 +772,26 @@ impl LegSetup {
     }
 }
 
+/// `body` from `x` (in flight or in stance as `start` is) under `ctrl` and `pilot`.
+#[expect(clippy::too_many_arguments, reason = "one private call site per body")]
+fn fly<B: HopBody, P: Pilot<B>>(
+    setup: &LegSetup,
+    body: B,
+    x: B::State,
+    start: &HopState,
+    ctrl: &mut HopController,
+    pilot: &mut P,
+    hops: usize,
+    log: impl FnMut(&HopSample),
+) -> HopOutcome {
+    let (leg, mu, dt) = (setup.leg, setup.friction, setup.dt);
+    let mut sim = match start.phase {
+        Phase::Flight => HopSim::with_body(body, x, leg, mu, dt, Vec3::z()),
+        Phase::Stance => HopSim::in_stance(body, x, start.foot, leg, mu, dt),
+    };
+    run_hopping(&mut sim, ctrl, pilot, setup.duration, hops, log)
+}
+
 /// Flies a spring-leg setup, calling `sink` every `log_every` steps (and at the end).
 pub fn run_leg(setup: &LegSetup, mut sink: impl FnMut(&HopSample)) -> HopOutcome {
     let mut k = 0u64;
@@ -807,25 +821,15 @@ pub fn run_leg(setup: &LegSetup, mut sink: impl FnMut(&HopSample)) -> HopOutcome
     if start.phase == Phase::Flight {
         ctrl.begin_flight(&start);
     }
-    let (leg, mu, dt) = (setup.leg, setup.friction, setup.dt);
     let out = match &setup.vehicle {
         None => {
             let x = PointState { pos: start.pos, vel: start.vel };
-            let mut sim = match start.phase {
-                Phase::Flight => HopSim::with_body(PointMass, x, leg, mu, dt, Vec3::z()),
-                Phase::Stance => HopSim::in_stance(PointMass, x, start.foot, leg, mu, dt),
-            };
-            run_hopping(&mut sim, &mut ctrl, &mut ThrustPilot, setup.duration, hops, &mut log)
+            fly(setup, PointMass, x, &start, &mut ctrl, &mut ThrustPilot, hops, &mut log)
         }
         Some(loops) => {
             let x = loops.state_for(&ctrl.reference(&start));
             let body = RigidBody { plant: loops.plant.clone() };
-            let mut sim = match start.phase {
-                Phase::Flight => HopSim::with_body(body, x, leg, mu, dt, Vec3::z()),
-                Phase::Stance => HopSim::in_stance(body, x, start.foot, leg, mu, dt),
-            };
-            let mut pilot = CascadePilot::new(loops.clone());
-            run_hopping(&mut sim, &mut ctrl, &mut pilot, setup.duration, hops, &mut log)
+            fly(setup, body, x, &start, &mut ctrl, &mut CascadePilot::new(loops.clone()), hops, &mut log)
         }
     };
     if let Some(last) = unlogged {

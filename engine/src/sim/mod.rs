@@ -170,6 +170,13 @@ pub struct SimConfig {
     pub actuation: ActuationMode,
 }
 
+/// The physics step at which the `n`-th tick of a loop at `hz` fires: the first step at or
+/// after n / hz (steps of `dt`).
+pub(crate) fn tick_step(n: u64, hz: Real, dt: Real) -> u64 {
+    let t = n as Real / hz;
+    libm::ceil(t / dt - 1e-9) as u64
+}
+
 impl SimConfig {
     /// Number of physics steps of the whole run.
     pub fn total_steps(&self) -> u64 {

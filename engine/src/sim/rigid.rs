@@ -175,10 +175,7 @@ impl RigidSim {
     }
 
     fn high_level_period_steps(&self, n: u64) -> u64 {
-        // The n-th high-level tick fires at the first physics step at or after n / rate.
-        let cfg = &self.setup.sim;
-        let t = n as Real / cfg.high_level_hz;
-        libm::ceil(t / cfg.physics_dt - 1e-9) as u64
+        super::tick_step(n, self.setup.sim.high_level_hz, self.setup.sim.physics_dt)
     }
 
     fn estimate(&mut self) -> RigidState {
