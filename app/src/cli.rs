@@ -3,17 +3,13 @@
 //! `run` and `identify` print one line of JSON on stdout. Errors go to stderr, name the
 //! field or argument and what is wrong, exit non-zero and leave no output file.
 
-use crate::csv::{
-    EULER_RUN_COLUMNS, RUN_COLUMNS, euler_run_row, leg_run_columns, leg_run_row, run_row, write_atomic,
-    write_euler_reference, write_header, write_leg_reference, write_reference,
-};
+use crate::csv::write_atomic;
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
-use quadflat_engine::control::nguyen::proposition1;
 use quadflat_engine::ident::{DragParam, IdentOptions, identify_drag};
-use quadflat_engine::scenario::{self, Scenario, Setup, overrides, presets};
-use quadflat_engine::sim::EulerSim;
-use quadflat_engine::sim::{ExitStatus, RigidSim};
+use quadflat_engine::scenario::{Scenario, Setup, overrides, presets};
+use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
+use quadflat_engine::sim::{ColumnInfo, Destination, ExitStatus, Outcome};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -80,6 +76,21 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Print the columns a run CSV (or with --reference, a reference CSV) of the scenario
+    /// will hold: name, unit, meaning.
+    Columns {
+        /// Preset name or .json/.toml scenario file.
+        scenario: String,
+        /// The reference CSV's columns instead of the run's.
+        #[arg(long)]
+        reference: bool,
+        /// Also the derived signals the playground plots (not in the CSV).
+        #[arg(long)]
+        derived: bool,
+        /// Override a scenario field: --set PATH=VALUE (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
     /// Plan a waypoint path and write the B-spline as JSON.
     Plan {
         /// Preset name or .json/.toml scenario file.
@@ -136,7 +147,7 @@ pub fn run(args: Vec<String>, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
 }
 
 fn load(spec: &str, sets: &[String]) -> anyhow::Result<(Scenario, Setup)> {
-    let mut sc = scenario::load(spec)?;
+    let mut sc = load_scenario(spec)?;
     for s in sets {
         sc = overrides::apply_assignment(&sc, s)?;
     }
@@ -144,145 +155,78 @@ fn load(spec: &str, sets: &[String]) -> anyhow::Result<(Scenario, Setup)> {
     Ok((sc, setup))
 }
 
-/// A finished closed-loop run.
-#[derive(Debug)]
-pub struct Flight {
-    /// How it ended.
-    pub status: ExitStatus,
-    /// Physics steps.
-    pub steps: u64,
-    /// Simulated time, s.
-    pub sim_time: f64,
-    /// Tracking metrics.
-    pub metrics: quadflat_engine::sim::Metrics,
-    /// Model-specific summary fields.
-    pub extra: serde_json::Value,
-    /// Warnings for the user (Proposition 1 violations).
-    pub warnings: Vec<String>,
-}
-
 /// Flies a validated scenario, streaming its CSV to `file` when given (atomically).
-pub fn fly(setup: Setup, file: Option<&PathBuf>) -> anyhow::Result<Flight> {
+pub fn fly(setup: Setup, file: Option<&PathBuf>) -> anyhow::Result<Outcome> {
     match file {
         None => fly_into(setup, None),
         Some(path) => write_atomic(path, |w| fly_into(setup, Some(w))),
     }
 }
 
-/// Flies a validated scenario, writing its CSV (header and rows) into `out` when given:
-/// the same bytes as `quadflat run --out` (the playground's export uses it).
-pub fn fly_into(setup: Setup, mut out: Option<&mut dyn Write>) -> anyhow::Result<Flight> {
-    Ok(match setup {
-        Setup::Rigid(rigid) => {
-            let mut sim = RigidSim::new(rigid);
-            let status = stream(&mut out, RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| run_row(w, s))))?;
-            let extra = serde_json::json!({ "saturation_fraction": sim.saturation_fraction() });
-            Flight {
-                status,
-                steps: sim.steps(),
-                sim_time: sim.time(),
-                metrics: sim.metrics(),
-                extra,
-                warnings: Vec::new(),
-            }
-        }
-        Setup::Euler(euler) => {
-            let mut warnings = Vec::new();
-            let mut notes = Vec::new();
-            for (name, g) in [("torque", &euler.controller.torque), ("attitude", &euler.controller.attitude)] {
-                let (bad, note) = proposition1(name, g);
-                warnings.extend(bad);
-                notes.extend(note);
-            }
-            let strategy = serde_json::to_value(euler.controller.strategy)?;
-            let mut sim = EulerSim::new(euler);
-            let status = stream(&mut out, EULER_RUN_COLUMNS, |sink| sim.run(|s| sink(&|w| euler_run_row(w, s))))?;
-            let extra = serde_json::json!({
-                "strategy": strategy,
-                "proposition1_violations": warnings,
-                "proposition1_notes": notes,
-            });
-            Flight { status, steps: sim.steps(), sim_time: sim.time(), metrics: sim.metrics(), extra, warnings }
-        }
-        Setup::Leg(leg) => fly_leg(&leg, &mut out)?,
-    })
-}
-
-/// A spring-leg run. Metrics: for a stance, the body's distance from the planned stance at
-/// each logged sample; for hopping, the foot's distance from its foothold at each touchdown.
-fn fly_leg(leg: &quadflat_engine::sim::hopping::LegSetup, out: &mut Option<&mut dyn Write>) -> anyhow::Result<Flight> {
-    use quadflat_engine::sim::ErrorStats;
-    use quadflat_engine::sim::hopping::{HopEvent, LegTask, run_leg};
-    let mut stats = ErrorStats::default();
-    let log_dt = leg.dt * leg.log_every as f64;
-    let mut last_t = 0.0;
-    let columns = leg_run_columns(leg.vehicle.is_some());
-    let outcome = stream(out, &columns, |sink| {
-        run_leg(leg, |s| {
-            last_t = s.state.t;
-            if let (LegTask::Stance { .. }, Some(_)) = (&leg.task, s.since_touchdown) {
-                stats.push((s.state.pos - s.reference).norm(), log_dt);
-            }
-            sink(&|w| leg_run_row(w, s));
-        })
-    })?;
-    if let LegTask::Hopping { params, .. } = &leg.task {
-        let mut i = 0;
-        for e in &outcome.events {
-            if let HopEvent::Touchdown { foot, .. } = e {
-                let f = params.footholds.get(i).or(params.footholds.last()).copied().unwrap_or([0.0, 0.0]);
-                stats.push((foot[0] - f[0]).hypot(foot[1] - f[1]), 1.0);
-                i += 1;
-            }
-        }
-    }
-    let touchdowns = outcome.events.iter().filter(|e| matches!(e, HopEvent::Touchdown { .. })).count();
-    let extra = serde_json::json!({
-        "hops": outcome.hops,
-        "touchdowns": touchdowns,
-        "min_body_height_m": outcome.min_body_height,
-        "max_friction_ratio": outcome.max_friction_ratio,
-        "max_stance_error_m": outcome.max_stance_error,
-        "body": if leg.vehicle.is_some() { "rigid" } else { "point_mass" },
-        "plan_failures": outcome.plan_failures.iter().map(|f| serde_json::json!({"t": f.t, "foothold": f.foothold, "why": f.why})).collect::<Vec<_>>(),
-        "events": outcome.events,
-    });
-    let warnings =
-        outcome.plan_failures.iter().map(|f| format!("t = {:.4} s, foothold {}: {}", f.t, f.foothold, f.why)).collect();
-    Ok(Flight {
-        status: outcome.status(),
-        steps: outcome.steps as u64,
-        sim_time: last_t,
-        metrics: stats.metrics(),
-        extra,
-        warnings,
-    })
-}
-
-type RowWriter<'a> = &'a dyn Fn(&mut dyn Write) -> std::io::Result<()>;
-
-/// Runs `body` with a sink for rows: into `out` (after a header) or nowhere.
-fn stream<T>(
-    out: &mut Option<&mut dyn Write>,
-    columns: &[&str],
-    body: impl FnOnce(&mut dyn FnMut(RowWriter<'_>)) -> T,
-) -> anyhow::Result<T> {
+/// Flies a validated scenario, writing its CSV (the schema's CSV columns: header and rows)
+/// into `out` when given.
+pub fn fly_into(setup: Setup, out: Option<&mut dyn Write>) -> anyhow::Result<Outcome> {
+    let mut sim = setup.simulate();
+    let columns = sim.columns();
+    let n_csv = csv_width(&columns);
     match out {
-        None => Ok(body(&mut |_row| {})),
+        None => {
+            sim.run_rows(&mut |_| {});
+        }
         Some(w) => {
-            write_header(*w, columns)?;
+            write_csv_header(w, columns[..n_csv].iter().map(|c| c.name))?;
             let mut io_err = None;
-            let value = body(&mut |row| {
+            sim.run_rows(&mut |row| {
                 if io_err.is_none() {
-                    io_err = row(*w).err();
+                    io_err = write_csv_row(w, &row[..n_csv]).err();
                 }
             });
-            match io_err {
-                Some(e) => Err(e.into()),
-                None => Ok(value),
+            if let Some(e) = io_err {
+                return Err(e.into());
             }
         }
     }
+    Ok(sim.outcome())
+}
+
+/// The number of leading CSV columns (the schema lists them first).
+pub fn csv_width(columns: &[ColumnInfo]) -> usize {
+    columns.iter().take_while(|c| c.destination == Destination::Csv).count()
+}
+
+/// A scenario from a preset name or a `.json` / `.toml` file path (the engine does no I/O:
+/// files are read here).
+pub fn load_scenario(spec: &str) -> Result<Scenario, LoadError> {
+    let lower = spec.to_ascii_lowercase();
+    if lower.ends_with(".json") || lower.ends_with(".toml") {
+        let text = std::fs::read_to_string(spec)
+            .map_err(|e| LoadError::Io { path: spec.to_string(), message: e.to_string() })?;
+        let sc = if lower.ends_with(".json") { Scenario::from_json(&text) } else { Scenario::from_toml(&text) };
+        sc.map_err(|e| LoadError::Scenario { source_name: spec.to_string(), error: e })
+    } else {
+        presets::get(spec).map_err(|e| LoadError::Scenario { source_name: spec.to_string(), error: e })
+    }
+}
+
+/// Why [`load_scenario`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// The file could not be read.
+    #[error("cannot read `{path}`: {message}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The OS error.
+        message: String,
+    },
+    /// The text or preset is not a valid scenario.
+    #[error("{source_name}: {error}")]
+    Scenario {
+        /// File or preset name.
+        source_name: String,
+        /// The error.
+        error: quadflat_engine::scenario::ScenarioError,
+    },
 }
 
 #[cfg(not(target_arch = "wasm32"))]
@@ -335,47 +279,47 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 bail!("invalid `--dt`: must be a positive number of seconds, got {dt}");
             }
             let (_, setup) = load(&scenario, &set)?;
-            if setup.trajectory().duration() / dt > 1e8 {
-                bail!("invalid `--dt`: {dt} s gives more than 10⁸ rows");
+            let columns = quadflat_engine::reference::columns(&setup)?;
+            write_atomic(&file, |w| {
+                write_csv_header(w, columns.iter().map(|c| c.name))?;
+                quadflat_engine::reference::sample(&setup, dt, &mut |row| {
+                    write_csv_row(w, row).map_err(|e| e.to_string())
+                })?;
+                Ok(())
+            })?;
+            Ok(0)
+        }
+        Command::Columns { scenario, reference, derived, set } => {
+            let (_, setup) = load(&scenario, &set)?;
+            let columns =
+                if reference { quadflat_engine::reference::columns(&setup)? } else { setup.simulate().columns() };
+            let shown: Vec<&ColumnInfo> =
+                columns.iter().filter(|c| derived || c.destination == Destination::Csv).collect();
+            let width = shown.iter().map(|c| c.name.chars().count()).max().unwrap_or(0);
+            let unit_width = shown.iter().map(|c| c.unit.chars().count()).max().unwrap_or(0);
+            for c in shown {
+                let tag = if c.destination == Destination::Derived { " (derived, not in the CSV)" } else { "" };
+                let pad = |s: &str, n: usize| format!("{s}{}", " ".repeat(n.saturating_sub(s.chars().count())));
+                writeln!(out, "{}  {}  {}{tag}", pad(c.name, width), pad(c.unit, unit_width), c.meaning)?;
             }
-            match &setup {
-                Setup::Rigid(r) => write_atomic(&file, |w| Ok(write_reference(w, r, dt)?))?,
-                Setup::Euler(e) => write_atomic(&file, |w| Ok(write_euler_reference(w, e, dt)?))?,
-                Setup::Leg(l) => write_atomic(&file, |w| write_leg_reference(w, l, dt))?,
-            };
             Ok(0)
         }
         Command::Run { scenario, set, out: file } => {
             let (sc, setup) = load(&scenario, &set)?;
             let started = std::time::Instant::now();
-            let Flight { status, steps, sim_time, metrics, extra, warnings } = fly(setup, file.as_ref())?;
-            for w in &warnings {
+            let outcome = fly(setup, file.as_ref())?;
+            for w in &outcome.warnings {
                 writeln!(err, "warning: {w}")?;
             }
             let wall_s = started.elapsed().as_secs_f64();
-            let mut summary = serde_json::json!({
-                "scenario": sc.name,
-                "status": status.name(),
-                "rmse_m": metrics.rmse_m,
-                "max_error_m": metrics.max_error_m,
-                "std_error_m": metrics.std_error_m,
-                "iae_m_s": metrics.iae_m_s,
-                "steps": steps,
-                "sim_time_s": sim_time,
-                "wall_s": wall_s,
-            });
-            if let (Some(obj), serde_json::Value::Object(more)) = (summary.as_object_mut(), extra) {
-                obj.extend(more);
-            }
-            if let ExitStatus::Diverged { t, cause } = status {
-                summary["diverged_at_s"] = serde_json::json!(t);
-                summary["cause"] = serde_json::to_value(cause)?;
-            }
-            writeln!(out, "{summary}")?;
-            Ok(if matches!(status, ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
+            let mut summary = outcome.summary();
+            summary.insert("scenario".into(), sc.name.clone().into());
+            summary.insert("wall_s".into(), wall_s.into());
+            writeln!(out, "{}", serde_json::Value::Object(summary))?;
+            Ok(if matches!(outcome.status(), ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
         }
         Command::Plan { scenario, set, out: file } => {
-            let mut sc = scenario::load(&scenario)?;
+            let mut sc = load_scenario(&scenario)?;
             for s in &set {
                 sc = overrides::apply_assignment(&sc, s)?;
             }

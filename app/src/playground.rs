@@ -4,47 +4,135 @@
 //! and reruns at once; an edit the engine refuses leaves the last valid state in place and
 //! says why. The GUI draws this model; tests drive it directly.
 
-use quadflat_engine::flat::euler::rotation;
-use quadflat_engine::math::{Real, Vec3, euler_from_quat, quat_from_matrix};
-use quadflat_engine::scenario::{PathSpec, Scenario, Setup, YawSpec, overrides, presets};
-use quadflat_engine::sim::{EulerSim, ExitStatus, Metrics, RigidSim};
+use quadflat_engine::math::{Real, Vec3};
+use quadflat_engine::scenario::{PathSpec, Scenario, YawSpec, overrides, presets};
+use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
+use quadflat_engine::sim::{ColumnInfo, Destination, ExitStatus, Metrics, Outcome, Warning};
 use quadflat_engine::traj::planner::Waypoint;
 
-/// A run sampled for plotting and playback (one entry per logged sample).
+/// A run sampled for plotting and playback: every signal of the model's column schema
+/// (the run CSV's columns, then the derived ones), one value per logged sample.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
+    columns: Vec<ColumnInfo>,
+    data: Vec<Vec<Real>>,
+}
+
+impl Trace {
+    /// An empty trace with the signals `columns`.
+    pub fn new(columns: Vec<ColumnInfo>) -> Self {
+        let data = vec![Vec::new(); columns.len()];
+        Self { columns, data }
+    }
+
+    /// Appends one row (a value per signal, in schema order).
+    pub fn push(&mut self, row: &[Real]) {
+        for (col, v) in self.data.iter_mut().zip(row) {
+            col.push(*v);
+        }
+    }
+
+    /// The signals, in schema order.
+    pub fn columns(&self) -> &[ColumnInfo] {
+        &self.columns
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.data.first().map_or(0, Vec::len)
+    }
+
+    /// True without samples.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The signal `name`, or `None` when the model has no such signal.
+    pub fn column(&self, name: &str) -> Option<&[Real]> {
+        self.columns.iter().position(|c| c.name == name).map(|i| self.data[i].as_slice())
+    }
+
+    /// The description of signal `name`.
+    pub fn info(&self, name: &str) -> Option<&ColumnInfo> {
+        self.columns.iter().find(|c| c.name == name)
+    }
+
     /// Time, s.
-    pub t: Vec<Real>,
-    /// Position, m.
-    pub pos: Vec<[Real; 3]>,
-    /// Reference position, m.
-    pub pos_ref: Vec<[Real; 3]>,
-    /// Attitude quaternion (w, x, y, z), body → world.
-    pub att: Vec<[Real; 4]>,
-    /// Reference attitude from the flatness map (the ghost).
-    pub att_ref: Vec<[Real; 4]>,
-    /// Roll, pitch, yaw (ZYX), rad.
-    pub euler: Vec<[Real; 3]>,
-    /// Reference roll, pitch, yaw, rad.
-    pub euler_ref: Vec<[Real; 3]>,
-    /// Commanded collective thrust, N.
-    pub thrust_n: Vec<Real>,
-    /// Body rates, rad/s.
-    pub rates: Vec<[Real; 3]>,
-    /// Commanded torques, N·m.
-    pub torque: Vec<[Real; 3]>,
-    /// Rotor speeds, rad/s.
-    pub rotor_speeds: Vec<[Real; 4]>,
-    /// ‖p − p_ref‖, m.
-    pub error_m: Vec<Real>,
-    /// Wind, m/s.
-    pub wind: Vec<[Real; 3]>,
-    /// Spring leg only: the foot, m (empty for the other models).
-    pub foot: Vec<[Real; 3]>,
-    /// Spring leg only: in stance.
-    pub stance: Vec<bool>,
-    /// Spring leg only: ground reaction force, N.
-    pub ground_reaction: Vec<[Real; 3]>,
+    pub fn t(&self) -> &[Real] {
+        self.column("t").unwrap_or(&[])
+    }
+
+    /// Signals `names` at sample `k`, or `None` when one is missing.
+    pub fn at<const N: usize>(&self, names: [&str; N], k: usize) -> Option<[Real; N]> {
+        let mut out = [0.0; N];
+        for (o, n) in out.iter_mut().zip(names) {
+            *o = *self.column(n)?.get(k)?;
+        }
+        Some(out)
+    }
+
+    /// Position at sample `k`, m (zeros past the end).
+    pub fn pos(&self, k: usize) -> [Real; 3] {
+        self.at(["px", "py", "pz"], k).unwrap_or_default()
+    }
+
+    /// Reference position at sample `k`, m.
+    pub fn pos_ref(&self, k: usize) -> [Real; 3] {
+        self.at(["px_ref", "py_ref", "pz_ref"], k).unwrap_or_default()
+    }
+
+    /// Every position of signals `names` (x, y, z).
+    pub fn points(&self, names: [&str; 3]) -> Vec<[Real; 3]> {
+        (0..self.len()).filter_map(|k| self.at(names, k)).collect()
+    }
+
+    /// Attitude (w, x, y, z) at sample `k`, body to world (identity where the model has
+    /// none).
+    pub fn att(&self, k: usize) -> [Real; 4] {
+        self.at(["qw", "qx", "qy", "qz"], k).unwrap_or([1.0, 0.0, 0.0, 0.0])
+    }
+
+    /// The ghost's attitude at sample `k`: the flatness map's, or the one the feed-forward
+    /// asks for.
+    pub fn att_ff(&self, k: usize) -> [Real; 4] {
+        self.at(["qw_ff", "qx_ff", "qy_ff", "qz_ff"], k).unwrap_or([1.0, 0.0, 0.0, 0.0])
+    }
+
+    /// Rotor speeds at sample `k`, rad/s.
+    pub fn rotor_speeds(&self, k: usize) -> [Real; 4] {
+        self.at(["rotor_speed_0", "rotor_speed_1", "rotor_speed_2", "rotor_speed_3"], k).unwrap_or_default()
+    }
+
+    /// Spring leg: the foot at sample `k`.
+    pub fn foot(&self, k: usize) -> Option<[Real; 3]> {
+        self.at(["foot_x", "foot_y", "foot_z"], k)
+    }
+
+    /// Spring leg: in stance at sample `k`.
+    pub fn in_stance(&self, k: usize) -> bool {
+        self.at(["phase"], k).is_some_and(|[p]| p > 0.5)
+    }
+
+    /// Spring leg: the ground reaction at sample `k`, N.
+    pub fn ground_reaction(&self, k: usize) -> Option<[Real; 3]> {
+        self.at(["grf_x", "grf_y", "grf_z"], k)
+    }
+
+    /// The run CSV: its header and the CSV columns of every sample, the bytes
+    /// `quadflat run --out` writes for the same run.
+    pub fn csv(&self) -> Vec<u8> {
+        let n = self.columns.iter().take_while(|c| c.destination == Destination::Csv).count();
+        let mut out = Vec::new();
+        // Writing into a Vec cannot fail.
+        let _header = write_csv_header(&mut out, self.columns[..n].iter().map(|c| c.name));
+        let mut row = Vec::with_capacity(n);
+        for k in 0..self.len() {
+            row.clear();
+            row.extend(self.data[..n].iter().map(|c| c[k]));
+            let _row = write_csv_row(&mut out, &row);
+        }
+        out
+    }
 }
 
 /// One closed-loop run and its summary.
@@ -52,17 +140,33 @@ pub struct Trace {
 pub struct RunOutcome {
     /// The samples.
     pub trace: Trace,
-    /// RMSE, max, σ, IAE.
-    pub metrics: Metrics,
-    /// How it ended.
-    pub status: ExitStatus,
+    /// How it went: status, metrics and the model's details, the numbers `quadflat run`
+    /// prints.
+    pub outcome: Outcome,
     /// Rotor speed limits (min, max), rad/s.
     pub rotor_limits: (Real, Real),
     /// Reference samples where the rotors would leave their limits: (t, feasible).
     pub feasibility: Vec<(Real, bool)>,
-    /// Spring leg: stances that could not be planned, (touchdown time s, touchdown index,
-    /// why); they are flown on the bias thrust alone.
-    pub stance_failures: Vec<(Real, usize, String)>,
+}
+
+impl RunOutcome {
+    /// Tracking metrics.
+    pub fn metrics(&self) -> Metrics {
+        self.outcome.metrics
+    }
+
+    /// How it ended.
+    pub fn status(&self) -> ExitStatus {
+        self.outcome.status()
+    }
+
+    /// Spring leg: the stances and flights that could not be planned as asked.
+    pub fn plan_failures(&self) -> impl Iterator<Item = &quadflat_engine::control::hopping::PlanFailure> {
+        self.outcome.warnings.iter().filter_map(|w| match w {
+            Warning::Plan(p) => Some(p),
+            Warning::Proposition1(_) => None,
+        })
+    }
 }
 
 /// What the planner made, for drawing the control polygon.
@@ -88,10 +192,6 @@ pub struct Playground {
     last_evaluation_s: Option<Real>,
 }
 
-fn q4(q: &quadflat_engine::math::Quat) -> [Real; 4] {
-    [q.w, q.i, q.j, q.k]
-}
-
 /// Validates, plans and flies `scenario`.
 pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), String> {
     let (setup, planned) = scenario.validate_and_plan().map_err(|e| e.to_string())?;
@@ -114,112 +214,10 @@ pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), S
             (t, setup.reference_rotor_speeds(t).is_some_and(|(_, ok)| ok))
         })
         .collect();
-    let mut trace = Trace::default();
-    let mut stance_failures = Vec::new();
-    let (status, metrics) = match setup {
-        Setup::Rigid(r) => {
-            let mass = r.plant.params.mass;
-            let mut sim = RigidSim::new(r);
-            let status = sim.run(|s| {
-                let x = &s.state;
-                trace.t.push(s.t);
-                trace.pos.push(x.pos.into());
-                trace.pos_ref.push(s.reference.pos.into());
-                trace.att.push(q4(&x.att));
-                trace.att_ref.push(q4(&s.command.reference.att));
-                trace.euler.push(euler_from_quat(&x.att).into());
-                trace.euler_ref.push(euler_from_quat(&s.command.reference.att).into());
-                trace.thrust_n.push(s.command.thrust_cmd * mass);
-                trace.rates.push(x.rates.into());
-                trace.torque.push(s.torque_cmd.into());
-                trace.rotor_speeds.push(x.rotor_speeds.into());
-                trace.error_m.push((x.pos - s.reference.pos).norm());
-                trace.wind.push([0.0; 3]);
-            });
-            (status, sim.metrics())
-        }
-        Setup::Euler(e) => {
-            let mut sim = EulerSim::new(e);
-            let status = sim.run(|s| {
-                let x = &s.state;
-                let att = quat_from_matrix(&rotation(&x.eta));
-                let eta_ref = s.flat.map_or(Vec3::new(0.0, 0.0, s.reference.yaw), |f| f.eta);
-                trace.t.push(s.t);
-                trace.pos.push(x.pos.into());
-                trace.pos_ref.push(s.reference.pos.into());
-                trace.att.push(q4(&att));
-                trace.att_ref.push(q4(&quat_from_matrix(&rotation(&eta_ref))));
-                trace.euler.push(x.eta.into());
-                trace.euler_ref.push(eta_ref.into());
-                trace.thrust_n.push(s.command.thrust_n);
-                trace.rates.push(x.rates.into());
-                trace.torque.push(s.command.torque.into());
-                trace.rotor_speeds.push(s.rotor_speeds.into());
-                trace.error_m.push((x.pos - s.reference.pos).norm());
-                trace.wind.push(s.wind.into());
-            });
-            (status, sim.metrics())
-        }
-        Setup::Leg(l) => leg_trace(&l, &mut trace, &mut stance_failures),
-    };
-    Ok((plan, RunOutcome { trace, metrics, status, rotor_limits, feasibility, stance_failures }))
-}
-
-/// Flies a spring-leg setup into `trace`: the full vehicle's attitude, rates and rotors, or
-/// for the point mass the thrust force's direction (heading 0) with all four rotors alike;
-/// error against the planned stance, or none when hopping.
-fn leg_trace(
-    l: &quadflat_engine::sim::hopping::LegSetup,
-    trace: &mut Trace,
-    failures: &mut Vec<(Real, usize, String)>,
-) -> (ExitStatus, Metrics) {
-    use quadflat_engine::flat::spring_leg::stance_map;
-    use quadflat_engine::math::Quat;
-    use quadflat_engine::sim::ErrorStats;
-    use quadflat_engine::sim::hopping::{LegTask, Phase, run_leg};
-    let att_of = |f: &Vec3| Quat::rotation_between(&Vec3::z(), f).unwrap_or_else(Quat::identity);
-    let mut stats = ErrorStats::default();
-    let log_dt = l.dt * l.log_every as Real;
-    let out = run_leg(l, |s| {
-        let st = &s.state;
-        let stance = st.phase == Phase::Stance;
-        let (att, att_ref, rates, rotors) = match &s.vehicle {
-            Some(v) => (v.att, v.att_des, v.rates.into(), v.rotor_speeds.into()),
-            None => {
-                let f_ref = match (&l.task, s.since_touchdown) {
-                    (LegTask::Stance { plan, .. }, Some(tau)) => {
-                        stance_map(&l.leg, &plan.eval(tau), 0.0, false).thrust_force
-                    }
-                    _ => s.thrust,
-                };
-                (att_of(&s.thrust), att_of(&f_ref), [0.0; 3], [l.rotor_speed_for(s.thrust.norm()); 4])
-            }
-        };
-        let e = (st.pos - s.reference).norm();
-        if stance {
-            stats.push(e, log_dt);
-        }
-        trace.t.push(st.t);
-        trace.pos.push(st.pos.into());
-        trace.pos_ref.push(s.reference.into());
-        trace.att.push(q4(&att));
-        trace.att_ref.push(q4(&att_ref));
-        trace.euler.push(euler_from_quat(&att).into());
-        trace.euler_ref.push(euler_from_quat(&att_ref).into());
-        trace.thrust_n.push(s.thrust.norm());
-        trace.rates.push(rates);
-        trace.torque.push([0.0; 3]);
-        trace.rotor_speeds.push(rotors);
-        trace.error_m.push(e);
-        trace.wind.push([0.0; 3]);
-        trace.foot.push(st.foot.into());
-        trace.stance.push(stance);
-        trace.ground_reaction.push(s.ground_reaction.into());
-    });
-    for f in &out.plan_failures {
-        failures.push((f.t, f.foothold, f.why.clone()));
-    }
-    (out.status(), stats.metrics())
+    let mut sim = setup.simulate();
+    let mut trace = Trace::new(sim.columns());
+    sim.run_rows(&mut |row| trace.push(row));
+    Ok((plan, RunOutcome { trace, outcome: sim.outcome(), rotor_limits, feasibility }))
 }
 
 impl Playground {

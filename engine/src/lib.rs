@@ -13,34 +13,73 @@
 //!
 //! # A run in a few lines
 //!
+//! Every model is one [`sim::Simulation`]; a validated scenario gives it behind one
+//! interface ([`sim::DynSimulation`]), with its column schema and its outcome:
+//!
 //! ```
 //! use quadflat_engine::scenario::{overrides, presets};
-//! use quadflat_engine::sim::{ExitStatus, RigidSim};
+//! use quadflat_engine::sim::{DynSimulation, ExitStatus};
 //!
 //! let scenario = presets::faessler_circle();
 //! let scenario = overrides::apply(&scenario, "sim.duration", "3.0").unwrap();
-//! let setup = scenario.validate().unwrap();
-//! let mut sim = RigidSim::new(setup.into_rigid().unwrap());
-//! let mut samples = 0;
-//! assert_eq!(sim.run(|_sample| samples += 1), ExitStatus::Completed);
-//! assert_eq!(samples, 301); // 100 Hz log, both ends included
-//! assert!(sim.metrics().rmse_m < 0.05);
+//! let mut sim = scenario.validate().unwrap().simulate();
+//! let mut rows = 0;
+//! assert_eq!(sim.run_rows(&mut |_row| rows += 1), ExitStatus::Completed);
+//! assert_eq!(rows, 301); // 100 Hz log, both ends included
+//! assert!(sim.outcome().metrics.rmse_m < 0.05);
+//! assert_eq!(sim.columns()[1].name, "px");
 //! ```
 //!
-//! # Layout
-//! - [`model`]: plants (the rigid body with rotor drag, the rotor layer).
-//! - [`flat`]: flatness maps from flat outputs to states and inputs.
-//! - [`traj`]: flat-output curves with exact derivatives up to snap.
-//! - [`control`]: controllers (Faessler's drag-aware cascade).
-//! - [`sim`]: fixed-step integration, multi-rate scheduling, logs and metrics.
-//! - [`ident`]: Nelder–Mead identification of drag coefficients.
-//! - [`scenario`]: the one serde description of a run, validated into typed values; presets.
+//! # The three models and where each seed lives
+//!
+//! - Faessler, Franchi, Scaramuzza 2018 (rotor drag, seed 001): the plant in
+//!   `model/rigid_drag.rs` (1)–(5) over the rotors of `model/rotors.rs`; the flatness map
+//!   with drag in `flat/rigid_drag.rs` (R, c, ω, ω̇, τ; the report's (66)–(68), (104)–(108)
+//!   and singular cases); the drag-aware cascade in `control/cascaded.rs` (31)–(38); its
+//!   scheduling in `control/cascade.rs`; the closed loop in `sim/rigid.rs`; Nelder–Mead
+//!   identification in `ident/`; circle and lemniscate in `traj/shapes.rs` and
+//!   `traj/phase.rs`.
+//! - Nguyen, Prodan, Lefèvre (Euler-angle quadcopter, seed 002): the plant (2)–(13) in
+//!   `model/euler_quad.rs` with the wind of `model/wind.rs`; the flatness map (28)–(33) in
+//!   `flat/euler.rs`; the B-spline waypoint planner (24)–(25) in `traj/bspline.rs` and
+//!   `traj/planner.rs`; the three strategies 4.4–4.6 and Proposition 1 in
+//!   `control/nguyen.rs`; the closed loop in `sim/euler.rs`.
+//! - The spring-legged quadrotor (seed 000): the leg's stance dynamics (1a)–(1b), (9a)–(9c)
+//!   in `model/spring_leg.rs`; the hybrid plant's phases, events and bodies in
+//!   `model/hopping.rs`; the stance flatness maps (2D, 3D and the full vehicle) in
+//!   `flat/spring_leg.rs`; stance planning in `traj/stance.rs` and flights in
+//!   `traj/flight.rs`; hopping decisions in `control/hopping.rs` and the pilots (point mass,
+//!   cascade) in `control/pilot.rs`; the integration with located touchdown and liftoff in
+//!   `sim/hopping.rs`.
+//!
+//! # Layout, one line per file
+//! - `math.rs`: aliases (`Real`, `Vec3`, `Quat`), libm wrappers, quaternion and Euler helpers.
+//! - `ode.rs`: the one RK4 integrator over a typed state and its derivative.
+//! - `noise.rs`: seeded Gaussian noise (ChaCha8 and a libm ziggurat), for sensors and wind.
+//! - `model/`: plants — `rigid_drag`, `rotors` (mixer, limits, lag), `euler_quad`, `wind`,
+//!   `spring_leg`, `hopping` (the hybrid plant); `ActuationMode`.
+//! - `flat/`: flatness maps — `rigid_drag`, `euler`, `spring_leg`, and `jet` (forward-mode
+//!   derivatives).
+//! - `traj/`: flat-output curves — `shapes`, `phase`, `yaw`, `bspline`, `planner`, `stance`,
+//!   `flight`.
+//! - `control/`: `cascaded` (Faessler), `cascade` (its loops' schedule), `nguyen`,
+//!   `hopping`, `pilot`.
+//! - `sim/`: the [`sim::Simulation`] interface and its run loop (`mod.rs`), the column
+//!   schema (`column`), metrics (`metrics`), and the runs `rigid`, `euler`, `hopping`.
+//! - `reference.rs`: a scenario's reference sampled with its flatness map, with its schema.
+//! - `ident/`: drag identification (`nelder_mead`, the closed-loop cost).
+//! - `scenario/`: the serde schema (`mod.rs`), its validation (`validate`), the typed
+//!   setups (`setup`), the leg section (`leg`), `--set` overrides (`overrides`) and the
+//!   presets (`presets`). The engine does no I/O: files are read by the app.
 
 pub mod control;
 pub mod flat;
 pub mod ident;
 pub mod math;
 pub mod model;
+pub mod noise;
+pub mod ode;
+pub mod reference;
 pub mod scenario;
 pub mod sim;
 pub mod traj;

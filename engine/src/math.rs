@@ -177,14 +177,6 @@ mod tests {
     }
 
     #[test]
-    fn euler_angles_round_trip_through_the_zyx_matrix() {
-        let eta = Vec3::new(0.3, -0.4, 2.5);
-        let r = crate::flat::euler::rotation(&eta);
-        let back = euler_from_quat(&quat_from_matrix(&r));
-        assert!((back - eta).norm() < 1e-12, "{back:?}");
-    }
-
-    #[test]
     fn skew_is_cross_product() {
         let a = Vec3::new(1.0, -2.0, 0.5);
         let b = Vec3::new(0.3, 0.7, -1.1);

@@ -92,7 +92,9 @@ fn hopping_run_writes_phases_foot_and_forces_and_is_deterministic() {
     assert_eq!(v["touchdowns"], 10);
     assert_eq!(v["body"], "rigid");
     assert!(v["plan_failures"].as_array().unwrap().is_empty());
-    assert!(v["max_error_m"].as_f64().unwrap() < 1e-9, "foot placement error {}", v["max_error_m"]);
+    assert!(v["foothold_miss_max_m"].as_f64().unwrap() < 1e-9, "foot placement error {}", v["foothold_miss_max_m"]);
+    // The tracking metrics are the distance from the reference the controller tracks.
+    assert!(v["max_error_m"].as_f64().unwrap() < 0.02, "tracking error {}", v["max_error_m"]);
     let (h, d) = read_csv(&a);
     for c in [
         "t", "px", "py", "pz", "foot_x", "foot_y", "foot_z", "phase", "grf_x", "grf_y", "grf_z", "fx", "fy", "fz",
@@ -139,7 +141,7 @@ fn hopping_run_writes_phases_foot_and_forces_and_is_deterministic() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(stdout.trim()).unwrap();
     assert_eq!(v["hops"], 8);
-    assert!(v["max_error_m"].as_f64().unwrap() < 1e-9);
+    assert!(v["foothold_miss_max_m"].as_f64().unwrap() < 1e-9);
 }
 
 #[test]

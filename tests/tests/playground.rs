@@ -19,11 +19,11 @@ fn dragging_a_waypoint_replans_and_reruns() {
     assert_eq!(pg.waypoints().unwrap()[2].p, target);
     // The new plan passes through the dragged waypoint: the reference sample at t = 5.5 s.
     let tr = &pg.run().trace;
-    let k = tr.t.iter().position(|&t| (t - 5.5).abs() < 1e-9).unwrap();
-    assert!(near(tr.pos_ref[k], target), "{:?}", tr.pos_ref[k]);
+    let k = tr.t().iter().position(|&t| (t - 5.5).abs() < 1e-9).unwrap();
+    assert!(near(tr.pos_ref(k), target), "{:?}", tr.pos_ref(k));
     // And the closed loop was flown again: it now follows the new reference closely.
-    assert_ne!(before.trace.pos, tr.pos);
-    let p = tr.pos[k];
+    assert_ne!(before.trace.points(["px", "py", "pz"]), tr.points(["px", "py", "pz"]));
+    let p = tr.pos(k);
     assert!((0..3).map(|i| (p[i] - target[i]).powi(2)).sum::<f64>().sqrt() < 0.01);
     assert!(pg.plan().unwrap().control_points.len() == 12);
 }
@@ -36,7 +36,7 @@ fn waypoint_edits_keep_the_plan_consistent() {
     assert_eq!(pg.waypoints().unwrap()[2].t, 3.0);
     pg.set_waypoint_time(5, 9.0).unwrap();
     assert_eq!(pg.scenario().sim.duration, 9.0, "the run follows the plan's end");
-    assert!((pg.run().trace.t.last().unwrap() - 9.0).abs() < 1e-9);
+    assert!((pg.run().trace.t().last().unwrap() - 9.0).abs() < 1e-9);
     pg.delete_waypoint(2).unwrap();
     assert_eq!(pg.waypoints().unwrap().len(), 5);
     // Out-of-order times are refused, naming the waypoint; the last valid plan stays.
@@ -58,16 +58,16 @@ fn waypoint_edits_keep_the_plan_consistent() {
 #[test]
 fn a_gain_change_changes_the_run_and_bad_values_are_refused() {
     let mut pg = Playground::from_preset("nguyen-waypoints-wind").unwrap();
-    let iae = pg.run().metrics.iae_m_s;
+    let iae = pg.run().metrics().iae_m_s;
     pg.set("controller.attitude_gains.kp[0]", "5").unwrap();
-    assert_ne!(pg.run().metrics.iae_m_s, iae);
+    assert_ne!(pg.run().metrics().iae_m_s, iae);
     pg.set("controller.strategy", "\"flat_angle\"").unwrap();
-    assert!(pg.run().metrics.iae_m_s > 10.0 * iae, "flat angle in wind drifts");
+    assert!(pg.run().metrics().iae_m_s > 10.0 * iae, "flat angle in wind drifts");
     pg.pin_compare("flat angle");
     pg.set("controller.strategy", "\"combined\"").unwrap();
     let (label, pinned) = pg.compare().unwrap();
     assert_eq!(label, "flat angle");
-    assert!(pinned.metrics.iae_m_s > pg.run().metrics.iae_m_s);
+    assert!(pinned.metrics().iae_m_s > pg.run().metrics().iae_m_s);
 
     let kept = pg.scenario().clone();
     for (path, value, needle) in [
@@ -112,7 +112,7 @@ fn identification_runs_frame_by_frame_reports_progress_and_applies() {
     // Two loops after the smooth start, drag model wiped: the controller knows nothing.
     pg.set("sim.duration", "7.65").unwrap();
     pg.set("controller.drag", r#"{"dx":0.0,"dy":0.0,"dz":0.0,"k_h":0.009}"#).unwrap();
-    let before = pg.run().metrics.rmse_m;
+    let before = pg.run().metrics().rmse_m;
     // As the UI does it: a few runs per "frame" (here a budget of zero: one run per call).
     let mut job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
     let mut frames = 0;
@@ -130,7 +130,7 @@ fn identification_runs_frame_by_frame_reports_progress_and_applies() {
     assert!((r.values[0].1 - 0.544).abs() < 0.0544 && (r.values[1].1 - 0.386).abs() < 0.0386, "{r:?}");
     pg.apply_identified(&r).unwrap();
     assert!(pg.scenario().controller.drag_compensation);
-    assert!(pg.run().metrics.rmse_m < 0.5 * before, "{} vs {before}", pg.run().metrics.rmse_m);
+    assert!(pg.run().metrics().rmse_m < 0.5 * before, "{} vs {before}", pg.run().metrics().rmse_m);
 
     // Cancelling after three runs stops it there, with the best of those three.
     let mut job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
@@ -157,7 +157,7 @@ fn dragging_a_foothold_moves_the_hops_and_an_unreachable_one_is_reported() {
     let before = pg.footholds().unwrap().to_vec();
     let touchdowns = |pg: &Playground| -> Vec<[f64; 3]> {
         let tr = &pg.run().trace;
-        (1..tr.t.len()).filter(|&k| tr.stance[k] && !tr.stance[k - 1]).map(|k| tr.foot[k]).collect()
+        (1..tr.len()).filter(|&k| tr.in_stance(k) && !tr.in_stance(k - 1)).filter_map(|k| tr.foot(k)).collect()
     };
     let rev = pg.revision();
     // Move foothold 4 by 5 cm: the fifth touchdown lands there, the run is redone.
@@ -168,13 +168,13 @@ fn dragging_a_foothold_moves_the_hops_and_an_unreachable_one_is_reported() {
     let td = touchdowns(&pg);
     assert!(td.len() >= 5);
     assert!((td[4][0] - p[0]).abs() < 1e-9 && (td[4][1] - p[1]).abs() < 1e-9, "{:?}", td[4]);
-    assert!(pg.run().stance_failures.is_empty());
+    assert_eq!(pg.run().plan_failures().count(), 0);
     // A foothold 3 m away cannot be reached within the thrust and tilt: the stance before it
     // is reported (with what is violated), the rest of the run still shown.
     pg.move_foothold(5, [3.5, 3.0]).unwrap();
-    let f = &pg.run().stance_failures;
+    let f: Vec<String> = pg.run().plan_failures().map(|f| f.why.to_string()).collect();
     assert!(!f.is_empty(), "no failure reported");
-    assert!(f.iter().any(|(_, _, why)| why.contains("tilt") || why.contains("thrust")), "{f:?}");
+    assert!(f.iter().any(|why| why.contains("tilt") || why.contains("thrust")), "{f:?}");
     // Out of range and on a scenario without footholds: refused with a message.
     assert!(pg.move_foothold(99, [0.0, 0.0]).unwrap_err().contains("no foothold 99"));
     let mut other = Playground::from_preset("nguyen-waypoints").unwrap();
@@ -198,14 +198,14 @@ fn dragging_a_stance_end_replans_the_stance_and_a_refused_one_keeps_the_last() {
     // Along the same direction from the foot (at the origin) as asked.
     let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
     assert!((0..3).all(|i| (r[i] - p[i] * l0 / n).abs() < 1e-12));
-    assert_eq!(pg.run().status.name(), "completed");
+    assert_eq!(pg.run().status().name(), "completed");
     // The seed's point mass leaves the ground at the new liftoff point (the rigid vehicle,
     // short of attitude authority at the stance's low thrust, misses this leaning stance
     // by about 5 cm: README).
     pg.set("leg.body", "\"point_mass\"").unwrap();
     let tr = &pg.run().trace;
-    let last = tr.stance.iter().rposition(|&s| s).unwrap();
-    let q = tr.pos[last];
+    let last = (0..tr.len()).rposition(|k| tr.in_stance(k)).unwrap();
+    let q = tr.pos(last);
     assert!((0..3).all(|i| (q[i] - r[i]).abs() < 2e-3), "left from {q:?}, planned {r:?}");
     let [td2, lo2] = pg.stance_ends().unwrap();
     // A touchdown far outside the friction cone is refused with what it violates; the

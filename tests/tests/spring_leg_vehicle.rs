@@ -2,12 +2,12 @@
 //! planned stance with the leg-aware flatness feed-forward (the vehicle map's attitude,
 //! thrust and body rates), the leg force acting at the centre of mass of the simulated body.
 
-use quadflat_engine::flat::spring_leg::LegCompensatedStance;
 use quadflat_engine::model::rigid_drag::LegContact;
 use quadflat_engine::scenario::{Setup, overrides, presets};
 use quadflat_engine::sim::RigidSim;
 use quadflat_engine::sim::hopping::LegTask;
 use quadflat_engine::traj::Trajectory;
+use quadflat_engine::traj::stance::LegCompensatedStance;
 use quadflat_engine::traj::stance::StanceTrajectory;
 use std::sync::Arc;
 

@@ -209,7 +209,13 @@ fn a_foothold_beyond_the_rotors_is_reported_and_the_flight_shortened() {
         }
     });
     let f = out.plan_failures.iter().find(|f| f.foothold == 1).expect("the far foothold is reported");
-    assert!(f.why.contains("flight") && f.why.contains("tilt") && f.why.contains("% of the way"), "{}", f.why);
+    // Typed: the flight was shortened to a fraction of the way, and the message says so.
+    let quadflat_engine::control::hopping::PlanFailureKind::Flight { fraction, tilt_deg, .. } = f.why else {
+        panic!("not a flight failure: {}", f.why)
+    };
+    assert!(fraction > 0.0 && fraction < 1.0 && tilt_deg > max_tilt.to_degrees(), "{}", f.why);
+    let why = f.why.to_string();
+    assert!(why.contains("flight") && why.contains("tilt") && why.contains("% of the way"), "{why}");
     // The shortened flight stays within the tilt (the feedback adds a little).
     assert!(worst_tilt < max_tilt + 3f64.to_radians(), "{}°", worst_tilt.to_degrees());
     assert!(

@@ -1,5 +1,5 @@
 //! WebAssembly entry of quadflat: a small handle that starts the playground (the `app`
-//! crate's [`quadflat::gui::QuadflatApp`]) on a canvas, stops it, reports a panic, and lets
+//! crate's `quadflat::gui::QuadflatApp`) on a canvas, stops it, reports a panic, and lets
 //! a page or a test read what the app shows. `bash web/build.sh` builds the site into
 //! `dist/`; `index.html` is its page.
 //!

@@ -166,10 +166,10 @@ impl QuadflatApp {
             "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
             "footholds": pg.footholds(),
             "stance_ends": pg.stance_ends(),
-            "stance_failures": run.stance_failures.len(),
-            "status": run.status.name(),
-            "rmse_m": run.metrics.rmse_m,
-            "samples": run.trace.t.len(),
+            "stance_failures": run.plan_failures().count(),
+            "status": run.status().name(),
+            "rmse_m": run.metrics().rmse_m,
+            "samples": run.trace.len(),
             "message": pg.message(),
             "file_report": self.file_report,
             "last_replan_ms": pg.last_evaluation_s().map(|s| s * 1e3),
@@ -238,12 +238,10 @@ impl QuadflatApp {
         Ok(())
     }
 
-    /// The run's CSV, the bytes `quadflat run --out` writes.
-    pub fn run_csv(&self) -> Result<Vec<u8>, String> {
-        let setup = self.playground.scenario().validate().map_err(|e| e.to_string())?;
-        let mut bytes = Vec::new();
-        crate::cli::fly_into(setup, Some(&mut bytes)).map_err(|e| format!("{e:#}"))?;
-        Ok(bytes)
+    /// The run's CSV, the bytes `quadflat run --out` writes: the run the window already
+    /// has, not flown again.
+    pub fn run_csv(&self) -> Vec<u8> {
+        self.playground.run().trace.csv()
     }
 
     /// After `frames` frames, saves a PNG screenshot to `path` and closes the window.
@@ -313,12 +311,12 @@ impl QuadflatApp {
     }
 
     fn duration(&self) -> f64 {
-        self.playground.run().trace.t.last().copied().unwrap_or(0.0)
+        self.playground.run().trace.t().last().copied().unwrap_or(0.0)
     }
 
     /// Index of the trace sample at the playhead.
     pub fn sample_index(&self) -> usize {
-        let t = &self.playground.run().trace.t;
+        let t = self.playground.run().trace.t();
         t.partition_point(|&x| x < self.playhead).min(t.len().saturating_sub(1))
     }
 
@@ -385,26 +383,28 @@ impl QuadflatApp {
             ui.heading(&sc.name);
             ui.label(&sc.description);
             let run = self.playground.run();
-            let m = run.metrics;
+            let m = run.metrics();
             ui.label(format!(
                 "RMSE {:.2} cm · max {:.2} cm · IAE {:.4} m·s · {}",
                 m.rmse_m * 100.0,
                 m.max_error_m * 100.0,
                 m.iae_m_s,
-                run.status.name()
+                run.status().name()
             ));
             if let Some(msg) = self.playground.message() {
                 ui.colored_label(Color32::from_rgb(255, 110, 90), msg);
             }
-            for (t, i, why) in &run.stance_failures {
+            for f in run.plan_failures() {
                 ui.colored_label(
                     Color32::from_rgb(255, 110, 90),
-                    format!("foothold {i} at {t:.3} s: {why}"),
+                    format!("foothold {} at {:.3} s: {}", f.foothold, f.t, f.why),
                 );
             }
             self.files_ui(ui);
             ui.separator();
             let mut edits: Vec<(String, String)> = Vec::new();
+            // Through the playground's own edit, so the run's length follows the last waypoint.
+            let mut time_edit: Option<(usize, f64)> = None;
             egui::CollapsingHeader::new("Controller").default_open(true).show(ui, |ui| match sc.model {
                 ModelKind::RigidDrag => {
                     let mut comp = sc.controller.drag_compensation;
@@ -534,13 +534,15 @@ impl QuadflatApp {
                                 &format!("K_i[{i}]"),
                                 "Integral gain, Nguyen et al. eqs. (40c) and (49), Table 1 (Proposition 1: K_i > 0)",
                             );
-                            let (kp, kd, ki) = (g.kp[i], g.kd[i], g.ki[i]);
-                            if kp <= 0.0 || kd <= 0.0 || (ki > 0.0 && kp * kd <= ki) {
-                                ui.colored_label(
-                                    Color32::from_rgb(255, 110, 90),
-                                    format!("axis {i} violates Proposition 1 (K_p K_d > K_i > 0)"),
-                                );
-                            }
+                        }
+                        // The engine's check, the one `quadflat run` warns with.
+                        let pid = quadflat_engine::control::nguyen::Pid3 {
+                            kp: g.kp.into(),
+                            kd: g.kd.into(),
+                            ki: g.ki.into(),
+                        };
+                        for bad in quadflat_engine::control::nguyen::proposition1(name, &pid).0 {
+                            ui.colored_label(Color32::from_rgb(255, 110, 90), bad);
                         }
                     }
                 }
@@ -734,7 +736,7 @@ impl QuadflatApp {
                             }
                             let mut t = w.t;
                             if ui.add(egui::DragValue::new(&mut t).speed(0.05).suffix(" s")).changed() {
-                                edits.push((format!("trajectory.path.waypoints[{i}].t"), format!("{t:?}")));
+                                time_edit = Some((i, t));
                             }
                             for a in 0..3 {
                                 let mut v = w.p[a];
@@ -759,8 +761,14 @@ impl QuadflatApp {
                     });
                 });
             }
+            // A refused edit keeps the last valid state; the playground shows why.
             for (path, value) in edits {
-                let _ = self.playground.set(&path, &value);
+                if self.playground.set(&path, &value).is_err() {
+                    break;
+                }
+            }
+            if let Some((i, t)) = time_edit {
+                self.playground.set_waypoint_time(i, t).ok();
             }
         });
     }
@@ -797,13 +805,9 @@ impl QuadflatApp {
 
     /// Hands the run's CSV to the file host (Files › Export CSV…).
     pub fn request_export_csv(&mut self) {
-        match self.run_csv() {
-            Ok(bytes) => {
-                let suggested = format!("{}-run.csv", self.playground.scenario().name);
-                self.files.request(FileRequest::Save { kind: FileKind::RunCsv, suggested, bytes });
-            }
-            Err(e) => self.file_report = Some(e),
-        }
+        let bytes = self.run_csv();
+        let suggested = format!("{}-run.csv", self.playground.scenario().name);
+        self.files.request(FileRequest::Save { kind: FileKind::RunCsv, suggested, bytes });
     }
 
     /// Shows `text` under the run summary (e.g. why a link's scenario was not opened).
@@ -888,7 +892,7 @@ impl QuadflatApp {
                 (PlotTab::Rotors, "Rotor speeds"),
                 (PlotTab::Leg, "Leg & contact"),
             ] {
-                if tab == PlotTab::Leg && self.playground.run().trace.foot.is_empty() {
+                if tab == PlotTab::Leg && self.playground.run().trace.column("foot_x").is_none() {
                     continue;
                 }
                 ui.selectable_value(&mut self.tab, tab, name);
@@ -1027,7 +1031,7 @@ impl QuadflatApp {
             .collect();
         g.polyline(&pts, C_LEG);
         g.sphere(f(foot), 0.015, [0.9, 0.9, 0.9, 1.0]);
-        if tr.stance.get(k).copied().unwrap_or(false) {
+        if tr.in_stance(k) {
             let mu = self.playground.scenario().leg.as_ref().map_or(0.8, |l| l.friction) as f32;
             let h = 0.15f32;
             for i in 0..12 {
@@ -1035,7 +1039,7 @@ impl QuadflatApp {
                 let rim = foot + Vector3::new(ang.cos() * mu * h, ang.sin() * mu * h, h);
                 g.line(f(foot), f(rim), [0.4, 0.8, 0.5, 0.8]);
             }
-            if let Some(grf) = tr.ground_reaction.get(k) {
+            if let Some(grf) = tr.ground_reaction(k) {
                 let tip = foot + Vector3::new(grf[0] as f32, grf[1] as f32, grf[2] as f32) * 0.01;
                 g.line(f(foot), f(tip), [1.0, 0.5, 0.9, 1.0]);
             }
@@ -1079,7 +1083,7 @@ impl QuadflatApp {
         {
             // The leg keeps its rest length: the body moves on the sphere |p − foot| = l0,
             // where the ray meets it (or nearest the ray when it misses).
-            let foot = self.playground.run().trace.foot.first().copied().unwrap_or([end[0], end[1], 0.0]);
+            let foot = self.playground.run().trace.foot(0).unwrap_or([end[0], end[1], 0.0]);
             let l0 = self.playground.scenario().leg.as_ref().map_or(0.3, |l| l.rest_length) as f32;
             if let Some((o, d)) = self.camera.ray(aspect, ndc) {
                 let c = Vector3::new(foot[0] as f32, foot[1] as f32, 0.0);
@@ -1132,17 +1136,18 @@ impl QuadflatApp {
         g.line([0.0; 3], [0.0, 1.0, 0.0], [0.2, 1.0, 0.2, 1.0]);
         g.line([0.0; 3], [0.0, 0.0, 1.0], [0.3, 0.5, 1.0, 1.0]);
         // Reference curve, red where the rotors would leave their limits.
-        for w in tr.t.windows(2).zip(tr.pos_ref.windows(2)) {
+        let refs = tr.points(["px_ref", "py_ref", "pz_ref"]);
+        for w in tr.t().windows(2).zip(refs.windows(2)) {
             let (ts, ps) = w;
             let ok = feasible_at(run, ts[0]);
             g.line(f(ps[0]), f(ps[1]), if ok { C_REF } else { C_BAD });
         }
         if let Some((_, c)) = self.playground.compare() {
-            let pts: Vec<[f32; 3]> = c.trace.pos.iter().map(|&p| f(p)).collect();
+            let pts: Vec<[f32; 3]> = c.trace.points(["px", "py", "pz"]).into_iter().map(f).collect();
             g.polyline(&pts, C_COMPARE);
         }
         let k = self.sample_index();
-        let trail: Vec<[f32; 3]> = tr.pos.iter().take(k + 1).map(|&p| f(p)).collect();
+        let trail: Vec<[f32; 3]> = (0..tr.len().min(k + 1)).map(|i| f(tr.pos(i))).collect();
         g.polyline(&trail, C_TRAIL);
         if let Some(wps) = self.playground.waypoints() {
             for (i, w) in wps.iter().enumerate() {
@@ -1155,7 +1160,7 @@ impl QuadflatApp {
             ..
         }) = &self.playground.scenario().leg
         {
-            let failed: Vec<usize> = run.stance_failures.iter().map(|(_, i, _)| *i).collect();
+            let failed: Vec<usize> = run.plan_failures().map(|f| f.foothold).collect();
             for (i, fh) in footholds.iter().enumerate() {
                 let c = Vector3::new(fh[0] as f32, fh[1] as f32, 0.002);
                 // Failures name their foothold (the last one repeats).
@@ -1174,21 +1179,24 @@ impl QuadflatApp {
             let pts: Vec<[f32; 3]> = plan.control_points.iter().map(|&p| f(p)).collect();
             g.polyline(&pts, [0.6, 0.6, 0.6, 0.6]);
         }
-        if k < tr.t.len() {
-            let pos = Vector3::new(tr.pos[k][0] as f32, tr.pos[k][1] as f32, tr.pos[k][2] as f32);
-            let r = rot(tr.att[k]);
+        if k < tr.len() {
+            let p = tr.pos(k);
+            let pos = Vector3::new(p[0] as f32, p[1] as f32, p[2] as f32);
+            let r = rot(tr.att(k));
             let arm = vehicle_arm(&self.playground) as f32;
-            self.vehicle(&mut g, pos, &r, arm, tr.rotor_speeds[k], tr.t[k], false);
-            let pref = Vector3::new(tr.pos_ref[k][0] as f32, tr.pos_ref[k][1] as f32, tr.pos_ref[k][2] as f32);
-            self.vehicle(&mut g, pref, &rot(tr.att_ref[k]), arm, [0.0; 4], 0.0, true);
+            self.vehicle(&mut g, pos, &r, arm, tr.rotor_speeds(k), tr.t()[k], false);
+            let pr = tr.pos_ref(k);
+            let pref = Vector3::new(pr[0] as f32, pr[1] as f32, pr[2] as f32);
+            self.vehicle(&mut g, pref, &rot(tr.att_ff(k)), arm, [0.0; 4], 0.0, true);
             // Thrust arrow along z_B, 0.1 m per newton... scaled to the weight.
-            let len = 0.3 * tr.thrust_n[k] as f32 / (9.81 * self.playground.scenario().vehicle.mass as f32);
+            let thrust_n = tr.at(["thrust_n"], k).map_or(0.0, |[f]| f);
+            let len = 0.3 * thrust_n as f32 / (9.81 * self.playground.scenario().vehicle.mass as f32);
             let tip = pos + r.column(2) * len;
             g.line([pos.x, pos.y, pos.z], [tip.x, tip.y, tip.z], [1.0, 0.9, 0.3, 1.0]);
-            if let Some(foot) = tr.foot.get(k) {
+            if let Some(foot) = tr.foot(k) {
                 self.leg(&mut g, pos, Vector3::new(foot[0] as f32, foot[1] as f32, foot[2] as f32), tr, k);
             }
-            let w = tr.wind[k];
+            let w = tr.at(["wind_x", "wind_y", "wind_z"], k).unwrap_or_default();
             if w != [0.0; 3] {
                 let base = pos + Vector3::new(0.0, 0.0, 0.6);
                 let tip = base + Vector3::new(w[0] as f32, w[1] as f32, w[2] as f32) * 0.15;
@@ -1292,7 +1300,7 @@ fn feasible_at(run: &RunOutcome, t: f64) -> bool {
 }
 
 fn frame_camera(pg: &Playground) -> Camera {
-    let pts = &pg.run().trace.pos_ref;
+    let pts = &pg.run().trace.points(["px_ref", "py_ref", "pz_ref"]);
     let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
     for p in pts {
         for a in 0..3 {
@@ -1310,6 +1318,69 @@ fn frame_camera(pg: &Playground) -> Camera {
 
 type Series = (String, Vec<[f64; 2]>, Color32);
 
+/// The signals each plot tab shows, by their schema names (the first set the model has),
+/// each with a scale for display.
+/// A plotted signal: its schema name, a display scale, and whether it is drawn dimmed (a
+/// reference beside its actual).
+type Signal = (&'static str, f64, bool);
+
+fn tab_signals(tab: PlotTab) -> (&'static str, &'static [&'static [Signal]]) {
+    const DEG: f64 = 180.0 / std::f64::consts::PI;
+    match tab {
+        PlotTab::Position => (
+            "m",
+            &[&[
+                ("px", 1.0, false),
+                ("py", 1.0, false),
+                ("pz", 1.0, false),
+                ("px_ref", 1.0, true),
+                ("py_ref", 1.0, true),
+                ("pz_ref", 1.0, true),
+                ("error_m", 10.0, false),
+            ]],
+        ),
+        PlotTab::Attitude => (
+            "deg (roll, pitch, yaw)",
+            &[&[
+                ("roll", DEG, false),
+                ("pitch", DEG, false),
+                ("yaw", DEG, false),
+                ("roll_ff", DEG, true),
+                ("pitch_ff", DEG, true),
+                ("yaw_ff", DEG, true),
+            ]],
+        ),
+        PlotTab::Thrust => ("N", &[&[("thrust_n", 1.0, false)]]),
+        PlotTab::Rates => ("rad/s", &[&[("wx", 1.0, false), ("wy", 1.0, false), ("wz", 1.0, false)]]),
+        PlotTab::Torques => (
+            "N·m",
+            &[
+                &[("tau_x", 1.0, false), ("tau_y", 1.0, false), ("tau_z", 1.0, false)],
+                &[("tau_roll", 1.0, false), ("tau_pitch", 1.0, false), ("tau_yaw", 1.0, false)],
+            ],
+        ),
+        PlotTab::Rotors => (
+            "rad/s",
+            &[&[
+                ("rotor_speed_0", 1.0, false),
+                ("rotor_speed_1", 1.0, false),
+                ("rotor_speed_2", 1.0, false),
+                ("rotor_speed_3", 1.0, false),
+            ]],
+        ),
+        PlotTab::Leg => (
+            "N (length in cm)",
+            &[&[
+                ("grf_x", 1.0, false),
+                ("grf_y", 1.0, false),
+                ("grf_z", 1.0, false),
+                ("thrust_n", 1.0, false),
+                ("leg_length", 100.0, false),
+            ]],
+        ),
+    }
+}
+
 fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<Series>) {
     let tr = &run.trace;
     let col = [
@@ -1317,70 +1388,45 @@ fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<Series>) {
         Color32::from_rgb(90, 200, 110),
         Color32::from_rgb(90, 140, 250),
         Color32::from_rgb(230, 200, 80),
+        Color32::from_rgb(200, 160, 255),
+        Color32::GRAY,
+        Color32::WHITE,
     ];
-    let s3 = |name: &str, data: &[[f64; 3]], scale: f64, dim: bool| -> Vec<Series> {
-        ["x", "y", "z"]
-            .iter()
-            .enumerate()
-            .map(|(a, ax)| {
-                let c = if dim { col[a].gamma_multiply(0.5) } else { col[a] };
-                (format!("{name} {ax}"), tr.t.iter().zip(data).map(|(&t, v)| [t, v[a] * scale]).collect(), c)
-            })
-            .collect()
-    };
+    let t = tr.t();
+    let (label, sets) = tab_signals(tab);
+    let names = sets.iter().find(|set| set.iter().all(|(n, _, _)| tr.column(n).is_some())).copied().unwrap_or(&[]);
+    let mut v: Vec<Series> = names
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &(name, scale, dim))| {
+            let data = tr.column(name)?;
+            let c = if dim { col[i % 3].gamma_multiply(0.5) } else { col[i.min(col.len() - 1)] };
+            let unit = tr.info(name).map_or("", |c| c.unit);
+            let legend =
+                if scale == 1.0 { format!("{name} ({unit})") } else { format!("{name} ({unit}) ×{scale:.0}") };
+            Some((legend, t.iter().zip(data).map(|(&t, &x)| [t, x * scale]).collect(), c))
+        })
+        .collect();
     match tab {
-        PlotTab::Leg => {
-            let mut v = s3("GRF", &tr.ground_reaction, 1.0, false);
-            v.push(("|thrust|".into(), tr.t.iter().zip(&tr.thrust_n).map(|(&t, &f)| [t, f]).collect(), Color32::WHITE));
-            let l: Vec<[f64; 2]> =
-                tr.t.iter()
-                    .zip(tr.pos.iter().zip(&tr.foot))
-                    .map(|(&t, (p, f))| {
-                        [t, 100.0 * ((p[0] - f[0]).powi(2) + (p[1] - f[1]).powi(2) + (p[2] - f[2]).powi(2)).sqrt()]
-                    })
-                    .collect();
-            v.push(("leg length (cm)".into(), l, Color32::from_rgb(200, 160, 255)));
-            let top = tr.ground_reaction.iter().map(|g| g[2]).fold(1.0, f64::max);
-            v.push((
-                "stance (phase)".into(),
-                tr.t.iter().zip(&tr.stance).map(|(&t, &s)| [t, if s { top } else { 0.0 }]).collect(),
-                Color32::GRAY,
-            ));
-            ("N (length in cm)", v)
-        }
-        PlotTab::Position => {
-            let mut v = s3("p", &tr.pos, 1.0, false);
-            v.extend(s3("p_ref", &tr.pos_ref, 1.0, true));
-            v.push((
-                "|e| x10".into(),
-                tr.t.iter().zip(&tr.error_m).map(|(&t, &e)| [t, 10.0 * e]).collect(),
-                Color32::WHITE,
-            ));
-            ("m", v)
-        }
-        PlotTab::Attitude => {
-            let mut v = s3("η", &tr.euler, 180.0 / std::f64::consts::PI, false);
-            v.extend(s3("η_ref", &tr.euler_ref, 180.0 / std::f64::consts::PI, true));
-            ("deg (roll, pitch, yaw)", v)
-        }
-        PlotTab::Thrust => {
-            ("N", vec![("thrust".into(), tr.t.iter().zip(&tr.thrust_n).map(|(&t, &f)| [t, f]).collect(), col[3])])
-        }
-        PlotTab::Rates => ("rad/s", s3("ω", &tr.rates, 1.0, false)),
-        PlotTab::Torques => ("N·m", s3("τ", &tr.torque, 1.0, false)),
         PlotTab::Rotors => {
-            let mut v: Vec<Series> = (0..4)
-                .map(|i| {
-                    (format!("rotor {i}"), tr.t.iter().zip(&tr.rotor_speeds).map(|(&t, w)| [t, w[i]]).collect(), col[i])
-                })
-                .collect();
             let (lo, hi) = run.rotor_limits;
-            let t1 = tr.t.last().copied().unwrap_or(0.0);
+            let t1 = t.last().copied().unwrap_or(0.0);
             v.push(("limit max".into(), vec![[0.0, hi], [t1, hi]], Color32::LIGHT_RED));
             v.push(("limit min".into(), vec![[0.0, lo], [t1, lo]], Color32::LIGHT_RED));
-            ("rad/s", v)
         }
+        PlotTab::Leg => {
+            if let Some(phase) = tr.column("phase") {
+                let top = tr.column("grf_z").map_or(1.0, |g| g.iter().copied().fold(1.0, f64::max));
+                v.push((
+                    "stance (phase)".into(),
+                    t.iter().zip(phase).map(|(&t, &s)| [t, if s > 0.5 { top } else { 0.0 }]).collect(),
+                    Color32::GRAY,
+                ));
+            }
+        }
+        _ => {}
     }
+    (label, v)
 }
 
 impl eframe::App for QuadflatApp {
@@ -1568,9 +1614,9 @@ mod tests {
         assert!(e.starts_with("bad.json: "), "{e}");
         assert_eq!(other.playground.scenario().name, "faessler-circle");
         // The exported CSV is the command line's.
-        let csv = String::from_utf8(app.run_csv().unwrap()).unwrap();
+        let csv = String::from_utf8(app.run_csv()).unwrap();
         assert!(csv.starts_with("t,px,py,pz"));
-        assert_eq!(csv.lines().count() - 1, app.playground.run().trace.t.len());
+        assert_eq!(csv.lines().count() - 1, app.playground.run().trace.len());
         app.request_export_csv();
         app.poll_files();
         assert!(app.file_report.as_deref().unwrap_or("").contains("not available"));
@@ -1591,7 +1637,7 @@ mod tests {
                 let (_, series) = plot_series(app.playground.run(), tab);
                 assert!(series.iter().all(|(_, pts, _)| pts.len() >= 2), "{} {tab:?}", p.name);
             }
-            let leg = !app.playground.run().trace.foot.is_empty();
+            let leg = app.playground.run().trace.column("foot_x").is_some();
             assert_eq!(leg, p.name.starts_with("leg-"), "{}", p.name);
             if leg {
                 let (_, series) = plot_series(app.playground.run(), PlotTab::Leg);
@@ -1606,12 +1652,12 @@ mod tests {
         let mut app = QuadflatApp::with_preset("leg-stance-3d").unwrap();
         let tr = app.playground.run().trace.clone();
         let len = |k: usize| {
-            let (p, f) = (tr.pos[k], tr.foot[k]);
+            let (p, f) = (tr.pos(k), tr.foot(k).unwrap());
             ((p[0] - f[0]).powi(2) + (p[1] - f[1]).powi(2) + (p[2] - f[2]).powi(2)).sqrt()
         };
         // (vertices of the coil, their reach from the lowest one, cone vertices) at sample k.
         let mut look = |k: usize| {
-            app.playhead = tr.t[k];
+            app.playhead = tr.t()[k];
             let g = app.build_scene();
             let coil: Vec<[f32; 3]> =
                 g.lines.iter().filter(|v| v.color == [0.85, 0.85, 0.9, 1.0]).map(|v| v.pos).collect();
@@ -1623,9 +1669,9 @@ mod tests {
             let cone = g.lines.iter().filter(|v| v.color == [0.4, 0.8, 0.5, 0.8]).count();
             (coil.len(), reach, cone)
         };
-        let k_mid = (0..tr.t.len()).min_by(|&a, &b| len(a).total_cmp(&len(b))).unwrap();
-        let k_end = tr.t.len() - 1;
-        assert!(tr.stance[k_mid] && !tr.stance[k_end] && len(k_mid) < 0.9 * 0.3, "{}", len(k_mid));
+        let k_mid = (0..tr.len()).min_by(|&a, &b| len(a).total_cmp(&len(b))).unwrap();
+        let k_end = tr.len() - 1;
+        assert!(tr.in_stance(k_mid) && !tr.in_stance(k_end) && len(k_mid) < 0.9 * 0.3, "{}", len(k_mid));
         let (n_mid, reach_mid, cone_mid) = look(k_mid);
         let (n_end, reach_end, cone_end) = look(k_end);
         // The same coils, squeezed into the shorter leg; the friction cone only in stance.

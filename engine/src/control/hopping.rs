@@ -29,9 +29,10 @@
 use crate::flat::FlatOutput;
 use crate::flat::spring_leg::{leg_compensated, stance_map};
 use crate::math::{Real, Vec3};
+use crate::model::hopping::{HopState, Phase};
 use crate::model::spring_leg::LegParams;
-use crate::sim::hopping::{HopState, Phase};
-use crate::traj::stance::{StancePlan, StanceRequest, ThrustLimits, plan_stance, plan_stance_unchecked};
+use crate::traj::flight::Flight;
+use crate::traj::stance::{StanceError, StancePlan, StanceRequest, ThrustLimits, plan_stance, plan_stance_unchecked};
 
 /// Fraction of a steered flight in which the body travels to above its next foothold.
 const STEER_FRACTION: Real = 0.85;
@@ -106,7 +107,39 @@ pub struct PlanFailure {
     /// The foothold it was for.
     pub foothold: usize,
     /// What was violated, and what is flown instead.
-    pub why: String,
+    pub why: PlanFailureKind,
+}
+
+/// What could not be planned, and what is flown instead.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanFailureKind {
+    /// The stance plan failed its check; flown clipped to the rotors (`clipped`) or on the
+    /// bias thrust alone.
+    #[error("stance: {error}; {}", if *clipped { "flown clipped" } else { "flown on the bias thrust" })]
+    Stance {
+        /// The violation.
+        error: StanceError,
+        /// True when flown clipped, false when flown on the bias thrust.
+        clipped: bool,
+    },
+    /// The flight to the foothold asks more sideways acceleration than the rotors give;
+    /// it is flown part of the way.
+    #[error(
+        "flight: reaching the foothold needs {need:.2} m/s² sideways, a thrust tilt of {tilt_deg:.2}° (largest {max_tilt_deg:.2}°, {max_n:.1} N); flown {:.0} % of the way",
+        100.0 * fraction
+    )]
+    Flight {
+        /// Peak horizontal acceleration of the full travel, m/s².
+        need: Real,
+        /// The thrust tilt it needs, degrees.
+        tilt_deg: Real,
+        /// The largest tilt, degrees.
+        max_tilt_deg: Real,
+        /// The largest thrust, N.
+        max_n: Real,
+        /// Fraction of the way flown.
+        fraction: Real,
+    },
 }
 
 impl HopController {
@@ -166,13 +199,13 @@ impl HopController {
             self.failures.push(PlanFailure {
                 t: t0,
                 foothold: target,
-                why: format!(
-                    "flight: reaching the foothold needs {need:.2} m/s² sideways, a thrust tilt of {:.2}° (largest {:.2}°, {:.1} N); flown {:.0} % of the way",
-                    libm::atan2(need, up).to_degrees(),
-                    lim.max_tilt.to_degrees(),
-                    lim.max_n,
-                    100.0 * lo
-                ),
+                why: PlanFailureKind::Flight {
+                    need,
+                    tilt_deg: libm::atan2(need, up).to_degrees(),
+                    max_tilt_deg: lim.max_tilt.to_degrees(),
+                    max_n: lim.max_n,
+                    fraction: lo,
+                },
             });
         }
         flight
@@ -255,8 +288,8 @@ impl HopController {
                 } else {
                     None
                 };
-                let instead = if self.plan.is_some() { "flown clipped" } else { "flown on the bias thrust" };
-                self.failures.push(PlanFailure { t, foothold: self.target, why: format!("stance: {e}; {instead}") });
+                let why = PlanFailureKind::Stance { error: e, clipped: self.plan.is_some() };
+                self.failures.push(PlanFailure { t, foothold: self.target, why });
             }
         }
     }
@@ -323,79 +356,6 @@ impl HopController {
     }
 }
 
-/// A flight: ballistic under the reduced gravity in z; in x, y a degree-7 travel to rest
-/// over a foothold (when steering) or ballistic too.
-#[derive(Clone, Copy, Debug)]
-struct Flight {
-    t0: Real,
-    p0: Vec3,
-    v0: Vec3,
-    /// Reduced gravity g', m/s².
-    g: Real,
-    /// Where to (on the ground) and in how long, s.
-    to: Option<(Vec3, Real)>,
-}
-
-impl Flight {
-    /// Largest horizontal acceleration of the travel, m/s² (sampled; zero when ballistic).
-    fn peak_horizontal_accel(&self) -> Real {
-        let Some((_, duration)) = self.to else { return 0.0 };
-        (0..=64)
-            .map(|k| {
-                let a = self.eval(self.t0 + duration * k as Real / 64.0).acc;
-                libm::hypot(a.x, a.y)
-            })
-            .fold(0.0, Real::max)
-    }
-
-    fn eval(&self, t: Real) -> FlatOutput {
-        let tau = t - self.t0;
-        let down = Vec3::new(0.0, 0.0, -self.g);
-        let mut out = FlatOutput {
-            pos: self.p0 + self.v0 * tau + down * (0.5 * tau * tau),
-            vel: self.v0 + down * tau,
-            acc: down,
-            ..FlatOutput::default()
-        };
-        if let Some((f, duration)) = self.to {
-            for i in 0..2 {
-                let [x, v, a, j, s] = travel_to_rest(self.p0[i], self.v0[i], f[i], duration, tau);
-                out.pos[i] = x;
-                out.vel[i] = v;
-                out.acc[i] = a;
-                out.jerk[i] = j;
-                out.snap[i] = s;
-            }
-        }
-        out
-    }
-}
-
-/// Position and its first four derivatives at `tau` of the degree-7 polynomial from `x0`
-/// at speed `v0` (acceleration and jerk 0) to rest at `x1` (velocity, acceleration and jerk
-/// 0) in `duration`; held at `x1` after. Zero jerk at both ends means zero body rates from
-/// the feed-forward there: the vehicle leaves and arrives level without a jump in its rate
-/// reference.
-fn travel_to_rest(x0: Real, v0: Real, x1: Real, duration: Real, tau: Real) -> [Real; 5] {
-    if tau >= duration {
-        return [x1, 0.0, 0.0, 0.0, 0.0];
-    }
-    let t = duration;
-    let w = v0 * t;
-    let h = x1 - x0 - w;
-    let (a, b, c, d) = (35.0 * h + 15.0 * w, -84.0 * h - 39.0 * w, 70.0 * h + 34.0 * w, -20.0 * h - 10.0 * w);
-    let u = tau.max(0.0) / t;
-    let u2 = u * u;
-    let u3 = u2 * u;
-    [
-        x0 + w * u + u3 * u * (a + u * (b + u * (c + u * d))),
-        (w + u3 * (4.0 * a + u * (5.0 * b + u * (6.0 * c + u * 7.0 * d)))) / t,
-        u2 * (12.0 * a + u * (20.0 * b + u * (30.0 * c + u * 42.0 * d))) / (t * t),
-        u * (24.0 * a + u * (60.0 * b + u * (120.0 * c + u * 210.0 * d))) / (t * t * t),
-        (24.0 * a + u * (120.0 * b + u * (360.0 * c + u * 840.0 * d))) / (t * t * t * t),
-    ]
-}
-
 /// `f` shortened to `max_n` and kept from pulling down (rotors push).
 fn clip_thrust(f: Vec3, max_n: Real) -> Vec3 {
     let n = f.norm();
@@ -418,33 +378,4 @@ pub fn stance_thrust(
     let ff = stance_map(leg, &out, 0.0, false).thrust_force;
     let f = ff + ((out.pos - s.leg_vector()) * gains.0 + (out.vel - s.vel) * gains.1) * leg.mass;
     clip_thrust(f, max_n)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_travel_meets_its_ends_and_its_derivatives_are_consistent() {
-        let (x0, v0, x1, t) = (0.3, -0.4, 1.1, 0.7);
-        let at = |tau: Real| travel_to_rest(x0, v0, x1, t, tau);
-        let [p, v, a, j, _] = at(0.0);
-        assert!((p - x0).abs() < 1e-15 && (v - v0).abs() < 1e-15 && a.abs() < 1e-15 && j.abs() < 1e-15);
-        let [p, v, a, j, _] = at(t * (1.0 - 1e-12));
-        assert!((p - x1).abs() < 1e-9 && v.abs() < 1e-9 && a.abs() < 1e-8 && j.abs() < 1e-6, "{p} {v} {a} {j}");
-        assert_eq!(at(t + 0.1), [x1, 0.0, 0.0, 0.0, 0.0]);
-        // Each derivative is the central difference of the one before.
-        let h = 1e-5;
-        for tau in [0.1, 0.33, 0.5, 0.61] {
-            let (lo, hi, mid) = (at(tau - h), at(tau + h), at(tau));
-            for k in 0..4 {
-                let fd = (hi[k] - lo[k]) / (2.0 * h);
-                assert!(
-                    (fd - mid[k + 1]).abs() < 1e-6 * (1.0 + mid[k + 1].abs()),
-                    "d{k} at {tau}: {fd} vs {}",
-                    mid[k + 1]
-                );
-            }
-        }
-    }
 }

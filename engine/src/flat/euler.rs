@@ -133,3 +133,18 @@ pub fn rotation(eta: &Vec3) -> Mat3 {
         cp * ct,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{euler_from_quat, quat_from_matrix};
+
+    /// `math::euler_from_quat` inverts the ZYX matrix of (2).
+    #[test]
+    fn euler_angles_round_trip_through_the_zyx_matrix() {
+        let eta = Vec3::new(0.3, -0.4, 2.5);
+        let r = rotation(&eta);
+        let back = euler_from_quat(&quat_from_matrix(&r));
+        assert!((back - eta).norm() < 1e-12, "{back:?}");
+    }
+}

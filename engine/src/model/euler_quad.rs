@@ -155,16 +155,33 @@ pub fn rk4_step(
     // Stages 2 and 3 share their time: the wind and inputs are evaluated three times.
     let (w0, wm, w1) = (wind.at(t0), wind.at(t0 + 0.5 * h), wind.at(t0 + h));
     let (u0, um, u1) = (input(t0), input(t0 + 0.5 * h), input(t0 + h));
-    let k1 = deriv(p, x, u0.0, &u0.1, &w0);
-    let k2 = deriv(p, &axpy(x, &k1, 0.5 * h), um.0, &um.1, &wm);
-    let k3 = deriv(p, &axpy(x, &k2, 0.5 * h), um.0, &um.1, &wm);
-    let k4 = deriv(p, &axpy(x, &k3, h), u1.0, &u1.1, &w1);
-    let s = h / 6.0;
-    EulerState {
-        pos: x.pos + (k1.pos + (k2.pos + k3.pos) * 2.0 + k4.pos) * s,
-        vel: x.vel + (k1.vel + (k2.vel + k3.vel) * 2.0 + k4.vel) * s,
-        eta: x.eta + (k1.eta + (k2.eta + k3.eta) * 2.0 + k4.eta) * s,
-        rates: x.rates + (k1.rates + (k2.rates + k3.rates) * 2.0 + k4.rates) * s,
+    crate::ode::rk4(x, h, |tau, xs| {
+        let (u, w) = if tau == 0.0 {
+            (&u0, &w0)
+        } else if tau < h {
+            (&um, &wm)
+        } else {
+            (&u1, &w1)
+        };
+        deriv(p, xs, u.0, &u.1, w)
+    })
+}
+
+impl crate::ode::OdeState for EulerState {
+    type Deriv = EulerState;
+    #[inline]
+    fn add_scaled(&self, d: &EulerState, h: Real) -> Self {
+        axpy(self, d, h)
+    }
+    #[inline]
+    fn rk4_sum(k: [&EulerState; 4]) -> EulerState {
+        let [k1, k2, k3, k4] = k;
+        EulerState {
+            pos: k1.pos + (k2.pos + k3.pos) * 2.0 + k4.pos,
+            vel: k1.vel + (k2.vel + k3.vel) * 2.0 + k4.vel,
+            eta: k1.eta + (k2.eta + k3.eta) * 2.0 + k4.eta,
+            rates: k1.rates + (k2.rates + k3.rates) * 2.0 + k4.rates,
+        }
     }
 }
 

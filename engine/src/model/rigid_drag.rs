@@ -221,25 +221,44 @@ pub fn rk4_step_with(
     h: Real,
     mut u: impl FnMut(Real) -> Actuation,
 ) -> RigidState {
-    let x0 = *x;
-    let u0 = u(t);
-    let k1 = plant.deriv_with(&x0, &u0, contact);
-    let um = u(t + 0.5 * h);
-    let k2 = plant.deriv_with(&add_scaled(&x0, &k1, 0.5 * h), &um, contact);
-    let k3 = plant.deriv_with(&add_scaled(&x0, &k2, 0.5 * h), &um, contact);
-    let u1 = u(t + h);
-    let k4 = plant.deriv_with(&add_scaled(&x0, &k3, h), &u1, contact);
-    let s = h / 6.0;
-    let q = x0.att.into_inner() + (k1.att + (k2.att + k3.att) * 2.0 + k4.att) * s;
-    RigidState {
-        pos: x0.pos + (k1.pos + (k2.pos + k3.pos) * 2.0 + k4.pos) * s,
-        vel: x0.vel + (k1.vel + (k2.vel + k3.vel) * 2.0 + k4.vel) * s,
-        att: normalize_quat(q),
-        rates: x0.rates + (k1.rates + (k2.rates + k3.rates) * 2.0 + k4.rates) * s,
-        rotor_speeds: match (plant.rotors.time_constant > 0.0, u1) {
-            (false, Actuation::Rotors { speed_cmd }) => speed_cmd,
-            _ => x0.rotor_speeds + (k1.rotor_speeds + (k2.rotor_speeds + k3.rotor_speeds) * 2.0 + k4.rotor_speeds) * s,
-        },
+    let (u0, um, u1) = (u(t), u(t + 0.5 * h), u(t + h));
+    let next = crate::ode::rk4(x, h, |tau, xs| {
+        let us = if tau == 0.0 {
+            &u0
+        } else if tau < h {
+            &um
+        } else {
+            &u1
+        };
+        plant.deriv_with(xs, us, contact)
+    });
+    match (plant.rotors.time_constant > 0.0, u1) {
+        // Without motor lag the rotor speeds are algebraic: they equal the command.
+        (false, Actuation::Rotors { speed_cmd }) => RigidState { rotor_speeds: speed_cmd, ..next },
+        _ => next,
+    }
+}
+
+impl crate::ode::OdeState for RigidState {
+    type Deriv = RigidDeriv;
+    #[inline]
+    fn add_scaled(&self, d: &RigidDeriv, h: Real) -> Self {
+        add_scaled(self, d, h)
+    }
+    #[inline]
+    fn rk4_sum(k: [&RigidDeriv; 4]) -> RigidDeriv {
+        let [k1, k2, k3, k4] = k;
+        RigidDeriv {
+            pos: k1.pos + (k2.pos + k3.pos) * 2.0 + k4.pos,
+            vel: k1.vel + (k2.vel + k3.vel) * 2.0 + k4.vel,
+            att: k1.att + (k2.att + k3.att) * 2.0 + k4.att,
+            rates: k1.rates + (k2.rates + k3.rates) * 2.0 + k4.rates,
+            rotor_speeds: k1.rotor_speeds + (k2.rotor_speeds + k3.rotor_speeds) * 2.0 + k4.rotor_speeds,
+        }
+    }
+    #[inline]
+    fn project(self) -> Self {
+        RigidState { att: normalize_quat(self.att.into_inner()), ..self }
     }
 }
 

@@ -161,6 +161,12 @@ impl Mixer {
     }
 }
 
+/// True when every rotor speed lies within [`min`, `max`] rad/s (to 10⁻⁹ rad/s): the one
+/// feasibility test of the references, the playground's red path and the CLI's columns.
+pub fn within_limits(speeds: &[Real], min: Real, max: Real) -> bool {
+    speeds.iter().all(|&s| s >= min - 1e-9 && s <= max + 1e-9)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

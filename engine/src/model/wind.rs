@@ -2,7 +2,7 @@
 //! Gauss–Markov process per axis on a fixed grid, interpolated linearly), capped in speed.
 
 use crate::math::{Real, Vec3};
-use crate::sim::noise::Gaussian;
+use crate::noise::Gaussian;
 
 /// One 1 − cos gust.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,7 +1,8 @@
 //! The spring-leg part of a scenario (`model = "spring_leg"`): the leg, the ground, and
 //! what to fly — one planned stance, or hops along footholds.
 
-use super::{ScenarioError, finite, invalid, non_negative, positive};
+use super::validate::{finite, non_negative, positive};
+use super::{ScenarioError, invalid};
 use crate::control::hopping::HopControllerParams;
 use crate::math::{Real, Vec3};
 use crate::model::spring_leg::LegParams;

@@ -1,10 +1,14 @@
 //! Closed-loop simulation of the Euler-angle quadcopter under Nguyen's strategies.
 
+use super::column::Column;
 use super::metrics::ErrorStats;
-use super::{ActuationMode, Divergence, ExitStatus, Limits, Metrics};
+use super::{ActuationMode, Divergence, ExitStatus, Limits, Metrics, Outcome, Warning};
+use crate::control::nguyen::proposition1;
 use crate::control::nguyen::{NguyenCommand, NguyenController};
 use crate::flat::FlatOutput;
+use crate::flat::euler::rotation;
 use crate::flat::euler::{EulerFlatState, euler_map};
+use crate::math::{Quat, quat_from_matrix};
 use crate::math::{Real, Vec3, Vec4};
 use crate::model::euler_quad::{EulerParams, EulerState, rk4_step};
 use crate::model::wind::WindField;
@@ -217,18 +221,107 @@ impl EulerSim {
     }
 }
 
-impl super::Stepping for EulerSim {
+impl super::Simulation for EulerSim {
     type Sample = EulerSample;
-    fn advance(&mut self) -> Option<ExitStatus> {
+    fn step(&mut self) -> Option<ExitStatus> {
         EulerSim::step(self)
     }
-    fn steps_taken(&self) -> u64 {
+    fn steps(&self) -> u64 {
         self.step
     }
-    fn sample_now(&self) -> EulerSample {
-        EulerSim::sample(self)
+    fn dt(&self) -> Real {
+        self.setup.sim.physics_dt
     }
     fn log_every(&self) -> u64 {
         self.setup.sim.log_every
     }
+    fn sample(&self) -> EulerSample {
+        EulerSim::sample(self)
+    }
+    fn columns(&self) -> Vec<Column<EulerSample>> {
+        COLUMNS.to_vec()
+    }
+    fn outcome(&self) -> Outcome {
+        let c = &self.setup.controller;
+        let (mut violations, mut notes) = (Vec::new(), Vec::new());
+        for (name, g) in [("torque", &c.torque), ("attitude", &c.attitude)] {
+            let (bad, note) = proposition1(name, g);
+            violations.extend(bad);
+            notes.extend(note);
+        }
+        let mut details = serde_json::Map::new();
+        details.insert("strategy".into(), serde_json::to_value(c.strategy).unwrap_or_default());
+        details.insert("proposition1_violations".into(), violations.clone().into());
+        details.insert("proposition1_notes".into(), notes.into());
+        Outcome {
+            status: self.status,
+            steps: self.step,
+            sim_time_s: self.time(),
+            metrics: self.metrics(),
+            details,
+            warnings: violations.into_iter().map(Warning::Proposition1).collect(),
+        }
+    }
 }
+
+/// The Euler model's attitude η as a quaternion, body to world.
+fn quat_of(eta: &Vec3) -> Quat {
+    quat_from_matrix(&rotation(eta))
+}
+
+/// The flatness map's angles at the reference (the heading alone where it is undefined).
+fn eta_ff(s: &EulerSample) -> Vec3 {
+    s.flat.map_or(Vec3::new(0.0, 0.0, s.reference.yaw), |f| f.eta)
+}
+
+/// The Euler run's signals: the run CSV's columns, then the derived ones.
+pub const COLUMNS: &[Column<EulerSample>] = &[
+    Column::csv("t", "s", "time", |s| s.t),
+    Column::csv("px", "m", "position x, world (east)", |s| s.state.pos.x),
+    Column::csv("py", "m", "position y, world (north)", |s| s.state.pos.y),
+    Column::csv("pz", "m", "position z, world (up)", |s| s.state.pos.z),
+    Column::csv("vx", "m/s", "velocity x, world", |s| s.state.vel.x),
+    Column::csv("vy", "m/s", "velocity y, world", |s| s.state.vel.y),
+    Column::csv("vz", "m/s", "velocity z, world", |s| s.state.vel.z),
+    Column::csv("roll", "rad", "roll φ, ZYX Euler angles (2)", |s| s.state.eta.x),
+    Column::csv("pitch", "rad", "pitch θ", |s| s.state.eta.y),
+    Column::csv("yaw", "rad", "yaw ψ", |s| s.state.eta.z),
+    Column::csv("roll_rate", "rad/s", "φ̇ = (W⁻¹ ω)_x", |s| euler_rates(&s.state).x),
+    Column::csv("pitch_rate", "rad/s", "θ̇", |s| euler_rates(&s.state).y),
+    Column::csv("yaw_rate", "rad/s", "ψ̇", |s| euler_rates(&s.state).z),
+    Column::csv("wx", "rad/s", "body rate about x_B", |s| s.state.rates.x),
+    Column::csv("wy", "rad/s", "body rate about y_B", |s| s.state.rates.y),
+    Column::csv("wz", "rad/s", "body rate about z_B", |s| s.state.rates.z),
+    Column::csv("px_ref", "m", "reference position x", |s| s.reference.pos.x),
+    Column::csv("py_ref", "m", "reference position y", |s| s.reference.pos.y),
+    Column::csv("pz_ref", "m", "reference position z", |s| s.reference.pos.z),
+    Column::csv("vx_ref", "m/s", "reference velocity x", |s| s.reference.vel.x),
+    Column::csv("vy_ref", "m/s", "reference velocity y", |s| s.reference.vel.y),
+    Column::csv("vz_ref", "m/s", "reference velocity z", |s| s.reference.vel.z),
+    Column::csv("roll_ref", "rad", "angle reference η_ref of the last control update, roll", |s| s.command.eta_ref.x),
+    Column::csv("pitch_ref", "rad", "angle reference, pitch", |s| s.command.eta_ref.y),
+    Column::csv("yaw_ref", "rad", "angle reference, yaw", |s| s.command.eta_ref.z),
+    Column::csv("error_m", "m", "‖ξ̄ − ξ‖", |s| (s.state.pos - s.reference.pos).norm()),
+    Column::csv("thrust_n", "N", "commanded thrust", |s| s.command.thrust_n),
+    Column::csv("tau_roll", "N·m", "commanded torque τ_φ", |s| s.command.torque.x),
+    Column::csv("tau_pitch", "N·m", "commanded torque τ_θ", |s| s.command.torque.y),
+    Column::csv("tau_yaw", "N·m", "commanded torque τ_ψ", |s| s.command.torque.z),
+    Column::csv("rotor_speed_0", "rad/s", "rotor 0 speed", |s| s.rotor_speeds[0]),
+    Column::csv("rotor_speed_1", "rad/s", "rotor 1 speed", |s| s.rotor_speeds[1]),
+    Column::csv("rotor_speed_2", "rad/s", "rotor 2 speed", |s| s.rotor_speeds[2]),
+    Column::csv("rotor_speed_3", "rad/s", "rotor 3 speed", |s| s.rotor_speeds[3]),
+    Column::csv("wind_x", "m/s", "wind velocity x (east)", |s| s.wind.x),
+    Column::csv("wind_y", "m/s", "wind velocity y (north)", |s| s.wind.y),
+    Column::csv("wind_z", "m/s", "wind velocity z", |s| s.wind.z),
+    Column::derived("qw", "1", "attitude quaternion w of η, body to world", |s| quat_of(&s.state.eta).w),
+    Column::derived("qx", "1", "attitude quaternion x", |s| quat_of(&s.state.eta).i),
+    Column::derived("qy", "1", "attitude quaternion y", |s| quat_of(&s.state.eta).j),
+    Column::derived("qz", "1", "attitude quaternion z", |s| quat_of(&s.state.eta).k),
+    Column::derived("roll_ff", "rad", "roll of the flatness map (29)–(31) at the reference", |s| eta_ff(s).x),
+    Column::derived("pitch_ff", "rad", "pitch of the flatness map at the reference", |s| eta_ff(s).y),
+    Column::derived("yaw_ff", "rad", "yaw of the flatness map at the reference", |s| eta_ff(s).z),
+    Column::derived("qw_ff", "1", "flatness-map attitude (the ghost), w", |s| quat_of(&eta_ff(s)).w),
+    Column::derived("qx_ff", "1", "flatness-map attitude x", |s| quat_of(&eta_ff(s)).i),
+    Column::derived("qy_ff", "1", "flatness-map attitude y", |s| quat_of(&eta_ff(s)).j),
+    Column::derived("qz_ff", "1", "flatness-map attitude z", |s| quat_of(&eta_ff(s)).k),
+];

@@ -14,156 +14,19 @@
 //! flight, which RK4 integrates without error). The input is held over each step (zero-order
 //! hold, as a controller would command it).
 //!
-//! The body above the leg is a [`HopBody`]: the seed's point mass driven by a thrust force
-//! ([`PointMass`]), or the full rigid quadrotor of [`crate::model::rigid_drag`] driven by
-//! rotor speed commands ([`RigidBody`]), whose leg force acts at the centre of mass.
+//! The body above the leg is a [`HopBody`] of [`crate::model::hopping`]. [`HopRun`] flies
+//! the hopping controller through a [`Pilot`] on it, one physics step at a time, as a
+//! [`Simulation`]; [`LegSim`] is that run for a validated [`LegSetup`].
 
+use super::column::{Column, flag};
+use super::metrics::ErrorStats;
+use super::{Divergence, ExitStatus, Outcome, Simulation, Warning};
 use crate::control::hopping::{HopController, HopControllerParams};
-use crate::math::{Real, Vec3};
-use crate::model::rigid_drag::{Actuation, LegContact, RigidDragPlant, RigidState, rk4_step_with};
+pub use crate::control::pilot::{CascadePilot, Pilot, ThrustPilot, VehicleLoops, VehicleSample};
+use crate::flat::spring_leg::stance_map;
+use crate::math::{Quat, Real, Vec3};
+pub use crate::model::hopping::{HopBody, HopEvent, HopState, Phase, PointMass, PointState, RigidBody};
 use crate::model::spring_leg::LegParams;
-
-/// The body on the leg: its state, its input, and one integration step with or without the
-/// foot pinned.
-pub trait HopBody: Clone + core::fmt::Debug {
-    /// Full state of the body.
-    type State: Copy + core::fmt::Debug;
-    /// What is held over a step.
-    type Input: Copy + core::fmt::Debug;
-    /// Position of the centre of mass, world, m.
-    fn position(x: &Self::State) -> Vec3;
-    /// Velocity, world, m/s.
-    fn velocity(x: &Self::State) -> Vec3;
-    /// One RK4 step of length `h` from `x` under `u`; the leg pushes when `foot` is given.
-    fn advance(&self, leg: &LegParams, foot: Option<&Vec3>, x: &Self::State, h: Real, u: &Self::Input) -> Self::State;
-}
-
-/// The seed's body: a point mass with the thrust force (world, N) as its input.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PointMass;
-
-/// Position and velocity of a [`PointMass`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PointState {
-    /// Position, world, m.
-    pub pos: Vec3,
-    /// Velocity, world, m/s.
-    pub vel: Vec3,
-}
-
-impl HopBody for PointMass {
-    type State = PointState;
-    type Input = Vec3;
-    fn position(x: &PointState) -> Vec3 {
-        x.pos
-    }
-    fn velocity(x: &PointState) -> Vec3 {
-        x.vel
-    }
-    fn advance(&self, leg: &LegParams, foot: Option<&Vec3>, x: &PointState, h: Real, thrust: &Vec3) -> PointState {
-        let accel = |p: &Vec3, v: &Vec3| match foot {
-            None => thrust / leg.mass - Vec3::new(0.0, 0.0, leg.gravity),
-            Some(f) => leg.stance_accel(&(p - f), v, thrust),
-        };
-        let (p, v) = (x.pos, x.vel);
-        let a1 = accel(&p, &v);
-        let (p2, v2) = (p + v * (h / 2.0), v + a1 * (h / 2.0));
-        let a2 = accel(&p2, &v2);
-        let (p3, v3) = (p + v2 * (h / 2.0), v + a2 * (h / 2.0));
-        let a3 = accel(&p3, &v3);
-        let (p4, v4) = (p + v3 * h, v + a3 * h);
-        let a4 = accel(&p4, &v4);
-        PointState {
-            pos: p + (v + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0),
-            vel: v + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0),
-        }
-    }
-}
-
-/// The full quadrotor: the rigid body with its rotors ([`RigidDragPlant`]), driven by rotor
-/// speed commands (or ideal thrust and torques); the leg's force acts at its centre of mass.
-#[derive(Clone, Debug)]
-pub struct RigidBody {
-    /// The vehicle (its own `contact` is ignored: the hybrid simulation pins the foot).
-    pub plant: RigidDragPlant,
-}
-
-impl HopBody for RigidBody {
-    type State = RigidState;
-    type Input = Actuation;
-    fn position(x: &RigidState) -> Vec3 {
-        x.pos
-    }
-    fn velocity(x: &RigidState) -> Vec3 {
-        x.vel
-    }
-    fn advance(&self, leg: &LegParams, foot: Option<&Vec3>, x: &RigidState, h: Real, u: &Actuation) -> RigidState {
-        let contact = foot.map(|f| LegContact { leg: *leg, foot: *f });
-        rk4_step_with(&self.plant, contact.as_ref(), x, 0.0, h, |_| *u)
-    }
-}
-
-/// Flight or stance.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Phase {
-    /// In the air; the leg is held at its rest length.
-    Flight,
-    /// Foot pinned on the ground.
-    Stance,
-}
-
-/// What happened between two steps.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-#[serde(tag = "event", rename_all = "snake_case")]
-pub enum HopEvent {
-    /// The foot reached the ground at `t` (s) at `foot` (world, m).
-    Touchdown {
-        /// Time, s.
-        t: Real,
-        /// Contact point, m.
-        foot: [Real; 3],
-    },
-    /// The leg's force reached zero at `t` (s).
-    Liftoff {
-        /// Time, s.
-        t: Real,
-    },
-    /// The ground reaction left the friction cone at `t`: |F_t| / F_n = `ratio` > μ.
-    Slip {
-        /// Time, s.
-        t: Real,
-        /// |F_t| / F_n.
-        ratio: Real,
-    },
-    /// The body itself reached the ground at `t`.
-    BodyContact {
-        /// Time, s.
-        t: Real,
-    },
-}
-
-/// The hybrid state.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HopState {
-    /// Time, s.
-    pub t: Real,
-    /// Body position, world, m.
-    pub pos: Vec3,
-    /// Body velocity, world, m/s.
-    pub vel: Vec3,
-    /// Phase.
-    pub phase: Phase,
-    /// Foot position, world, m (in flight: where the held leg puts it).
-    pub foot: Vec3,
-}
-
-impl HopState {
-    /// Body relative to the foot, m.
-    pub fn leg_vector(&self) -> Vec3 {
-        self.pos - self.foot
-    }
-}
 
 /// The simulation.
 #[derive(Clone, Debug)]
@@ -185,6 +48,8 @@ pub struct HopSim<B: HopBody = PointMass> {
     aim: Option<Vec3>,
     stopped: bool,
     touchdown: Option<HopState>,
+    /// Steps taken: the time at the end of each is exactly `steps × dt`.
+    steps: u64,
 }
 
 /// Bisection depth for event times: 2⁻⁶⁰ of a step.
@@ -216,6 +81,7 @@ impl<B: HopBody> HopSim<B> {
             aim: None,
             stopped: false,
             touchdown: None,
+            steps: 0,
         }
     }
 
@@ -333,6 +199,9 @@ impl<B: HopBody> HopSim<B> {
             return events;
         }
         let mut left = self.dt;
+        // Event times are the step's start plus the time into it; the step ends on the grid.
+        let t_start = self.steps as Real * self.dt;
+        let mut into = 0.0;
         // At most two phase changes per step (a touchdown and a liftoff, or the reverse).
         for _ in 0..3 {
             let s = self.state;
@@ -342,7 +211,6 @@ impl<B: HopBody> HopSim<B> {
             let g1 = self.guard_at(s.phase, &s.foot, &x1);
             if !(g0 > 0.0 && g1 <= 0.0) {
                 self.set_body(x1);
-                self.state.t += left;
                 if s.phase == Phase::Flight {
                     self.follow_aim();
                     self.state.foot = self.state.pos - self.leg_dir * self.leg.rest_length;
@@ -363,7 +231,8 @@ impl<B: HopBody> HopSim<B> {
             let xe = self.integrate(s.phase, &s.foot, &x0, hi, u);
             self.set_body(xe);
             let pe = self.state.pos;
-            self.state.t += hi;
+            into += hi;
+            self.state.t = t_start + into;
             left -= hi;
             match s.phase {
                 Phase::Flight => {
@@ -391,6 +260,8 @@ impl<B: HopBody> HopSim<B> {
                 break;
             }
         }
+        self.steps += 1;
+        self.state.t = self.steps as Real * self.dt;
         if self.state.phase == Phase::Stance {
             let f = self.leg_force();
             let (ft, fn_) = (libm::hypot(f.x, f.y), f.z);
@@ -425,23 +296,12 @@ pub struct HopSample {
     pub reference: Vec3,
     /// The full vehicle's attitude, rates and rotors (`None` for the point mass).
     pub vehicle: Option<VehicleSample>,
-}
-
-/// What the full vehicle did over a step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VehicleSample {
-    /// Attitude, body → world.
-    pub att: crate::math::Quat,
-    /// Body rates, body axes, rad/s.
-    pub rates: Vec3,
-    /// Rotor speeds, rad/s.
-    pub rotor_speeds: crate::math::Vec4,
-    /// Rotor speed commands, rad/s.
-    pub rotor_cmd: crate::math::Vec4,
-    /// Attitude the cascade asked for.
-    pub att_des: crate::math::Quat,
-    /// True when the mixer saturated at the last rate-loop update.
-    pub saturated: bool,
+    /// The thrust force the flatness feed-forward asks for now, world, N: the stance map of
+    /// the plan in a planned stance, the thrust itself otherwise (the point mass's ghost).
+    pub thrust_ff: Vec3,
+    /// Speed of each of the four rotors for the thrust's magnitude, rad/s (the point mass
+    /// has no torques: all four alike).
+    pub rotor_speed: Real,
 }
 
 /// Summary of a hopping run.
@@ -463,6 +323,145 @@ pub struct HopOutcome {
     pub plan_failures: Vec<crate::control::hopping::PlanFailure>,
     /// True when a slip or body contact stopped the run.
     pub stopped: bool,
+    /// Horizontal distance of each touchdown's foot from its foothold, m, in order.
+    pub foothold_misses: Vec<Real>,
+}
+
+/// Where a hopping run stops and how it logs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HopRunLimits {
+    /// Physics steps at most.
+    pub total_steps: u64,
+    /// Hops (liftoffs) at most.
+    pub max_hops: usize,
+    /// A sample is logged every this many steps.
+    pub log_every: u64,
+    /// Rotor thrust coefficient k_f, N/(rad/s)², for the point mass's rotor speeds.
+    pub thrust_coeff: Real,
+}
+
+/// A hopping run: the hybrid plant, the controller and the pilot, advanced one physics step
+/// at a time. The controller plans at each touchdown (from the state at the touchdown
+/// instant, inside the step) and at each liftoff.
+#[derive(Clone, Debug)]
+pub struct HopRun<B: HopBody, P: Pilot<B>> {
+    sim: HopSim<B>,
+    ctrl: HopController,
+    pilot: P,
+    limits: HopRunLimits,
+    out: HopOutcome,
+    errors: ErrorStats,
+    step: u64,
+    /// The input for the next step, when already commanded.
+    pending: Option<B::Input>,
+    last: HopSample,
+    status: Option<ExitStatus>,
+}
+
+impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
+    /// Flies `ctrl` through `pilot` on `sim` within `limits` (a run that starts in flight
+    /// wants [`HopController::begin_flight`] called first, as [`LegSim`] does).
+    pub fn new(mut sim: HopSim<B>, mut ctrl: HopController, mut pilot: P, limits: HopRunLimits) -> Self {
+        let u = Self::command(&mut sim, &ctrl, &mut pilot, 0);
+        let report = pilot.report(sim.body_state(), &u);
+        let mut out = HopOutcome::new();
+        out.plan_failures.append(&mut ctrl.failures);
+        let last = sample_of(&sim, &ctrl, report);
+        Self {
+            sim,
+            ctrl,
+            pilot,
+            limits,
+            out,
+            errors: ErrorStats::default(),
+            step: 0,
+            pending: Some(u),
+            last,
+            status: None,
+        }
+    }
+
+    fn command(sim: &mut HopSim<B>, ctrl: &HopController, pilot: &mut P, step: u64) -> B::Input {
+        if sim.state().phase == Phase::Flight {
+            sim.aim_leg_at(Some(ctrl.foothold(ctrl.target_index())));
+        }
+        pilot.command(ctrl, sim.state(), sim.body_state(), sim.dt, step)
+    }
+
+    /// The hybrid simulation.
+    pub fn hop_sim(&self) -> &HopSim<B> {
+        &self.sim
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &HopController {
+        &self.ctrl
+    }
+
+    /// The hopping summary so far.
+    pub fn hop_outcome(&self) -> &HopOutcome {
+        &self.out
+    }
+
+    /// One physics step: command, integrate with located events, let the controller plan
+    /// at each event, and book the step.
+    pub fn step(&mut self) -> Option<ExitStatus> {
+        if self.status.is_some() {
+            return self.status;
+        }
+        if self.step >= self.limits.total_steps {
+            self.status = Some(ExitStatus::Completed);
+            return self.status;
+        }
+        let u = match self.pending.take() {
+            Some(u) => u,
+            None => Self::command(&mut self.sim, &self.ctrl, &mut self.pilot, self.step),
+        };
+        let events = self.sim.step(&u);
+        for e in &events {
+            match e {
+                HopEvent::Touchdown { t, foot } => {
+                    // Plan from the state at the touchdown instant, inside the step.
+                    let st = self.sim.last_touchdown().copied().unwrap_or(*self.sim.state());
+                    let f = self.ctrl.foothold(self.ctrl.target_index());
+                    self.out.foothold_misses.push(libm::hypot(foot[0] - f.x, foot[1] - f.y));
+                    self.ctrl.on_touchdown(*t, &st);
+                }
+                HopEvent::Liftoff { .. } => self.ctrl.on_liftoff(self.sim.state()),
+                HopEvent::Slip { .. } | HopEvent::BodyContact { .. } => {}
+            }
+        }
+        let report = self.pilot.report(self.sim.body_state(), &u);
+        self.out.plan_failures.append(&mut self.ctrl.failures);
+        self.step += 1;
+        self.last = sample_of(&self.sim, &self.ctrl, report);
+        self.out.book(&self.last, &events, self.ctrl.stance_plan().is_some(), self.sim.stopped());
+        self.errors.push((self.last.state.pos - self.last.reference).norm(), self.sim.dt);
+        self.status = if self.out.stopped {
+            Some(self.out.status())
+        } else if self.out.hops >= self.limits.max_hops || self.step >= self.limits.total_steps {
+            Some(ExitStatus::Completed)
+        } else {
+            None
+        };
+        self.status
+    }
+}
+
+/// The sample of the step just taken (the feed-forward thrust and rotor speeds are filled in
+/// when it is logged).
+fn sample_of<B: HopBody>(sim: &HopSim<B>, ctrl: &HopController, report: (Vec3, Option<VehicleSample>)) -> HopSample {
+    let st = *sim.state();
+    HopSample {
+        state: st,
+        thrust: report.0,
+        ground_reaction: sim.leg_force(),
+        since_touchdown: sim.since_touchdown(),
+        reference: ctrl.reference_position(&st),
+        vehicle: report.1,
+        thrust_ff: report.0,
+        rotor_speed: 0.0,
+    }
 }
 
 impl HopOutcome {
@@ -476,47 +475,31 @@ impl HopOutcome {
             steps: 0,
             plan_failures: Vec::new(),
             stopped: false,
+            foothold_misses: Vec::new(),
         }
     }
 
-    /// Books a step that ended with `events` and returns its sample.
-    fn record<B: HopBody>(
-        &mut self,
-        sim: &HopSim<B>,
-        ctrl: &HopController,
-        report: (Vec3, Option<VehicleSample>),
-        events: Vec<HopEvent>,
-    ) -> HopSample {
+    /// Books a step that ended in `s` with `events`.
+    fn book(&mut self, s: &HopSample, events: &[HopEvent], planned: bool, stopped: bool) {
         self.hops += events.iter().filter(|e| matches!(e, HopEvent::Liftoff { .. })).count();
-        self.events.extend(events);
+        self.events.extend_from_slice(events);
         self.steps += 1;
-        let grf = sim.leg_force();
-        let st = *sim.state();
+        let (st, grf) = (&s.state, &s.ground_reaction);
         self.min_body_height = self.min_body_height.min(st.pos.z);
-        let reference = ctrl.reference_position(&st);
         if st.phase == Phase::Stance {
             if grf.z > 0.0 {
                 self.max_friction_ratio = self.max_friction_ratio.max(libm::hypot(grf.x, grf.y) / grf.z);
             }
-            if ctrl.stance_plan().is_some() {
-                self.max_stance_error = self.max_stance_error.max((st.pos - reference).norm());
+            if planned {
+                self.max_stance_error = self.max_stance_error.max((st.pos - s.reference).norm());
             }
         }
-        self.stopped = sim.stopped();
-        HopSample {
-            state: st,
-            thrust: report.0,
-            ground_reaction: grf,
-            since_touchdown: sim.since_touchdown(),
-            reference,
-            vehicle: report.1,
-        }
+        self.stopped = stopped;
     }
 
-    /// The run's end as an [`crate::sim::ExitStatus`]: a slip or a body contact is a
-    /// divergence at its time.
-    pub fn status(&self) -> crate::sim::ExitStatus {
-        use crate::sim::{Divergence, ExitStatus};
+    /// The run's end as an [`ExitStatus`]: a slip or a body contact is a divergence at its
+    /// time.
+    pub fn status(&self) -> ExitStatus {
         for e in &self.events {
             match *e {
                 HopEvent::Slip { t, ratio } => {
@@ -530,183 +513,83 @@ impl HopOutcome {
     }
 }
 
-/// Turns the hopping controller's intent into the body's input.
-pub trait Pilot<B: HopBody> {
-    /// The input for the step that starts now; `step` counts physics steps from 0.
-    fn command(&mut self, ctrl: &HopController, sim: &HopSim<B>, step: u64) -> B::Input;
-    /// The thrust force over the step just taken under `u` (world, N) and the vehicle's
-    /// detail.
-    fn report(&self, sim: &HopSim<B>, u: &B::Input) -> (Vec3, Option<VehicleSample>);
-}
-
-/// The seed's input: the point mass gets the controller's thrust force directly.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ThrustPilot;
-
-impl Pilot<PointMass> for ThrustPilot {
-    fn command(&mut self, ctrl: &HopController, sim: &HopSim<PointMass>, _step: u64) -> Vec3 {
-        ctrl.thrust(sim.state(), sim.dt)
+impl<B: HopBody, P: Pilot<B> + core::fmt::Debug> Simulation for HopRun<B, P> {
+    type Sample = HopSample;
+    fn step(&mut self) -> Option<ExitStatus> {
+        HopRun::step(self)
     }
-    fn report(&self, _sim: &HopSim<PointMass>, u: &Vec3) -> (Vec3, Option<VehicleSample>) {
-        (*u, None)
+    fn steps(&self) -> u64 {
+        self.step
     }
-}
-
-/// The full vehicle's loops: the Faessler cascade (high level and body rates) and the mixer.
-#[derive(Clone, Debug)]
-pub struct VehicleLoops {
-    /// The vehicle.
-    pub plant: RigidDragPlant,
-    /// The cascade, with its model of the vehicle, as it flies.
-    pub controller: crate::control::CascadedController,
-    /// The gains in stance: the position loop must beat the leg's inverted-pendulum mode
-    /// (√(F / m l) ≈ 11 rad/s at mid-stance), which the flight gains do not.
-    pub stance_gains: crate::control::CascadedGains,
-    /// The desired thrust stays within this tilt, rad (the plans' limit), in flight and in
-    /// stance: the stiff stance feedback must not ask the rotors to pull down.
-    pub max_tilt: Real,
-    /// The mixer for the plant's rotors.
-    pub mixer: crate::model::Mixer,
-    /// The body-rate loop runs every this many physics steps.
-    pub rate_loop_every: u64,
-    /// High-level loop rate, Hz.
-    pub high_level_hz: Real,
-    /// Rotors, or thrust and torques applied directly.
-    pub actuation: super::ActuationMode,
-}
-
-impl VehicleLoops {
-    /// The vehicle's state on the reference `r`: attitude and body rates from the rigid-body
-    /// map, rotor speeds for its thrust and torque within the rotors' range.
-    pub fn state_for(&self, r: &crate::flat::FlatOutput) -> RigidState {
-        let model = &self.controller.model;
-        let m = crate::flat::rigid_drag::flat_map(model, r, &Default::default());
-        let speeds = self.mixer.mix(model.mass * m.thrust_cmd, &m.torque).speeds;
-        RigidState { pos: r.pos, vel: r.vel, att: m.att, rates: m.rates, rotor_speeds: speeds }
+    fn dt(&self) -> Real {
+        self.sim.dt
     }
-}
-
-/// The full vehicle's pilot: the cascade tracks [`HopController::reference`] at its own
-/// rate, the body-rate loop and mixer at theirs.
-#[derive(Clone, Debug)]
-pub struct CascadePilot {
-    loops: VehicleLoops,
-    flight: crate::control::CascadedController,
-    stance: crate::control::CascadedController,
-    next_high_level: u64,
-    command: Option<crate::control::HighLevelCommand>,
-    torque: Vec3,
-    rotor_cmd: crate::math::Vec4,
-    saturated: bool,
-}
-
-impl CascadePilot {
-    /// A pilot with `loops`.
-    pub fn new(loops: VehicleLoops) -> Self {
-        let stance =
-            crate::control::CascadedController::new(loops.stance_gains.clone(), loops.controller.model.clone())
-                .with_max_tilt(loops.max_tilt);
-        let flight = loops.controller.clone().with_max_tilt(loops.max_tilt);
-        Self {
-            loops,
-            flight,
-            stance,
-            next_high_level: 0,
-            command: None,
-            torque: Vec3::zeros(),
-            rotor_cmd: crate::math::Vec4::zeros(),
-            saturated: false,
+    fn log_every(&self) -> u64 {
+        self.limits.log_every
+    }
+    fn sample(&self) -> HopSample {
+        let mut s = self.last;
+        if let (Phase::Stance, Some((t0, plan))) = (s.state.phase, self.ctrl.stance_plan()) {
+            let out = plan.eval((s.state.t - t0).clamp(0.0, plan.duration()));
+            s.thrust_ff = stance_map(&self.sim.leg, &out, 0.0, false).thrust_force;
+        }
+        s.rotor_speed = libm::sqrt((s.thrust.norm() / (4.0 * self.limits.thrust_coeff)).max(0.0));
+        s
+    }
+    fn columns(&self) -> Vec<Column<HopSample>> {
+        let body = if self.last.vehicle.is_some() { VEHICLE_COLUMNS } else { POINT_MASS_COLUMNS };
+        [COMMON_COLUMNS, body, DERIVED_COLUMNS].concat()
+    }
+    fn outcome(&self) -> Outcome {
+        let o = &self.out;
+        let touchdowns = o.events.iter().filter(|e| matches!(e, HopEvent::Touchdown { .. })).count();
+        let failures: Vec<serde_json::Value> = o
+            .plan_failures
+            .iter()
+            .map(|f| serde_json::json!({"t": f.t, "foothold": f.foothold, "why": f.why.to_string()}))
+            .collect();
+        let mut d = serde_json::Map::new();
+        d.insert("hops".into(), o.hops.into());
+        d.insert("touchdowns".into(), touchdowns.into());
+        d.insert("min_body_height_m".into(), o.min_body_height.into());
+        d.insert("max_friction_ratio".into(), o.max_friction_ratio.into());
+        d.insert("max_stance_error_m".into(), o.max_stance_error.into());
+        if !o.foothold_misses.is_empty() {
+            d.insert("foothold_miss_max_m".into(), o.foothold_misses.iter().copied().fold(0.0, Real::max).into());
+        }
+        d.insert("body".into(), B::NAME.into());
+        d.insert("plan_failures".into(), failures.into());
+        d.insert("events".into(), serde_json::to_value(&o.events).unwrap_or_default());
+        Outcome {
+            status: self.status,
+            steps: self.step,
+            sim_time_s: self.last.state.t,
+            metrics: self.errors.metrics(),
+            details: d,
+            warnings: o.plan_failures.iter().cloned().map(Warning::Plan).collect(),
         }
     }
-
-    fn thrust_n(&self) -> Real {
-        self.command.map_or(0.0, |c| c.thrust_cmd) * self.loops.controller.model.mass
-    }
 }
 
-impl Pilot<RigidBody> for CascadePilot {
-    fn command(&mut self, ctrl: &HopController, sim: &HopSim<RigidBody>, step: u64) -> Actuation {
-        let x = sim.body_state();
-        let tick = super::tick_step(self.next_high_level, self.loops.high_level_hz, sim.dt);
-        if self.command.is_none() || step >= tick {
-            let r = ctrl.reference(sim.state());
-            self.command = Some(match sim.state().phase {
-                Phase::Flight => self.flight.high_level(x, &r),
-                Phase::Stance => self.stance.high_level(x, &r),
-            });
-            self.next_high_level += 1;
-        }
-        if step.is_multiple_of(self.loops.rate_loop_every.max(1))
-            && let Some(cmd) = &self.command
-        {
-            self.torque = self.loops.controller.rate_loop(&x.rates, cmd);
-            let mix = self.loops.mixer.mix(self.thrust_n(), &self.torque);
-            self.rotor_cmd = mix.speeds;
-            self.saturated = mix.saturated;
-        }
-        match self.loops.actuation {
-            super::ActuationMode::Rotors => Actuation::Rotors { speed_cmd: self.rotor_cmd },
-            super::ActuationMode::Ideal => Actuation::Ideal { thrust_n: self.thrust_n(), torque: self.torque },
-        }
-    }
-
-    fn report(&self, sim: &HopSim<RigidBody>, u: &Actuation) -> (Vec3, Option<VehicleSample>) {
-        let x = sim.body_state();
-        let thrust_n = match u {
-            Actuation::Ideal { thrust_n, .. } => *thrust_n,
-            Actuation::Rotors { .. } => self.loops.plant.rotors.wrench(&x.rotor_speeds).0,
-        };
-        let z_b = crate::math::matrix_from_quat(&x.att).column(2).into_owned();
-        let v = VehicleSample {
-            att: x.att,
-            rates: x.rates,
-            rotor_speeds: x.rotor_speeds,
-            rotor_cmd: self.rotor_cmd,
-            att_des: self.command.map_or(x.att, |c| c.att_des),
-            saturated: self.saturated,
-        };
-        (z_b * thrust_n, Some(v))
-    }
-}
-
-/// Flies `ctrl` through `pilot` on `sim` for `duration` seconds or `max_hops` hops, logging
-/// every step.
-pub fn run_hopping<B: HopBody, P: Pilot<B>>(
+/// Flies `ctrl` through `pilot` on `sim` for `duration` seconds or `max_hops` hops, handing
+/// every step's sample (the first at the start) to `sink`; `sim`, `ctrl` and `pilot` are
+/// left as the run ends.
+pub fn run_hopping<B: HopBody, P: Pilot<B> + Clone + core::fmt::Debug>(
     sim: &mut HopSim<B>,
     ctrl: &mut HopController,
     pilot: &mut P,
     duration: Real,
     max_hops: usize,
-    mut sink: impl FnMut(&HopSample),
+    sink: impl FnMut(&HopSample),
 ) -> HopOutcome {
-    let mut out = HopOutcome::new();
-    let n = (duration / sim.dt).round().max(0.0) as usize;
-    for k in 0..n {
-        if sim.state().phase == Phase::Flight {
-            sim.aim_leg_at(Some(ctrl.foothold(ctrl.target_index())));
-        }
-        let u = pilot.command(ctrl, sim, k as u64);
-        let events = sim.step(&u);
-        for e in &events {
-            match e {
-                HopEvent::Touchdown { t, .. } => {
-                    // Plan from the state at the touchdown instant, inside the step.
-                    let st = sim.last_touchdown().copied().unwrap_or(*sim.state());
-                    ctrl.on_touchdown(*t, &st);
-                }
-                HopEvent::Liftoff { .. } => ctrl.on_liftoff(sim.state()),
-                HopEvent::Slip { .. } | HopEvent::BodyContact { .. } => {}
-            }
-        }
-        let report = pilot.report(sim, &u);
-        out.plan_failures.append(&mut ctrl.failures);
-        let sample = out.record(sim, ctrl, report, events);
-        sink(&sample);
-        if out.stopped || out.hops >= max_hops {
-            break;
-        }
-    }
-    out
+    let total_steps = (duration / sim.dt).round().max(0.0) as u64;
+    let limits = HopRunLimits { total_steps, max_hops, log_every: 1, thrust_coeff: 1.0 };
+    let mut run = HopRun::new(sim.clone(), ctrl.clone(), pilot.clone(), limits);
+    super::run_logged(&mut run, sink);
+    *sim = run.sim;
+    *ctrl = run.ctrl;
+    *pilot = run.pilot;
+    run.out
 }
 
 /// What a spring-leg scenario flies.
@@ -772,70 +655,247 @@ impl LegSetup {
     }
 }
 
-/// `body` from `x` (in flight or in stance as `start` is) under `ctrl` and `pilot`.
-#[expect(clippy::too_many_arguments, reason = "one private call site per body")]
-fn fly<B: HopBody, P: Pilot<B>>(
-    setup: &LegSetup,
-    body: B,
-    x: B::State,
-    start: &HopState,
-    ctrl: &mut HopController,
-    pilot: &mut P,
-    hops: usize,
-    log: impl FnMut(&HopSample),
-) -> HopOutcome {
-    let (leg, mu, dt) = (setup.leg, setup.friction, setup.dt);
-    let mut sim = match start.phase {
-        Phase::Flight => HopSim::with_body(body, x, leg, mu, dt, Vec3::z()),
-        Phase::Stance => HopSim::in_stance(body, x, start.foot, leg, mu, dt),
-    };
-    run_hopping(&mut sim, ctrl, pilot, setup.duration, hops, log)
+/// A spring-leg run of a validated setup: the seed's point mass or the full vehicle.
+#[derive(Clone, Debug)]
+pub enum LegSim {
+    /// The point mass, the thrust force as its input.
+    PointMass(Box<HopRun<PointMass, ThrustPilot>>),
+    /// The full rigid vehicle through the cascade.
+    Vehicle(Box<HopRun<RigidBody, CascadePilot>>),
 }
 
-/// Flies a spring-leg setup, calling `sink` every `log_every` steps (and at the end).
-pub fn run_leg(setup: &LegSetup, mut sink: impl FnMut(&HopSample)) -> HopOutcome {
-    let mut k = 0u64;
-    let mut unlogged: Option<HopSample> = None;
-    let mut log = |s: &HopSample| {
-        if k.is_multiple_of(setup.log_every) {
-            sink(s);
-            unlogged = None;
-        } else {
-            unlogged = Some(*s);
+impl LegSim {
+    /// The run of `setup`, at its start (in flight for hopping, at the touchdown for a
+    /// stance).
+    pub fn new(setup: &LegSetup) -> Self {
+        let (mut ctrl, start, hops) = match &setup.task {
+            LegTask::Hopping { params, start, hops } => {
+                let ctrl = HopController::new(setup.leg, params.clone());
+                let s = HopState { t: 0.0, pos: *start, vel: Vec3::zeros(), phase: Phase::Flight, foot: *start };
+                (ctrl, s, *hops)
+            }
+            LegTask::Stance { plan, foot, params, .. } => {
+                let r0 = plan.eval(0.0);
+                let ctrl = HopController::for_stance(setup.leg, params.clone(), 0.0, plan.clone());
+                let s = HopState { t: 0.0, pos: foot + r0.pos, vel: r0.vel, phase: Phase::Stance, foot: *foot };
+                (ctrl, s, 1)
+            }
+        };
+        if start.phase == Phase::Flight {
+            ctrl.begin_flight(&start);
         }
-        k += 1;
-    };
-    let (mut ctrl, start, hops) = match &setup.task {
-        LegTask::Hopping { params, start, hops } => {
-            let ctrl = HopController::new(setup.leg, params.clone());
-            let s = HopState { t: 0.0, pos: *start, vel: Vec3::zeros(), phase: Phase::Flight, foot: *start };
-            (ctrl, s, *hops)
+        let limits = HopRunLimits {
+            total_steps: (setup.duration / setup.dt).round().max(0.0) as u64,
+            max_hops: hops,
+            log_every: setup.log_every,
+            thrust_coeff: setup.rotors.0,
+        };
+        let (leg, mu, dt) = (setup.leg, setup.friction, setup.dt);
+        fn hop_sim<B: HopBody>(
+            body: B,
+            x: B::State,
+            start: &HopState,
+            leg: LegParams,
+            mu: Real,
+            dt: Real,
+        ) -> HopSim<B> {
+            match start.phase {
+                Phase::Flight => HopSim::with_body(body, x, leg, mu, dt, Vec3::z()),
+                Phase::Stance => HopSim::in_stance(body, x, start.foot, leg, mu, dt),
+            }
         }
-        LegTask::Stance { plan, foot, params, .. } => {
-            let r0 = plan.eval(0.0);
-            let ctrl = HopController::for_stance(setup.leg, params.clone(), 0.0, plan.clone());
-            let s = HopState { t: 0.0, pos: foot + r0.pos, vel: r0.vel, phase: Phase::Stance, foot: *foot };
-            (ctrl, s, 1)
+        match &setup.vehicle {
+            None => {
+                let x = PointState { pos: start.pos, vel: start.vel };
+                let sim = hop_sim(PointMass, x, &start, leg, mu, dt);
+                Self::PointMass(Box::new(HopRun::new(sim, ctrl, ThrustPilot, limits)))
+            }
+            Some(loops) => {
+                let x = loops.state_for(&ctrl.reference(&start));
+                let sim = hop_sim(RigidBody { plant: loops.plant.clone() }, x, &start, leg, mu, dt);
+                Self::Vehicle(Box::new(HopRun::new(sim, ctrl, CascadePilot::new(loops.clone()), limits)))
+            }
         }
-    };
-    if start.phase == Phase::Flight {
-        ctrl.begin_flight(&start);
     }
-    let out = match &setup.vehicle {
-        None => {
-            let x = PointState { pos: start.pos, vel: start.vel };
-            fly(setup, PointMass, x, &start, &mut ctrl, &mut ThrustPilot, hops, &mut log)
+
+    /// The hopping summary so far.
+    pub fn hop_outcome(&self) -> &HopOutcome {
+        match self {
+            Self::PointMass(r) => r.hop_outcome(),
+            Self::Vehicle(r) => r.hop_outcome(),
         }
-        Some(loops) => {
-            let x = loops.state_for(&ctrl.reference(&start));
-            let body = RigidBody { plant: loops.plant.clone() };
-            fly(setup, body, x, &start, &mut ctrl, &mut CascadePilot::new(loops.clone()), hops, &mut log)
-        }
-    };
-    if let Some(last) = unlogged {
-        sink(&last);
     }
-    out
+}
+
+impl Simulation for LegSim {
+    type Sample = HopSample;
+    fn step(&mut self) -> Option<ExitStatus> {
+        match self {
+            Self::PointMass(r) => r.step(),
+            Self::Vehicle(r) => r.step(),
+        }
+    }
+    fn steps(&self) -> u64 {
+        match self {
+            Self::PointMass(r) => Simulation::steps(r.as_ref()),
+            Self::Vehicle(r) => Simulation::steps(r.as_ref()),
+        }
+    }
+    fn dt(&self) -> Real {
+        match self {
+            Self::PointMass(r) => Simulation::dt(r.as_ref()),
+            Self::Vehicle(r) => Simulation::dt(r.as_ref()),
+        }
+    }
+    fn log_every(&self) -> u64 {
+        match self {
+            Self::PointMass(r) => Simulation::log_every(r.as_ref()),
+            Self::Vehicle(r) => Simulation::log_every(r.as_ref()),
+        }
+    }
+    fn sample(&self) -> HopSample {
+        match self {
+            Self::PointMass(r) => Simulation::sample(r.as_ref()),
+            Self::Vehicle(r) => Simulation::sample(r.as_ref()),
+        }
+    }
+    fn columns(&self) -> Vec<Column<HopSample>> {
+        match self {
+            Self::PointMass(r) => Simulation::columns(r.as_ref()),
+            Self::Vehicle(r) => Simulation::columns(r.as_ref()),
+        }
+    }
+    fn outcome(&self) -> Outcome {
+        match self {
+            Self::PointMass(r) => Simulation::outcome(r.as_ref()),
+            Self::Vehicle(r) => Simulation::outcome(r.as_ref()),
+        }
+    }
+}
+
+/// Flies a spring-leg setup, calling `sink` on the log grid of every model (the first
+/// sample at t = 0, every `log_every` steps, the last one).
+pub fn run_leg(setup: &LegSetup, sink: impl FnMut(&HopSample)) -> HopOutcome {
+    let mut sim = LegSim::new(setup);
+    super::run_logged(&mut sim, sink);
+    sim.hop_outcome().clone()
+}
+
+fn att_of(f: &Vec3) -> Quat {
+    Quat::rotation_between(&Vec3::z(), f).unwrap_or_else(Quat::identity)
+}
+
+fn euler_of(q: &Quat) -> Vec3 {
+    crate::math::euler_from_quat(q)
+}
+
+/// The columns of every spring-leg run CSV.
+pub const COMMON_COLUMNS: &[Column<HopSample>] = &[
+    Column::csv("t", "s", "time", |s| s.state.t),
+    Column::csv("px", "m", "body position x, world", |s| s.state.pos.x),
+    Column::csv("py", "m", "body position y, world", |s| s.state.pos.y),
+    Column::csv("pz", "m", "body position z, world (up; the ground is z = 0)", |s| s.state.pos.z),
+    Column::csv("vx", "m/s", "body velocity x", |s| s.state.vel.x),
+    Column::csv("vy", "m/s", "body velocity y", |s| s.state.vel.y),
+    Column::csv("vz", "m/s", "body velocity z", |s| s.state.vel.z),
+    Column::csv("foot_x", "m", "foot x (in flight where the held leg puts it)", |s| s.state.foot.x),
+    Column::csv("foot_y", "m", "foot y", |s| s.state.foot.y),
+    Column::csv("foot_z", "m", "foot z", |s| s.state.foot.z),
+    Column::csv("phase", "1", "0 in flight, 1 in stance", |s| flag(s.state.phase == Phase::Stance)),
+    Column::csv("grf_x", "N", "ground reaction (the leg's force) x; zero in flight", |s| s.ground_reaction.x),
+    Column::csv("grf_y", "N", "ground reaction y", |s| s.ground_reaction.y),
+    Column::csv("grf_z", "N", "ground reaction z", |s| s.ground_reaction.z),
+    Column::csv("fx", "N", "thrust force over the step x, world", |s| s.thrust.x),
+    Column::csv("fy", "N", "thrust force y", |s| s.thrust.y),
+    Column::csv("fz", "N", "thrust force z", |s| s.thrust.z),
+    Column::csv("px_ref", "m", "where the controller wants the body: stance plan or flight, x", |s| s.reference.x),
+    Column::csv("py_ref", "m", "reference position y", |s| s.reference.y),
+    Column::csv("pz_ref", "m", "reference position z", |s| s.reference.z),
+];
+
+/// Nothing in the CSV for the point mass; its attitude is its thrust's direction.
+const POINT_MASS_COLUMNS: &[Column<HopSample>] = &[
+    Column::derived("qw", "1", "attitude w: the thrust force's direction as z_B, heading 0", |s| att_of(&s.thrust).w),
+    Column::derived("qx", "1", "attitude x", |s| att_of(&s.thrust).i),
+    Column::derived("qy", "1", "attitude y", |s| att_of(&s.thrust).j),
+    Column::derived("qz", "1", "attitude z", |s| att_of(&s.thrust).k),
+    Column::derived("qw_ff", "1", "the feed-forward thrust's direction as an attitude (the ghost), w", |s| {
+        att_of(&s.thrust_ff).w
+    }),
+    Column::derived("qx_ff", "1", "feed-forward attitude x", |s| att_of(&s.thrust_ff).i),
+    Column::derived("qy_ff", "1", "feed-forward attitude y", |s| att_of(&s.thrust_ff).j),
+    Column::derived("qz_ff", "1", "feed-forward attitude z", |s| att_of(&s.thrust_ff).k),
+    Column::derived("rotor_speed_0", "rad/s", "rotor speed for the thrust's magnitude (all four alike)", |s| {
+        s.rotor_speed
+    }),
+    Column::derived("rotor_speed_1", "rad/s", "rotor speed 1", |s| s.rotor_speed),
+    Column::derived("rotor_speed_2", "rad/s", "rotor speed 2", |s| s.rotor_speed),
+    Column::derived("rotor_speed_3", "rad/s", "rotor speed 3", |s| s.rotor_speed),
+];
+
+fn vehicle(s: &HopSample) -> VehicleSample {
+    s.vehicle.unwrap_or(VehicleSample {
+        att: Quat::identity(),
+        rates: Vec3::repeat(Real::NAN),
+        rotor_speeds: crate::math::Vec4::repeat(Real::NAN),
+        rotor_cmd: crate::math::Vec4::repeat(Real::NAN),
+        att_des: Quat::identity(),
+        saturated: false,
+    })
+}
+
+/// The columns the full vehicle adds: attitude, body rates, the attitude the cascade asked
+/// for, rotor speeds and commands, mixer saturation.
+const VEHICLE_COLUMNS: &[Column<HopSample>] = &[
+    Column::csv("qw", "1", "attitude quaternion w, body to world", |s| vehicle(s).att.w),
+    Column::csv("qx", "1", "attitude quaternion x", |s| vehicle(s).att.i),
+    Column::csv("qy", "1", "attitude quaternion y", |s| vehicle(s).att.j),
+    Column::csv("qz", "1", "attitude quaternion z", |s| vehicle(s).att.k),
+    Column::csv("wx", "rad/s", "body rate about x_B", |s| vehicle(s).rates.x),
+    Column::csv("wy", "rad/s", "body rate about y_B", |s| vehicle(s).rates.y),
+    Column::csv("wz", "rad/s", "body rate about z_B", |s| vehicle(s).rates.z),
+    Column::csv("qw_des", "1", "attitude the cascade asked for, w", |s| vehicle(s).att_des.w),
+    Column::csv("qx_des", "1", "desired attitude x", |s| vehicle(s).att_des.i),
+    Column::csv("qy_des", "1", "desired attitude y", |s| vehicle(s).att_des.j),
+    Column::csv("qz_des", "1", "desired attitude z", |s| vehicle(s).att_des.k),
+    Column::csv("rotor_speed_0", "rad/s", "rotor 0 speed", |s| vehicle(s).rotor_speeds[0]),
+    Column::csv("rotor_speed_1", "rad/s", "rotor 1 speed", |s| vehicle(s).rotor_speeds[1]),
+    Column::csv("rotor_speed_2", "rad/s", "rotor 2 speed", |s| vehicle(s).rotor_speeds[2]),
+    Column::csv("rotor_speed_3", "rad/s", "rotor 3 speed", |s| vehicle(s).rotor_speeds[3]),
+    Column::csv("rotor_cmd_0", "rad/s", "rotor 0 speed command (mixer)", |s| vehicle(s).rotor_cmd[0]),
+    Column::csv("rotor_cmd_1", "rad/s", "rotor 1 speed command", |s| vehicle(s).rotor_cmd[1]),
+    Column::csv("rotor_cmd_2", "rad/s", "rotor 2 speed command", |s| vehicle(s).rotor_cmd[2]),
+    Column::csv("rotor_cmd_3", "rad/s", "rotor 3 speed command", |s| vehicle(s).rotor_cmd[3]),
+    Column::csv("saturated", "1", "1 when the mixer saturated at the last rate-loop update", |s| {
+        flag(vehicle(s).saturated)
+    }),
+    Column::derived("qw_ff", "1", "the attitude the cascade asks for (the ghost), w", |s| vehicle(s).att_des.w),
+    Column::derived("qx_ff", "1", "the ghost's attitude x", |s| vehicle(s).att_des.i),
+    Column::derived("qy_ff", "1", "the ghost's attitude y", |s| vehicle(s).att_des.j),
+    Column::derived("qz_ff", "1", "the ghost's attitude z", |s| vehicle(s).att_des.k),
+];
+
+/// Derived signals of both bodies.
+const DERIVED_COLUMNS: &[Column<HopSample>] = &[
+    Column::derived("error_m", "m", "‖p − p_ref‖, the tracking error of the metrics", |s| {
+        (s.state.pos - s.reference).norm()
+    }),
+    Column::derived("thrust_n", "N", "‖F‖, the thrust's magnitude", |s| s.thrust.norm()),
+    Column::derived("leg_length", "m", "‖p − foot‖", |s| s.state.leg_vector().norm()),
+    Column::derived("roll", "rad", "roll φ (ZYX) of the attitude", |s| euler_of(&attitude(s)).x),
+    Column::derived("pitch", "rad", "pitch θ (ZYX)", |s| euler_of(&attitude(s)).y),
+    Column::derived("yaw", "rad", "yaw ψ (ZYX)", |s| euler_of(&attitude(s)).z),
+    Column::derived("roll_ff", "rad", "roll of the ghost's attitude", |s| euler_of(&attitude_ff(s)).x),
+    Column::derived("pitch_ff", "rad", "pitch of the ghost's attitude", |s| euler_of(&attitude_ff(s)).y),
+    Column::derived("yaw_ff", "rad", "yaw of the ghost's attitude", |s| euler_of(&attitude_ff(s)).z),
+];
+
+fn attitude(s: &HopSample) -> Quat {
+    s.vehicle.map_or_else(|| att_of(&s.thrust), |v| v.att)
+}
+
+fn attitude_ff(s: &HopSample) -> Quat {
+    s.vehicle.map_or_else(|| att_of(&s.thrust_ff), |v| v.att_des)
 }
 
 #[cfg(test)]

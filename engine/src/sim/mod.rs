@@ -1,47 +1,163 @@
 //! Fixed-step simulation with multi-rate scheduling, divergence detection, streaming
 //! samples and metrics.
 
+pub mod column;
 pub mod euler;
 pub mod hopping;
 pub mod metrics;
-pub mod noise;
 pub mod rigid;
 
+pub use crate::model::ActuationMode;
+pub use crate::noise;
+pub use column::{Column, ColumnInfo, Destination};
 pub use euler::{EulerSample, EulerSim};
 pub use metrics::{ErrorStats, Metrics};
 pub use rigid::{RigidSample, RigidSim};
 
 use crate::math::Real;
 
-/// A run that advances one physics step at a time and can be sampled.
-pub(crate) trait Stepping {
-    /// What is logged.
+/// A simulation of any model: built from a validated setup, advanced one physics step at a
+/// time, sampled at the current instant, and summarised once finished. Every model (the
+/// rigid body with rotor drag, the Euler-angle quadcopter, the vehicle on its spring leg)
+/// implements it, and [`run_logged`] runs any of them on the same log grid.
+pub trait Simulation {
+    /// One logged instant.
     type Sample;
-    /// One physics step; the exit status once ended.
-    fn advance(&mut self) -> Option<ExitStatus>;
-    /// Steps taken so far.
-    fn steps_taken(&self) -> u64;
-    /// The sample now.
-    fn sample_now(&self) -> Self::Sample;
-    /// A sample is emitted every this many steps.
+    /// Advances one physics step; the exit status once the run has ended (and on every call
+    /// after that, without stepping).
+    fn step(&mut self) -> Option<ExitStatus>;
+    /// Physics steps taken so far.
+    fn steps(&self) -> u64;
+    /// Physics step, s.
+    fn dt(&self) -> Real;
+    /// A sample is logged every this many physics steps.
     fn log_every(&self) -> u64;
+    /// The sample at the current instant.
+    fn sample(&self) -> Self::Sample;
+    /// The signals of [`Self::Sample`]: the run CSV's columns in order, then the derived
+    /// signals.
+    fn columns(&self) -> Vec<Column<Self::Sample>>;
+    /// How the run went so far (final once [`Self::step`] has returned a status).
+    fn outcome(&self) -> Outcome;
+    /// Simulated time now, s: exactly `steps × dt`.
+    fn time(&self) -> Real {
+        self.steps() as Real * self.dt()
+    }
 }
 
-/// Runs `sim` to its end, handing the first sample, every `log_every`-th and the last one to
-/// `sink`; the one run loop of every model.
-pub(crate) fn run_logged<S: Stepping>(sim: &mut S, mut sink: impl FnMut(&S::Sample)) -> ExitStatus {
+/// Runs `sim` to its end on the log grid shared by every model: the first sample at t = 0,
+/// then every `log_every`-th step (t = step × dt exactly), and the last step always.
+pub fn run_logged<S: Simulation + ?Sized>(sim: &mut S, mut sink: impl FnMut(&S::Sample)) -> ExitStatus {
     let log_every = sim.log_every().max(1);
-    if sim.steps_taken() == 0 {
-        sink(&sim.sample_now());
+    if sim.steps() == 0 {
+        sink(&sim.sample());
     }
     loop {
-        let status = sim.advance();
-        if sim.steps_taken().is_multiple_of(log_every) || status.is_some() {
-            sink(&sim.sample_now());
+        let status = sim.step();
+        if sim.steps().is_multiple_of(log_every) || status.is_some() {
+            sink(&sim.sample());
         }
         if let Some(s) = status {
             return s;
         }
+    }
+}
+
+/// A [`Simulation`] whose sample type is hidden: what the CLI, the playground and scripts
+/// hold when they run whatever model a scenario names. Rows hold every column of
+/// [`DynSimulation::columns`], CSV columns first.
+pub trait DynSimulation: core::fmt::Debug {
+    /// The signals, in row order.
+    fn columns(&self) -> Vec<ColumnInfo>;
+    /// Runs to the end on the shared log grid (see [`run_logged`]), handing each row to
+    /// `sink`.
+    fn run_rows(&mut self, sink: &mut dyn FnMut(&[Real])) -> ExitStatus;
+    /// How the run went.
+    fn outcome(&self) -> Outcome;
+}
+
+impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
+    fn columns(&self) -> Vec<ColumnInfo> {
+        Simulation::columns(self).iter().map(Column::info).collect()
+    }
+
+    fn run_rows(&mut self, sink: &mut dyn FnMut(&[Real])) -> ExitStatus {
+        let columns = Simulation::columns(self);
+        let mut row = Vec::with_capacity(columns.len());
+        run_logged(self, |s| {
+            row.clear();
+            row.extend(columns.iter().map(|c| (c.read)(s)));
+            sink(&row);
+        })
+    }
+
+    fn outcome(&self) -> Outcome {
+        Simulation::outcome(self)
+    }
+}
+
+/// Something the user should know about a run that still ran.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Warning {
+    /// A gain set violates Nguyen et al.'s Proposition 1 (the message names the axis).
+    Proposition1(String),
+    /// A stance or a flight of the hopper could not be planned as asked.
+    Plan(crate::control::hopping::PlanFailure),
+}
+
+impl core::fmt::Display for Warning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Proposition1(m) => f.write_str(m),
+            Self::Plan(p) => write!(f, "t = {:.4} s, foothold {}: {}", p.t, p.foothold, p.why),
+        }
+    }
+}
+
+/// How a run went: its status, its size, its tracking metrics and what is particular to
+/// its model. The CLI's summary and the playground show these same numbers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// How it ended (`None` while it runs).
+    pub status: Option<ExitStatus>,
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Simulated time, s (steps × dt).
+    pub sim_time_s: Real,
+    /// Distance from the reference the controller tracks (the rigid cascade's high-level
+    /// cycles, the Euler controller's updates, every step of the hopper).
+    pub metrics: Metrics,
+    /// The model's own summary fields (e.g. `saturation_fraction`, `hops`), as the CLI's
+    /// JSON prints them.
+    pub details: serde_json::Map<String, serde_json::Value>,
+    /// What the user should know.
+    pub warnings: Vec<Warning>,
+}
+
+impl Outcome {
+    /// The exit status, `Completed` while it is still running.
+    pub fn status(&self) -> ExitStatus {
+        self.status.unwrap_or(ExitStatus::Completed)
+    }
+
+    /// The summary fields of `quadflat run`'s JSON line: status, metrics, size, the
+    /// model's details, and where and why a diverged run stopped.
+    pub fn summary(&self) -> serde_json::Map<String, serde_json::Value> {
+        let m = &self.metrics;
+        let mut j = serde_json::Map::new();
+        j.insert("status".into(), self.status().name().into());
+        j.insert("rmse_m".into(), m.rmse_m.into());
+        j.insert("max_error_m".into(), m.max_error_m.into());
+        j.insert("std_error_m".into(), m.std_error_m.into());
+        j.insert("iae_m_s".into(), m.iae_m_s.into());
+        j.insert("steps".into(), self.steps.into());
+        j.insert("sim_time_s".into(), self.sim_time_s.into());
+        j.extend(self.details.clone());
+        if let ExitStatus::Diverged { t, cause } = self.status() {
+            j.insert("diverged_at_s".into(), t.into());
+            j.insert("cause".into(), serde_json::to_value(cause).unwrap_or_default());
+        }
+        j
     }
 }
 
@@ -134,15 +250,6 @@ pub struct NoiseLevels {
     pub gyro: Real,
 }
 
-/// How the plant is driven.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ActuationMode {
-    /// Through the rotor layer: mixer, speed limits, motor lag.
-    Rotors,
-    /// Thrust and torques applied directly (no limits, no lag).
-    Ideal,
-}
-
 /// Timing and bookkeeping of a run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimConfig {
@@ -168,13 +275,6 @@ pub struct SimConfig {
     pub seed: u64,
     /// Rotors or ideal actuation.
     pub actuation: ActuationMode,
-}
-
-/// The physics step at which the `n`-th tick of a loop at `hz` fires: the first step at or
-/// after n / hz (steps of `dt`).
-pub(crate) fn tick_step(n: u64, hz: Real, dt: Real) -> u64 {
-    let t = n as Real / hz;
-    libm::ceil(t / dt - 1e-9) as u64
 }
 
 impl SimConfig {

@@ -1,14 +1,16 @@
 //! Closed-loop simulation of the rigid-drag quadrotor under Faessler's cascade.
 
+use super::column::{Column, flag};
 use super::metrics::ErrorStats;
-use super::noise::Gaussian;
-use super::{ActuationMode, Divergence, ExitStatus, Metrics, SimConfig};
+use super::{Divergence, ExitStatus, Metrics, Outcome, SimConfig};
+use crate::control::cascade::{CascadeLoops, CascadeTiming};
 use crate::control::{CascadedController, HighLevelCommand};
 use crate::flat::FlatOutput;
 use crate::flat::rigid_drag::{AxisHint, flat_map, rotor_inputs};
 use crate::math::{Quat, Real, Vec3, Vec4, matrix_from_quat, normalize_quat, quat_from_rotation_vector};
 use crate::model::Mixer;
-use crate::model::rigid_drag::{Actuation, RigidDragPlant, RigidState, rk4_step};
+use crate::model::rigid_drag::{RigidDragPlant, RigidState, rk4_step};
+use crate::noise::Gaussian;
 use crate::traj::Trajectory;
 use nalgebra::Quaternion;
 use std::collections::VecDeque;
@@ -46,6 +48,8 @@ pub struct RigidSample {
     pub rotor_cmd: Vec4,
     /// True when the mixer saturated at the last rate-loop update.
     pub saturated: bool,
+    /// Commanded collective thrust, N.
+    pub thrust_n: Real,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -62,12 +66,7 @@ pub struct RigidSim {
     state: RigidState,
     step: u64,
     total_steps: u64,
-    next_high_level: u64,
-    command: HighLevelCommand,
-    torque_cmd: Vec3,
-    rotor_cmd: Vec4,
-    saturated: bool,
-    saturated_steps: u64,
+    loops: CascadeLoops,
     delay: VecDeque<RigidState>,
     issued: VecDeque<IssuedCommand>,
     noise: Gaussian,
@@ -90,16 +89,17 @@ impl RigidSim {
         let torque_cmd = controller.rate_loop(&state.rates, &command);
         let total_steps = setup.sim.total_steps();
         let noise = Gaussian::new(setup.sim.seed);
+        let timing = CascadeTiming {
+            high_level_hz: setup.sim.high_level_hz,
+            physics_dt: setup.sim.physics_dt,
+            rate_loop_every: setup.sim.rate_loop_every,
+            actuation: setup.sim.actuation,
+        };
         let mut sim = Self {
             state,
             step: 0,
             total_steps,
-            next_high_level: 0,
-            command,
-            torque_cmd,
-            rotor_cmd: speeds,
-            saturated: false,
-            saturated_steps: 0,
+            loops: CascadeLoops::new(timing, command, torque_cmd, speeds),
             delay: VecDeque::with_capacity(setup.sim.state_delay_steps + 1),
             issued: VecDeque::new(),
             noise,
@@ -157,7 +157,7 @@ impl RigidSim {
     /// Fraction of rate-loop updates at which the mixer saturated.
     pub fn saturation_fraction(&self) -> Real {
         let updates = self.step / self.setup.sim.rate_loop_every.max(1);
-        if updates == 0 { 0.0 } else { self.saturated_steps as Real / updates as Real }
+        if updates == 0 { 0.0 } else { self.loops.saturated_updates as Real / updates as Real }
     }
 
     /// The sample at the current time.
@@ -167,15 +167,12 @@ impl RigidSim {
             t,
             state: self.state,
             reference: self.setup.trajectory.eval(t),
-            command: self.command,
-            torque_cmd: self.torque_cmd,
-            rotor_cmd: self.rotor_cmd,
-            saturated: self.saturated,
+            command: self.loops.command,
+            torque_cmd: self.loops.torque_cmd,
+            rotor_cmd: self.loops.rotor_cmd,
+            saturated: self.loops.saturated,
+            thrust_n: self.setup.plant.params.mass * self.loops.command.thrust_cmd,
         }
-    }
-
-    fn high_level_period_steps(&self, n: u64) -> u64 {
-        super::tick_step(n, self.setup.sim.high_level_hz, self.setup.sim.physics_dt)
     }
 
     fn estimate(&mut self) -> RigidState {
@@ -219,7 +216,7 @@ impl RigidSim {
                 .find(|c| c.t <= tm + 1e-12)
                 .or(self.issued.front())
                 .map(|c| (c.thrust_cmd, c.rates_des))
-                .unwrap_or((self.command.thrust_cmd, self.command.rates_des));
+                .unwrap_or((self.loops.command.thrust_cmd, self.loops.command.rates_des));
             let w = cmd.1;
             let qd = |q: &Quat| q.into_inner() * Quaternion::new(0.0, 0.5 * w.x, 0.5 * w.y, 0.5 * w.z);
             let a0 = accel(&x, cmd.0);
@@ -247,56 +244,34 @@ impl RigidSim {
             return self.status;
         }
         let cfg = &self.setup.sim;
-        let (hl_hz, dt, delay_steps, rate_every, gyro_sigma, actuation) = (
-            cfg.high_level_hz,
-            cfg.physics_dt,
-            cfg.state_delay_steps,
-            cfg.rate_loop_every,
-            cfg.noise.gyro,
-            cfg.actuation,
-        );
+        let (hl_hz, dt, delay_steps, gyro_sigma) =
+            (cfg.high_level_hz, cfg.physics_dt, cfg.state_delay_steps, cfg.noise.gyro);
         let t = self.time();
+        let mass = self.setup.plant.params.mass;
 
         // High-level loop.
-        if self.step >= self.high_level_period_steps(self.next_high_level) {
+        if self.loops.high_level_due(self.step) {
             let reference = self.setup.trajectory.eval(t);
             let est = self.estimate();
-            self.command = self.setup.controller.high_level(&est, &reference);
+            let command = self.setup.controller.high_level(&est, &reference);
+            self.loops.issue(command);
             self.last_ref_pos = reference.pos;
             let e = (self.state.pos - reference.pos).norm();
             self.errors.push(e, 1.0 / hl_hz);
-            self.issued.push_back(IssuedCommand {
-                t,
-                thrust_cmd: self.command.thrust_cmd,
-                rates_des: self.command.rates_des,
-            });
+            self.issued.push_back(IssuedCommand { t, thrust_cmd: command.thrust_cmd, rates_des: command.rates_des });
             let keep_from = t - delay_steps as Real * dt - 2.0 / hl_hz;
             while self.issued.len() > 1 && self.issued[1].t < keep_from {
                 self.issued.pop_front();
             }
-            self.next_high_level += 1;
         }
 
-        // Body-rate loop.
-        if self.step.is_multiple_of(rate_every) {
+        // Body-rate loop and mixer.
+        if self.loops.rate_loop_due(self.step) {
             let gyro = self.state.rates + self.noise.vec3(gyro_sigma);
-            self.torque_cmd = self.setup.controller.rate_loop(&gyro, &self.command);
-            let thrust_n = self.setup.plant.params.mass * self.command.thrust_cmd;
-            let mix = self.setup.mixer.mix(thrust_n, &self.torque_cmd);
-            self.rotor_cmd = mix.speeds;
-            self.saturated = mix.saturated;
-            if mix.saturated {
-                self.saturated_steps += 1;
-            }
+            self.loops.rate_loop(&self.setup.controller, &self.setup.mixer, mass, &gyro);
         }
 
-        let u = match actuation {
-            ActuationMode::Rotors => Actuation::Rotors { speed_cmd: self.rotor_cmd },
-            ActuationMode::Ideal => Actuation::Ideal {
-                thrust_n: self.setup.plant.params.mass * self.command.thrust_cmd,
-                torque: self.torque_cmd,
-            },
-        };
+        let u = self.loops.actuation(mass);
         self.state = rk4_step(&self.setup.plant, &self.state, t, dt, |_| u);
         self.step += 1;
         if delay_steps > 0 {
@@ -344,18 +319,104 @@ impl RigidSim {
     }
 }
 
-impl super::Stepping for RigidSim {
+impl super::Simulation for RigidSim {
     type Sample = RigidSample;
-    fn advance(&mut self) -> Option<ExitStatus> {
+    fn step(&mut self) -> Option<ExitStatus> {
         RigidSim::step(self)
     }
-    fn steps_taken(&self) -> u64 {
+    fn steps(&self) -> u64 {
         self.step
     }
-    fn sample_now(&self) -> RigidSample {
-        RigidSim::sample(self)
+    fn dt(&self) -> Real {
+        self.setup.sim.physics_dt
     }
     fn log_every(&self) -> u64 {
         self.setup.sim.log_every
     }
+    fn sample(&self) -> RigidSample {
+        RigidSim::sample(self)
+    }
+    fn columns(&self) -> Vec<Column<RigidSample>> {
+        COLUMNS.to_vec()
+    }
+    fn outcome(&self) -> Outcome {
+        let mut details = serde_json::Map::new();
+        details.insert("saturation_fraction".into(), self.saturation_fraction().into());
+        Outcome {
+            status: self.status,
+            steps: self.step,
+            sim_time_s: self.time(),
+            metrics: self.metrics(),
+            details,
+            warnings: Vec::new(),
+        }
+    }
 }
+
+fn euler_of(q: &Quat) -> Vec3 {
+    crate::math::euler_from_quat(q)
+}
+
+/// The rigid-drag run's signals: the run CSV's columns, then the derived ones.
+pub const COLUMNS: &[Column<RigidSample>] = &[
+    Column::csv("t", "s", "time", |s| s.t),
+    Column::csv("px", "m", "position x, world", |s| s.state.pos.x),
+    Column::csv("py", "m", "position y, world", |s| s.state.pos.y),
+    Column::csv("pz", "m", "position z, world (up)", |s| s.state.pos.z),
+    Column::csv("vx", "m/s", "velocity x, world", |s| s.state.vel.x),
+    Column::csv("vy", "m/s", "velocity y, world", |s| s.state.vel.y),
+    Column::csv("vz", "m/s", "velocity z, world", |s| s.state.vel.z),
+    Column::csv("qw", "1", "attitude quaternion w, body to world", |s| s.state.att.w),
+    Column::csv("qx", "1", "attitude quaternion x", |s| s.state.att.i),
+    Column::csv("qy", "1", "attitude quaternion y", |s| s.state.att.j),
+    Column::csv("qz", "1", "attitude quaternion z", |s| s.state.att.k),
+    Column::csv("wx", "rad/s", "body rate about x_B", |s| s.state.rates.x),
+    Column::csv("wy", "rad/s", "body rate about y_B", |s| s.state.rates.y),
+    Column::csv("wz", "rad/s", "body rate about z_B", |s| s.state.rates.z),
+    Column::csv("px_ref", "m", "reference position x", |s| s.reference.pos.x),
+    Column::csv("py_ref", "m", "reference position y", |s| s.reference.pos.y),
+    Column::csv("pz_ref", "m", "reference position z", |s| s.reference.pos.z),
+    Column::csv("vx_ref", "m/s", "reference velocity x", |s| s.reference.vel.x),
+    Column::csv("vy_ref", "m/s", "reference velocity y", |s| s.reference.vel.y),
+    Column::csv("vz_ref", "m/s", "reference velocity z", |s| s.reference.vel.z),
+    Column::csv("yaw_ref", "rad", "reference heading ψ", |s| s.reference.yaw),
+    Column::csv("error_m", "m", "‖p − p_ref‖", |s| (s.state.pos - s.reference.pos).norm()),
+    Column::csv("thrust_cmd", "m/s²", "commanded mass-normalised collective thrust c_cmd (36)", |s| {
+        s.command.thrust_cmd
+    }),
+    Column::csv("qw_des", "1", "desired attitude w (33)–(35)", |s| s.command.att_des.w),
+    Column::csv("qx_des", "1", "desired attitude x", |s| s.command.att_des.i),
+    Column::csv("qy_des", "1", "desired attitude y", |s| s.command.att_des.j),
+    Column::csv("qz_des", "1", "desired attitude z", |s| s.command.att_des.k),
+    Column::csv("wx_des", "rad/s", "desired body rate x, ω_fb + ω_ref (37)", |s| s.command.rates_des.x),
+    Column::csv("wy_des", "rad/s", "desired body rate y (37)", |s| s.command.rates_des.y),
+    Column::csv("wz_des", "rad/s", "desired body rate z (37)", |s| s.command.rates_des.z),
+    Column::csv("wdx_des", "rad/s²", "desired angular acceleration x, ω̇_ref (38)", |s| s.command.rates_dot_des.x),
+    Column::csv("wdy_des", "rad/s²", "desired angular acceleration y (38)", |s| s.command.rates_dot_des.y),
+    Column::csv("wdz_des", "rad/s²", "desired angular acceleration z (38)", |s| s.command.rates_dot_des.z),
+    Column::csv("tau_x", "N·m", "torque commanded by the body-rate loop, x_B", |s| s.torque_cmd.x),
+    Column::csv("tau_y", "N·m", "torque commanded by the body-rate loop, y_B", |s| s.torque_cmd.y),
+    Column::csv("tau_z", "N·m", "torque commanded by the body-rate loop, z_B", |s| s.torque_cmd.z),
+    Column::csv("rotor_speed_0", "rad/s", "rotor 0 speed", |s| s.state.rotor_speeds[0]),
+    Column::csv("rotor_speed_1", "rad/s", "rotor 1 speed", |s| s.state.rotor_speeds[1]),
+    Column::csv("rotor_speed_2", "rad/s", "rotor 2 speed", |s| s.state.rotor_speeds[2]),
+    Column::csv("rotor_speed_3", "rad/s", "rotor 3 speed", |s| s.state.rotor_speeds[3]),
+    Column::csv("rotor_cmd_0", "rad/s", "rotor 0 speed command (mixer)", |s| s.rotor_cmd[0]),
+    Column::csv("rotor_cmd_1", "rad/s", "rotor 1 speed command", |s| s.rotor_cmd[1]),
+    Column::csv("rotor_cmd_2", "rad/s", "rotor 2 speed command", |s| s.rotor_cmd[2]),
+    Column::csv("rotor_cmd_3", "rad/s", "rotor 3 speed command", |s| s.rotor_cmd[3]),
+    Column::csv("saturated", "1", "1 when the mixer saturated at the last rate-loop update", |s| flag(s.saturated)),
+    Column::derived("thrust_n", "N", "commanded collective thrust, m c_cmd", |s| s.thrust_n),
+    Column::derived("roll", "rad", "roll φ (ZYX) of the attitude", |s| euler_of(&s.state.att).x),
+    Column::derived("pitch", "rad", "pitch θ (ZYX)", |s| euler_of(&s.state.att).y),
+    Column::derived("yaw", "rad", "yaw ψ (ZYX)", |s| euler_of(&s.state.att).z),
+    Column::derived("qw_ff", "1", "attitude of the flatness map at the reference (the ghost), w", |s| {
+        s.command.reference.att.w
+    }),
+    Column::derived("qx_ff", "1", "flatness-map attitude x", |s| s.command.reference.att.i),
+    Column::derived("qy_ff", "1", "flatness-map attitude y", |s| s.command.reference.att.j),
+    Column::derived("qz_ff", "1", "flatness-map attitude z", |s| s.command.reference.att.k),
+    Column::derived("roll_ff", "rad", "roll of the flatness-map attitude", |s| euler_of(&s.command.reference.att).x),
+    Column::derived("pitch_ff", "rad", "pitch of the flatness-map attitude", |s| euler_of(&s.command.reference.att).y),
+    Column::derived("yaw_ff", "rad", "yaw of the flatness-map attitude", |s| euler_of(&s.command.reference.att).z),
+];

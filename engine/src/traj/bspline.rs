@@ -23,7 +23,7 @@ pub fn clamped_uniform_knots(degree: usize, n_ctrl: usize, t0: Real, t1: Real) -
     k
 }
 
-/// Index `s` of the knot span with knots[s] ≤ t < knots[s+1], clamped to the valid range
+/// Index `s` of the knot span with `knots[s] ≤ t < knots[s+1]`, clamped to the valid range
 /// [degree, n_ctrl − 1] (the last span is closed at the end).
 pub fn find_span(knots: &[Real], degree: usize, t: Real) -> usize {
     let n = knots.len() - degree - 2; // last control point index

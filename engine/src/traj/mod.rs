@@ -1,6 +1,7 @@
 //! Flat-output curves with exact analytic derivatives up to snap.
 
 pub mod bspline;
+pub mod flight;
 pub mod phase;
 pub mod planner;
 pub mod shapes;

@@ -117,7 +117,7 @@ pub enum PlanError {
     NonFinite {
         /// Waypoint index.
         index: usize,
-        /// "t" or "p[axis]".
+        /// "t" or `"p[axis]"`.
         what: String,
     },
     /// Waypoint times must increase strictly.

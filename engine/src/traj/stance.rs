@@ -353,3 +353,25 @@ impl crate::traj::Trajectory for StanceTrajectory {
         self.plan.duration()
     }
 }
+/// A stance plan as the reference of the rigid-body cascade on its leg: position and
+/// velocity are the planned ones (world: foot + r), while acceleration, jerk and snap carry
+/// the leg force moved to the left (a − F_leg / m and its exact derivatives), so the
+/// cascade's thrust and body-rate feed-forward are [`crate::flat::spring_leg::vehicle_map`]'s.
+#[derive(Clone, Debug)]
+pub struct LegCompensatedStance {
+    /// The planned stance (r relative to `foot`).
+    pub plan: StancePlan,
+    /// The contact point, world, m.
+    pub foot: Vec3,
+    /// The leg.
+    pub leg: LegParams,
+}
+
+impl crate::traj::Trajectory for LegCompensatedStance {
+    fn eval(&self, t: Real) -> FlatOutput {
+        crate::flat::spring_leg::leg_compensated(&self.leg, self.foot, &self.plan.eval(t))
+    }
+    fn duration(&self) -> Real {
+        self.plan.duration()
+    }
+}
