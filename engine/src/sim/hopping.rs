@@ -338,6 +338,10 @@ pub struct HopRunLimits {
     pub log_every: u64,
     /// Rotor thrust coefficient k_f, N/(rad/s)², for the point mass's rotor speeds.
     pub thrust_coeff: Real,
+    /// Fill in the point mass's derived signals (its feed-forward thrust, the stance map of
+    /// the plan, and its rotor speeds) when sampled: the CLI and the playground want them;
+    /// a caller reading the typed samples of every step does not pay for them.
+    pub derived: bool,
 }
 
 /// A hopping run: the hybrid plant, the controller and the pilot, advanced one physics step
@@ -529,6 +533,9 @@ impl<B: HopBody, P: Pilot<B> + core::fmt::Debug> Simulation for HopRun<B, P> {
     }
     fn sample(&self) -> HopSample {
         let mut s = self.last;
+        if !self.limits.derived || s.vehicle.is_some() {
+            return s;
+        }
         if let (Phase::Stance, Some((t0, plan))) = (s.state.phase, self.ctrl.stance_plan()) {
             let out = plan.eval((s.state.t - t0).clamp(0.0, plan.duration()));
             s.thrust_ff = stance_map(&self.sim.leg, &out, 0.0, false).thrust_force;
@@ -572,7 +579,8 @@ impl<B: HopBody, P: Pilot<B> + core::fmt::Debug> Simulation for HopRun<B, P> {
 }
 
 /// Flies `ctrl` through `pilot` on `sim` for `duration` seconds or `max_hops` hops, handing
-/// every step's sample (the first at the start) to `sink`; `sim`, `ctrl` and `pilot` are
+/// every step's sample (the first at the start; without the point mass's derived signals) to
+/// `sink`; `sim`, `ctrl` and `pilot` are
 /// left as the run ends.
 pub fn run_hopping<B: HopBody, P: Pilot<B> + Clone + core::fmt::Debug>(
     sim: &mut HopSim<B>,
@@ -583,7 +591,7 @@ pub fn run_hopping<B: HopBody, P: Pilot<B> + Clone + core::fmt::Debug>(
     sink: impl FnMut(&HopSample),
 ) -> HopOutcome {
     let total_steps = (duration / sim.dt).round().max(0.0) as u64;
-    let limits = HopRunLimits { total_steps, max_hops, log_every: 1, thrust_coeff: 1.0 };
+    let limits = HopRunLimits { total_steps, max_hops, log_every: 1, thrust_coeff: 1.0, derived: false };
     let mut run = HopRun::new(sim.clone(), ctrl.clone(), pilot.clone(), limits);
     super::run_logged(&mut run, sink);
     *sim = run.sim;
@@ -689,6 +697,7 @@ impl LegSim {
             max_hops: hops,
             log_every: setup.log_every,
             thrust_coeff: setup.rotors.0,
+            derived: true,
         };
         let (leg, mu, dt) = (setup.leg, setup.friction, setup.dt);
         fn hop_sim<B: HopBody>(
