@@ -283,6 +283,7 @@ impl Scenario {
             dt: self.sim.physics_dt,
             duration: self.sim.duration,
             log_every: sim.log_every,
+            metric_every: libm::round(1.0 / (self.sim.physics_dt * self.sim.high_level_hz)).max(1.0) as u64,
             task,
             trajectory,
         }))

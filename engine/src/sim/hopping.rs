@@ -338,6 +338,9 @@ pub struct HopRunLimits {
     pub log_every: u64,
     /// Rotor thrust coefficient k_f, N/(rad/s)², for the point mass's rotor speeds.
     pub thrust_coeff: Real,
+    /// The tracking metrics take a sample every this many steps (the high-level cycle, as
+    /// for the rigid cascade); `None`: no tracking metrics (only the hopping summary).
+    pub metric_every: Option<u64>,
     /// Fill in the point mass's derived signals (its feed-forward thrust, the stance map of
     /// the plan, and its rotor speeds) when sampled: the CLI and the playground want them;
     /// a caller reading the typed samples of every step does not pay for them.
@@ -438,9 +441,15 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
         let report = self.pilot.report(self.sim.body_state(), &u);
         self.out.plan_failures.append(&mut self.ctrl.failures);
         self.step += 1;
-        self.last = sample_of(&self.sim, &self.ctrl, report);
+        fill_sample(&mut self.last, &self.sim, &self.ctrl, report);
         self.out.book(&self.last, &events, self.ctrl.stance_plan().is_some(), self.sim.stopped());
-        self.errors.push((self.last.state.pos - self.last.reference).norm(), self.sim.dt);
+        if let Some(every) = self.limits.metric_every
+            && self.step.is_multiple_of(every)
+        {
+            // At each high-level instant t = k·every·dt; each sample stands for one cycle.
+            let e = (self.last.state.pos - self.last.reference).norm();
+            self.errors.push(e, every as Real * self.sim.dt);
+        }
         self.status = if self.out.stopped {
             Some(self.out.status())
         } else if self.out.hops >= self.limits.max_hops || self.step >= self.limits.total_steps {
@@ -450,6 +459,24 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
         };
         self.status
     }
+}
+
+/// Overwrites `s` with the sample of the step just taken, in place (the feed-forward thrust
+/// and rotor speeds are filled in when it is logged).
+fn fill_sample<B: HopBody>(
+    s: &mut HopSample,
+    sim: &HopSim<B>,
+    ctrl: &HopController,
+    report: (Vec3, Option<VehicleSample>),
+) {
+    s.state = *sim.state();
+    s.thrust = report.0;
+    s.ground_reaction = sim.leg_force();
+    s.since_touchdown = sim.since_touchdown();
+    s.reference = ctrl.reference_position(&s.state);
+    s.vehicle = report.1;
+    s.thrust_ff = report.0;
+    s.rotor_speed = 0.0;
 }
 
 /// The sample of the step just taken (the feed-forward thrust and rotor speeds are filled in
@@ -543,6 +570,9 @@ impl<B: HopBody, P: Pilot<B> + core::fmt::Debug> Simulation for HopRun<B, P> {
         s.rotor_speed = libm::sqrt((s.thrust.norm() / (4.0 * self.limits.thrust_coeff)).max(0.0));
         s
     }
+    fn with_sample<R>(&self, f: impl FnOnce(&HopSample) -> R) -> R {
+        if !self.limits.derived || self.last.vehicle.is_some() { f(&self.last) } else { f(&self.sample()) }
+    }
     fn columns(&self) -> Vec<Column<HopSample>> {
         let body = if self.last.vehicle.is_some() { VEHICLE_COLUMNS } else { POINT_MASS_COLUMNS };
         [COMMON_COLUMNS, body, DERIVED_COLUMNS].concat()
@@ -591,7 +621,8 @@ pub fn run_hopping<B: HopBody, P: Pilot<B> + Clone + core::fmt::Debug>(
     sink: impl FnMut(&HopSample),
 ) -> HopOutcome {
     let total_steps = (duration / sim.dt).round().max(0.0) as u64;
-    let limits = HopRunLimits { total_steps, max_hops, log_every: 1, thrust_coeff: 1.0, derived: false };
+    let limits =
+        HopRunLimits { total_steps, max_hops, log_every: 1, thrust_coeff: 1.0, metric_every: None, derived: false };
     let mut run = HopRun::new(sim.clone(), ctrl.clone(), pilot.clone(), limits);
     super::run_logged(&mut run, sink);
     *sim = run.sim;
@@ -649,6 +680,8 @@ pub struct LegSetup {
     pub duration: Real,
     /// Log every this many steps.
     pub log_every: u64,
+    /// The tracking metrics take a sample every this many steps (the high-level rate).
+    pub metric_every: u64,
     /// What to fly.
     pub task: LegTask,
     /// The reference as a trajectory in world coordinates (stance: foot + r(t); hopping: the
@@ -697,6 +730,7 @@ impl LegSim {
             max_hops: hops,
             log_every: setup.log_every,
             thrust_coeff: setup.rotors.0,
+            metric_every: Some(setup.metric_every.max(1)),
             derived: true,
         };
         let (leg, mu, dt) = (setup.leg, setup.friction, setup.dt);
@@ -766,6 +800,12 @@ impl Simulation for LegSim {
         match self {
             Self::PointMass(r) => Simulation::sample(r.as_ref()),
             Self::Vehicle(r) => Simulation::sample(r.as_ref()),
+        }
+    }
+    fn with_sample<R>(&self, f: impl FnOnce(&HopSample) -> R) -> R {
+        match self {
+            Self::PointMass(r) => Simulation::with_sample(r.as_ref(), f),
+            Self::Vehicle(r) => Simulation::with_sample(r.as_ref(), f),
         }
     }
     fn columns(&self) -> Vec<Column<HopSample>> {

@@ -34,6 +34,14 @@ pub trait Simulation {
     fn log_every(&self) -> u64;
     /// The sample at the current instant.
     fn sample(&self) -> Self::Sample;
+    /// Hands the sample at the current instant to `f` (without a copy where the run keeps
+    /// it); the run loop's way of reading samples.
+    fn with_sample<R>(&self, f: impl FnOnce(&Self::Sample) -> R) -> R
+    where
+        Self: Sized,
+    {
+        f(&self.sample())
+    }
     /// The signals of [`Self::Sample`]: the run CSV's columns in order, then the derived
     /// signals.
     fn columns(&self) -> Vec<Column<Self::Sample>>;
@@ -47,15 +55,15 @@ pub trait Simulation {
 
 /// Runs `sim` to its end on the log grid shared by every model: the first sample at t = 0,
 /// then every `log_every`-th step (t = step × dt exactly), and the last step always.
-pub fn run_logged<S: Simulation + ?Sized>(sim: &mut S, mut sink: impl FnMut(&S::Sample)) -> ExitStatus {
+pub fn run_logged<S: Simulation>(sim: &mut S, mut sink: impl FnMut(&S::Sample)) -> ExitStatus {
     let log_every = sim.log_every().max(1);
     if sim.steps() == 0 {
-        sink(&sim.sample());
+        sim.with_sample(&mut sink);
     }
     loop {
         let status = sim.step();
         if sim.steps().is_multiple_of(log_every) || status.is_some() {
-            sink(&sim.sample());
+            sim.with_sample(&mut sink);
         }
         if let Some(s) = status {
             return s;
@@ -124,8 +132,8 @@ pub struct Outcome {
     pub steps: u64,
     /// Simulated time, s (steps × dt).
     pub sim_time_s: Real,
-    /// Distance from the reference the controller tracks (the rigid cascade's high-level
-    /// cycles, the Euler controller's updates, every step of the hopper).
+    /// Distance from the reference the controller tracks, one sample per control cycle (the
+    /// rigid cascade's and the hopper's high-level cycles, the Euler controller's updates).
     pub metrics: Metrics,
     /// The model's own summary fields (e.g. `saturation_fraction`, `hops`), as the CLI's
     /// JSON prints them.
