@@ -1,0 +1,94 @@
+//! Files: open and save the scenario as JSON (or TOML to open), export the run as CSV — the
+//! same files and columns as the command line; natively through a file dialog, in the
+//! browser through upload and download.
+
+use crate::gui::QuadflatApp;
+use crate::gui::files::{FileEvent, FileKind, FileRequest};
+use eframe::egui;
+
+impl QuadflatApp {
+    /// Open and save the scenario as JSON (or TOML to open), export the run as CSV — the
+    /// same files and columns as the command line. Natively through a file dialog, in the
+    /// browser through upload and download.
+    pub(super) fn files_ui(&mut self, ui: &mut egui::Ui) {
+        egui::CollapsingHeader::new("Files").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                if ui.button("Open…").on_hover_text("Open a scenario (.json or .toml)").clicked() {
+                    self.request_open();
+                }
+                if ui.button("Save…").on_hover_text("Save this scenario as JSON").clicked() {
+                    let bytes = format!("{}\n", self.playground.scenario().to_json()).into_bytes();
+                    let suggested = format!("{}.json", self.playground.scenario().name);
+                    self.files.request(FileRequest::Save { kind: FileKind::Scenario, suggested, bytes });
+                }
+                if ui.button("Export CSV…").on_hover_text("The run's CSV, as `quadflat run --out` writes it").clicked()
+                {
+                    self.request_export_csv();
+                }
+            });
+        });
+        if let Some(r) = &self.file_report {
+            ui.label(r);
+        }
+    }
+
+    /// Asks the file host for a scenario to open (Files › Open…).
+    pub fn request_open(&mut self) {
+        self.files.request(FileRequest::Open);
+    }
+
+    /// Hands the run's CSV to the file host (Files › Export CSV…).
+    pub fn request_export_csv(&mut self) {
+        let bytes = self.run_csv();
+        let suggested = format!("{}-run.csv", self.playground.scenario().name);
+        self.files.request(FileRequest::Save { kind: FileKind::RunCsv, suggested, bytes });
+    }
+
+    /// Shows `text` under the run summary (e.g. why a link's scenario was not opened).
+    pub fn notify(&mut self, text: &str) {
+        self.file_report = Some(text.to_string());
+    }
+
+    /// Answers from the file host: open what was picked, report what was saved.
+    pub(crate) fn poll_files(&mut self) {
+        while let Some(ev) = self.files.poll() {
+            self.file_report = Some(match ev {
+                FileEvent::Opened { name, text } => match self.open_text(&name, &text) {
+                    Ok(()) => format!("opened {name}"),
+                    Err(e) => e,
+                },
+                FileEvent::Saved { name } => format!("saved {name}"),
+                FileEvent::Failed(e) => e,
+            });
+        }
+        let rev = self.playground.revision();
+        if self.notified != Some(rev) {
+            self.notified = Some(rev);
+            self.files.scenario_changed(self.playground.scenario());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::gui::QuadflatApp;
+
+    #[test]
+    fn files_open_what_save_wrote_and_refuse_bad_text() {
+        let mut app = QuadflatApp::with_preset("faessler-circle").unwrap();
+        let json = app.playground.scenario().to_json();
+        let mut other = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        other.open_text("c.json", &json).unwrap();
+        assert_eq!(other.playground.scenario(), app.playground.scenario());
+        let e = other.open_text("bad.json", "{\"name\": 3}").unwrap_err();
+        assert!(e.starts_with("bad.json: "), "{e}");
+        assert_eq!(other.playground.scenario().name, "faessler-circle");
+        // The exported CSV is the command line's.
+        let csv = String::from_utf8(app.run_csv()).unwrap();
+        assert!(csv.starts_with("t,px,py,pz"));
+        assert_eq!(csv.lines().count() - 1, app.playground.run().trace.len());
+        app.request_export_csv();
+        app.poll_files();
+        assert!(app.file_report.as_deref().unwrap_or("").contains("not available"));
+    }
+}

@@ -1,0 +1,181 @@
+//! The side panel and the top bar, one file per panel: controller, leg, vehicle, wind,
+//! simulation, waypoints, files and identification. A panel draws the scenario as it is and
+//! queues what the person changes as [`Edit`]s; `App::logic` applies them. Sliders are rows
+//! of the parameter table ([`super::params`]).
+
+mod controller;
+mod files;
+mod identification;
+mod leg;
+mod simulation;
+mod vehicle;
+mod waypoints;
+pub mod wind;
+
+pub use wind::{DEFAULT_GUSTS_JSON, DEFAULT_WIND_JSON};
+
+use super::params::{self, Group, Param};
+use super::{Edit, QuadflatApp};
+use eframe::egui::{self, Color32};
+use quadflat_engine::scenario::{ModelKind, Scenario, presets};
+
+impl QuadflatApp {
+    pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            ui.strong("quadflat");
+            egui::ComboBox::from_id_salt("preset").selected_text(self.preset.clone()).show_ui(ui, |ui| {
+                for p in presets::PRESETS {
+                    if ui.selectable_label(self.preset == p.name, p.name).on_hover_text(p.summary).clicked() {
+                        self.edit(Edit::Preset(p.name.to_string()));
+                    }
+                }
+            });
+            ui.separator();
+            if ui.button(if self.playing { "Pause" } else { "Play" }).clicked() {
+                self.playing = !self.playing;
+            }
+            ui.add(egui::Slider::new(&mut self.speed, 0.1..=10.0).logarithmic(true).text("× speed"));
+            let d = self.duration();
+            ui.add(egui::Slider::new(&mut self.playhead, 0.0..=d).text("t (s)").fixed_decimals(2));
+            ui.separator();
+            if ui.button("Top").on_hover_text("Look straight down").clicked() {
+                self.camera.pitch = 1.5;
+                self.camera.yaw = -std::f32::consts::FRAC_PI_2;
+            }
+            if ui.button("Side").on_hover_text("Look along +y").clicked() {
+                self.camera.pitch = 0.0;
+                self.camera.yaw = -std::f32::consts::FRAC_PI_2;
+            }
+            if ui.button("Reset view").clicked() {
+                self.camera = super::viewport::frame_camera(&self.playground);
+            }
+            ui.checkbox(&mut self.show_polygon, "control polygon");
+            ui.separator();
+            if ui.button("Pin for compare").on_hover_text("Overlay this run on the next ones").clicked() {
+                self.edit(Edit::PinCompare);
+            }
+            if self.playground.compare().is_some() && ui.button("Clear compare").clicked() {
+                self.edit(Edit::ClearCompare);
+            }
+        });
+    }
+
+    /// The side panel: the run's summary and what went wrong, then the panels.
+    pub(super) fn side_panel(&mut self, ui: &mut egui::Ui) {
+        let sc = self.playground.scenario().clone();
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            ui.heading(&sc.name);
+            ui.label(&sc.description);
+            let run = self.playground.run();
+            let m = run.metrics();
+            ui.label(format!(
+                "RMSE {:.2} cm · max {:.2} cm · IAE {:.4} m·s · {}",
+                m.rmse_m * 100.0,
+                m.max_error_m * 100.0,
+                m.iae_m_s,
+                run.status().name()
+            ));
+            if let Some(msg) = self.playground.message() {
+                ui.colored_label(Color32::from_rgb(255, 110, 90), msg);
+            }
+            for f in run.plan_failures() {
+                ui.colored_label(
+                    Color32::from_rgb(255, 110, 90),
+                    format!("foothold {} at {:.3} s: {}", f.foothold, f.t, f.why),
+                );
+            }
+            self.files_ui(ui);
+            ui.separator();
+            let mut edits = Vec::new();
+            egui::CollapsingHeader::new("Controller").default_open(true).show(ui, |ui| {
+                controller::ui(ui, &sc, &mut edits);
+                if sc.model == ModelKind::RigidDrag {
+                    self.identification_ui(ui);
+                }
+            });
+            if sc.model == ModelKind::SpringLeg {
+                egui::CollapsingHeader::new("Leg").default_open(true).show(ui, |ui| leg::ui(ui, &sc, &mut edits));
+            }
+            egui::CollapsingHeader::new("Vehicle").show(ui, |ui| vehicle::ui(ui, &sc, &mut edits));
+            // Wind acts on the Euler model (Nguyen et al.); the others have none.
+            egui::CollapsingHeader::new("Wind")
+                .enabled(sc.model == ModelKind::EulerQuad)
+                .show(ui, |ui| wind::ui(ui, &sc, &mut edits));
+            egui::CollapsingHeader::new("Simulation").show(ui, |ui| simulation::ui(ui, &sc, &mut edits));
+            if let Some(wps) = self.playground.waypoints().map(<[_]>::to_vec) {
+                egui::CollapsingHeader::new("Waypoints")
+                    .default_open(true)
+                    .show(ui, |ui| waypoints::ui(ui, &wps, &mut self.selected, &mut edits));
+            }
+            for e in edits {
+                self.edit(e);
+            }
+        });
+    }
+}
+
+/// The sliders of `group` for the scenario's model.
+fn sliders(ui: &mut egui::Ui, sc: &Scenario, group: Group, edits: &mut Vec<Edit>) {
+    for (p, v) in params::rows(sc, group) {
+        slider(ui, edits, p, v);
+    }
+}
+
+/// One parameter's slider; a change is queued in `edits`.
+fn slider(ui: &mut egui::Ui, edits: &mut Vec<Edit>, p: &Param, value: f64) {
+    let mut v = value;
+    let label = if p.unit == "1" { p.label.to_string() } else { format!("{} ({})", p.label, p.unit) };
+    let (lo, hi) = p.range;
+    if ui.add(egui::Slider::new(&mut v, lo..=hi).text(label)).on_hover_text(p.tip).changed() {
+        edits.push(Edit::Set { path: p.path.to_string(), value: format!("{v:?}") });
+    }
+}
+
+/// A JSON value for a `--set`-style edit.
+fn set(path: &str, value: impl Into<String>) -> Edit {
+    Edit::Set { path: path.to_string(), value: value.into() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::playground::Playground;
+
+    /// Every row of the table names a field its presets have, within its slider's range,
+    /// and setting it (to the value it has, and to a value inside its range where the
+    /// model accepts it) goes through the playground without a parse or path error.
+    #[test]
+    fn every_parameter_applies_to_its_presets() {
+        let mut used = vec![false; params::PARAMS.len()];
+        for preset in presets::PRESETS {
+            let mut pg = Playground::from_preset(preset.name).unwrap();
+            let sc = pg.scenario().clone();
+            let json = serde_json::to_value(&sc).unwrap();
+            for (i, p) in params::PARAMS.iter().enumerate() {
+                if !p.models.contains(&sc.model) {
+                    continue;
+                }
+                let Some(v) = params::value(&json, p.path) else {
+                    // Only the wind's fields are optional (a calm scenario has none).
+                    assert!(p.group == Group::Wind, "{}: {} is missing", preset.name, p.path);
+                    continue;
+                };
+                used[i] = true;
+                let (lo, hi) = p.range;
+                assert!(v >= lo && v <= hi, "{}: {} = {v} outside {lo}..{hi}", preset.name, p.path);
+                pg.set(p.path, &format!("{v:?}")).unwrap_or_else(|e| panic!("{}: {}: {e}", preset.name, p.path));
+                assert_eq!(pg.scenario(), &sc, "{}: {} round trip", preset.name, p.path);
+            }
+        }
+        // Every row is shown for some preset (the wind's on nguyen-waypoints-wind).
+        for (p, u) in params::PARAMS.iter().zip(used) {
+            assert!(u || p.path.starts_with("wind.gusts"), "{} applies to no preset", p.path);
+        }
+        // A refused value keeps the last valid scenario and says why.
+        let mut pg = Playground::from_preset("faessler-circle").unwrap();
+        let before = pg.scenario().clone();
+        assert!(pg.set("sim.rate_loop_hz", "3000.5").is_err());
+        assert_eq!(pg.scenario(), &before);
+        assert!(pg.message().unwrap().contains("rate_loop_hz"));
+    }
+}

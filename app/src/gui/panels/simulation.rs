@@ -1,0 +1,22 @@
+//! Timing and logging: run length, state delay, loop rates, physics step, log rate, seed.
+
+use super::{Edit, set};
+use crate::gui::params::Group;
+use eframe::egui;
+use quadflat_engine::scenario::Scenario;
+
+/// Draws the panel; changes go to `edits`.
+pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
+    super::sliders(ui, sc, Group::Simulation, edits);
+    ui.horizontal(|ui| {
+        let mut seed = sc.sim.seed;
+        if ui
+            .add(egui::DragValue::new(&mut seed))
+            .on_hover_text("Seed of the sensor noise and turbulence: same seed, same run, bit for bit")
+            .changed()
+        {
+            edits.push(set("sim.seed", seed.to_string()));
+        }
+        ui.label("seed");
+    });
+}

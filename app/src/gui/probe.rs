@@ -1,0 +1,210 @@
+//! What tests and the browser page read of the window without reading pixels: the probe's
+//! JSON, the replan timing, where the handles are on screen, and the "render a few frames,
+//! save a screenshot, close" switch of the smoke tests.
+
+use super::QuadflatApp;
+use eframe::egui;
+use std::sync::Arc;
+
+/// "Render a few frames, save a screenshot, close": the smoke tests' switch.
+#[derive(Debug)]
+pub(super) struct ScreenshotJob {
+    pub(super) path: std::path::PathBuf,
+    pub(super) frames_left: u32,
+    /// CPU time of each frame's UI pass (panels, plots, scene geometry), s.
+    pub(super) frame_cpu_s: Vec<f64>,
+    pub(super) requested: bool,
+    pub(super) image: Arc<std::sync::Mutex<Option<Arc<egui::ColorImage>>>>,
+}
+
+impl QuadflatApp {
+    /// What the app shows, as JSON, for tests that cannot read pixels' meaning (the browser
+    /// test reads it through the web handle): waypoints and where they are on screen, the
+    /// plan at the waypoint times, the run's summary, the last replan time, the renderer.
+    pub fn probe_json(&self) -> String {
+        let pg = &self.playground;
+        let run = pg.run();
+        let wps: Vec<[f64; 4]> =
+            pg.waypoints().map(|w| w.iter().map(|w| [w.p[0], w.p[1], w.p[2], w.t]).collect()).unwrap_or_default();
+        serde_json::json!({
+            "frames": self.frames,
+            "preset": self.preset,
+            "scenario": pg.scenario().name,
+            "revision": pg.revision(),
+            "waypoints": wps,
+            "screen": self.waypoint_screen_positions(),
+            "viewport": self.viewport_rect(),
+            "selected": self.selected,
+            "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
+            "footholds": pg.footholds(),
+            "stance_ends": pg.stance_ends(),
+            "stance_failures": run.plan_failures().count(),
+            "status": run.status().name(),
+            "rmse_m": run.metrics().rmse_m,
+            "samples": run.trace.len(),
+            "message": pg.message(),
+            "file_report": self.file_report,
+            "last_replan_ms": pg.last_evaluation_s().map(|s| s * 1e3),
+            "gpu": self.gpu_ok,
+            "renderer": self.renderer,
+            "playhead_s": self.playhead,
+        })
+        .to_string()
+    }
+
+    /// Replan + rerun timing: moves waypoint 1 by ±1 cm `n` times (restoring it after) and
+    /// returns each replan + rerun's wall time, ms.
+    pub fn replan_timings_ms(&mut self, n: usize) -> Result<Vec<f64>, String> {
+        let Some(w) = self.playground.waypoints().and_then(|w| w.get(1)).copied() else {
+            return Err("the scenario has no waypoint 1 to move".into());
+        };
+        let mut out = Vec::with_capacity(n);
+        for k in 0..n {
+            let dx = if k % 2 == 0 { 0.01 } else { -0.01 };
+            self.playground.move_waypoint(1, [w.p[0] + dx, w.p[1], w.p[2]])?;
+            out.push(self.playground.last_evaluation_s().unwrap_or(0.0) * 1e3);
+        }
+        self.playground.move_waypoint(1, w.p)?;
+        Ok(out)
+    }
+
+    /// True when the 3D scene has a GPU renderer.
+    pub fn gpu_ok(&self) -> bool {
+        self.gpu_ok
+    }
+
+    /// Where each waypoint (or, for hopping, each foothold) appears on screen at the last
+    /// frame, in points (CSS pixels in the browser), or `None` when it is behind the camera.
+    pub fn waypoint_screen_positions(&self) -> Vec<Option<[f32; 2]>> {
+        let Some((rect, cam)) = &self.view else { return Vec::new() };
+        let aspect = (rect.width() / rect.height().max(1.0)).max(0.01);
+        self.handles()
+            .iter()
+            .map(|w| {
+                cam.project(aspect, [w[0] as f32, w[1] as f32, w[2] as f32]).map(|n| {
+                    [rect.left() + (n[0] + 1.0) * 0.5 * rect.width(), rect.top() + (1.0 - n[1]) * 0.5 * rect.height()]
+                })
+            })
+            .collect()
+    }
+
+    /// The viewport's rectangle at the last frame: left, top, width, height in points.
+    pub fn viewport_rect(&self) -> Option<[f32; 4]> {
+        self.view.map(|(r, _)| [r.left(), r.top(), r.width(), r.height()])
+    }
+
+    /// After `frames` frames, saves a PNG screenshot to `path` and closes the window.
+    pub fn screenshot_and_exit(mut self, path: std::path::PathBuf, frames: u32) -> Self {
+        self.screenshot = Some(ScreenshotJob {
+            path,
+            frames_left: frames,
+            frame_cpu_s: Vec::new(),
+            requested: false,
+            image: Arc::default(),
+        });
+        self.playing = true;
+        self.playhead = 0.6 * self.duration();
+        self
+    }
+
+    pub(super) fn drive_screenshot(&mut self, ctx: &egui::Context) {
+        let Some(job) = &mut self.screenshot else { return };
+        ctx.request_repaint();
+        if job.frames_left > 0 {
+            job.frames_left -= 1;
+            return;
+        }
+        if !job.requested {
+            job.requested = true;
+            let slot = job.image.clone();
+            let repaint = ctx.clone();
+            ctx.request_screenshot(move |img| {
+                if let Ok(mut s) = slot.lock() {
+                    *s = Some(img);
+                }
+                repaint.request_repaint();
+            });
+            return;
+        }
+        let img = job.image.lock().ok().and_then(|mut s| s.take());
+        if let Some(img) = img {
+            let [w, h] = img.size;
+            let bytes: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
+            if let Err(e) = save_png(&job.path, w as u32, h as u32, &bytes) {
+                eprintln!("error: cannot save the screenshot: {e:#}");
+            }
+            // Playback frame cost, for the README: mean and max UI-pass CPU time.
+            let f = &job.frame_cpu_s;
+            if !f.is_empty() {
+                let mean = f.iter().sum::<f64>() / f.len() as f64;
+                let (worst, max) =
+                    f.iter().copied().enumerate().fold((0, 0.0), |a, (i, x)| if x > a.1 { (i, x) } else { a });
+                let later = f.iter().skip(3).copied().fold(0.0, f64::max);
+                eprintln!(
+                    "{{\"frames\":{},\"frame_cpu_mean_ms\":{:.3},\"frame_cpu_max_ms\":{:.3},\"slowest_frame\":{worst},\"max_after_3_frames_ms\":{:.3}}}",
+                    f.len(),
+                    mean * 1e3,
+                    max * 1e3,
+                    later * 1e3
+                );
+            }
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+}
+
+/// Writes an RGBA image as PNG, atomically (the smoke test's screenshot).
+#[cfg(not(target_arch = "wasm32"))]
+fn save_png(path: &std::path::Path, w: u32, h: u32, rgba: &[u8]) -> anyhow::Result<()> {
+    crate::csv::write_atomic(path, |out| {
+        let mut png = Vec::new();
+        image::write_buffer_with_format(
+            &mut std::io::Cursor::new(&mut png),
+            rgba,
+            w,
+            h,
+            image::ExtendedColorType::Rgba8,
+            image::ImageFormat::Png,
+        )?;
+        out.write_all(&png)?;
+        Ok(())
+    })
+}
+
+/// The browser has no files to write a screenshot to (a page screenshots itself).
+#[cfg(target_arch = "wasm32")]
+fn save_png(path: &std::path::Path, _w: u32, _h: u32, _rgba: &[u8]) -> anyhow::Result<()> {
+    anyhow::bail!("screenshots to `{}` are native only", path.display())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::playground::Playground;
+
+    #[test]
+    fn the_probe_reports_waypoints_the_plan_through_them_and_the_replan_time() {
+        let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        let t = app.replan_timings_ms(3).unwrap();
+        assert!(t.len() == 3 && t.iter().all(|&x| x > 0.0));
+        // Restored after timing.
+        assert_eq!(app.playground.waypoints().unwrap(), presets_waypoints("nguyen-waypoints").as_slice());
+        let v: serde_json::Value = serde_json::from_str(&app.probe_json()).unwrap();
+        let wps = v["waypoints"].as_array().unwrap();
+        let plan = v["plan_at_waypoints"].as_array().unwrap();
+        assert_eq!(wps.len(), 5);
+        for (w, p) in wps.iter().zip(plan) {
+            for a in 0..3 {
+                assert!((w[a].as_f64().unwrap() - p[a].as_f64().unwrap()).abs() < 1e-9, "{w} vs {p}");
+            }
+        }
+        assert!(v["last_replan_ms"].as_f64().unwrap() > 0.0);
+        assert_eq!(v["status"], "completed");
+        // No frame drawn yet: no viewport, no screen positions.
+        assert!(v["viewport"].is_null() && v["screen"].as_array().unwrap().is_empty());
+    }
+
+    fn presets_waypoints(name: &str) -> Vec<quadflat_engine::traj::planner::Waypoint> {
+        Playground::from_preset(name).unwrap().waypoints().unwrap().to_vec()
+    }
+}
