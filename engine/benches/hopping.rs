@@ -35,7 +35,7 @@ fn hopping(c: &mut Criterion) {
         }
     };
     let fly_vehicle = || {
-        quadflat_engine::sim::hopping::run_leg(&setup, |s| {
+        quadflat_engine::sim::leg::run_leg(&setup, |s| {
             black_box(s);
         })
     };

@@ -19,7 +19,7 @@ use crate::math::{Real, Vec4};
 use crate::scenario::Setup;
 use crate::sim::Column;
 use crate::sim::column::flag;
-use crate::sim::hopping::LegTask;
+use crate::sim::leg::LegTask;
 
 /// Why a reference cannot be sampled.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -12,7 +12,7 @@ fn leg() -> LegParams {
 fn run_until(sim: &mut HopSim, thrust: Vec3, mut stop: impl FnMut(&HopEvent) -> bool) -> Vec<HopEvent> {
     let mut all = Vec::new();
     for _ in 0..200_000 {
-        let ev = sim.step(&thrust);
+        let ev = sim.step(&thrust, None);
         let done = ev.iter().any(&mut stop);
         all.extend(ev);
         if done || sim.stopped() {
@@ -74,7 +74,7 @@ fn an_unpowered_lossless_stance_conserves_energy() {
     let mut worst: f64 = 0.0;
     let mut steps = 0;
     while sim.state().phase == Phase::Stance && steps < 100_000 {
-        sim.step(&Vec3::zeros());
+        sim.step(&Vec3::zeros(), None);
         if sim.state().phase == Phase::Stance {
             worst = worst.max((energy(&sim) - e0).abs() / e0.abs());
         }

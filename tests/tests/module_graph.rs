@@ -1,7 +1,8 @@
 //! Modules import downhill only: within the engine and within the app, the graph of which
 //! source file names items of which other file (through `crate::` and `super::` paths, in
 //! `use` lines and inline) has no circle. A module and its own ancestors are not counted
-//! (a parent re-exporting its children's items is not a circle).
+//! (a parent re-exporting its children's items is not a circle). And no source file grows
+//! past 700 lines.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -183,4 +184,18 @@ fn the_checker_finds_a_circle_when_there_is_one() {
     let msg = r.err().and_then(|e| e.downcast_ref::<String>().cloned()).unwrap_or_default();
     assert!(msg.contains("import circle") && msg.contains("c -> a::x"), "{msg}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every source file of the engine and the app stays below 700 lines: one concern per file.
+#[test]
+fn no_source_file_is_above_700_lines() {
+    let mut checked = 0;
+    for src in ["engine/src", "app/src"] {
+        for (m, file) in modules(&root().join(src)) {
+            let lines = std::fs::read_to_string(&file).unwrap().lines().count();
+            assert!(lines <= 700, "{} ({}) has {lines} lines", file.display(), m.join("::"));
+            checked += 1;
+        }
+    }
+    assert!(checked > 40, "only {checked} files found");
 }

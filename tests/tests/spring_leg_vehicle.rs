@@ -5,7 +5,7 @@
 use quadflat_engine::model::rigid_drag::LegContact;
 use quadflat_engine::scenario::{Setup, overrides, presets};
 use quadflat_engine::sim::RigidSim;
-use quadflat_engine::sim::hopping::LegTask;
+use quadflat_engine::sim::leg::LegTask;
 use quadflat_engine::traj::Trajectory;
 use quadflat_engine::traj::stance::LegCompensatedStance;
 use quadflat_engine::traj::stance::StanceTrajectory;

@@ -71,7 +71,7 @@ fn the_point_mass_flies_the_plan_with_feed_forward_and_feedback_and_lifts_off_on
             Vec3::zeros()
         };
         let was_stance = s.phase == Phase::Stance;
-        let ev = sim.step(&thrust);
+        let ev = sim.step(&thrust, None);
         if was_stance {
             t_stance += dt;
         }

@@ -9,9 +9,9 @@ use quadflat_engine::model::rigid_drag::{Actuation, RigidState};
 use quadflat_engine::model::spring_leg::LegParams;
 use quadflat_engine::scenario::{Setup, overrides, presets};
 use quadflat_engine::sim::hopping::{
-    HopEvent, HopOutcome, HopSample, HopSim, LegSetup, PointMass, PointState, RigidBody, ThrustPilot, run_hopping,
-    run_leg,
+    HopEvent, HopOutcome, HopSample, HopSim, PointMass, PointState, RigidBody, ThrustPilot, run_hopping,
 };
+use quadflat_engine::sim::leg::{LegSetup, run_leg};
 
 fn leg_setup(preset: &str, sets: &[(&str, &str)]) -> LegSetup {
     let mut sc = presets::get(preset).unwrap();
@@ -51,8 +51,8 @@ fn the_rigid_body_with_level_ideal_thrust_is_the_point_mass() {
     let mut point = HopSim::with_body(PointMass, PointState { pos: p0, vel: v0 }, leg, 1.0, 1e-4, Vec3::z());
     let (mut er, mut ep) = (Vec::new(), Vec::new());
     for _ in 0..15000 {
-        er.extend(rigid.step(&Actuation::Ideal { thrust_n: thrust, torque: Vec3::zeros() }));
-        ep.extend(point.step(&Vec3::new(0.0, 0.0, thrust)));
+        er.extend(rigid.step(&Actuation::Ideal { thrust_n: thrust, torque: Vec3::zeros() }, None));
+        ep.extend(point.step(&Vec3::new(0.0, 0.0, thrust), None));
         assert!((rigid.state().pos - point.state().pos).norm() < 1e-12);
     }
     assert_eq!(er.len(), ep.len());
@@ -78,7 +78,7 @@ fn a_stance_started_at_touchdown_lifts_off_after_half_a_period() {
     let mut lo = None;
     for _ in 0..1000 {
         if let Some(HopEvent::Liftoff { t }) =
-            sim.step(&Vec3::zeros()).into_iter().find(|e| matches!(e, HopEvent::Liftoff { .. }))
+            sim.step(&Vec3::zeros(), None).into_iter().find(|e| matches!(e, HopEvent::Liftoff { .. }))
         {
             lo = Some(t);
             break;
@@ -121,7 +121,7 @@ fn the_rigid_vehicle_hops_ten_times_in_place() {
 #[test]
 fn the_rigid_vehicle_follows_the_footholds() {
     let setup = leg_setup("leg-hopping-path", &[]);
-    let quadflat_engine::sim::hopping::LegTask::Hopping { params, .. } = &setup.task else { panic!() };
+    let quadflat_engine::sim::leg::LegTask::Hopping { params, .. } = &setup.task else { panic!() };
     let footholds = params.footholds.clone();
     let (out, samples) = fly(&setup);
     assert_eq!((out.hops, out.stopped), (footholds.len(), false), "{:?}", out.events);

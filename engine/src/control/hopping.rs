@@ -3,7 +3,7 @@
 //! Faessler cascade) fly them.
 //!
 //! - Foot placement: in flight the leg is kept pointing from the next foothold to the body
-//!   ([`crate::sim::hopping::HopSim::aim_leg_at`]). The foot then reaches the ground exactly
+//!   (the `aim` of [`crate::sim::hybrid::HopSim::step`]). The foot then reaches the ground exactly
 //!   at the foothold (|p − f| = l0), wherever the flight goes.
 //! - Steered flights (`steer_flight`): each stance leaves straight up with the speed for the
 //!   apex. The flight is ballistic under the reduced gravity g' = g − F_b / m in z; in x, y

@@ -120,7 +120,7 @@ pub fn thrust_limits(k_t: Real, speed_min: Real, speed_max: Real, max_tilt_deg: 
 }
 
 /// A validated leg section: the leg, the task, and for a stance its foot and plan.
-pub(super) type ValidLeg = (LegParams, crate::sim::hopping::LegTask, Option<(Vec3, crate::traj::stance::StancePlan)>);
+pub(super) type ValidLeg = (LegParams, crate::sim::leg::LegTask, Option<(Vec3, crate::traj::stance::StancePlan)>);
 
 /// Checks the leg part and builds the leg parameters and the task.
 pub(super) fn validate_leg(
@@ -191,7 +191,7 @@ pub(super) fn validate_leg(
             let foot = Vec3::new(foot[0], foot[1], 0.0);
             // One stance: no apex to reach (it flies no flight).
             let params = controller(vec![[foot.x, foot.y]], spec.rest_length);
-            let task = crate::sim::hopping::LegTask::Stance { plan: plan.clone(), foot, params, planar: *planar };
+            let task = crate::sim::leg::LegTask::Stance { plan: plan.clone(), foot, params, planar: *planar };
             Ok((leg, task, Some((foot, plan))))
         }
         LegTaskSpec::Hopping { start, footholds, apex_height, hops } => {
@@ -226,7 +226,7 @@ pub(super) fn validate_leg(
                 ));
             }
             let params = controller(footholds.clone(), *apex_height);
-            Ok((leg, crate::sim::hopping::LegTask::Hopping { params, start, hops: *hops }, None))
+            Ok((leg, crate::sim::leg::LegTask::Hopping { params, start, hops: *hops }, None))
         }
     }
 }

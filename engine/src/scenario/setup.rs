@@ -18,7 +18,7 @@ pub enum Setup {
     /// An Euler-model run.
     Euler(EulerSetup),
     /// A spring-leg run.
-    Leg(crate::sim::hopping::LegSetup),
+    Leg(crate::sim::leg::LegSetup),
 }
 
 impl Setup {
@@ -52,7 +52,7 @@ impl Setup {
         match self {
             Setup::Rigid(r) => Box::new(crate::sim::RigidSim::new(r)),
             Setup::Euler(e) => Box::new(crate::sim::EulerSim::new(e)),
-            Setup::Leg(l) => Box::new(crate::sim::hopping::LegSim::new(&l)),
+            Setup::Leg(l) => Box::new(crate::sim::leg::LegSim::new(&l)),
         }
     }
 
@@ -87,21 +87,21 @@ impl Setup {
                 Some((w, !clipped))
             }
             Setup::Leg(l) => match (&l.task, &l.vehicle) {
-                (crate::sim::hopping::LegTask::Stance { plan, foot, .. }, Some(v)) => {
+                (crate::sim::leg::LegTask::Stance { plan, foot, .. }, Some(v)) => {
                     let f = crate::flat::spring_leg::leg_compensated(&l.leg, *foot, &plan.eval(t));
                     let m = crate::flat::rigid_drag::flat_map(&v.controller.model, &f, &Default::default());
                     let (_, w) = crate::flat::rigid_drag::rotor_inputs(&m, v.controller.model.mass, &v.mixer);
                     let p = v.mixer.params();
                     Some((w, within_limits(w.as_slice(), p.speed_min, p.speed_max)))
                 }
-                (crate::sim::hopping::LegTask::Stance { plan, .. }, None) => {
+                (crate::sim::leg::LegTask::Stance { plan, .. }, None) => {
                     let s = crate::flat::spring_leg::stance_map(&l.leg, &plan.eval(t), 0.0, false);
                     let f = s.thrust_force.norm();
                     let w = l.rotor_speed_for(f);
                     Some((crate::math::Vec4::repeat(w), within_limits(&[w], l.rotors.1, l.rotors.2)))
                 }
                 // Hopping has no reference beyond its start; the rotors hold the bias thrust.
-                (crate::sim::hopping::LegTask::Hopping { params, .. }, _) => {
+                (crate::sim::leg::LegTask::Hopping { params, .. }, _) => {
                     let w = l.rotor_speed_for(params.bias_fraction * l.leg.mass * l.leg.gravity);
                     Some((crate::math::Vec4::repeat(w), within_limits(&[w], l.rotors.1, l.rotors.2)))
                 }

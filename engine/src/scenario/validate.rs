@@ -262,8 +262,8 @@ impl Scenario {
             (Some((foot, plan)), _) => Arc::new(crate::traj::stance::StanceTrajectory { plan, foot }),
             (None, task) => {
                 let position = match task {
-                    crate::sim::hopping::LegTask::Hopping { start, .. } => *start,
-                    crate::sim::hopping::LegTask::Stance { foot, .. } => *foot,
+                    crate::sim::leg::LegTask::Hopping { start, .. } => *start,
+                    crate::sim::leg::LegTask::Stance { foot, .. } => *foot,
                 };
                 Arc::new(ShapeTrajectory {
                     shape: Shape::Hover(Hover { position }),
@@ -273,7 +273,7 @@ impl Scenario {
                 })
             }
         };
-        Ok(Setup::Leg(crate::sim::hopping::LegSetup {
+        Ok(Setup::Leg(crate::sim::leg::LegSetup {
             leg: leg_params,
             friction: spec.friction,
             yaw_inertia: v.inertia[2],

@@ -1,282 +1,17 @@
-//! Hybrid simulation of a body on a spring leg: flight (ballistic under gravity and thrust,
-//! massless leg held at l0 along a commanded direction) and stance (foot pinned, leg force
-//! along the leg), with touchdown and liftoff located inside the step, not at its end.
-//!
-//! - Touchdown: the foot, at body − l0 d (d the leg's unit direction, foot → body), reaches
-//!   the ground z = 0 while descending.
-//! - Liftoff: the leg's radial force k (l0 − l) − c l̇ reaches zero — at l = l0 for the
-//!   lossless leg, a little earlier with damping (the normal force vanishes).
-//! - Slip: in stance the ground reaction leaves the friction cone |F_t| ≤ μ F_n; reported as
-//!   an event and the run stops (a pinned foot cannot follow).
-//!
-//! Each event is located by bisection on the length of the RK4 step, so with a constant
-//! input over the step it is found to the integrator's accuracy (exactly, for ballistic
-//! flight, which RK4 integrates without error). The input is held over each step (zero-order
-//! hold, as a controller would command it).
-//!
-//! The body above the leg is a [`HopBody`] of [`crate::model::hopping`]. [`HopRun`] flies
-//! the hopping controller through a [`Pilot`] on it, one physics step at a time, as a
-//! [`Simulation`]; [`LegSim`] is that run for a validated [`LegSetup`].
+//! A hopping run: the hopping controller flown through a [`Pilot`] on the hybrid plant of
+//! [`super::hybrid`], one physics step at a time, as a [`Simulation`], with its samples'
+//! column schema and its summary. [`super::leg::LegSim`] is that run for a validated
+//! spring-leg setup.
 
 use super::column::{Column, flag};
+pub use super::hybrid::HopSim;
 use super::metrics::ErrorStats;
 use super::{Divergence, ExitStatus, Outcome, Simulation, Warning};
-use crate::control::hopping::{HopController, HopControllerParams};
+use crate::control::hopping::HopController;
 pub use crate::control::pilot::{CascadePilot, Pilot, ThrustPilot, VehicleLoops, VehicleSample};
 use crate::flat::spring_leg::stance_map;
 use crate::math::{Quat, Real, Vec3};
 pub use crate::model::hopping::{HopBody, HopEvent, HopState, Phase, PointMass, PointState, RigidBody};
-use crate::model::spring_leg::LegParams;
-
-/// The simulation.
-#[derive(Clone, Debug)]
-pub struct HopSim<B: HopBody = PointMass> {
-    /// Leg and body.
-    pub leg: LegParams,
-    /// Coulomb friction coefficient μ of the ground.
-    pub friction: Real,
-    /// Step, s.
-    pub dt: Real,
-    body: B,
-    /// The body's full state.
-    x: B::State,
-    /// The leg's view of it (position and velocity copied from `x`).
-    state: HopState,
-    /// Leg direction in flight (unit, foot → body).
-    leg_dir: Vec3,
-    /// In flight, keep the leg pointing from this ground point to the body.
-    aim: Option<Vec3>,
-    stopped: bool,
-    touchdown: Option<HopState>,
-    /// Steps taken: the time at the end of each is exactly `steps × dt`.
-    steps: u64,
-}
-
-/// Bisection depth for event times: 2⁻⁶⁰ of a step.
-const EVENT_BISECTIONS: u32 = 60;
-
-impl HopSim<PointMass> {
-    /// The point mass in flight at `pos`, `vel`, the leg along `leg_dir` (normalised;
-    /// default straight down when zero).
-    pub fn new(leg: LegParams, friction: Real, dt: Real, pos: Vec3, vel: Vec3, leg_dir: Vec3) -> Self {
-        Self::with_body(PointMass, PointState { pos, vel }, leg, friction, dt, leg_dir)
-    }
-}
-
-impl<B: HopBody> HopSim<B> {
-    /// `body` in flight from state `x`, the leg along `leg_dir` (normalised; default straight
-    /// down when zero).
-    pub fn with_body(body: B, x: B::State, leg: LegParams, friction: Real, dt: Real, leg_dir: Vec3) -> Self {
-        let leg_dir = leg_dir.try_normalize(0.0).unwrap_or_else(Vec3::z);
-        let (pos, vel) = (B::position(&x), B::velocity(&x));
-        let foot = pos - leg_dir * leg.rest_length;
-        Self {
-            leg,
-            friction,
-            dt,
-            body,
-            x,
-            state: HopState { t: 0.0, pos, vel, phase: Phase::Flight, foot },
-            leg_dir,
-            aim: None,
-            stopped: false,
-            touchdown: None,
-            steps: 0,
-        }
-    }
-
-    /// `body` in stance from state `x`, its foot pinned at `foot` on the ground: time 0 is the
-    /// touchdown (a stance that starts at the touchdown instant, not a step before it).
-    pub fn in_stance(body: B, x: B::State, foot: Vec3, leg: LegParams, friction: Real, dt: Real) -> Self {
-        let foot = Vec3::new(foot.x, foot.y, 0.0);
-        let mut sim = Self::with_body(body, x, leg, friction, dt, B::position(&x) - foot);
-        sim.state.phase = Phase::Stance;
-        sim.state.foot = foot;
-        sim.touchdown = Some(sim.state);
-        sim
-    }
-
-    /// The body's full state.
-    pub fn body_state(&self) -> &B::State {
-        &self.x
-    }
-
-    /// The current state.
-    pub fn state(&self) -> &HopState {
-        &self.state
-    }
-
-    /// The state at the instant of the last touchdown (the event is inside a step; the
-    /// step's end is already in stance).
-    pub fn last_touchdown(&self) -> Option<&HopState> {
-        self.touchdown.as_ref()
-    }
-
-    /// In stance, the time since its touchdown, s.
-    pub fn since_touchdown(&self) -> Option<Real> {
-        match (self.state.phase, &self.touchdown) {
-            (Phase::Stance, Some(td)) => Some(self.state.t - td.t),
-            _ => None,
-        }
-    }
-
-    /// True once a slip or a body contact has stopped the run.
-    pub fn stopped(&self) -> bool {
-        self.stopped
-    }
-
-    /// In flight, keeps the leg pointing from the ground point `foothold` to the body
-    /// (within the step too, so the foot lands on it exactly, where |p − f| = l0); `None`
-    /// holds the current direction.
-    pub fn aim_leg_at(&mut self, foothold: Option<Vec3>) {
-        self.aim = foothold;
-        if let Some(f) = foothold
-            && self.state.phase == Phase::Flight
-            && let Some(d) = (self.state.pos - f).try_normalize(1e-12)
-        {
-            self.leg_dir = d;
-            self.state.foot = self.state.pos - d * self.leg.rest_length;
-        }
-    }
-
-    /// Force of the leg on the body now (zero in flight), world, N — the ground reaction.
-    pub fn leg_force(&self) -> Vec3 {
-        match self.state.phase {
-            Phase::Flight => Vec3::zeros(),
-            Phase::Stance => self.leg.leg_force(&self.state.leg_vector(), &self.state.vel),
-        }
-    }
-
-    /// One step of length `h` in `phase` from `x`.
-    fn integrate(&self, phase: Phase, foot: &Vec3, x: &B::State, h: Real, u: &B::Input) -> B::State {
-        let pinned = (phase == Phase::Stance).then_some(foot);
-        self.body.advance(&self.leg, pinned, x, h, u)
-    }
-
-    fn guard_at(&self, phase: Phase, foot: &Vec3, x: &B::State) -> Real {
-        self.guard(phase, foot, &B::position(x), &B::velocity(x))
-    }
-
-    /// The event function of the phase: > 0 while the phase goes on.
-    fn guard(&self, phase: Phase, foot: &Vec3, p: &Vec3, v: &Vec3) -> Real {
-        match phase {
-            // Height of the held foot, or the distance past a leg length from the aim point.
-            // A body that flies past its aim point stays in flight until it hits the ground.
-            Phase::Flight => match self.aim {
-                Some(f) => (p - f).norm() - self.leg.rest_length,
-                None => p.z - self.leg.rest_length * self.leg_dir.z,
-            },
-            // Radial leg force (compression positive).
-            Phase::Stance => {
-                let r = p - foot;
-                let l = r.norm();
-                let l_dot = if l > 0.0 { r.dot(v) / l } else { 0.0 };
-                self.leg.stiffness * (self.leg.rest_length - l) - self.leg.damping * l_dot
-            }
-        }
-    }
-
-    fn follow_aim(&mut self) {
-        if let Some(f) = self.aim
-            && let Some(d) = (self.state.pos - f).try_normalize(1e-12)
-        {
-            self.leg_dir = d;
-        }
-    }
-
-    fn set_body(&mut self, x: B::State) {
-        self.x = x;
-        self.state.pos = B::position(&x);
-        self.state.vel = B::velocity(&x);
-    }
-
-    /// Advances one step of `dt` under `u` (for the point mass the thrust force, world, N;
-    /// held over the step); returns the events met in it, in order. After a slip or body
-    /// contact the run is stopped and further calls do nothing.
-    pub fn step(&mut self, u: &B::Input) -> Vec<HopEvent> {
-        let mut events = Vec::new();
-        if self.stopped {
-            return events;
-        }
-        let mut left = self.dt;
-        // Event times are the step's start plus the time into it; the step ends on the grid.
-        let t_start = self.steps as Real * self.dt;
-        let mut into = 0.0;
-        // At most two phase changes per step (a touchdown and a liftoff, or the reverse).
-        for _ in 0..3 {
-            let s = self.state;
-            let x0 = self.x;
-            let g0 = self.guard(s.phase, &s.foot, &s.pos, &s.vel);
-            let x1 = self.integrate(s.phase, &s.foot, &x0, left, u);
-            let g1 = self.guard_at(s.phase, &s.foot, &x1);
-            if !(g0 > 0.0 && g1 <= 0.0) {
-                self.set_body(x1);
-                if s.phase == Phase::Flight {
-                    self.follow_aim();
-                    self.state.foot = self.state.pos - self.leg_dir * self.leg.rest_length;
-                }
-                break;
-            }
-            // Bisection on the step length for the crossing.
-            let (mut lo, mut hi) = (0.0, left);
-            for _ in 0..EVENT_BISECTIONS {
-                let mid = 0.5 * (lo + hi);
-                let xm = self.integrate(s.phase, &s.foot, &x0, mid, u);
-                if self.guard_at(s.phase, &s.foot, &xm) > 0.0 {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            let xe = self.integrate(s.phase, &s.foot, &x0, hi, u);
-            self.set_body(xe);
-            let pe = self.state.pos;
-            into += hi;
-            self.state.t = t_start + into;
-            left -= hi;
-            match s.phase {
-                Phase::Flight => {
-                    self.follow_aim();
-                    let mut foot = match self.aim {
-                        Some(f) => f,
-                        None => pe - self.leg_dir * self.leg.rest_length,
-                    };
-                    foot.z = 0.0;
-                    self.state.foot = foot;
-                    self.state.phase = Phase::Stance;
-                    self.touchdown = Some(self.state);
-                    events.push(HopEvent::Touchdown { t: self.state.t, foot: foot.into() });
-                }
-                Phase::Stance => {
-                    self.state.phase = Phase::Flight;
-                    if let Some(d) = (pe - s.foot).try_normalize(1e-12) {
-                        self.leg_dir = d;
-                    }
-                    self.state.foot = pe - self.leg_dir * self.leg.rest_length;
-                    events.push(HopEvent::Liftoff { t: self.state.t });
-                }
-            }
-            if left <= 0.0 {
-                break;
-            }
-        }
-        self.steps += 1;
-        self.state.t = self.steps as Real * self.dt;
-        if self.state.phase == Phase::Stance {
-            let f = self.leg_force();
-            let (ft, fn_) = (libm::hypot(f.x, f.y), f.z);
-            if fn_ > 0.0 && ft > self.friction * fn_ {
-                events.push(HopEvent::Slip { t: self.state.t, ratio: ft / fn_ });
-                self.stopped = true;
-            }
-        }
-        if self.state.pos.z <= 0.0 {
-            events.push(HopEvent::BodyContact { t: self.state.t });
-            self.stopped = true;
-        }
-        events
-    }
-}
 
 /// One logged step of a hopping run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -369,7 +104,9 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
     /// Flies `ctrl` through `pilot` on `sim` within `limits` (a run that starts in flight
     /// wants [`HopController::begin_flight`] called first, as [`LegSim`] does).
     pub fn new(mut sim: HopSim<B>, mut ctrl: HopController, mut pilot: P, limits: HopRunLimits) -> Self {
-        let u = Self::command(&mut sim, &ctrl, &mut pilot, 0);
+        let aim = Self::aim(&sim, &ctrl);
+        sim.aim_leg_at(aim);
+        let u = Self::command(&sim, &ctrl, &mut pilot, 0);
         let report = pilot.report(sim.body_state(), &u);
         let mut out = HopOutcome::new();
         out.plan_failures.append(&mut ctrl.failures);
@@ -388,11 +125,13 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
         }
     }
 
-    fn command(sim: &mut HopSim<B>, ctrl: &HopController, pilot: &mut P, step: u64) -> B::Input {
-        if sim.state().phase == Phase::Flight {
-            sim.aim_leg_at(Some(ctrl.foothold(ctrl.target_index())));
-        }
+    fn command(sim: &HopSim<B>, ctrl: &HopController, pilot: &mut P, step: u64) -> B::Input {
         pilot.command(ctrl, sim.state(), sim.body_state(), sim.dt, step)
+    }
+
+    /// Where the leg is aimed in flight: the foothold of the next stance.
+    fn aim(sim: &HopSim<B>, ctrl: &HopController) -> Option<Vec3> {
+        (sim.state().phase == Phase::Flight).then(|| ctrl.foothold(ctrl.target_index()))
     }
 
     /// The hybrid simulation.
@@ -422,9 +161,9 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
         }
         let u = match self.pending.take() {
             Some(u) => u,
-            None => Self::command(&mut self.sim, &self.ctrl, &mut self.pilot, self.step),
+            None => Self::command(&self.sim, &self.ctrl, &mut self.pilot, self.step),
         };
-        let events = self.sim.step(&u);
+        let events = self.sim.step(&u, Self::aim(&self.sim, &self.ctrl));
         for e in &events {
             match e {
                 HopEvent::Touchdown { t, foot } => {
@@ -631,205 +370,6 @@ pub fn run_hopping<B: HopBody, P: Pilot<B> + Clone + core::fmt::Debug>(
     run.out
 }
 
-/// What a spring-leg scenario flies.
-#[derive(Clone, Debug)]
-pub enum LegTask {
-    /// One planned stance from touchdown to liftoff, flown with the flatness feed-forward
-    /// and feedback (PD on the point mass, the cascade on the vehicle).
-    Stance {
-        /// The plan (r relative to `foot`).
-        plan: crate::traj::stance::StancePlan,
-        /// Contact point, world, m.
-        foot: Vec3,
-        /// Bias thrust, gains and limits (the footholds are the foot alone).
-        params: HopControllerParams,
-        /// 2D (x–z plane) scenario: θ reported signed, y = 0.
-        planar: bool,
-    },
-    /// Hops along footholds.
-    Hopping {
-        /// Controller settings.
-        params: HopControllerParams,
-        /// Start position (at rest, leg straight down), world, m.
-        start: Vec3,
-        /// Hops to complete.
-        hops: usize,
-    },
-}
-
-/// Everything a spring-leg run needs, validated.
-#[derive(Clone, Debug)]
-pub struct LegSetup {
-    /// Leg and body.
-    pub leg: LegParams,
-    /// Ground friction μ.
-    pub friction: Real,
-    /// Yaw inertia M_zz of (9d), kg·m².
-    pub yaw_inertia: Real,
-    /// The quadrotor's rigid-body parameters (attitude, body rates and torques of the
-    /// vehicle on its leg through [`crate::flat::spring_leg::vehicle_map`]).
-    pub rigid: crate::model::RigidDragParams,
-    /// Rotor thrust coefficient (N per (rad/s)²) and speed limits, rad/s.
-    pub rotors: (Real, Real, Real),
-    /// The full vehicle and its cascade; `None` flies the seed's point mass with the thrust
-    /// force as its input.
-    pub vehicle: Option<VehicleLoops>,
-    /// Physics step, s.
-    pub dt: Real,
-    /// Largest run length, s.
-    pub duration: Real,
-    /// Log every this many steps.
-    pub log_every: u64,
-    /// The tracking metrics take a sample every this many steps (the high-level rate).
-    pub metric_every: u64,
-    /// What to fly.
-    pub task: LegTask,
-    /// The reference as a trajectory in world coordinates (stance: foot + r(t); hopping: the
-    /// start position held).
-    pub trajectory: std::sync::Arc<dyn crate::traj::Trajectory>,
-}
-
-impl LegSetup {
-    /// Rotor speed (all four alike: the point-mass model has no torques) for a total thrust.
-    pub fn rotor_speed_for(&self, thrust_n: Real) -> Real {
-        libm::sqrt((thrust_n / (4.0 * self.rotors.0)).max(0.0))
-    }
-}
-
-/// A spring-leg run of a validated setup: the seed's point mass or the full vehicle.
-#[derive(Clone, Debug)]
-pub enum LegSim {
-    /// The point mass, the thrust force as its input.
-    PointMass(Box<HopRun<PointMass, ThrustPilot>>),
-    /// The full rigid vehicle through the cascade.
-    Vehicle(Box<HopRun<RigidBody, CascadePilot>>),
-}
-
-impl LegSim {
-    /// The run of `setup`, at its start (in flight for hopping, at the touchdown for a
-    /// stance).
-    pub fn new(setup: &LegSetup) -> Self {
-        let (mut ctrl, start, hops) = match &setup.task {
-            LegTask::Hopping { params, start, hops } => {
-                let ctrl = HopController::new(setup.leg, params.clone());
-                let s = HopState { t: 0.0, pos: *start, vel: Vec3::zeros(), phase: Phase::Flight, foot: *start };
-                (ctrl, s, *hops)
-            }
-            LegTask::Stance { plan, foot, params, .. } => {
-                let r0 = plan.eval(0.0);
-                let ctrl = HopController::for_stance(setup.leg, params.clone(), 0.0, plan.clone());
-                let s = HopState { t: 0.0, pos: foot + r0.pos, vel: r0.vel, phase: Phase::Stance, foot: *foot };
-                (ctrl, s, 1)
-            }
-        };
-        if start.phase == Phase::Flight {
-            ctrl.begin_flight(&start);
-        }
-        let limits = HopRunLimits {
-            total_steps: (setup.duration / setup.dt).round().max(0.0) as u64,
-            max_hops: hops,
-            log_every: setup.log_every,
-            thrust_coeff: setup.rotors.0,
-            metric_every: Some(setup.metric_every.max(1)),
-            derived: true,
-        };
-        let (leg, mu, dt) = (setup.leg, setup.friction, setup.dt);
-        fn hop_sim<B: HopBody>(
-            body: B,
-            x: B::State,
-            start: &HopState,
-            leg: LegParams,
-            mu: Real,
-            dt: Real,
-        ) -> HopSim<B> {
-            match start.phase {
-                Phase::Flight => HopSim::with_body(body, x, leg, mu, dt, Vec3::z()),
-                Phase::Stance => HopSim::in_stance(body, x, start.foot, leg, mu, dt),
-            }
-        }
-        match &setup.vehicle {
-            None => {
-                let x = PointState { pos: start.pos, vel: start.vel };
-                let sim = hop_sim(PointMass, x, &start, leg, mu, dt);
-                Self::PointMass(Box::new(HopRun::new(sim, ctrl, ThrustPilot, limits)))
-            }
-            Some(loops) => {
-                let x = loops.state_for(&ctrl.reference(&start));
-                let sim = hop_sim(RigidBody { plant: loops.plant.clone() }, x, &start, leg, mu, dt);
-                Self::Vehicle(Box::new(HopRun::new(sim, ctrl, CascadePilot::new(loops.clone()), limits)))
-            }
-        }
-    }
-
-    /// The hopping summary so far.
-    pub fn hop_outcome(&self) -> &HopOutcome {
-        match self {
-            Self::PointMass(r) => r.hop_outcome(),
-            Self::Vehicle(r) => r.hop_outcome(),
-        }
-    }
-}
-
-impl Simulation for LegSim {
-    type Sample = HopSample;
-    fn step(&mut self) -> Option<ExitStatus> {
-        match self {
-            Self::PointMass(r) => r.step(),
-            Self::Vehicle(r) => r.step(),
-        }
-    }
-    fn steps(&self) -> u64 {
-        match self {
-            Self::PointMass(r) => Simulation::steps(r.as_ref()),
-            Self::Vehicle(r) => Simulation::steps(r.as_ref()),
-        }
-    }
-    fn dt(&self) -> Real {
-        match self {
-            Self::PointMass(r) => Simulation::dt(r.as_ref()),
-            Self::Vehicle(r) => Simulation::dt(r.as_ref()),
-        }
-    }
-    fn log_every(&self) -> u64 {
-        match self {
-            Self::PointMass(r) => Simulation::log_every(r.as_ref()),
-            Self::Vehicle(r) => Simulation::log_every(r.as_ref()),
-        }
-    }
-    fn sample(&self) -> HopSample {
-        match self {
-            Self::PointMass(r) => Simulation::sample(r.as_ref()),
-            Self::Vehicle(r) => Simulation::sample(r.as_ref()),
-        }
-    }
-    fn with_sample<R>(&self, f: impl FnOnce(&HopSample) -> R) -> R {
-        match self {
-            Self::PointMass(r) => Simulation::with_sample(r.as_ref(), f),
-            Self::Vehicle(r) => Simulation::with_sample(r.as_ref(), f),
-        }
-    }
-    fn columns(&self) -> Vec<Column<HopSample>> {
-        match self {
-            Self::PointMass(r) => Simulation::columns(r.as_ref()),
-            Self::Vehicle(r) => Simulation::columns(r.as_ref()),
-        }
-    }
-    fn outcome(&self) -> Outcome {
-        match self {
-            Self::PointMass(r) => Simulation::outcome(r.as_ref()),
-            Self::Vehicle(r) => Simulation::outcome(r.as_ref()),
-        }
-    }
-}
-
-/// Flies a spring-leg setup, calling `sink` on the log grid of every model (the first
-/// sample at t = 0, every `log_every` steps, the last one).
-pub fn run_leg(setup: &LegSetup, sink: impl FnMut(&HopSample)) -> HopOutcome {
-    let mut sim = LegSim::new(setup);
-    super::run_logged(&mut sim, sink);
-    sim.hop_outcome().clone()
-}
-
 fn att_of(f: &Vec3) -> Quat {
     Quat::rotation_between(&Vec3::z(), f).unwrap_or_else(Quat::identity)
 }
@@ -945,34 +485,4 @@ fn attitude(s: &HopSample) -> Quat {
 
 fn attitude_ff(s: &HopSample) -> Quat {
     s.vehicle.map_or_else(|| att_of(&s.thrust_ff), |v| v.att_des)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn leg() -> LegParams {
-        LegParams { mass: 0.61, stiffness: 450.0, rest_length: 0.3, damping: 0.0, gravity: 9.81 }
-    }
-
-    #[test]
-    fn a_slanted_landing_with_little_friction_slips() {
-        let mut sim = HopSim::new(
-            leg(),
-            0.05,
-            1e-4,
-            Vec3::new(0.0, 0.0, 0.6),
-            Vec3::new(1.0, 0.0, 0.0),
-            Vec3::new(-0.5, 0.0, 1.0),
-        );
-        let mut all = Vec::new();
-        for _ in 0..5000 {
-            all.extend(sim.step(&Vec3::zeros()));
-            if sim.stopped() {
-                break;
-            }
-        }
-        assert!(matches!(all[0], HopEvent::Touchdown { .. }), "{all:?}");
-        assert!(matches!(all.last(), Some(HopEvent::Slip { ratio, .. }) if *ratio > 0.05), "{all:?}");
-    }
 }

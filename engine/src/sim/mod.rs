@@ -4,6 +4,8 @@
 pub mod column;
 pub mod euler;
 pub mod hopping;
+pub mod hybrid;
+pub mod leg;
 pub mod metrics;
 pub mod rigid;
 

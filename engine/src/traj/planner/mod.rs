@@ -10,9 +10,12 @@
 //! solved exactly by eliminating the equalities through their null space; with bounds, each
 //! axis is a QP for Clarabel.
 
-use super::bspline::{BSpline, BSplineTrajectory, BasisScratch, basis_derivatives_into, clamped_uniform_knots};
+mod solve;
+
+use super::bspline::{BSpline, BSplineTrajectory};
 use crate::math::Real;
 use nalgebra::{DMatrix, DVector};
+use solve::{Basis, NullSpace, cost_order, curve_cost, determined, solve_axis};
 
 /// What the planner minimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -232,239 +235,12 @@ pub const LENGTH_RTOL: Real = 1e-5;
 /// Largest number of reweighting iterations for the length cost.
 pub const LENGTH_MAX_ITERATIONS: usize = 50;
 
-fn cost_order(cost: PlanCost) -> usize {
-    match cost {
-        PlanCost::Length => 1,
-        PlanCost::Acceleration => 2,
-        PlanCost::Jerk => 3,
-        PlanCost::Snap => 4,
-    }
-}
-
 fn cost_name(cost: PlanCost) -> &'static str {
     match cost {
         PlanCost::Length => "length",
         PlanCost::Acceleration => "acceleration",
         PlanCost::Jerk => "jerk",
         PlanCost::Snap => "snap",
-    }
-}
-
-/// Gauss–Legendre nodes and weights on [−1, 1] (8 points: exact to degree 15).
-const GL_X: [Real; 8] = [
-    -0.960_289_856_497_536_2,
-    -0.796_666_477_413_626_7,
-    -0.525_532_409_916_329,
-    -0.183_434_642_495_649_8,
-    0.183_434_642_495_649_8,
-    0.525_532_409_916_329,
-    0.796_666_477_413_626_7,
-    0.960_289_856_497_536_2,
-];
-const GL_W: [Real; 8] = [
-    0.101_228_536_290_376_3,
-    0.222_381_034_453_374_5,
-    0.313_706_645_877_887_3,
-    0.362_683_783_378_362,
-    0.362_683_783_378_362,
-    0.313_706_645_877_887_3,
-    0.222_381_034_453_374_5,
-    0.101_228_536_290_376_3,
-];
-
-/// The structure shared by every axis: knots, basis rows at the waypoints and quadrature
-/// points, and the derivative maps of the convex-hull bounds.
-struct Basis {
-    degree: usize,
-    n: usize,
-    knots: Vec<Real>,
-    /// Quadrature points: (weight·dt, span, basis derivatives 0..=4, row-major by order).
-    quad: Vec<(Real, usize, Vec<Real>)>,
-}
-
-impl Basis {
-    fn new(degree: usize, n: usize, t0: Real, t1: Real) -> Self {
-        let knots = clamped_uniform_knots(degree, n, t0, t1);
-        let mut quad = Vec::new();
-        let mut scratch = BasisScratch::default();
-        for s in degree..n {
-            let (a, b) = (knots[s], knots[s + 1]);
-            if b <= a {
-                continue;
-            }
-            for q in 0..8 {
-                let t = 0.5 * (a + b) + 0.5 * (b - a) * GL_X[q];
-                let mut rows = vec![0.0; 5 * (degree + 1)];
-                let span = basis_derivatives_into(&knots, degree, t, 4.min(degree), &mut scratch, &mut rows);
-                quad.push((0.5 * (b - a) * GL_W[q], span, rows));
-            }
-        }
-        Self { degree, n, knots, quad }
-    }
-
-    /// Row of the k-th derivative of the basis at t (length n).
-    fn row(&self, t: Real, k: usize) -> DVector<Real> {
-        let p = self.degree;
-        let mut rows = vec![0.0; (k + 1) * (p + 1)];
-        let s = basis_derivatives_into(&self.knots, p, t, k, &mut BasisScratch::default(), &mut rows);
-        let mut r = DVector::zeros(self.n);
-        for j in 0..=p {
-            r[s - p + j] = rows[k * (p + 1) + j];
-        }
-        r
-    }
-
-    /// ∫ w(t) B⁽ᵏ⁾ B⁽ᵏ⁾ᵀ dt, with w given per quadrature point.
-    fn gram(&self, k: usize, weights: Option<&[Real]>) -> DMatrix<Real> {
-        let p = self.degree;
-        let mut h = DMatrix::zeros(self.n, self.n);
-        for (qi, (w, s, rows)) in self.quad.iter().enumerate() {
-            let w = w * weights.map_or(1.0, |ws| ws[qi]);
-            let row = &rows[k * (p + 1)..(k + 1) * (p + 1)];
-            for a in 0..=p {
-                let wa = w * row[a];
-                for b in 0..=p {
-                    h[(s - p + a, s - p + b)] += wa * row[b];
-                }
-            }
-        }
-        h
-    }
-
-    /// Matrix mapping control points to the control points of the k-th derivative curve.
-    fn derivative_map(&self, k: usize) -> DMatrix<Real> {
-        let mut m = DMatrix::identity(self.n, self.n);
-        let mut knots = self.knots.clone();
-        let mut p = self.degree;
-        for _ in 0..k {
-            let rows = m.nrows();
-            let mut d = DMatrix::zeros(rows - 1, rows);
-            for i in 0..rows - 1 {
-                let den = knots[i + p + 1] - knots[i + 1];
-                if den > 0.0 {
-                    d[(i, i)] = -(p as Real) / den;
-                    d[(i, i + 1)] = p as Real / den;
-                }
-            }
-            m = d * m;
-            knots = knots[1..knots.len() - 1].to_vec();
-            p -= 1;
-        }
-        m
-    }
-}
-
-/// One axis's bounded problem for Clarabel: minimise ½xᵀHx s.t. A x = b, G x ≤ h.
-fn solve_axis(
-    axis: usize,
-    h: &DMatrix<Real>,
-    a: &DMatrix<Real>,
-    b: &DVector<Real>,
-    g: &DMatrix<Real>,
-    hv: &DVector<Real>,
-) -> Result<(DVector<Real>, PlanSolver), PlanError> {
-    let n = h.nrows();
-    let m = a.nrows();
-    use clarabel::algebra::CscMatrix;
-    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
-    let to_csc = |mat: &DMatrix<Real>, upper: bool| {
-        let (rows, cols) = mat.shape();
-        let mut colptr = vec![0usize];
-        let mut rowval = Vec::new();
-        let mut nzval = Vec::new();
-        for c in 0..cols {
-            for r in 0..rows {
-                if upper && r > c {
-                    continue;
-                }
-                let v = mat[(r, c)];
-                if v != 0.0 {
-                    rowval.push(r);
-                    nzval.push(v);
-                }
-            }
-            colptr.push(rowval.len());
-        }
-        CscMatrix::new(rows, cols, colptr, rowval, nzval)
-    };
-    let mut stacked = DMatrix::zeros(m + g.nrows(), n);
-    stacked.view_mut((0, 0), (m, n)).copy_from(a);
-    stacked.view_mut((m, 0), (g.nrows(), n)).copy_from(g);
-    let mut rhs: Vec<Real> = b.iter().copied().collect();
-    rhs.extend(hv.iter());
-    let p_csc = to_csc(h, true);
-    let a_csc = to_csc(&stacked, false);
-    let q = vec![0.0; n];
-    let cones = [SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(g.nrows())];
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .build()
-        .map_err(|e| PlanError::IllPosed { axis, detail: format!("solver settings: {e:?}") })?;
-    let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &rhs, &cones, settings)
-        .map_err(|e| PlanError::IllPosed { axis, detail: format!("solver setup: {e:?}") })?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            Ok((DVector::from_vec(solver.solution.x.clone()), PlanSolver::Clarabel))
-        }
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            Err(PlanError::Infeasible { axis, detail: String::new() })
-        }
-        other => Err(PlanError::IllPosed { axis, detail: format!("solver stopped with status {other:?}") }),
-    }
-}
-
-/// Equality constraints eliminated once: every x = x_p + N z meets A x = B, with N a basis
-/// of A's null space and x_p the minimum-norm solution (one column per axis). Each
-/// reweighting then solves only the small reduced system (NᵀHN) z = −NᵀH x_p.
-struct NullSpace {
-    basis: DMatrix<Real>,
-    particular: DMatrix<Real>,
-}
-
-impl NullSpace {
-    fn new(a: &DMatrix<Real>, b: &DMatrix<Real>) -> Result<Self, PlanError> {
-        let n = a.ncols();
-        let eig = (a.transpose() * a).symmetric_eigen();
-        let max = eig.eigenvalues.amax();
-        let free: Vec<usize> = (0..n).filter(|&i| eig.eigenvalues[i] <= 1e-10 * max).collect();
-        if n - free.len() < a.nrows() {
-            return Err(PlanError::IllPosed {
-                axis: 0,
-                detail: "the waypoint and rest conditions are not independent".into(),
-            });
-        }
-        let basis = eig.eigenvectors.select_columns(free.iter());
-        let aat = a * a.transpose();
-        let chol = aat.cholesky().ok_or_else(|| PlanError::IllPosed {
-            axis: 0,
-            detail: "the waypoint and rest conditions are not independent".into(),
-        })?;
-        let particular = a.transpose() * chol.solve(b);
-        Ok(Self { basis, particular })
-    }
-
-    /// Minimiser of ½xᵀHx over the constraint set, one column per axis.
-    fn solve(&self, h: &DMatrix<Real>) -> Result<DMatrix<Real>, PlanError> {
-        if self.basis.ncols() == 0 {
-            return Ok(self.particular.clone());
-        }
-        let hn = h * &self.basis;
-        let reduced = self.basis.transpose() * &hn;
-        let scale = reduced.amax().max(Real::MIN_POSITIVE);
-        let undetermined = || PlanError::IllPosed {
-            axis: 0,
-            detail: "the cost and the conditions leave the curve undetermined; add waypoints or rest conditions, \
-                     or choose a lower-order cost"
-                .into(),
-        };
-        let eig_min = reduced.clone().symmetric_eigen().eigenvalues.min();
-        if eig_min <= 1e-11 * scale {
-            return Err(undetermined());
-        }
-        let chol = reduced.cholesky().ok_or_else(undetermined)?;
-        let z = chol.solve(&(-(hn.transpose() * &self.particular)));
-        Ok(&self.particular + &self.basis * z)
     }
 }
 
@@ -726,49 +502,6 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
         })
         .fold(0.0, Real::max);
     Ok(Plan { trajectory, cost, solver, iterations: used, max_waypoint_error })
-}
-
-/// The KKT system is regular iff [H; A] has full column rank: otherwise the cost leaves a
-/// direction free that no condition pins down (e.g. a cubic under minimum snap).
-fn determined(h: &DMatrix<Real>, a: &DMatrix<Real>, axis: usize) -> Result<(), PlanError> {
-    let n = h.ncols();
-    let (hs, as_) = (h.amax().max(Real::MIN_POSITIVE), a.amax().max(Real::MIN_POSITIVE));
-    let mut stacked = DMatrix::zeros(h.nrows() + a.nrows(), n);
-    stacked.view_mut((0, 0), (h.nrows(), n)).copy_from(&(h / hs));
-    stacked.view_mut((h.nrows(), 0), (a.nrows(), n)).copy_from(&(a / as_));
-    let sv = stacked.singular_values();
-    let max = sv.max();
-    let free = sv.iter().filter(|&&s| s <= 1e-11 * max).count();
-    if free > 0 {
-        return Err(PlanError::IllPosed {
-            axis,
-            detail: format!(
-                "the cost and the conditions leave the curve undetermined ({free} free direction{}); \
-                 add waypoints or rest conditions, or choose a lower-order cost",
-                if free == 1 { "" } else { "s" }
-            ),
-        });
-    }
-    Ok(())
-}
-
-fn curve_cost(c: &BSpline<3>, cost: PlanCost, basis: &Basis) -> Real {
-    let k = cost_order(cost);
-    let p = c.degree;
-    basis
-        .quad
-        .iter()
-        .map(|(w, s, rows)| {
-            let mut v = [0.0; 3];
-            for j in 0..=p {
-                for a in 0..3 {
-                    v[a] += rows[k * (p + 1) + j] * c.control_points[s - p + j][a];
-                }
-            }
-            let sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-            w * if cost == PlanCost::Length { libm::sqrt(sq) } else { sq }
-        })
-        .sum()
 }
 
 /// The z₄ = tan(ψ/2) curve through the yaw waypoints, minimum jerk, at rest at both ends.
