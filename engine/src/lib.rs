@@ -50,7 +50,8 @@
 //!   `flat/spring_leg.rs`; stance planning in `traj/stance.rs` and flights in
 //!   `traj/flight.rs`; hopping decisions in `control/hopping.rs` and the pilots (point mass,
 //!   cascade) in `control/pilot.rs`; the integration with located touchdown and liftoff in
-//!   `sim/hopping.rs`.
+//!   `sim/hybrid.rs`, the hopping run in `sim/hopping.rs`, a scenario's leg run in
+//!   `sim/leg.rs`.
 //!
 //! # Layout, one line per file
 //! - `math.rs`: aliases (`Real`, `Vec3`, `Quat`), libm wrappers, quaternion and Euler helpers.
@@ -60,12 +61,13 @@
 //!   `spring_leg`, `hopping` (the hybrid plant); `ActuationMode`.
 //! - `flat/`: flatness maps — `rigid_drag`, `euler`, `spring_leg`, and `jet` (forward-mode
 //!   derivatives).
-//! - `traj/`: flat-output curves — `shapes`, `phase`, `yaw`, `bspline`, `planner`, `stance`,
-//!   `flight`.
+//! - `traj/`: flat-output curves — `shapes`, `phase`, `yaw`, `bspline`, `planner` (and its
+//!   `solve` kernel), `stance`, `flight`.
 //! - `control/`: `cascaded` (Faessler), `cascade` (its loops' schedule), `nguyen`,
 //!   `hopping`, `pilot`.
 //! - `sim/`: the [`sim::Simulation`] interface and its run loop (`mod.rs`), the column
-//!   schema (`column`), metrics (`metrics`), and the runs `rigid`, `euler`, `hopping`.
+//!   schema (`column`), metrics (`metrics`), and the runs `rigid`, `euler`, `hybrid`,
+//!   `hopping`, `leg`.
 //! - `reference.rs`: a scenario's reference sampled with its flatness map, with its schema.
 //! - `ident/`: drag identification (`nelder_mead`, the closed-loop cost).
 //! - `scenario/`: the serde schema (`mod.rs`), its validation (`validate`), the typed

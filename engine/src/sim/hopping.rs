@@ -102,7 +102,7 @@ pub struct HopRun<B: HopBody, P: Pilot<B>> {
 
 impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
     /// Flies `ctrl` through `pilot` on `sim` within `limits` (a run that starts in flight
-    /// wants [`HopController::begin_flight`] called first, as [`LegSim`] does).
+    /// wants [`HopController::begin_flight`] called first, as [`super::leg::LegSim`] does).
     pub fn new(mut sim: HopSim<B>, mut ctrl: HopController, mut pilot: P, limits: HopRunLimits) -> Self {
         let aim = Self::aim(&sim, &ctrl);
         sim.aim_leg_at(aim);

@@ -62,9 +62,17 @@ pub fn run_logged<S: Simulation>(sim: &mut S, mut sink: impl FnMut(&S::Sample)) 
     if sim.steps() == 0 {
         sim.with_sample(&mut sink);
     }
+    // Steps to the next log point (a countdown: no division per step). Every call of
+    // `step` that returns no status advances exactly one step.
+    let mut until_log = log_every - sim.steps() % log_every;
     loop {
         let status = sim.step();
-        if sim.steps().is_multiple_of(log_every) || status.is_some() {
+        until_log -= 1;
+        let on_grid = until_log == 0;
+        if on_grid {
+            until_log = log_every;
+        }
+        if on_grid || status.is_some() {
             sim.with_sample(&mut sink);
         }
         if let Some(s) = status {
