@@ -202,6 +202,7 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
 
 /// Overwrites `s` with the sample of the step just taken, in place (the feed-forward thrust
 /// and rotor speeds are filled in when it is logged).
+#[inline]
 fn fill_sample<B: HopBody>(
     s: &mut HopSample,
     sim: &HopSim<B>,
@@ -250,6 +251,7 @@ impl HopOutcome {
     }
 
     /// Books a step that ended in `s` with `events`.
+    #[inline]
     fn book(&mut self, s: &HopSample, events: &[HopEvent], planned: bool, stopped: bool) {
         self.hops += events.iter().filter(|e| matches!(e, HopEvent::Liftoff { .. })).count();
         self.events.extend_from_slice(events);
