@@ -46,7 +46,8 @@ fn wind_breaks_flat_angle_tracking_and_combined_is_best() {
 #[test]
 fn wind_is_felt_only_where_there_is_wind() {
     // The calm preset has no perturbation force: its combined run is far tighter than the
-    // windy one, and the windy vehicle is pushed towards the south-west (wind from the NE).
+    // windy one, and the windy vehicle is pushed towards +x and +y, as the paper reports
+    // ("blown in the positive directions of the IF").
     let (_, calm) = fly(&presets::nguyen_waypoints(), "combined");
     let (_, windy) = fly(&presets::nguyen_waypoints_wind(), "combined");
     assert!(windy.iae_m_s > 10.0 * calm.iae_m_s);
@@ -55,5 +56,8 @@ fn wind_is_felt_only_where_there_is_wind() {
     sim.run(|_| {});
     let end = sim.state().pos;
     let planned_end = nalgebra::Vector3::new(1.5, -0.5, 5.0);
-    assert!(end.x < planned_end.x - 1.0 && end.y < planned_end.y - 1.0, "drift {:?}", end - planned_end);
+    assert!(end.x > planned_end.x + 1.0 && end.y > planned_end.y + 1.0, "drift {:?}", end - planned_end);
+    // The wind comes from the south-west (meteorological `from_deg`), blowing north-east.
+    let w = s.wind.as_ref().unwrap();
+    assert_eq!(w.from_deg, 225.0);
 }

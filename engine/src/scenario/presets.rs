@@ -369,11 +369,14 @@ pub fn nguyen_waypoints_wind() -> Scenario {
     let mut s = nguyen_waypoints();
     s.name = "nguyen-waypoints-wind".into();
     s.description =
-        "Nguyen, Prodan, Lefèvre Table 2: the five-waypoint plan with gusty wind up to 25 km/h from the north-east"
+        "Nguyen, Prodan, Lefèvre Table 2: the five-waypoint plan with gusty wind up to 25 km/h that blows the vehicle towards the north-east (+x, +y), as the paper's text and figures report"
             .into();
+    // The paper says the wind comes "from north-east" but reports the vehicle "blown in the
+    // positive directions of the IF (East–North–Up)"; `from_deg` keeps the meteorological
+    // reading (where the wind comes from), so the outcome the paper reports needs 225°.
     s.wind = Some(WindSpec {
         speed: 12.0 * KMH,
-        from_deg: 45.0,
+        from_deg: 225.0,
         gusts: vec![
             GustSpec { start: 2.0, duration: 3.0, speed: 13.0 * KMH },
             GustSpec { start: 6.5, duration: 2.5, speed: 10.0 * KMH },
