@@ -164,7 +164,7 @@ impl RunOutcome {
     pub fn plan_failures(&self) -> impl Iterator<Item = &quadflat_engine::control::hopping::PlanFailure> {
         self.outcome.warnings.iter().filter_map(|w| match w {
             Warning::Plan(p) => Some(p),
-            Warning::Proposition1(_) => None,
+            Warning::Proposition1(_) | Warning::MetricsWindow { .. } => None,
         })
     }
 }

@@ -1,6 +1,8 @@
-//! Guards the headline of Faessler 2018 Table I in simulation: with the drag model in the
-//! controller, the tracking RMSE E_a drops by at least half on the circle and the
-//! lemniscate (paper: 17.53 → 6.54 cm and 11.27 → 5.51 cm), and on the speed ramps.
+//! Guards the headline of Faessler 2018 Table I in simulation, under the paper's protocol
+//! (the controller believes d_z = 0 and k_h = 0, the plant keeps its k_h; the metrics cover
+//! the loops after the smooth start): with the drag model in the controller, the tracking
+//! RMSE E_a drops by at least half on the circle and the lemniscate (paper: 17.53 → 6.54 cm
+//! and 11.27 → 5.51 cm), and on the speed ramps.
 
 use quadflat_engine::scenario::{Scenario, overrides, presets};
 use quadflat_engine::sim::{ExitStatus, Metrics, RigidSim};
@@ -50,4 +52,45 @@ fn ramps_gain_from_drag_compensation_too() {
         println!("{name}: E_a {:.2} cm -> {:.2} cm", off.rmse_m * 100.0, on.rmse_m * 100.0);
         assert!(on.rmse_m <= 0.5 * off.rmse_m, "{name}");
     }
+}
+
+#[test]
+fn the_presets_follow_the_papers_protocol() {
+    for name in ["faessler-circle", "faessler-lemniscate", "faessler-circle-ramp", "faessler-lemniscate-ramp"] {
+        let s = presets::get(name).unwrap();
+        let c = &s.controller.drag;
+        assert_eq!((c.dz, c.k_h), (0.0, 0.0), "{name}: the controller's d_z and k_h");
+        assert!(c.dx > 0.0 && c.dy > 0.0, "{name}");
+        assert_eq!(s.vehicle.drag.k_h, 0.009, "{name}: the plant keeps its k_h");
+    }
+    // Table I's metrics start after the 2 s smooth start: 110 of the 55 Hz ticks (t < 2 s)
+    // are left out, and the whole-run figure is one override away.
+    let s = presets::faessler_circle();
+    assert_eq!(s.sim.metrics_from, 2.0);
+    let s = overrides::apply(&s, "sim.duration", "4.0").unwrap();
+    let whole = overrides::apply(&s, "sim.metrics_from", "0").unwrap();
+    let (loops, all) = (fly(&s, true), fly(&whole, true));
+    assert_eq!(all.samples - loops.samples, 110, "{} vs {}", all.samples, loops.samples);
+    assert!(loops.rmse_m != all.rmse_m);
+    // The whole-run figure is in the outcome too.
+    let mut sim = RigidSim::new(s.validate().unwrap().into_rigid().unwrap());
+    sim.run(|_| {});
+    let o = quadflat_engine::sim::Simulation::outcome(&sim);
+    assert_eq!(o.details["whole_run"]["rmse_m"].as_f64().unwrap(), sim_whole_rmse(&whole));
+    // A run that ends before the window opens reports the whole run, and says so.
+    let short = overrides::apply(&s, "sim.duration", "1.0").unwrap();
+    let mut sim = RigidSim::new(short.validate().unwrap().into_rigid().unwrap());
+    sim.run(|_| {});
+    let o = quadflat_engine::sim::Simulation::outcome(&sim);
+    assert!(o.metrics.samples > 0 && o.metrics.rmse_m > 0.0);
+    assert!(o.warnings.iter().any(|w| w.to_string().contains("sim.metrics_from")), "{:?}", o.warnings);
+    // A negative start is refused by name.
+    let e = overrides::apply(&s, "sim.metrics_from", "-1").unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("sim.metrics_from"), "{e}");
+}
+
+fn sim_whole_rmse(s: &Scenario) -> f64 {
+    let mut sim = RigidSim::new(s.validate().unwrap().into_rigid().unwrap());
+    sim.run(|_| {});
+    sim.metrics().rmse_m
 }

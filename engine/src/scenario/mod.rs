@@ -481,6 +481,10 @@ pub struct SimSpec {
     /// Rotors or ideal actuation.
     #[serde(default)]
     pub actuation: ActuationSpec,
+    /// The tracking metrics count from this time, s (0, the default: the whole run; the
+    /// Faessler Table I presets: after the smooth start, as the paper measures its loops).
+    #[serde(default)]
+    pub metrics_from: Real,
 }
 
 impl Scenario {

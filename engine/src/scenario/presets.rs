@@ -4,8 +4,10 @@
 //! racing quadrotor with thrust-to-weight ratio 4, true drag d_x = 0.544, d_y = 0.386,
 //! d_z = 0 s⁻¹ and k_h = 0.009 m⁻¹ (the values identified on the circle), a 55 Hz
 //! high-level loop with a 32 ms state delay that the controller compensates, and a 4 kHz
-//! body-rate loop. What the paper does not state is chosen and said so in
-//! [`faessler_2018_vehicle`].
+//! body-rate loop. As in the paper's experiments the controller believes d_z = 0 and
+//! k_h = 0 ([`FAESSLER_CONTROLLER_DRAG`]), and Table I's metrics cover the ten loops after
+//! the smooth start (`sim.metrics_from`). What the paper does not state is chosen and said
+//! so in [`faessler_2018_vehicle`].
 
 use super::{
     ActuationSpec, AeroSpec, ControllerSpec, DragSpec, GustSpec, LimitSpec, ModelKind, NoiseSpec, PathSpec, PidSpec,
@@ -109,6 +111,11 @@ pub fn get(name: &str) -> Result<Scenario, ScenarioError> {
 /// k_h of the same section.
 pub const FAESSLER_DRAG: DragSpec = DragSpec { dx: 0.544, dy: 0.386, dz: 0.0, k_h: 0.009 };
 
+/// The drag the controller believes in the paper's experiments: "we isolate the effects of
+/// d_x and d_y by setting d_z = 0 and k_h = 0 for the presented experiments" (Sec. VII-C).
+/// The plant keeps the true k_h.
+pub const FAESSLER_CONTROLLER_DRAG: DragSpec = DragSpec { dx: 0.544, dy: 0.386, dz: 0.0, k_h: 0.0 };
+
 /// Rotor speed at full thrust, rad/s (chosen: ≈ 26,700 rpm, typical of 6" racing motors).
 const SPEED_MAX: Real = 2800.0;
 
@@ -145,7 +152,7 @@ pub fn faessler_2018_vehicle() -> VehicleSpec {
 fn faessler_controller() -> ControllerSpec {
     ControllerSpec {
         drag_compensation: true,
-        drag: FAESSLER_DRAG,
+        drag: FAESSLER_CONTROLLER_DRAG,
         kp: [10.0, 10.0, 15.0],
         kd: [4.0, 4.0, 6.0],
         k_tilt: 12.0,
@@ -170,6 +177,7 @@ fn faessler_sim(duration: Real) -> SimSpec {
         noise: NoiseSpec { position: 5e-4, velocity: 5e-3, attitude: 1e-3, gyro: 5e-3 },
         limits: LimitSpec::default(),
         actuation: ActuationSpec::Rotors,
+        metrics_from: 0.0,
     }
 }
 
@@ -206,6 +214,7 @@ pub fn faessler_circle() -> Scenario {
         PathSpec::Circle { center: [0.0, 0.0, 1.0], radius, speed, start_time: START, ramp_time: None },
         START + 10.0 * period,
     )
+    .measured_after_the_smooth_start()
 }
 
 /// Gerono lemniscate a = 2 m, ω = √2 rad/s (max speed 4 m/s), ten loops.
@@ -218,6 +227,15 @@ pub fn faessler_lemniscate() -> Scenario {
         PathSpec::Lemniscate { center: [0.0, 0.0, 1.0], a: 2.0, rate, start_time: START, ramp_time: None },
         START + 10.0 * period,
     )
+    .measured_after_the_smooth_start()
+}
+
+impl Scenario {
+    /// Table I's protocol: the metrics cover the ten loops, not the 2 s smooth start.
+    fn measured_after_the_smooth_start(mut self) -> Self {
+        self.sim.metrics_from = START;
+        self
+    }
 }
 
 /// Circle with the speed ramped from 0 to 5 m/s in 30 s (Fig. 6).
@@ -356,6 +374,7 @@ pub fn nguyen_waypoints() -> Scenario {
             noise: NoiseSpec::default(),
             limits: LimitSpec { max_speed: 40.0, max_body_rate: 60.0, max_distance: 100.0 },
             actuation: ActuationSpec::Rotors,
+            metrics_from: 0.0,
         },
     }
 }
@@ -428,6 +447,7 @@ fn leg_scenario(name: &str, description: &str, task: super::leg::LegTaskSpec, du
             noise: NoiseSpec::default(),
             limits: LimitSpec::default(),
             actuation: ActuationSpec::Rotors,
+            metrics_from: 0.0,
         },
     }
 }

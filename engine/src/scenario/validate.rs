@@ -103,6 +103,7 @@ impl Scenario {
         positive("sim.high_level_hz", s.high_level_hz)?;
         non_negative("sim.state_delay", s.state_delay)?;
         positive("sim.log_hz", s.log_hz)?;
+        non_negative("sim.metrics_from", s.metrics_from)?;
         if s.duration / s.physics_dt > 1e9 {
             return Err(invalid("sim.physics_dt", "more than 10⁹ steps: use a larger step or a shorter duration"));
         }
@@ -193,6 +194,7 @@ impl Scenario {
                 ActuationSpec::Rotors => ActuationMode::Rotors,
                 ActuationSpec::Ideal => ActuationMode::Ideal,
             },
+            metrics_from: s.metrics_from,
         };
         if self.model == ModelKind::SpringLeg {
             let stance_gains = self.leg.as_ref().map_or(gains.clone(), |l| CascadedGains {
@@ -284,6 +286,7 @@ impl Scenario {
             duration: self.sim.duration,
             log_every: sim.log_every,
             metric_every: libm::round(1.0 / (self.sim.physics_dt * self.sim.high_level_hz)).max(1.0) as u64,
+            metrics_from: self.sim.metrics_from,
             task,
             trajectory,
         }))
@@ -358,6 +361,7 @@ impl Scenario {
                 log_every: sim.log_every,
                 limits: sim.limits,
                 actuation: sim.actuation,
+                metrics_from: sim.metrics_from,
             },
         }))
     }

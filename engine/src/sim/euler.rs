@@ -1,7 +1,7 @@
 //! Closed-loop simulation of the Euler-angle quadcopter under Nguyen's strategies.
 
 use super::column::Column;
-use super::metrics::ErrorStats;
+use super::metrics::TrackingStats;
 use super::{ActuationMode, Divergence, ExitStatus, Limits, Metrics, Outcome, Warning};
 use crate::control::nguyen::proposition1;
 use crate::control::nguyen::{NguyenCommand, NguyenController};
@@ -30,6 +30,8 @@ pub struct EulerSimConfig {
     pub limits: Limits,
     /// Rotors (speed and acceleration bounds) or ideal actuation.
     pub actuation: ActuationMode,
+    /// The tracking metrics count from this time, s.
+    pub metrics_from: Real,
 }
 
 /// Everything an Euler run needs, validated.
@@ -76,7 +78,7 @@ pub struct EulerSim {
     command: NguyenCommand,
     step: u64,
     total: u64,
-    errors: ErrorStats,
+    errors: TrackingStats,
     status: Option<ExitStatus>,
 }
 
@@ -107,7 +109,7 @@ impl EulerSim {
             command: NguyenCommand { thrust_n: thrust, torque, eta_ref: eta, ..NguyenCommand::default() },
             step: 0,
             total,
-            errors: ErrorStats::default(),
+            errors: TrackingStats::starting_at(setup.sim.metrics_from),
             status: None,
             setup,
         }
@@ -172,7 +174,7 @@ impl EulerSim {
         if self.step.is_multiple_of(every) {
             let r = self.setup.trajectory.eval(t);
             let dt_ctrl = every as Real * dt;
-            self.errors.push((r.pos - self.state.pos).norm(), dt_ctrl);
+            self.errors.push(t, (r.pos - self.state.pos).norm(), dt_ctrl);
             if let Some(flat) = euler_map(&self.setup.controller.model, &r) {
                 let eta_dot = euler_rates(&self.state);
                 self.command = self.setup.controller.update(dt_ctrl, &self.state, &eta_dot, &r, &flat);
@@ -253,14 +255,9 @@ impl super::Simulation for EulerSim {
         details.insert("strategy".into(), serde_json::to_value(c.strategy).unwrap_or_default());
         details.insert("proposition1_violations".into(), violations.clone().into());
         details.insert("proposition1_notes".into(), notes.into());
-        Outcome {
-            status: self.status,
-            steps: self.step,
-            sim_time_s: self.time(),
-            metrics: self.metrics(),
-            details,
-            warnings: violations.into_iter().map(Warning::Proposition1).collect(),
-        }
+        let mut warnings: Vec<Warning> = violations.into_iter().map(Warning::Proposition1).collect();
+        let metrics = super::tracking(&self.errors, self.time(), &mut details, &mut warnings);
+        Outcome { status: self.status, steps: self.step, sim_time_s: self.time(), metrics, details, warnings }
     }
 }
 

@@ -5,7 +5,7 @@
 
 use super::column::{Column, flag};
 pub use super::hybrid::HopSim;
-use super::metrics::ErrorStats;
+use super::metrics::TrackingStats;
 use super::{Divergence, ExitStatus, Outcome, Simulation, Warning};
 use crate::control::hopping::HopController;
 pub use crate::control::pilot::{CascadePilot, Pilot, ThrustPilot, VehicleLoops, VehicleSample};
@@ -74,8 +74,9 @@ pub struct HopRunLimits {
     /// Rotor thrust coefficient k_f, N/(rad/s)², for the point mass's rotor speeds.
     pub thrust_coeff: Real,
     /// The tracking metrics take a sample every this many steps (the high-level cycle, as
-    /// for the rigid cascade); `None`: no tracking metrics (only the hopping summary).
-    pub metric_every: Option<u64>,
+    /// for the rigid cascade), from a time on (s); `None`: no tracking metrics (only the
+    /// hopping summary).
+    pub metric_every: Option<(u64, Real)>,
     /// Fill in the point mass's derived signals (its feed-forward thrust, the stance map of
     /// the plan, and its rotor speeds) when sampled: the CLI and the playground want them;
     /// a caller reading the typed samples of every step does not pay for them.
@@ -92,7 +93,7 @@ pub struct HopRun<B: HopBody, P: Pilot<B>> {
     pilot: P,
     limits: HopRunLimits,
     out: HopOutcome,
-    errors: ErrorStats,
+    errors: TrackingStats,
     step: u64,
     /// The input for the next step, when already commanded.
     pending: Option<B::Input>,
@@ -117,7 +118,7 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
             pilot,
             limits,
             out,
-            errors: ErrorStats::default(),
+            errors: TrackingStats::starting_at(limits.metric_every.map_or(0.0, |(_, from)| from)),
             step: 0,
             pending: Some(u),
             last,
@@ -182,12 +183,12 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
         self.step += 1;
         fill_sample(&mut self.last, &self.sim, &self.ctrl, report);
         self.out.book(&self.last, &events, self.ctrl.stance_plan().is_some(), self.sim.stopped());
-        if let Some(every) = self.limits.metric_every
+        if let Some((every, _)) = self.limits.metric_every
             && self.step.is_multiple_of(every)
         {
             // At each high-level instant t = k·every·dt; each sample stands for one cycle.
             let e = (self.last.state.pos - self.last.reference).norm();
-            self.errors.push(e, every as Real * self.sim.dt);
+            self.errors.push(self.last.state.t, e, every as Real * self.sim.dt);
         }
         self.status = if self.out.stopped {
             Some(self.out.status())
@@ -338,14 +339,9 @@ impl<B: HopBody, P: Pilot<B> + core::fmt::Debug> Simulation for HopRun<B, P> {
         d.insert("body".into(), B::NAME.into());
         d.insert("plan_failures".into(), failures.into());
         d.insert("events".into(), serde_json::to_value(&o.events).unwrap_or_default());
-        Outcome {
-            status: self.status,
-            steps: self.step,
-            sim_time_s: self.last.state.t,
-            metrics: self.errors.metrics(),
-            details: d,
-            warnings: o.plan_failures.iter().cloned().map(Warning::Plan).collect(),
-        }
+        let mut warnings: Vec<Warning> = o.plan_failures.iter().cloned().map(Warning::Plan).collect();
+        let metrics = super::tracking(&self.errors, self.last.state.t, &mut d, &mut warnings);
+        Outcome { status: self.status, steps: self.step, sim_time_s: self.last.state.t, metrics, details: d, warnings }
     }
 }
 

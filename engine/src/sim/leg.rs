@@ -61,6 +61,8 @@ pub struct LegSetup {
     pub log_every: u64,
     /// The tracking metrics take a sample every this many steps (the high-level rate).
     pub metric_every: u64,
+    /// The tracking metrics count from this time, s.
+    pub metrics_from: Real,
     /// What to fly.
     pub task: LegTask,
     /// The reference as a trajectory in world coordinates (stance: foot + r(t); hopping: the
@@ -109,7 +111,7 @@ impl LegSim {
             max_hops: hops,
             log_every: setup.log_every,
             thrust_coeff: setup.rotors.0,
-            metric_every: Some(setup.metric_every.max(1)),
+            metric_every: Some((setup.metric_every.max(1), setup.metrics_from)),
             derived: true,
         };
         let (leg, mu, dt) = (setup.leg, setup.friction, setup.dt);

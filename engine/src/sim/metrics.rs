@@ -56,9 +56,67 @@ impl ErrorStats {
     }
 }
 
+/// A run's tracking error over its metric window (from a time on, `sim.metrics_from`) and
+/// over the whole run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackingStats {
+    from: Real,
+    window: ErrorStats,
+    whole: ErrorStats,
+}
+
+impl TrackingStats {
+    /// Statistics whose window starts at `from`, s.
+    pub fn starting_at(from: Real) -> Self {
+        Self { from, ..Self::default() }
+    }
+
+    /// Adds the error `e` (m) at time `t` (s), standing for `dt` seconds.
+    pub fn push(&mut self, t: Real, e: Real, dt: Real) {
+        self.whole.push(e, dt);
+        if t >= self.from {
+            self.window.push(e, dt);
+        }
+    }
+
+    /// The window's metrics; the whole run's when the run ended before the window opened.
+    pub fn metrics(&self) -> Metrics {
+        if self.window_is_empty() { self.whole.metrics() } else { self.window.metrics() }
+    }
+
+    /// The metrics over the whole run.
+    pub fn whole_run(&self) -> Metrics {
+        self.whole.metrics()
+    }
+
+    /// The window's start, s.
+    pub fn window_start(&self) -> Real {
+        self.from
+    }
+
+    /// True when the run has samples but none in the window.
+    pub fn window_is_empty(&self) -> bool {
+        self.window.count == 0 && self.whole.count > 0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_window_keeps_what_comes_after_its_start_and_falls_back_to_the_whole_run() {
+        let mut s = TrackingStats::starting_at(1.0);
+        for (t, e) in [(0.0, 3.0), (0.5, 3.0), (1.0, 1.0), (1.5, 1.0)] {
+            s.push(t, e, 0.5);
+        }
+        assert_eq!((s.metrics().samples, s.metrics().rmse_m, s.whole_run().samples), (2, 1.0, 4));
+        assert!((s.whole_run().rmse_m - 5f64.sqrt()).abs() < 1e-15);
+        let mut short = TrackingStats::starting_at(2.0);
+        short.push(0.0, 2.0, 0.5);
+        assert!(short.window_is_empty());
+        assert_eq!(short.metrics(), short.whole_run());
+    }
 
     #[test]
     fn metrics_match_direct_formulas() {

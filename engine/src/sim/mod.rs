@@ -13,7 +13,7 @@ pub use crate::model::ActuationMode;
 pub use crate::noise;
 pub use column::{Column, ColumnInfo, Destination};
 pub use euler::{EulerSample, EulerSim};
-pub use metrics::{ErrorStats, Metrics};
+pub use metrics::{ErrorStats, Metrics, TrackingStats};
 pub use rigid::{RigidSample, RigidSim};
 
 use crate::math::Real;
@@ -121,6 +121,13 @@ pub enum Warning {
     Proposition1(String),
     /// A stance or a flight of the hopper could not be planned as asked.
     Plan(crate::control::hopping::PlanFailure),
+    /// The run ended before `sim.metrics_from`: the metrics cover the whole run.
+    MetricsWindow {
+        /// `sim.metrics_from`, s.
+        from: Real,
+        /// The run's end, s.
+        end: Real,
+    },
 }
 
 impl core::fmt::Display for Warning {
@@ -128,6 +135,10 @@ impl core::fmt::Display for Warning {
         match self {
             Self::Proposition1(m) => f.write_str(m),
             Self::Plan(p) => write!(f, "t = {:.4} s, foothold {}: {}", p.t, p.foothold, p.why),
+            Self::MetricsWindow { from, end } => write!(
+                f,
+                "sim.metrics_from = {from} s is at or after the run's end ({end} s): the metrics cover the whole run"
+            ),
         }
     }
 }
@@ -150,6 +161,28 @@ pub struct Outcome {
     pub details: serde_json::Map<String, serde_json::Value>,
     /// What the user should know.
     pub warnings: Vec<Warning>,
+}
+
+/// The tracking metrics of `stats` for an [`Outcome`]: the window's, with the whole run's
+/// under `whole_run` in `details` when the window starts after 0, and a warning when the run
+/// ended before the window opened.
+pub(crate) fn tracking(
+    stats: &TrackingStats,
+    end: Real,
+    details: &mut serde_json::Map<String, serde_json::Value>,
+    warnings: &mut Vec<Warning>,
+) -> Metrics {
+    if stats.window_start() > 0.0 {
+        let w = stats.whole_run();
+        details.insert(
+            "whole_run".into(),
+            serde_json::json!({"rmse_m": w.rmse_m, "max_error_m": w.max_error_m, "std_error_m": w.std_error_m, "iae_m_s": w.iae_m_s}),
+        );
+    }
+    if stats.window_is_empty() {
+        warnings.push(Warning::MetricsWindow { from: stats.window_start(), end });
+    }
+    stats.metrics()
 }
 
 impl Outcome {
@@ -293,6 +326,8 @@ pub struct SimConfig {
     pub seed: u64,
     /// Rotors or ideal actuation.
     pub actuation: ActuationMode,
+    /// The tracking metrics count from this time, s.
+    pub metrics_from: Real,
 }
 
 impl SimConfig {

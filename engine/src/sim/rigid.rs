@@ -1,7 +1,7 @@
 //! Closed-loop simulation of the rigid-drag quadrotor under Faessler's cascade.
 
 use super::column::{Column, flag};
-use super::metrics::ErrorStats;
+use super::metrics::TrackingStats;
 use super::{Divergence, ExitStatus, Metrics, Outcome, SimConfig};
 use crate::control::cascade::{CascadeLoops, CascadeTiming};
 use crate::control::{CascadedController, HighLevelCommand};
@@ -70,7 +70,7 @@ pub struct RigidSim {
     delay: VecDeque<RigidState>,
     issued: VecDeque<IssuedCommand>,
     noise: Gaussian,
-    errors: ErrorStats,
+    errors: TrackingStats,
     status: Option<ExitStatus>,
     last_ref_pos: Vec3,
 }
@@ -103,7 +103,7 @@ impl RigidSim {
             delay: VecDeque::with_capacity(setup.sim.state_delay_steps + 1),
             issued: VecDeque::new(),
             noise,
-            errors: ErrorStats::default(),
+            errors: TrackingStats::starting_at(setup.sim.metrics_from),
             status: None,
             last_ref_pos: r0.pos,
             setup,
@@ -149,7 +149,8 @@ impl RigidSim {
         self.status
     }
 
-    /// Metrics over the high-level cycles so far.
+    /// Metrics over the high-level cycles so far (from `sim.metrics_from`; the whole run when
+    /// it ended before).
     pub fn metrics(&self) -> Metrics {
         self.errors.metrics()
     }
@@ -256,8 +257,7 @@ impl RigidSim {
             let command = self.setup.controller.high_level(&est, &reference);
             self.loops.issue(command);
             self.last_ref_pos = reference.pos;
-            let e = (self.state.pos - reference.pos).norm();
-            self.errors.push(e, 1.0 / hl_hz);
+            self.errors.push(t, (self.state.pos - reference.pos).norm(), 1.0 / hl_hz);
             self.issued.push_back(IssuedCommand { t, thrust_cmd: command.thrust_cmd, rates_des: command.rates_des });
             let keep_from = t - delay_steps as Real * dt - 2.0 / hl_hz;
             while self.issued.len() > 1 && self.issued[1].t < keep_from {
@@ -342,14 +342,9 @@ impl super::Simulation for RigidSim {
     fn outcome(&self) -> Outcome {
         let mut details = serde_json::Map::new();
         details.insert("saturation_fraction".into(), self.saturation_fraction().into());
-        Outcome {
-            status: self.status,
-            steps: self.step,
-            sim_time_s: self.time(),
-            metrics: self.metrics(),
-            details,
-            warnings: Vec::new(),
-        }
+        let mut warnings = Vec::new();
+        let metrics = super::tracking(&self.errors, self.time(), &mut details, &mut warnings);
+        Outcome { status: self.status, steps: self.step, sim_time_s: self.time(), metrics, details, warnings }
     }
 }
 
