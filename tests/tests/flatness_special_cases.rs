@@ -116,3 +116,29 @@ proptest! {
         prop_assert!(orthonormal(&m.rot));
     }
 }
+
+/// A reference through free fall: below 0.1 % of g of thrust the report's rule gives
+/// ω = ω̇ = 0 (flagged); just above it the rates are those of the map, bounded by
+/// ‖⃛p‖ / (10⁻³ g); finite everywhere, with no huge rates a sample from the zero.
+#[test]
+fn a_reference_through_free_fall_has_zero_rates_where_the_report_says_and_finite_ones_elsewhere() {
+    let p = params(0.0, 0.0);
+    let g = p.gravity;
+    let jerk = Vec3::new(1.0, 0.3, 0.0);
+    for k in -200..=200 {
+        // The vertical acceleration sweeps through −g: c = s·g, s from −2 % to +2 %.
+        let s = k as Real * 1e-4;
+        let f = FlatOutput { acc: Vec3::new(0.0, 0.0, -g + s * g), jerk, ..FlatOutput::default() };
+        let m = flat_map(&p, &f, &AxisHint::default());
+        assert!(finite(&m), "s = {s}: {m:?}");
+        if s.abs() < 1e-3 {
+            assert!(m.singular.rates_zeroed, "s = {s}");
+            assert_eq!((m.rates, m.rates_dot), (Vec3::zeros(), Vec3::zeros()), "s = {s}");
+        } else if s.abs() > 1.1e-3 {
+            assert!(!m.singular.rates_zeroed, "s = {s}");
+            // ω_x, ω_y ≈ ⃛p / c: about 1 / (s g) here, never beyond 1 / (10⁻³ g).
+            let w = m.rates.norm();
+            assert!(w > 0.5 * jerk.norm() / (s.abs() * g) && w < 2.0 * jerk.norm() / (1e-3 * g), "s = {s}: ω = {w}");
+        }
+    }
+}

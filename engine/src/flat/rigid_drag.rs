@@ -12,6 +12,12 @@ use crate::model::rotors::Mixer;
 /// Norms below this are treated as zero by the special-case logic.
 pub const SINGULAR_EPS: Real = 1e-9;
 
+/// The report's Sec. 4 rule for a vanishing A₂ or B₁C₃ − B₃C₁ (both of the order of the
+/// thrust c), relative to the problem's scale: below this fraction of g the body rates and
+/// angular accelerations are set to zero. An absolute 10⁻⁹ would let a reference passing
+/// through free fall ask for ω ≈ ⃛p / c, millions of rad/s, a sample away from the zero.
+pub const SINGULAR_THRUST_FRACTION: Real = 1e-3;
+
 /// Which special cases of the report's Sec. 4 were hit for one evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Singularities {
@@ -166,7 +172,8 @@ pub fn flat_map(params: &RigidDragParams, f: &FlatOutput, hint: &AxisHint) -> Ri
         Vec3::new(wx, wy, wz)
     };
 
-    let (rates, rates_dot, c_dot) = if a2.abs() > SINGULAR_EPS && den.abs() > SINGULAR_EPS {
+    let small = SINGULAR_THRUST_FRACTION * params.gravity;
+    let (rates, rates_dot, c_dot) = if a2.abs() > small && den.abs() > small {
         let w = solve(d1, d2, d3);
         // (99)
         let c_dot = z_b.dot(&f.jerk) + w.x * (d.y - d.z) * yv + w.y * (d.z - d.x) * xv + d.z * z_b.dot(&f.acc);
