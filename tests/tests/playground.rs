@@ -187,7 +187,8 @@ fn dragging_a_stance_end_replans_the_stance_and_a_refused_one_keeps_the_last() {
     let [td, lo] = pg.stance_ends().unwrap();
     let l0 = pg.scenario().leg.as_ref().unwrap().rest_length;
     // Lean the liftoff further forward, asked off the sphere: it is put back on |r| = l0.
-    let p = [lo[0] + 0.02, lo[1] + 0.01, lo[2] + 0.1];
+    // (1.5 cm: with the damped leg's shorter liftoff, 2 cm asks a thrust tilt past 45°.)
+    let p = [lo[0] + 0.015, lo[1] + 0.0075, lo[2] + 0.1];
     let rev = pg.revision();
     pg.move_stance_end(1, p).unwrap();
     assert!(pg.revision() > rev && pg.message().is_none());
@@ -206,7 +207,20 @@ fn dragging_a_stance_end_replans_the_stance_and_a_refused_one_keeps_the_last() {
     let tr = &pg.run().trace;
     let last = (0..tr.len()).rposition(|k| tr.in_stance(k)).unwrap();
     let q = tr.pos(last);
-    assert!((0..3).all(|i| (q[i] - r[i]).abs() < 2e-3), "left from {q:?}, planned {r:?}");
+    // The plan leaves along r where the damped leg's force vanishes, a little short of l0.
+    let leg = pg.scenario().leg.as_ref().unwrap();
+    let (lp, v1) = (
+        quadflat_engine::model::spring_leg::LegParams::reference_hopper(),
+        quadflat_engine::math::Vec3::from(match &leg.task {
+            quadflat_engine::scenario::leg::LegTaskSpec::Stance { liftoff, .. } => liftoff.v,
+            _ => unreachable!(),
+        }),
+    );
+    let dir = quadflat_engine::math::Vec3::from(r) / l0;
+    let l1 = quadflat_engine::traj::stance::liftoff_length(&lp, &dir, &v1);
+    assert!(l1 < l0 && l1 > l0 - 3e-3, "{l1}");
+    let planned = dir * l1;
+    assert!((0..3).all(|i| (q[i] - planned[i]).abs() < 5e-4), "left from {q:?}, planned {planned:?}");
     let [td2, lo2] = pg.stance_ends().unwrap();
     // A touchdown far outside the friction cone is refused with what it violates; the
     // stance stays as it was.

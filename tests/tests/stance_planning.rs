@@ -98,7 +98,14 @@ fn infeasible_stances_name_what_is_violated_and_when() {
     assert!(e.to_string().contains("outside the rotors' [0, 3] N"), "{e}");
     // Too much tilt.
     let e = err(
-        StanceRequest { v0: Vec3::new(2.5, 0.0, -1.4), v1: Vec3::new(2.5, 0.0, 1.4), ..req },
+        StanceRequest {
+            v0: Vec3::new(2.5, 0.0, -1.4),
+            v1: Vec3::new(2.5, 0.0, 1.4),
+            // The damped leg leaves where its force vanishes, which depends on v1.
+            r1: req.r1.normalize()
+                * quadflat_engine::traj::stance::liftoff_length(&p, &req.r1.normalize(), &Vec3::new(2.5, 0.0, 1.4)),
+            ..req
+        },
         ThrustLimits { max_tilt: 5f64.to_radians(), max_n: 100.0, ..lim },
     );
     assert!(matches!(e, StanceError::ThrustTilt { .. }), "{e}");
@@ -127,9 +134,89 @@ fn infeasible_stances_name_what_is_violated_and_when() {
         StanceRequest { v0: Vec3::new(0.0, 0.0, 1.0), a0: Vec3::new(0.0, 0.0, 30.0), ..req },
         ThrustLimits { max_n: 1e6, max_tilt: 3.2, ..lim },
     );
-    assert!(matches!(e, StanceError::LegLength { length, .. } if length > p.rest_length), "{e}");
+    // Touching down while moving up, the damped leg already pulls at t = 0.
+    assert!(
+        matches!(e, StanceError::LegPulls { t, force_n } if t == 0.0 && force_n < 0.0)
+            || matches!(e, StanceError::LegLength { length, .. } if length > p.rest_length),
+        "{e}"
+    );
+    assert!(e.to_string().contains("pull"), "{e}");
     // Slippery ground: the leg leans 1.2° at the ends, μ = 0.01 allows 0.57°.
     let e = err(req, ThrustLimits { friction: 0.01, ..lim });
     assert!(matches!(e, StanceError::FrictionCone { t, .. } if t == 0.0), "{e}");
     assert!(e.to_string().contains("friction cone") && e.to_string().contains("slip"), "{e}");
+}
+
+/// The radial leg force k (l0 − l) − c l̇ along `plan` at 201 points, its smallest value, N.
+fn least_leg_force(leg: &LegParams, plan: &quadflat_engine::traj::stance::StancePlan) -> f64 {
+    (0..=200)
+        .map(|k| {
+            let out = plan.eval(plan.duration() * k as f64 / 200.0);
+            let l = out.pos.norm();
+            leg.stiffness * (leg.rest_length - l) - leg.damping * out.pos.dot(&out.vel) / l
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Every planned stance, in the stance presets, a damped variant of them, and at every
+/// touchdown of the hopping presets, keeps the leg pushing; and the seed's point mass lifts
+/// off where the plan ends, within one physics step.
+#[test]
+fn no_plan_needs_a_pulling_leg_and_plan_and_simulation_agree_on_liftoff() {
+    use quadflat_engine::scenario::{overrides, presets};
+    use quadflat_engine::sim::Simulation;
+    use quadflat_engine::sim::hopping::HopEvent;
+    use quadflat_engine::sim::leg::{LegSim, LegTask};
+    let mut checked = 0;
+    for name in ["leg-stance-2d", "leg-stance-3d", "leg-hopping", "leg-hopping-path"] {
+        for damping in ["0.5", "2.0"] {
+            for body in ["\"point_mass\"", "\"rigid\""] {
+                let mut sc = presets::get(name).unwrap();
+                sc = overrides::apply(&sc, "leg.damping", damping).unwrap();
+                sc = overrides::apply(&sc, "leg.body", body).unwrap();
+                let quadflat_engine::scenario::Setup::Leg(setup) = sc.validate().unwrap() else { panic!() };
+                let mut sim = LegSim::new(&setup);
+                let mut seen: Vec<f64> = Vec::new();
+                let mut liftoffs = Vec::new();
+                loop {
+                    let status = sim.step();
+                    let ctrl = match &sim {
+                        LegSim::PointMass(r) => r.controller(),
+                        LegSim::Vehicle(r) => r.controller(),
+                    };
+                    if let Some((t0, plan)) = ctrl.stance_plan()
+                        && !seen.contains(&t0)
+                    {
+                        seen.push(t0);
+                        let f = least_leg_force(&setup.leg, plan);
+                        assert!(f >= -1e-6, "{name} c = {damping} {body}: the plan at {t0} s pulls with {f} N");
+                        liftoffs.push(t0 + plan.duration());
+                        checked += 1;
+                    }
+                    if status.is_some() {
+                        break;
+                    }
+                }
+                if body == "\"point_mass\"" {
+                    let events: Vec<f64> = sim
+                        .hop_outcome()
+                        .events
+                        .iter()
+                        .filter_map(|e| match e {
+                            HopEvent::Liftoff { t } => Some(*t),
+                            _ => None,
+                        })
+                        .collect();
+                    assert!(!events.is_empty(), "{name}");
+                    for (t_sim, t_plan) in events.iter().zip(&liftoffs) {
+                        assert!((t_sim - t_plan).abs() <= setup.dt, "{name} c = {damping}: {t_sim} vs {t_plan}");
+                    }
+                }
+                if let LegTask::Stance { .. } = setup.task {
+                    assert_eq!(seen.len(), 1, "{name}");
+                }
+            }
+        }
+    }
+    assert!(checked > 40, "{checked} plans");
 }

@@ -7,7 +7,9 @@
 //! (Hermite data). The thrust it needs comes from the Cartesian stance map
 //! F = m (a + g e_z) + k (l − l0) r / l + c l̇ r / l; along the whole stance it must stay
 //! within the rotors' magnitude limits and the largest tilt, the leg must stay compressed
-//! (0 < l ≤ l0: a contact cannot pull), inside the friction cone (the reaction of a massless
+//! (0 < l ≤ l0) and push (its force k (l0 − l) − c l̇ ≥ 0: a contact cannot pull; with
+//! damping the stance therefore ends short of l0, where that force vanishes, the
+//! simulation's liftoff rule), inside the friction cone (the reaction of a massless
 //! leg is along it) and the body above the ground. The first violation
 //! is reported with what is violated and when.
 
@@ -41,7 +43,8 @@ pub struct StanceRequest {
     pub v0: Vec3,
     /// Acceleration at touchdown, m/s² (e.g. what the flight thrust gives there).
     pub a0: Vec3,
-    /// Body relative to the foot at liftoff, m (‖r1‖ = l0).
+    /// Body relative to the foot at liftoff, m: where the leg's force
+    /// k (l0 − l) − c l̇ reaches zero ([`liftoff_length`]; l0 without damping).
     pub r1: Vec3,
     /// Velocity at liftoff, m/s (extending: r1 · v1 > 0).
     pub v1: Vec3,
@@ -51,11 +54,25 @@ pub struct StanceRequest {
     pub duration: Real,
 }
 
+/// The leg length at which a stance leaving along the unit direction `dir` (foot → body)
+/// with velocity `v1` lifts off: where the leg's radial force k (l0 − l) − c l̇ reaches zero,
+/// the simulation's liftoff rule. l0 for the lossless leg; with damping a little shorter,
+/// l0 − c (dir · v1) / k.
+pub fn liftoff_length(leg: &LegParams, dir: &Vec3, v1: &Vec3) -> Real {
+    leg.rest_length - leg.damping * dir.dot(v1) / leg.stiffness
+}
+
 impl StanceRequest {
     /// A stance whose rotors give `thrust` (world, N) at touchdown and at liftoff: the end
-    /// accelerations are what the leg and that thrust give there.
+    /// accelerations are what the leg and that thrust give there. The liftoff keeps the
+    /// direction of `r1` at the [`liftoff_length`] of its velocity (with damping, short of
+    /// l0, where the leg's force vanishes).
     pub fn with_end_thrust(leg: &LegParams, ends: [(Vec3, Vec3); 2], thrust: &Vec3, duration: Real) -> Self {
         let [(r0, v0), (r1, v1)] = ends;
+        let r1 = match r1.try_normalize(0.0) {
+            Some(d) => d * liftoff_length(leg, &d, &v1),
+            None => r1,
+        };
         StanceRequest {
             r0,
             v0,
@@ -83,15 +100,26 @@ pub enum StanceError {
         /// Given, s.
         duration: Real,
     },
-    /// The touchdown or liftoff state does not have the leg at its rest length.
-    #[error("{end}: the leg is {length:.6} m long, not its rest length {rest:.6} m (|r| = l0 at {end})")]
+    /// The touchdown state does not have the leg at its rest length, or the liftoff state
+    /// not at its liftoff length (where the leg's force vanishes).
+    #[error(
+        "{end}: the leg is {length:.6} m long, not {rest:.6} m (|r| = l0 at touchdown; at liftoff, where k (l0 − l) − c l̇ = 0)"
+    )]
     NotAtRestLength {
         /// "touchdown" or "liftoff".
         end: &'static str,
         /// ‖r‖, m.
         length: Real,
-        /// l0, m.
+        /// The length it must have, m.
         rest: Real,
+    },
+    /// The plan would need the leg to pull the ground: its force k (l0 − l) − c l̇ < 0.
+    #[error("the leg would have to pull the ground at t = {t:.4} s: its force k (l0 − l) − c l̇ is {force_n:.4} N")]
+    LegPulls {
+        /// Time into the stance, s.
+        t: Real,
+        /// The radial leg force, N (compression positive).
+        force_n: Real,
     },
     /// Liftoff unreachable: the liftoff velocity does not extend the leg or the body is
     /// not above the foot.
@@ -243,11 +271,6 @@ fn curve(leg: &LegParams, req: &StanceRequest) -> Result<StancePlan, StanceError
         return Err(StanceError::Duration { duration: t1 });
     }
     let l0 = leg.rest_length;
-    for (end, r) in [("touchdown", req.r0), ("liftoff", req.r1)] {
-        if (r.norm() - l0).abs() > LENGTH_RTOL * l0.max(1.0) {
-            return Err(StanceError::NotAtRestLength { end, length: r.norm(), rest: l0 });
-        }
-    }
     if req.r1.z <= 0.0 {
         return Err(StanceError::LiftoffUnreachable {
             why: format!("the body is not above the foot (z = {} m)", req.r1.z),
@@ -257,6 +280,12 @@ fn curve(leg: &LegParams, req: &StanceRequest) -> Result<StancePlan, StanceError
         return Err(StanceError::LiftoffUnreachable {
             why: format!("the liftoff velocity does not extend the leg (l̇ = {:.4} m/s ≤ 0)", req.r1.dot(&req.v1) / l0),
         });
+    }
+    let lift = req.r1.try_normalize(0.0).map_or(l0, |d| liftoff_length(leg, &d, &req.v1));
+    for (end, r, length) in [("touchdown", req.r0, l0), ("liftoff", req.r1, lift)] {
+        if (r.norm() - length).abs() > LENGTH_RTOL * l0.max(1.0) {
+            return Err(StanceError::NotAtRestLength { end, length: r.norm(), rest: length });
+        }
     }
     // Quintic Hermite in Bézier form.
     let h = t1;
@@ -318,6 +347,12 @@ fn check_sample(
     }
     if z <= 0.0 {
         return Err(StanceError::BodyBelowGround { t, z });
+    }
+    // A contact cannot pull: the leg's force stays compressive (zero at liftoff, where the
+    // plan ends, up to rounding).
+    let force_n = leg.stiffness * (l0 - s.l) - leg.damping * s.l_dot;
+    if force_n < -1e-9 * (leg.stiffness * l0).max(1.0) {
+        return Err(StanceError::LegPulls { t, force_n });
     }
     let cone = libm::atan(lim.friction);
     if s.theta.abs() > cone {
