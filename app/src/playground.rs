@@ -81,9 +81,13 @@ impl Trace {
         self.at(["px_ref", "py_ref", "pz_ref"], k).unwrap_or_default()
     }
 
-    /// Every position of signals `names` (x, y, z).
+    /// Every position of signals `names` (x, y, z); empty when one is missing. The columns
+    /// are looked up once, not per sample (the viewport calls this every frame).
     pub fn points(&self, names: [&str; 3]) -> Vec<[Real; 3]> {
-        (0..self.len()).filter_map(|k| self.at(names, k)).collect()
+        match (self.column(names[0]), self.column(names[1]), self.column(names[2])) {
+            (Some(x), Some(y), Some(z)) => x.iter().zip(y).zip(z).map(|((x, y), z)| [*x, *y, *z]).collect(),
+            _ => Vec::new(),
+        }
     }
 
     /// Attitude (w, x, y, z) at sample `k`, body to world (identity where the model has

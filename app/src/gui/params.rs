@@ -308,12 +308,26 @@ pub fn value(json: &serde_json::Value, path: &str) -> Option<f64> {
     v.as_f64()
 }
 
-/// The rows of `group` for the model `scenario` flies whose field it has, with its value.
-pub fn rows(scenario: &Scenario, group: Group) -> Vec<(&'static Param, f64)> {
-    let json = serde_json::to_value(scenario).unwrap_or_default();
-    PARAMS
-        .iter()
-        .filter(|p| p.group == group && p.models.contains(&scenario.model))
-        .filter_map(|p| value(&json, p.path).map(|v| (p, v)))
-        .collect()
+/// A scenario as the panels read it: its model, and its fields as JSON (serialised once per
+/// frame, not per panel).
+#[derive(Clone, Debug)]
+pub struct Fields {
+    model: ModelKind,
+    json: serde_json::Value,
+}
+
+impl Fields {
+    /// The fields of `scenario`.
+    pub fn of(scenario: &Scenario) -> Self {
+        Self { model: scenario.model, json: serde_json::to_value(scenario).unwrap_or_default() }
+    }
+
+    /// The rows of `group` for the scenario's model whose field it has, with its value.
+    pub fn rows(&self, group: Group) -> Vec<(&'static Param, f64)> {
+        PARAMS
+            .iter()
+            .filter(|p| p.group == group && p.models.contains(&self.model))
+            .filter_map(|p| value(&self.json, p.path).map(|v| (p, v)))
+            .collect()
+    }
 }

@@ -243,7 +243,7 @@ impl QuadflatApp {
             g.polyline(&pts, C_COMPARE);
         }
         let k = self.sample_index();
-        let trail: Vec<[f32; 3]> = (0..tr.len().min(k + 1)).map(|i| f(tr.pos(i))).collect();
+        let trail: Vec<[f32; 3]> = tr.points(["px", "py", "pz"]).into_iter().take(k + 1).map(f).collect();
         g.polyline(&trail, C_TRAIL);
         if let Some(wps) = self.playground.waypoints() {
             for (i, w) in wps.iter().enumerate() {

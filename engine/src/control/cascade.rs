@@ -53,11 +53,6 @@ impl CascadeLoops {
         Self { timing, next_high_level: 0, command, torque_cmd, rotor_cmd, saturated: false, saturated_updates: 0 }
     }
 
-    /// The timing.
-    pub fn timing(&self) -> &CascadeTiming {
-        &self.timing
-    }
-
     /// True when the high-level loop ticks at physics step `step`.
     pub fn high_level_due(&self, step: u64) -> bool {
         step >= tick_step(self.next_high_level, self.timing.high_level_hz, self.timing.physics_dt)

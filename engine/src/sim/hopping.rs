@@ -135,11 +135,6 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
         (sim.state().phase == Phase::Flight).then(|| ctrl.foothold(ctrl.target_index()))
     }
 
-    /// The hybrid simulation.
-    pub fn hop_sim(&self) -> &HopSim<B> {
-        &self.sim
-    }
-
     /// The controller.
     pub fn controller(&self) -> &HopController {
         &self.ctrl
@@ -220,20 +215,20 @@ fn fill_sample<B: HopBody>(
     s.rotor_speed = 0.0;
 }
 
-/// The sample of the step just taken (the feed-forward thrust and rotor speeds are filled in
-/// when it is logged).
+/// The sample of the run's start (as [`fill_sample`] fills it after each step).
 fn sample_of<B: HopBody>(sim: &HopSim<B>, ctrl: &HopController, report: (Vec3, Option<VehicleSample>)) -> HopSample {
-    let st = *sim.state();
-    HopSample {
-        state: st,
+    let mut s = HopSample {
+        state: *sim.state(),
         thrust: report.0,
-        ground_reaction: sim.leg_force(),
-        since_touchdown: sim.since_touchdown(),
-        reference: ctrl.reference_position(&st),
-        vehicle: report.1,
+        ground_reaction: Vec3::zeros(),
+        since_touchdown: None,
+        reference: Vec3::zeros(),
+        vehicle: None,
         thrust_ff: report.0,
         rotor_speed: 0.0,
-    }
+    };
+    fill_sample(&mut s, sim, ctrl, report);
+    s
 }
 
 impl HopOutcome {

@@ -8,7 +8,7 @@ use quadflat_engine::control::nguyen::{Pid3, proposition1};
 use quadflat_engine::scenario::{ModelKind, Scenario};
 
 /// Draws the panel; changes go to `edits`.
-pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
+pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {
     match sc.model {
         ModelKind::RigidDrag => {
             let mut comp = sc.controller.drag_compensation;
@@ -19,7 +19,7 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
             {
                 edits.push(set("controller.drag_compensation", comp.to_string()));
             }
-            super::sliders(ui, sc, Group::Controller, edits);
+            super::sliders(ui, fields, Group::Controller, edits);
         }
         ModelKind::EulerQuad => {
             let cur = serde_json::to_value(sc.controller.strategy)
@@ -33,7 +33,7 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
                     }
                 }
             });
-            let rows = params::rows(sc, Group::Controller);
+            let rows = fields.rows(Group::Controller);
             for (name, g) in [("torque", sc.controller.torque_gains), ("attitude", sc.controller.attitude_gains)] {
                 ui.label(format!("{name} gains (Table 1)"));
                 for (p, v) in rows.iter().filter(|(p, _)| p.path.contains(&format!("{name}_gains"))) {

@@ -2,13 +2,13 @@
 //! steered or ballistic flights, and the leg's and stance controller's parameters.
 
 use super::{Edit, set};
-use crate::gui::params::Group;
+use crate::gui::params::{self, Group};
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
 use quadflat_engine::scenario::leg::LegBody;
 
 /// Draws the panel; changes go to `edits`.
-pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
+pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {
     let Some(leg) = &sc.leg else { return };
     let body = if leg.body == LegBody::Rigid { "rigid" } else { "point_mass" };
     egui::ComboBox::from_label("body").selected_text(body).show_ui(ui, |ui| {
@@ -29,5 +29,5 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
     {
         edits.push(set("leg.steer_flight", steer.to_string()));
     }
-    super::sliders(ui, sc, Group::Leg, edits);
+    super::sliders(ui, fields, Group::Leg, edits);
 }

@@ -17,7 +17,7 @@ pub use wind::{DEFAULT_GUSTS_JSON, DEFAULT_WIND_JSON};
 use super::params::{self, Group, Param};
 use super::{Edit, QuadflatApp};
 use eframe::egui::{self, Color32};
-use quadflat_engine::scenario::{ModelKind, Scenario, presets};
+use quadflat_engine::scenario::{ModelKind, presets};
 
 impl QuadflatApp {
     pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
@@ -87,21 +87,24 @@ impl QuadflatApp {
             self.files_ui(ui);
             ui.separator();
             let mut edits = Vec::new();
+            let fields = params::Fields::of(&sc);
             egui::CollapsingHeader::new("Controller").default_open(true).show(ui, |ui| {
-                controller::ui(ui, &sc, &mut edits);
+                controller::ui(ui, &sc, &fields, &mut edits);
                 if sc.model == ModelKind::RigidDrag {
                     self.identification_ui(ui);
                 }
             });
             if sc.model == ModelKind::SpringLeg {
-                egui::CollapsingHeader::new("Leg").default_open(true).show(ui, |ui| leg::ui(ui, &sc, &mut edits));
+                egui::CollapsingHeader::new("Leg")
+                    .default_open(true)
+                    .show(ui, |ui| leg::ui(ui, &sc, &fields, &mut edits));
             }
-            egui::CollapsingHeader::new("Vehicle").show(ui, |ui| vehicle::ui(ui, &sc, &mut edits));
+            egui::CollapsingHeader::new("Vehicle").show(ui, |ui| vehicle::ui(ui, &fields, &mut edits));
             // Wind acts on the Euler model (Nguyen et al.); the others have none.
             egui::CollapsingHeader::new("Wind")
                 .enabled(sc.model == ModelKind::EulerQuad)
-                .show(ui, |ui| wind::ui(ui, &sc, &mut edits));
-            egui::CollapsingHeader::new("Simulation").show(ui, |ui| simulation::ui(ui, &sc, &mut edits));
+                .show(ui, |ui| wind::ui(ui, &sc, &fields, &mut edits));
+            egui::CollapsingHeader::new("Simulation").show(ui, |ui| simulation::ui(ui, &sc, &fields, &mut edits));
             if let Some(wps) = self.playground.waypoints().map(<[_]>::to_vec) {
                 egui::CollapsingHeader::new("Waypoints")
                     .default_open(true)
@@ -115,8 +118,8 @@ impl QuadflatApp {
 }
 
 /// The sliders of `group` for the scenario's model.
-fn sliders(ui: &mut egui::Ui, sc: &Scenario, group: Group, edits: &mut Vec<Edit>) {
-    for (p, v) in params::rows(sc, group) {
+fn sliders(ui: &mut egui::Ui, fields: &params::Fields, group: Group, edits: &mut Vec<Edit>) {
+    for (p, v) in fields.rows(group) {
         slider(ui, edits, p, v);
     }
 }

@@ -1,13 +1,13 @@
 //! Timing and logging: run length, state delay, loop rates, physics step, log rate, seed.
 
 use super::{Edit, set};
-use crate::gui::params::Group;
+use crate::gui::params::{self, Group};
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
 
 /// Draws the panel; changes go to `edits`.
-pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
-    super::sliders(ui, sc, Group::Simulation, edits);
+pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {
+    super::sliders(ui, fields, Group::Simulation, edits);
     ui.horizontal(|ui| {
         let mut seed = sc.sim.seed;
         if ui

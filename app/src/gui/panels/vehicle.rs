@@ -2,11 +2,10 @@
 //! rotor speed limits.
 
 use super::Edit;
-use crate::gui::params::Group;
+use crate::gui::params::{self, Group};
 use eframe::egui;
-use quadflat_engine::scenario::Scenario;
 
 /// Draws the panel; changes go to `edits`.
-pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
-    super::sliders(ui, sc, Group::Vehicle, edits);
+pub(super) fn ui(ui: &mut egui::Ui, fields: &params::Fields, edits: &mut Vec<Edit>) {
+    super::sliders(ui, fields, Group::Vehicle, edits);
 }

@@ -2,7 +2,7 @@
 //! gust.
 
 use super::{Edit, set};
-use crate::gui::params::Group;
+use crate::gui::params::{self, Group};
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
 
@@ -14,7 +14,7 @@ pub const DEFAULT_WIND_JSON: &str =
 pub const DEFAULT_GUSTS_JSON: &str = r#"[{"start":2.0,"duration":2.0,"speed":2.0}]"#;
 
 /// Draws the panel; changes go to `edits`.
-pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
+pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {
     let mut on = sc.wind.is_some();
     if ui
         .checkbox(&mut on, "wind")
@@ -24,7 +24,7 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, edits: &mut Vec<Edit>) {
         edits.push(set("wind", if on { DEFAULT_WIND_JSON } else { "null" }));
     }
     let Some(w) = &sc.wind else { return };
-    super::sliders(ui, sc, Group::Wind, edits);
+    super::sliders(ui, fields, Group::Wind, edits);
     if w.gusts.is_empty() && ui.button("Add a gust").clicked() {
         edits.push(set("wind.gusts", DEFAULT_GUSTS_JSON));
     }
