@@ -176,6 +176,15 @@ pub const PARAMS: &[Param] = &[
         EULER,
         Group::Wind,
     ),
+    p(
+        "wind.onset_s",
+        "onset",
+        "s",
+        (0.0, 5.0),
+        "The wind rises from calm over this time (½(1 − cos)); 0: full strength at t = 0 while the vehicle starts in the calm flat state",
+        EULER,
+        Group::Wind,
+    ),
     p("wind.gusts[0].start", "gust start", "s", (0.0, 60.0), "Start of the first 1 − cos gust", EULER, Group::Wind),
     p(
         "wind.gusts[0].duration",

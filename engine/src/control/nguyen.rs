@@ -20,6 +20,62 @@ pub enum Strategy {
     Combined,
 }
 
+/// How 4.5 and 4.6 obtain the rates η̇_ref, η̈_ref of the attitude controller's angles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AngleRates {
+    /// Exact time derivatives of (48): jets through the position law and (29)–(30), from
+    /// the reference's derivatives up to snap and the measured acceleration and jerk.
+    #[default]
+    Exact,
+    /// Backward differences of η_ref over the control period (the flat map's rates on the
+    /// first update), as the playground did before: kept for comparison.
+    BackwardDifference,
+}
+
+/// What the controller measures at an update (ideal sensors, as Sec. 4.6 assumes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// The vehicle's state.
+    pub state: EulerState,
+    /// Euler rates η̇ = W(η)⁻¹ ω, rad/s.
+    pub eta_dot: Vec3,
+    /// Acceleration ξ̈ (the accelerometer's specific force plus gravity), m/s².
+    pub acc: Vec3,
+    /// Jerk ξ⃛, m/s³.
+    pub jerk: Vec3,
+}
+
+/// The attitude controller's law (48) as jets in time: a* = ξ̈_ref + K_p ε + K_d ε̇ + K_i ∫ε
+/// with ε = ξ̄ − ξ, and its exact derivatives ȧ* = ξ⃛_ref + K_p ε̇ + K_d ε̈ + K_i ε,
+/// ä* = ξ⁗_ref + K_p ε̈ + K_d ε⃛ + K_i ε̇, carried through (29)–(31) with z̄₄.
+/// `kin` is the vehicle's position, velocity, acceleration and jerk, `int_e` = ∫ε.
+/// Returns (φ_ref, θ_ref, ψ_ref) and ‖a* + g e₃‖ (the thrust over the mass), each a jet.
+pub fn angle_reference(
+    model: &EulerMapParams,
+    gains: &Pid3,
+    r: &FlatOutput,
+    int_e: &Vec3,
+    kin: &[Vec3; 4],
+) -> ([Jet; 3], Jet) {
+    let [pos, vel, acc, jerk] = kin;
+    let e = r.pos - pos;
+    let e1 = r.vel - vel;
+    let e2 = r.acc - acc;
+    let e3 = r.jerk - jerk;
+    let a = |i: usize| {
+        let (kp, kd, ki) = (gains.kp[i], gains.kd[i], gains.ki[i]);
+        Jet::new(
+            r.acc[i] + kp * e[i] + kd * e1[i] + ki * int_e[i],
+            r.jerk[i] + kp * e1[i] + kd * e2[i] + ki * e[i],
+            r.snap[i] + kp * e2[i] + kd * e3[i] + ki * e1[i],
+        )
+    };
+    let z4 = z4_from_yaw(r.yaw, r.yaw_rate, r.yaw_acc);
+    let (phi, theta, norm) = roll_pitch([a(0), a(1), a(2)], z4, model.gravity);
+    ([phi, theta, Jet::new(r.yaw, r.yaw_rate, r.yaw_acc)], norm)
+}
+
 /// Diagonal PID gains (K_p, K_d, K_i).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pid3 {
@@ -86,6 +142,8 @@ pub struct NguyenController {
     pub attitude: Pid3,
     /// The model the controller inverts.
     pub model: EulerMapParams,
+    /// How 4.5 and 4.6 differentiate their angle reference.
+    pub angle_rates: AngleRates,
     int_eta: Vec3,
     int_xi: Vec3,
     prev: Option<(Vec3, Vec3)>,
@@ -99,7 +157,22 @@ fn wrap(a: Real) -> Real {
 impl NguyenController {
     /// A controller at rest (integrators zero).
     pub fn new(strategy: Strategy, torque: Pid3, attitude: Pid3, model: EulerMapParams) -> Self {
-        Self { strategy, torque, attitude, model, int_eta: Vec3::zeros(), int_xi: Vec3::zeros(), prev: None }
+        Self {
+            strategy,
+            torque,
+            attitude,
+            model,
+            angle_rates: AngleRates::Exact,
+            int_eta: Vec3::zeros(),
+            int_xi: Vec3::zeros(),
+            prev: None,
+        }
+    }
+
+    /// The same controller differentiating its angle reference by `rates`.
+    pub fn with_angle_rates(mut self, rates: AngleRates) -> Self {
+        self.angle_rates = rates;
+        self
     }
 
     /// Rotation dynamics (38): τ = M(η) a + V(η, η̇), M = I W, V = I Ẇ η̇ + (W η̇) × (I W η̇).
@@ -112,42 +185,32 @@ impl NguyenController {
             + omega.cross(&i.component_mul(&omega))
     }
 
-    /// One update, `dt` seconds after the previous: state `x` with Euler rates `eta_dot`,
+    /// One update, `dt` seconds after the previous, from the measurement `m`, the
     /// reference flat outputs `r` and their map `flat`.
-    pub fn update(
-        &mut self,
-        dt: Real,
-        x: &EulerState,
-        eta_dot: &Vec3,
-        r: &FlatOutput,
-        flat: &EulerFlatState,
-    ) -> NguyenCommand {
+    pub fn update(&mut self, dt: Real, m: &Measurement, r: &FlatOutput, flat: &EulerFlatState) -> NguyenCommand {
+        let x = &m.state;
+        let eta_dot = &m.eta_dot;
         let (thrust_n, eta_ref, eta_ref_dot, eta_ref_ddot) = match self.strategy {
             Strategy::FlatAngle => (flat.thrust_n, flat.eta, flat.eta_dot, flat.eta_ddot),
             Strategy::FlatPosition | Strategy::Combined => {
-                // (48)–(50): a* = ξ̈_ref + K_p ε + K_d ε̇ + K_i ∫ε.
-                let e = r.pos - x.pos;
-                let e_dot = r.vel - x.vel;
-                self.int_xi += e * dt;
-                let g = &self.attitude;
-                let a = r.acc + g.kp.component_mul(&e) + g.kd.component_mul(&e_dot) + g.ki.component_mul(&self.int_xi);
-                let z4 = z4_from_yaw(r.yaw, 0.0, 0.0);
-                let (phi, theta, norm) = roll_pitch(
-                    [Jet::constant(a.x), Jet::constant(a.y), Jet::constant(a.z)],
-                    Jet::constant(z4.v),
-                    self.model.gravity,
-                );
-                let eta_ref = Vec3::new(phi.v, theta.v, r.yaw);
-                // The reference's rates by backward differences over the control period
-                // (the flat ones on the first update).
-                let (d1, d2) = match self.prev {
-                    Some((prev, prev_dot)) => {
-                        let mut d = eta_ref - prev;
-                        d.z = wrap(d.z);
-                        let d1 = d / dt;
-                        (d1, (d1 - prev_dot) / dt)
+                self.int_xi += (r.pos - x.pos) * dt;
+                let kin = [x.pos, x.vel, m.acc, m.jerk];
+                let (eta, norm) = angle_reference(&self.model, &self.attitude, r, &self.int_xi, &kin);
+                let eta_ref = Vec3::new(eta[0].v, eta[1].v, eta[2].v);
+                let (d1, d2) = match self.angle_rates {
+                    AngleRates::Exact => {
+                        (Vec3::new(eta[0].d1, eta[1].d1, eta[2].d1), Vec3::new(eta[0].d2, eta[1].d2, eta[2].d2))
                     }
-                    None => (flat.eta_dot, flat.eta_ddot),
+                    // Backward differences over the control period (the flat ones first).
+                    AngleRates::BackwardDifference => match self.prev {
+                        Some((prev, prev_dot)) => {
+                            let mut d = eta_ref - prev;
+                            d.z = wrap(d.z);
+                            let d1 = d / dt;
+                            (d1, (d1 - prev_dot) / dt)
+                        }
+                        None => (flat.eta_dot, flat.eta_ddot),
+                    },
                 };
                 self.prev = Some((eta_ref, d1));
                 (self.model.mass * norm.v, eta_ref, d1, d2)
@@ -177,6 +240,59 @@ impl NguyenController {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A reference, a vehicle that misses it by a smooth error E(t), and ∫E, in closed form.
+    fn scene(t: Real) -> (FlatOutput, Vec3, [Vec3; 4]) {
+        let (s, c) = libm::sincos(t);
+        let (s7, c7) = libm::sincos(0.7 * t);
+        let r = FlatOutput {
+            pos: Vec3::new(s, c7, 0.3 * t * t),
+            vel: Vec3::new(c, -0.7 * s7, 0.6 * t),
+            acc: Vec3::new(-s, -0.49 * c7, 0.6),
+            jerk: Vec3::new(-c, 0.343 * s7, 0.0),
+            snap: Vec3::new(s, 0.2401 * c7, 0.0),
+            yaw: 0.4 * libm::sin(0.5 * t),
+            yaw_rate: 0.2 * libm::cos(0.5 * t),
+            yaw_acc: -0.1 * libm::sin(0.5 * t),
+        };
+        let (s2, c2) = libm::sincos(2.0 * t);
+        let e = [
+            Vec3::new(0.1 * s2, 0.05 * t * t, 0.2 * c),
+            Vec3::new(0.2 * c2, 0.1 * t, -0.2 * s),
+            Vec3::new(-0.4 * s2, 0.1, -0.2 * c),
+            Vec3::new(-0.8 * c2, 0.0, 0.2 * s),
+        ];
+        let int_e = Vec3::new(0.05 * (1.0 - c2), 0.05 * t * t * t / 3.0, 0.2 * s);
+        let kin = [r.pos - e[0], r.vel - e[1], r.acc - e[2], r.jerk - e[3]];
+        (r, int_e, kin)
+    }
+
+    /// The exact rates of η_ref and of ‖a* + g‖ against central differences of the same law
+    /// (48) evaluated along the closed-form scene.
+    #[test]
+    fn angle_reference_rates_are_the_derivatives_of_the_law() {
+        let model = EulerMapParams { mass: 0.5, inertia: Vec3::new(4.856e-3, 4.856e-3, 8.801e-3), gravity: 9.81 };
+        let gains = Pid3::table1_attitude();
+        let law = |t: Real| {
+            let (r, int_e, kin) = scene(t);
+            angle_reference(&model, &gains, &r, &int_e, &kin)
+        };
+        let h = 1e-4;
+        for &t in &[0.3, 1.1, 2.4, 3.7] {
+            let (eta, norm) = law(t);
+            let (eta_p, norm_p) = law(t + h);
+            let (eta_m, norm_m) = law(t - h);
+            let mut jets: Vec<(Jet, Real, Real)> = (0..3).map(|i| (eta[i], eta_p[i].v, eta_m[i].v)).collect();
+            jets.push((norm, norm_p.v, norm_m.v));
+            for (k, (j, vp, vm)) in jets.into_iter().enumerate() {
+                let d1 = (vp - vm) / (2.0 * h);
+                let d2 = (vp - 2.0 * j.v + vm) / (h * h);
+                assert!((j.d1 - d1).abs() < 1e-6 * (1.0 + d1.abs()), "t {t} component {k}: d1 {} vs {d1}", j.d1);
+                assert!((j.d2 - d2).abs() < 1e-4 * (1.0 + d2.abs()), "t {t} component {k}: d2 {} vs {d2}", j.d2);
+            }
+            assert!(eta[0].d1.abs() > 0.01 && eta[1].d2.abs() > 0.01, "a scene whose angles move: {eta:?}");
+        }
+    }
 
     #[test]
     fn proposition1_flags_what_it_should() {

@@ -86,6 +86,30 @@ impl EulerParams {
             + a.area.z * r.column(2).dot(&vr).abs();
         vr * (0.5 * a.cd * a.rho * proj)
     }
+
+    /// Time derivative of [`Self::drag_force`] (N/s) for body rates `rates` (Ṙ = R ω̂, ω̂ the cross-product matrix of ω),
+    /// acceleration `acc` and wind rate `wind_rate`.
+    pub fn drag_force_rate(
+        &self,
+        r: &crate::math::Mat3,
+        rates: &Vec3,
+        vel: &Vec3,
+        acc: &Vec3,
+        wind: &Vec3,
+        wind_rate: &Vec3,
+    ) -> Vec3 {
+        let (vr, vr_dot) = (wind - vel, wind_rate - acc);
+        let a = &self.aero;
+        let (mut proj, mut proj_dot) = (0.0, 0.0);
+        for (i, area) in a.area.iter().enumerate() {
+            let e = r.column(i);
+            let e_dot = r * rates.cross(&Vec3::ith(i, 1.0));
+            let c = e.dot(&vr);
+            proj += area * c.abs();
+            proj_dot += area * c.signum() * (e_dot.dot(&vr) + e.dot(&vr_dot));
+        }
+        (vr_dot * proj + vr * proj_dot) * (0.5 * a.cd * a.rho)
+    }
 }
 
 /// State of the Euler model.
@@ -222,5 +246,23 @@ mod tests {
         assert!((f.x + 0.03675).abs() < 1e-12 && f.y == 0.0 && f.z == 0.0);
         let f = p.drag_force(&r, &Vec3::zeros(), &Vec3::new(0.0, 0.0, -3.0));
         assert!((f.z + 0.5 * 1.225 * 0.05 * 9.0).abs() < 1e-12);
+    }
+
+    /// The drag force's rate against central differences along a tumbling, accelerating
+    /// motion through a changing wind.
+    #[test]
+    fn drag_rate_is_the_derivative_of_the_drag() {
+        use crate::flat::euler::{rotation, w_matrix};
+        let p = params();
+        let (eta0, eta_dot) = (Vec3::new(0.3, -0.2, 1.1), Vec3::new(0.7, -1.3, 0.4));
+        let (v0, acc) = (Vec3::new(1.0, -2.0, 0.5), Vec3::new(-3.0, 1.0, 2.0));
+        let (w0, w_rate) = (Vec3::new(4.0, 3.0, -0.5), Vec3::new(0.5, -2.0, 0.3));
+        let force = |t: Real| p.drag_force(&rotation(&(eta0 + eta_dot * t)), &(v0 + acc * t), &(w0 + w_rate * t));
+        let h = 1e-6;
+        let fd = (force(h) - force(-h)) / (2.0 * h);
+        let rates = w_matrix(&eta0) * eta_dot;
+        let exact = p.drag_force_rate(&rotation(&eta0), &rates, &v0, &acc, &w0, &w_rate);
+        assert!((exact - fd).norm() < 1e-6 * (1.0 + fd.norm()), "{exact:?} vs {fd:?}");
+        assert!(fd.norm() > 0.01, "a motion that changes the drag");
     }
 }

@@ -12,7 +12,7 @@ mod validate;
 
 pub use setup::Setup;
 
-use crate::control::nguyen::{Pid3, Strategy};
+use crate::control::nguyen::{AngleRates, Pid3, Strategy};
 use crate::math::{Real, Vec3};
 use crate::traj::planner::{PlanBounds, PlanCost, Waypoint};
 use serde::{Deserialize, Serialize};
@@ -122,6 +122,10 @@ pub struct WindSpec {
     pub correlation_time: Real,
     /// Largest wind speed, m/s (paper: 25 km/h).
     pub max_speed: Real,
+    /// The wind grows from calm over this many seconds (½(1 − cos) onset); 0: full
+    /// strength from t = 0, where the vehicle still starts in the calm flat state.
+    #[serde(default)]
+    pub onset_s: Real,
 }
 
 fn default_correlation() -> Real {
@@ -409,6 +413,10 @@ pub struct ControllerSpec {
     /// Euler model: attitude controller gains (Table 1).
     #[serde(default = "default_attitude_gains")]
     pub attitude_gains: PidSpec,
+    /// Euler model, 4.5 and 4.6: `exact` derivatives of the angle reference (default) or
+    /// `backward_difference` over the control period (the former way, for comparison).
+    #[serde(default)]
+    pub angle_rates: AngleRates,
 }
 
 /// Sensor noise (standard deviations).

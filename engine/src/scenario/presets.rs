@@ -13,7 +13,7 @@ use super::{
     ActuationSpec, AeroSpec, ControllerSpec, DragSpec, GustSpec, LimitSpec, ModelKind, NoiseSpec, PathSpec, PidSpec,
     RotorSpec, Scenario, ScenarioError, SimSpec, TrajectorySpec, VehicleSpec, WindSpec, YawSpec, YawWaypoint,
 };
-use crate::control::nguyen::{Pid3, Strategy};
+use crate::control::nguyen::{AngleRates, Pid3, Strategy};
 use crate::math::{GRAVITY, Real};
 use crate::traj::planner::{PlanBounds, PlanCost, Waypoint};
 use core::f64::consts::{PI, SQRT_2};
@@ -162,6 +162,7 @@ fn faessler_controller() -> ControllerSpec {
         strategy: Strategy::Combined,
         torque_gains: PidSpec::from_pid(&Pid3::table1_torque()),
         attitude_gains: PidSpec::from_pid(&Pid3::table1_attitude()),
+        angle_rates: AngleRates::Exact,
     }
 }
 
@@ -403,6 +404,10 @@ pub fn nguyen_waypoints_wind() -> Scenario {
         turbulence: 1.0,
         correlation_time: 1.5,
         max_speed: 25.0 * KMH,
+        // The vehicle starts in the calm flat state at the first waypoint; the wind rises
+        // over the first second. At full strength from t = 0 the start is inconsistent:
+        // flat position tracking (4.5) has no angle feedback and cannot absorb it (README).
+        onset_s: 1.0,
     });
     s
 }

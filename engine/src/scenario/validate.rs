@@ -320,6 +320,7 @@ impl Scenario {
                 non_negative("wind.turbulence", w.turbulence)?;
                 positive("wind.correlation_time", w.correlation_time)?;
                 non_negative("wind.max_speed", w.max_speed)?;
+                non_negative("wind.onset_s", w.onset_s)?;
                 // Blowing from `from_deg` (clockwise from north) towards the opposite side.
                 let a = w.from_deg.to_radians();
                 let (sa, ca) = libm::sincos(a);
@@ -332,6 +333,7 @@ impl Scenario {
                     gusts.push(Gust { start: g.start, duration: g.duration, peak: dir * g.speed });
                 }
                 WindField::new(dir * w.speed, gusts, w.turbulence, w.correlation_time, s.duration, s.seed, w.max_speed)
+                    .with_onset(w.onset_s)
             }
         };
         let inertia = Vec3::from(v.inertia);
@@ -348,7 +350,8 @@ impl Scenario {
             aero: Aero { cd: v.aero.cd, rho: v.aero.rho, area },
         };
         let model = EulerMapParams { mass: v.mass, inertia, gravity: v.gravity };
-        let controller = NguyenController::new(c.strategy, c.torque_gains.pid(), c.attitude_gains.pid(), model);
+        let controller = NguyenController::new(c.strategy, c.torque_gains.pid(), c.attitude_gains.pid(), model)
+            .with_angle_rates(c.angle_rates);
         Ok(Setup::Euler(EulerSetup {
             params,
             controller,

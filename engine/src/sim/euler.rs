@@ -4,7 +4,7 @@ use super::column::Column;
 use super::metrics::TrackingStats;
 use super::{ActuationMode, Divergence, ExitStatus, Limits, Metrics, Outcome, Warning};
 use crate::control::nguyen::proposition1;
-use crate::control::nguyen::{NguyenCommand, NguyenController};
+use crate::control::nguyen::{Measurement, NguyenCommand, NguyenController};
 use crate::flat::FlatOutput;
 use crate::flat::euler::rotation;
 use crate::flat::euler::{EulerFlatState, euler_map};
@@ -74,6 +74,7 @@ pub struct EulerSim {
     setup: EulerSetup,
     state: EulerState,
     rotors: Vec4,
+    rotor_rate: Vec4,
     rotor_cmd: Vec4,
     command: NguyenCommand,
     step: u64,
@@ -105,6 +106,7 @@ impl EulerSim {
         Self {
             state,
             rotors,
+            rotor_rate: Vec4::zeros(),
             rotor_cmd: rotors,
             command: NguyenCommand { thrust_n: thrust, torque, eta_ref: eta, ..NguyenCommand::default() },
             step: 0,
@@ -159,6 +161,30 @@ impl EulerSim {
         }
     }
 
+    /// What the controller measures: the state, its Euler rates, and the acceleration and
+    /// jerk of the plant now, from the thrust acting (the rotor speeds, or the held
+    /// command under ideal actuation), its rate (the rotors' last step), the attitude, the
+    /// body rates and the airframe drag with the wind's rate.
+    fn measure(&self, actuation: ActuationMode) -> Measurement {
+        let p = &self.setup.params;
+        let (thrust, thrust_rate) = match actuation {
+            ActuationMode::Rotors => (p.wrench(&self.rotors).0, 2.0 * p.k_t * self.rotors.dot(&self.rotor_rate)),
+            ActuationMode::Ideal => (self.command.thrust_n, 0.0),
+        };
+        let x = &self.state;
+        let r = rotation(&x.eta);
+        let z_b = r.column(2).into_owned();
+        let z_b_dot = r * Vec3::new(x.rates.y, -x.rates.x, 0.0);
+        let mut acc = z_b * (thrust / p.mass) - Vec3::new(0.0, 0.0, p.gravity);
+        let mut jerk = (z_b * thrust_rate + z_b_dot * thrust) / p.mass;
+        if p.aero.area != Vec3::zeros() {
+            let (wind, wind_rate) = self.setup.wind.at_and_rate(self.time());
+            acc += p.drag_force(&r, &x.vel, &wind) / p.mass;
+            jerk += p.drag_force_rate(&r, &x.rates, &x.vel, &acc, &wind, &wind_rate) / p.mass;
+        }
+        Measurement { state: *x, eta_dot: euler_rates(x), acc, jerk }
+    }
+
     /// One physics step; the exit status once ended.
     pub fn step(&mut self) -> Option<ExitStatus> {
         if self.status.is_some() {
@@ -176,8 +202,8 @@ impl EulerSim {
             let dt_ctrl = every as Real * dt;
             self.errors.push(t, (r.pos - self.state.pos).norm(), dt_ctrl);
             if let Some(flat) = euler_map(&self.setup.controller.model, &r) {
-                let eta_dot = euler_rates(&self.state);
-                self.command = self.setup.controller.update(dt_ctrl, &self.state, &eta_dot, &r, &flat);
+                let m = self.measure(actuation);
+                self.command = self.setup.controller.update(dt_ctrl, &m, &r, &flat);
             }
             self.rotor_cmd = self.setup.params.speeds_for(self.command.thrust_n, &self.command.torque).0;
         }
@@ -186,7 +212,9 @@ impl EulerSim {
             ActuationMode::Rotors => {
                 let dw = p.accel_max * dt;
                 for i in 0..4 {
-                    self.rotors[i] += (self.rotor_cmd[i] - self.rotors[i]).clamp(-dw, dw);
+                    let step = (self.rotor_cmd[i] - self.rotors[i]).clamp(-dw, dw);
+                    self.rotors[i] += step;
+                    self.rotor_rate[i] = step / dt;
                 }
                 p.wrench(&self.rotors)
             }

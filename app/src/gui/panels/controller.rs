@@ -4,7 +4,7 @@
 use super::{Edit, set, slider};
 use crate::gui::params::{self, Group};
 use eframe::egui::{self, Color32};
-use quadflat_engine::control::nguyen::{Pid3, proposition1};
+use quadflat_engine::control::nguyen::{AngleRates, Pid3, Strategy, proposition1};
 use quadflat_engine::scenario::{ModelKind, Scenario};
 
 /// Draws the panel; changes go to `edits`.
@@ -33,6 +33,24 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
                     }
                 }
             });
+            if sc.controller.strategy != Strategy::FlatAngle {
+                let exact = sc.controller.angle_rates == AngleRates::Exact;
+                let label = if exact { "exact" } else { "backward difference" };
+                egui::ComboBox::from_label("angle-reference rates").selected_text(label).show_ui(ui, |ui| {
+                    for (value, name, hover) in [
+                        (
+                            "exact",
+                            "exact",
+                            "η̇_ref, η̈_ref differentiated through (48) and (29)–(30) from the reference and the measured acceleration and jerk",
+                        ),
+                        ("backward_difference", "backward difference", "η_ref differenced over the 10 ms control period"),
+                    ] {
+                        if ui.selectable_label(label == name, name).on_hover_text(hover).clicked() {
+                            edits.push(set("controller.angle_rates", format!("\"{value}\"")));
+                        }
+                    }
+                });
+            }
             let rows = fields.rows(Group::Controller);
             for (name, g) in [("torque", sc.controller.torque_gains), ("attitude", sc.controller.attitude_gains)] {
                 ui.label(format!("{name} gains (Table 1)"));
