@@ -396,6 +396,13 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 "true".into(),
                 serde_json::json!({"dx": truth.dx, "dy": truth.dy, "dz": truth.dz, "k_h": truth.k_h}),
             );
+            // With per-rotor drag the plant's dx, dy hold at hover only: say so.
+            if !sc.vehicle.drag_model.is_constant() {
+                summary.insert(
+                    "true_drag_model".into(),
+                    serde_json::to_value(sc.vehicle.drag_model).unwrap_or(serde_json::Value::Null),
+                );
+            }
             writeln!(out, "{}", serde_json::Value::Object(summary))?;
             Ok(0)
         }

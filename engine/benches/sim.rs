@@ -1,6 +1,7 @@
 //! Closed-loop simulation speed of the rigid-drag model (target: ≥ 2 million physics steps
 //! per second on one core): RK4 at 4 kHz, body-rate loop and mixer every step, high-level
-//! loop at 55 Hz with latency compensation, seeded sensor noise.
+//! loop at 55 Hz with latency compensation, seeded sensor noise; and the same on the
+//! per-rotor drag plant (target: at most 25 % slower than the constant D).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quadflat_engine::scenario::{overrides, presets};
@@ -9,7 +10,9 @@ use std::hint::black_box;
 
 fn closed_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("closed_loop");
-    for name in ["faessler-circle", "faessler-lemniscate"] {
+    for name in
+        ["faessler-circle", "faessler-lemniscate", "faessler-circle-rotor-drag", "faessler-lemniscate-rotor-drag"]
+    {
         let s = presets::get(name).and_then(|s| overrides::apply(&s, "sim.duration", "2.0"));
         let Ok(setup) = s.and_then(|s| s.validate()).and_then(|s| s.into_rigid()) else { return };
         let steps = RigidSim::new(setup.clone()).total_steps();

@@ -26,6 +26,28 @@ fn recovers_dx_dy_on_the_circle_from_zero() {
     assert!((dy - 0.386).abs() < 0.1 * 0.386, "dy = {dy}");
 }
 
+/// The paper's Table I finds lower coefficients on the lemniscate than on the circle, and
+/// blames the drag's dependence on the thrust. On the per-rotor drag plant (equal to the
+/// paper's D at hover) identification on two loops of each shows the same direction: the
+/// circle's steady 13.2 m/s² of thrust spins the rotors faster than the lemniscate's.
+#[test]
+fn on_the_rotor_drag_plant_the_lemniscate_identifies_lower_coefficients() {
+    let pi = core::f64::consts::PI;
+    let identify = |name: &str, two_loops: f64| {
+        let s = overrides::apply(&presets::get(name).unwrap(), "sim.duration", &two_loops.to_string()).unwrap();
+        let setup = s.validate().unwrap();
+        let res = identify_drag(setup.rigid().unwrap(), &IdentOptions::default(), |_| true);
+        assert!(res.converged, "{name}: {res:?}");
+        (res.values[0].1, res.values[1].1)
+    };
+    let circle = identify("faessler-circle-rotor-drag", 2.0 + 2.0 * 2.0 * pi * 1.8 / 4.0);
+    let lemniscate = identify("faessler-lemniscate-rotor-drag", 2.0 + 2.0 * 2.0 * pi / 2f64.sqrt());
+    println!("circle {circle:?}, lemniscate {lemniscate:?}");
+    assert!(lemniscate.0 < circle.0 && lemniscate.1 < circle.1, "circle {circle:?}, lemniscate {lemniscate:?}");
+    // Both above the hover-equivalent D (0.544, 0.386): in flight the rotors turn faster.
+    assert!(lemniscate.0 > 0.544 && lemniscate.1 > 0.386, "{lemniscate:?}");
+}
+
 #[test]
 fn cancelling_stops_after_the_current_run() {
     let s = overrides::apply(&presets::faessler_circle(), "sim.duration", "3").unwrap();

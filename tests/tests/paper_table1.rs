@@ -44,6 +44,26 @@ fn lemniscate_drag_compensation_halves_the_error() {
     check("faessler-lemniscate", 11.27);
 }
 
+/// On the plant whose rotor drag grows with the rotor speeds (the controller still believes
+/// the constant D of (2)), compensation still cuts E_a by at least half, and a residual of
+/// the paper's size (5.5–8 cm) remains, the thrust dependence it names as the cause.
+#[test]
+fn on_the_rotor_drag_plant_compensation_still_halves_the_error() {
+    for (name, paper_on_cm) in [("faessler-circle-rotor-drag", 6.54), ("faessler-lemniscate-rotor-drag", 5.51)] {
+        let s = presets::get(name).unwrap();
+        assert!(!s.vehicle.drag_model.is_constant(), "{name}");
+        let c = &s.controller.drag;
+        assert_eq!((c.dz, c.k_h), (0.0, 0.0), "{name}: the controller's d_z and k_h");
+        let (off, on) = (fly(&s, false), fly(&s, true));
+        println!("{name}: E_a {:.2} cm -> {:.2} cm", off.rmse_m * 100.0, on.rmse_m * 100.0);
+        assert!(on.rmse_m <= 0.5 * off.rmse_m, "{name}: {} -> {}", off.rmse_m, on.rmse_m);
+        // A residual well above the constant-D plant's 1–1.5 cm, within a factor of 2.5 of
+        // the paper's.
+        let on_cm = on.rmse_m * 100.0;
+        assert!(on_cm > paper_on_cm / 2.5 && on_cm < 2.5 * paper_on_cm, "{name}: {on_cm} cm");
+    }
+}
+
 #[test]
 fn ramps_gain_from_drag_compensation_too() {
     for name in ["faessler-circle-ramp", "faessler-lemniscate-ramp"] {

@@ -3,6 +3,7 @@
 pub mod euler_quad;
 pub mod hopping;
 pub mod rigid_drag;
+pub mod rotor_drag;
 pub mod rotors;
 pub mod spring_leg;
 pub mod wind;

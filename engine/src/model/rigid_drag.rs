@@ -10,6 +10,7 @@
 //! Under it sits the rotor layer of [`super::rotors`]: the collective thrust and torques
 //! come from four rotor speeds that lag their commands with a first-order time constant.
 
+use super::rotor_drag::RotorDrag;
 use super::rotors::RotorParams;
 use crate::math::{Mat3, Quat, Real, Vec3, Vec4, matrix_from_quat, normalize_quat};
 use nalgebra::Quaternion;
@@ -113,6 +114,9 @@ pub struct RigidDragPlant {
     /// A spring leg with its foot pinned at a ground point: its force acts at the centre of
     /// mass (seed 000's stance, with the full rigid body above it).
     pub contact: Option<LegContact>,
+    /// Thrust-dependent rotor drag in place of the in-plane (x, y) part of D; D's z part
+    /// stays. `None`: the constant D of (2) (the controller's model).
+    pub rotor_drag: Option<RotorDrag>,
 }
 
 /// A spring leg whose foot is pinned at `foot` (world, m).
@@ -129,7 +133,13 @@ impl RigidDragPlant {
     pub fn new(params: RigidDragParams, rotors: RotorParams) -> Option<Self> {
         let inertia_inv = params.inertia.try_inverse()?;
         let has_ab = params.a_matrix != Mat3::zeros() || params.b_matrix != Mat3::zeros();
-        Some(Self { params, rotors, inertia_inv, has_ab, contact: None })
+        Some(Self { params, rotors, inertia_inv, has_ab, contact: None, rotor_drag: None })
+    }
+
+    /// The same plant with per-rotor drag ([`RotorDrag`]) for the in-plane part of D.
+    pub fn with_rotor_drag(mut self, drag: Option<RotorDrag>) -> Self {
+        self.rotor_drag = drag;
+        self
     }
 
     /// Mass-normalised thrust c of (5) for commanded thrust `thrust_n` (N) at attitude `r`.
@@ -149,8 +159,8 @@ impl RigidDragPlant {
     pub fn deriv_with(&self, x: &RigidState, u: &Actuation, contact: Option<&LegContact>) -> RigidDeriv {
         let p = &self.params;
         let r = matrix_from_quat(&x.att);
-        let (thrust_n, torque, gyro, speed_dot) = match *u {
-            Actuation::Ideal { thrust_n, torque } => (thrust_n, torque, Vec3::zeros(), Vec4::zeros()),
+        let (thrust_n, torque, gyro, speed_dot, speeds) = match *u {
+            Actuation::Ideal { thrust_n, torque } => (thrust_n, torque, Vec3::zeros(), Vec4::zeros(), None),
             Actuation::Rotors { speed_cmd } => {
                 // Without motor lag the rotor speeds are algebraic: they equal the command.
                 let tc = self.rotors.time_constant;
@@ -158,19 +168,31 @@ impl RigidDragPlant {
                 let (t, tau) = self.rotors.wrench(&speeds);
                 let gyro = self.rotors.gyroscopic_torque(&speeds, &x.rates);
                 let sd = if tc > 0.0 { (speed_cmd - x.rotor_speeds) / tc } else { Vec4::zeros() };
-                (t, tau, gyro, sd)
+                (t, tau, gyro, sd, Some(speeds))
             }
         };
         let vb = r.tr_mul(&x.vel);
         let c = thrust_n / p.mass + p.k_h * (vb.x + vb.y) * (vb.x + vb.y);
-        let drag_b = Vec3::new(p.drag.x * vb.x, p.drag.y * vb.y, p.drag.z * vb.z);
         let z_b = r.column(2).into_owned();
+        let w = x.rates;
+        let (drag_b, drag_moment) = match &self.rotor_drag {
+            None => (Vec3::new(p.drag.x * vb.x, p.drag.y * vb.y, p.drag.z * vb.z), None),
+            Some(rd) => {
+                // Ideal actuation has no rotors: four equal speeds giving the thrust.
+                let speeds = speeds
+                    .unwrap_or_else(|| Vec4::repeat(libm::sqrt(thrust_n.max(0.0) / (4.0 * self.rotors.thrust_coeff))));
+                let (f, m) = rd.wrench(&self.rotors, &speeds, &vb, &w);
+                (Vec3::new(0.0, 0.0, p.drag.z * vb.z) - f / p.mass, Some(m))
+            }
+        };
         let mut acc = c * z_b - Vec3::new(0.0, 0.0, p.gravity) - r * drag_b;
         if let Some(lc) = contact {
             acc += lc.leg.leg_force(&(x.pos - lc.foot), &x.vel) / p.mass;
         }
-        let w = x.rates;
         let mut rhs = torque - w.cross(&(p.inertia * w)) - gyro;
+        if let Some(m) = drag_moment {
+            rhs += m;
+        }
         if self.has_ab {
             rhs -= p.a_matrix * vb + p.b_matrix * w;
         }
@@ -316,5 +338,30 @@ mod tests {
         }
         assert!((x.vel.x - 2.0 * libm::exp(-0.5)).abs() < 1e-10, "{}", x.vel.x);
         assert!(x.vel.z.abs() < 1e-12);
+    }
+
+    /// The per-rotor drag plant at hover speeds, level and not rotating, accelerates as the
+    /// constant-D plant; raised hubs add the moment h × F about the centre of mass.
+    #[test]
+    fn rotor_drag_plant_at_hover_is_the_constant_d_plant() {
+        use crate::model::rotor_drag::RotorDrag;
+        let constant = plant();
+        let hover = libm::sqrt(0.61 * 9.81 / (4.0 * constant.rotors.thrust_coeff));
+        let per_rotor = |h: Real| plant().with_rotor_drag(Some(RotorDrag::equivalent_to(0.5, 0.4, 0.61, hover, h)));
+        let mut x = RigidState::at_rest(Vec3::zeros(), Quat::identity(), Vec4::repeat(hover));
+        x.vel = Vec3::new(2.0, -1.0, 0.5);
+        let u = Actuation::Rotors { speed_cmd: Vec4::repeat(hover) };
+        let (a, b) = (constant.deriv(&x, &u), per_rotor(0.0).deriv(&x, &u));
+        assert!((a.vel - b.vel).norm() < 1e-12, "{:?} vs {:?}", a.vel, b.vel);
+        assert!((a.rates - b.rates).norm() < 1e-12);
+        // Drag (−0.5·2, +0.4·1)·m N at the hubs 3 cm up: moment (−h F_y, h F_x, 0).
+        let c = per_rotor(0.03).deriv(&x, &u);
+        let f = Vec3::new(-0.5 * 2.0, 0.4, 0.0) * 0.61;
+        let expected = Vec3::new(-0.03 * f.y / 2.5e-3, 0.03 * f.x / 2.1e-3, 0.0);
+        assert!((c.rates - expected).norm() < 1e-9, "{:?} vs {expected:?}", c.rates);
+        assert!((c.vel - a.vel).norm() < 1e-12, "the moment does not change the force");
+        // Ideal actuation stands for four equal rotors giving the thrust.
+        let ideal = Actuation::Ideal { thrust_n: 0.61 * 9.81, torque: Vec3::zeros() };
+        assert!((per_rotor(0.0).deriv(&x, &ideal).vel - constant.deriv(&x, &ideal).vel).norm() < 1e-12);
     }
 }

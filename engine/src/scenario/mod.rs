@@ -266,6 +266,35 @@ pub struct VehicleSpec {
     /// Airframe drag under wind (Euler model).
     #[serde(default)]
     pub aero: AeroSpec,
+    /// How the rigid-drag plant's in-plane drag arises: the constant D of (2) (default) or
+    /// per rotor, proportional to each rotor's speed ([`DragModelSpec::PerRotor`]).
+    #[serde(default)]
+    pub drag_model: DragModelSpec,
+}
+
+/// The plant's drag model (rigid-drag model only; the controller always believes (2)).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DragModelSpec {
+    /// v̇ = … − R D Rᵀ v with D = diag(`drag.dx`, `drag.dy`, `drag.dz`), whatever the thrust.
+    #[default]
+    Constant,
+    /// Each rotor drags in its plane with force −ϖ_i (k_x v_x, k_y v_y) of its hub's air
+    /// velocity, and the moment of that force about the centre of mass acts too. k_x, k_y
+    /// are set so that at hover (every rotor at ϖ_h = √(m g / 4 k_f)) the drag equals
+    /// `drag.dx`, `drag.dy`; `drag.dz` stays a constant vertical drag.
+    PerRotor {
+        /// Rotor hubs above the centre of mass, m.
+        #[serde(default)]
+        hub_height: Real,
+    },
+}
+
+impl DragModelSpec {
+    /// True for the constant D.
+    pub fn is_constant(&self) -> bool {
+        *self == Self::Constant
+    }
 }
 
 fn default_gravity() -> Real {

@@ -10,8 +10,9 @@
 //! so in [`faessler_2018_vehicle`].
 
 use super::{
-    ActuationSpec, AeroSpec, ControllerSpec, DragSpec, GustSpec, LimitSpec, ModelKind, NoiseSpec, PathSpec, PidSpec,
-    RotorSpec, Scenario, ScenarioError, SimSpec, TrajectorySpec, VehicleSpec, WindSpec, YawSpec, YawWaypoint,
+    ActuationSpec, AeroSpec, ControllerSpec, DragModelSpec, DragSpec, GustSpec, LimitSpec, ModelKind, NoiseSpec,
+    PathSpec, PidSpec, RotorSpec, Scenario, ScenarioError, SimSpec, TrajectorySpec, VehicleSpec, WindSpec, YawSpec,
+    YawWaypoint,
 };
 use crate::control::nguyen::{AngleRates, Pid3, Strategy};
 use crate::math::{GRAVITY, Real};
@@ -55,6 +56,16 @@ pub const PRESETS: &[Preset] = &[
         name: "faessler-lemniscate-ramp",
         summary: "Faessler 2018 Fig. 7: lemniscate a = 2 m, max speed ramped 0 → 5 m/s in 30 s",
         build: faessler_lemniscate_ramp,
+    },
+    Preset {
+        name: "faessler-circle-rotor-drag",
+        summary: "Faessler 2018 Table I's circle on a plant whose rotor drag grows with rotor speed (equal to D at hover)",
+        build: faessler_circle_rotor_drag,
+    },
+    Preset {
+        name: "faessler-lemniscate-rotor-drag",
+        summary: "Faessler 2018 Table I's lemniscate on a plant whose rotor drag grows with rotor speed (equal to D at hover)",
+        build: faessler_lemniscate_rotor_drag,
     },
     Preset {
         name: "faessler-waypoints",
@@ -146,6 +157,7 @@ pub fn faessler_2018_vehicle() -> VehicleSpec {
             accel_max: None,
         },
         aero: AeroSpec::default(),
+        drag_model: DragModelSpec::Constant,
     }
 }
 
@@ -229,6 +241,38 @@ pub fn faessler_lemniscate() -> Scenario {
         START + 10.0 * period,
     )
     .measured_after_the_smooth_start()
+}
+
+/// Height of the rotor plane above the centre of mass on the rotor-drag presets, m (chosen:
+/// a 6" racer's propellers sit about 2 cm above its centre of mass).
+pub const ROTOR_HUB_HEIGHT: Real = 0.02;
+
+/// Table I's circle on a plant whose in-plane drag is per rotor, proportional to each
+/// rotor's speed, with coefficients that make it the paper's d_x, d_y at hover: the
+/// thrust-dependent drag the paper names as the cause of its residual (Sec. VII-D). The
+/// controller still believes the constant D of (2).
+pub fn faessler_circle_rotor_drag() -> Scenario {
+    with_rotor_drag(
+        faessler_circle(),
+        "faessler-circle-rotor-drag",
+        "Faessler 2018 Table I's circle (r = 1.8 m, 4 m/s, ten loops) on a plant with per-rotor drag that equals the paper's D at hover",
+    )
+}
+
+/// Table I's lemniscate on the per-rotor drag plant of [`faessler_circle_rotor_drag`].
+pub fn faessler_lemniscate_rotor_drag() -> Scenario {
+    with_rotor_drag(
+        faessler_lemniscate(),
+        "faessler-lemniscate-rotor-drag",
+        "Faessler 2018 Table I's lemniscate (a = 2 m, ω = √2 rad/s, ten loops) on a plant with per-rotor drag that equals the paper's D at hover",
+    )
+}
+
+fn with_rotor_drag(mut s: Scenario, name: &str, description: &str) -> Scenario {
+    s.name = name.into();
+    s.description = description.into();
+    s.vehicle.drag_model = DragModelSpec::PerRotor { hub_height: ROTOR_HUB_HEIGHT };
+    s
 }
 
 impl Scenario {
@@ -326,6 +370,7 @@ pub fn nguyen_vehicle() -> VehicleSpec {
             accel_max: Some(1000.0),
         },
         aero: AeroSpec { cd: 1.0, rho: 1.225, area: [0.015, 0.015, 0.05] },
+        drag_model: DragModelSpec::Constant,
     }
 }
 

@@ -9,6 +9,7 @@ use crate::flat::euler::EulerMapParams;
 use crate::math::{Mat3, Real, Vec3};
 use crate::model::euler_quad::{Aero, EulerParams};
 use crate::model::rigid_drag::RigidDragPlant;
+use crate::model::rotor_drag::RotorDrag;
 use crate::model::wind::{Gust, WindField};
 use crate::model::{Mixer, RigidDragParams, RotorParams};
 use crate::sim::euler::{EulerSetup, EulerSimConfig};
@@ -150,8 +151,17 @@ impl Scenario {
             rotor_inertia: r.rotor_inertia,
         };
         let params_for_leg = params.clone();
+        let rotor_drag = match v.drag_model {
+            DragModelSpec::Constant => None,
+            DragModelSpec::PerRotor { hub_height } => {
+                finite("vehicle.drag_model.hub_height", hub_height)?;
+                let hover = libm::sqrt(v.mass * v.gravity / (4.0 * r.thrust_coeff));
+                Some(RotorDrag::equivalent_to(v.drag.dx, v.drag.dy, v.mass, hover, hub_height))
+            }
+        };
         let plant = RigidDragPlant::new(params.clone(), rotors.clone())
-            .ok_or_else(|| invalid("vehicle.inertia", "singular inertia matrix"))?;
+            .ok_or_else(|| invalid("vehicle.inertia", "singular inertia matrix"))?
+            .with_rotor_drag(rotor_drag);
         let mixer = Mixer::new(rotors).ok_or_else(|| invalid("vehicle.rotors", "singular allocation matrix"))?;
         let mut model = params;
         model.a_matrix = Mat3::zeros();
@@ -513,6 +523,9 @@ impl Scenario {
         let d = &self.vehicle.drag;
         if d.dx != 0.0 || d.dy != 0.0 || d.dz != 0.0 || d.k_h != 0.0 {
             return Err(invalid("vehicle.drag", drag_why));
+        }
+        if !self.vehicle.drag_model.is_constant() {
+            return Err(invalid("vehicle.drag_model", format!("per-rotor drag belongs to `rigid_drag`; {drag_why}")));
         }
         if self.sim.state_delay != 0.0 {
             return Err(invalid("sim.state_delay", format!("{who} sees the state without delay; set 0")));

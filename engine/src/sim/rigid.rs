@@ -342,6 +342,13 @@ impl super::Simulation for RigidSim {
     fn outcome(&self) -> Outcome {
         let mut details = serde_json::Map::new();
         details.insert("saturation_fraction".into(), self.saturation_fraction().into());
+        if let Some(rd) = &self.setup.plant.rotor_drag {
+            // The per-rotor coefficients the plant flew with (N·s/m per rad/s).
+            details.insert(
+                "rotor_drag".into(),
+                serde_json::json!({"k_x": rd.coeff[0], "k_y": rd.coeff[1], "hub_height_m": rd.hub_height}),
+            );
+        }
         let mut warnings = Vec::new();
         let metrics = super::tracking(&self.errors, self.time(), &mut details, &mut warnings);
         Outcome { status: self.status, steps: self.step, sim_time_s: self.time(), metrics, details, warnings }

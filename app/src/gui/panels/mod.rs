@@ -99,7 +99,7 @@ impl QuadflatApp {
                     .default_open(true)
                     .show(ui, |ui| leg::ui(ui, &sc, &fields, &mut edits));
             }
-            egui::CollapsingHeader::new("Vehicle").show(ui, |ui| vehicle::ui(ui, &fields, &mut edits));
+            egui::CollapsingHeader::new("Vehicle").show(ui, |ui| vehicle::ui(ui, &sc, &fields, &mut edits));
             // Wind acts on the Euler model (Nguyen et al.); the others have none.
             egui::CollapsingHeader::new("Wind")
                 .enabled(sc.model == ModelKind::EulerQuad)
