@@ -40,6 +40,9 @@ enum Command {
         /// Frames to render before the screenshot.
         #[arg(long, default_value_t = 20)]
         frames: u32,
+        /// Start with the flatness-map inspector closed.
+        #[arg(long)]
+        no_inspector: bool,
     },
     /// List the built-in scenarios.
     Presets,
@@ -241,10 +244,14 @@ fn open_window(launch: crate::gui::LaunchOptions) -> anyhow::Result<()> {
 }
 
 fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Result<i32> {
-    let command =
-        cli.command.unwrap_or(Command::Gui { preset: "nguyen-waypoints".into(), screenshot: None, frames: 20 });
+    let command = cli.command.unwrap_or(Command::Gui {
+        preset: "nguyen-waypoints".into(),
+        screenshot: None,
+        frames: 20,
+        no_inspector: false,
+    });
     match command {
-        Command::Gui { preset, screenshot, frames } => {
+        Command::Gui { preset, screenshot, frames, no_inspector } => {
             presets::get(&preset)?;
             if let Some(p) = &screenshot {
                 let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
@@ -252,7 +259,8 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                     bail!("invalid `--screenshot`: directory `{}` does not exist", dir.display());
                 }
             }
-            let launch = crate::gui::LaunchOptions { preset, screenshot: screenshot.clone(), frames };
+            let launch =
+                crate::gui::LaunchOptions { preset, screenshot: screenshot.clone(), frames, inspector: !no_inspector };
             open_window(launch)?;
             if let Some(p) = screenshot.filter(|p| !p.is_file()) {
                 bail!("the window closed before the screenshot `{}` was saved", p.display());

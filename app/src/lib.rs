@@ -6,4 +6,5 @@
 pub mod cli;
 pub mod csv;
 pub mod gui;
+pub mod inspector;
 pub mod playground;

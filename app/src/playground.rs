@@ -5,7 +5,7 @@
 //! says why. The GUI draws this model; tests drive it directly.
 
 use quadflat_engine::math::{Real, Vec3};
-use quadflat_engine::scenario::{PathSpec, Scenario, YawSpec, overrides, presets};
+use quadflat_engine::scenario::{PathSpec, Scenario, Setup, YawSpec, overrides, presets};
 use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
 use quadflat_engine::sim::{ColumnInfo, Destination, ExitStatus, Metrics, Outcome, Warning};
 use quadflat_engine::traj::planner::Waypoint;
@@ -188,6 +188,7 @@ pub struct PlanView {
 #[derive(Clone, Debug)]
 pub struct Playground {
     scenario: Scenario,
+    setup: Setup,
     plan: Option<PlanView>,
     run: RunOutcome,
     compare: Option<(String, RunOutcome)>,
@@ -197,7 +198,7 @@ pub struct Playground {
 }
 
 /// Validates, plans and flies `scenario`.
-pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), String> {
+pub fn evaluate(scenario: &Scenario) -> Result<(Setup, Option<PlanView>, RunOutcome), String> {
     let (setup, planned) = scenario.validate_and_plan().map_err(|e| e.to_string())?;
     let at_waypoints: Vec<[Real; 3]> = match scenario.trajectory.as_ref().map(|t| &t.path) {
         Some(PathSpec::Waypoints { waypoints, .. }) => {
@@ -218,17 +219,17 @@ pub fn evaluate(scenario: &Scenario) -> Result<(Option<PlanView>, RunOutcome), S
             (t, setup.reference_rotor_speeds(t).is_some_and(|(_, ok)| ok))
         })
         .collect();
-    let mut sim = setup.simulate();
+    let mut sim = setup.clone().simulate();
     let mut trace = Trace::new(sim.columns());
     sim.run_rows(&mut |row| trace.push(row));
-    Ok((plan, RunOutcome { trace, outcome: sim.outcome(), rotor_limits, feasibility }))
+    Ok((setup, plan, RunOutcome { trace, outcome: sim.outcome(), rotor_limits, feasibility }))
 }
 
 impl Playground {
     /// A playground on `scenario`; an error when it cannot be flown.
     pub fn new(scenario: Scenario) -> Result<Self, String> {
-        let (plan, run) = evaluate(&scenario)?;
-        Ok(Self { scenario, plan, run, compare: None, message: None, revision: 0, last_evaluation_s: None })
+        let (setup, plan, run) = evaluate(&scenario)?;
+        Ok(Self { scenario, setup, plan, run, compare: None, message: None, revision: 0, last_evaluation_s: None })
     }
 
     /// A playground on the preset `name`.
@@ -239,6 +240,10 @@ impl Playground {
     /// The scenario as last accepted.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+    /// The validated setup the current run flew.
+    pub fn setup(&self) -> &Setup {
+        &self.setup
     }
     /// The current plan (waypoint paths only).
     pub fn plan(&self) -> Option<&PlanView> {
@@ -281,8 +286,9 @@ impl Playground {
         let result = evaluate(&candidate);
         self.last_evaluation_s = Some(started.elapsed().as_secs_f64());
         match result {
-            Ok((plan, run)) => {
+            Ok((setup, plan, run)) => {
                 self.scenario = candidate;
+                self.setup = setup;
                 self.plan = plan;
                 self.run = run;
                 self.message = None;

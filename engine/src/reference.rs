@@ -221,6 +221,68 @@ pub fn columns(setup: &Setup) -> Result<Vec<crate::sim::ColumnInfo>, ReferenceEr
     })
 }
 
+/// One reference sample of any model.
+#[derive(Clone, Copy, Debug)]
+pub enum ReferenceSample {
+    /// Rigid drag.
+    Rigid(RigidReferenceSample),
+    /// Euler model.
+    Euler(EulerReferenceSample),
+    /// Spring-leg stance.
+    Leg(LegReferenceSample),
+}
+
+impl ReferenceSample {
+    /// Its row, in [`columns`] order: the values `quadflat reference` writes.
+    pub fn row(&self) -> Vec<Real> {
+        match self {
+            Self::Rigid(s) => rigid_columns().iter().map(|c| (c.read)(s)).collect(),
+            Self::Euler(s) => euler_columns().iter().map(|c| (c.read)(s)).collect(),
+            Self::Leg(s) => LEG_COLUMNS.iter().map(|c| (c.read)(s)).collect(),
+        }
+    }
+    /// Its column names, in row order.
+    pub fn names(&self) -> Vec<&'static str> {
+        match self {
+            Self::Rigid(_) => rigid_columns().iter().map(|c| c.name).collect(),
+            Self::Euler(_) => euler_columns().iter().map(|c| c.name).collect(),
+            Self::Leg(_) => LEG_COLUMNS.iter().map(|c| c.name).collect(),
+        }
+    }
+}
+
+/// The reference of `setup` at time `t`, computed as [`sample`] computes its rows (the rigid
+/// map's axis `hint` is the previous sample's attitude there; it matters only at the map's
+/// singular configurations).
+pub fn sample_at(setup: &Setup, t: Real, hint: &AxisHint) -> Result<ReferenceSample, ReferenceError> {
+    Ok(match setup {
+        Setup::Rigid(r) => {
+            let flat = r.trajectory.eval(t);
+            let map = flat_map(&r.controller.model, &flat, hint);
+            let (_, speeds) = rotor_inputs(&map, r.plant.params.mass, &r.mixer);
+            let limits = r.mixer.params();
+            let feasible = crate::model::rotors::within_limits(speeds.as_slice(), limits.speed_min, limits.speed_max);
+            ReferenceSample::Rigid(RigidReferenceSample { t, flat, map, speeds, feasible })
+        }
+        Setup::Euler(e) => {
+            let flat = e.trajectory.eval(t);
+            let map = euler_map(&e.controller.model, &flat).ok_or(ReferenceError::Undefined(t))?;
+            let (speeds, clipped) = e.params.speeds_for(map.thrust_n, &map.torque);
+            ReferenceSample::Euler(EulerReferenceSample { t, flat, map, speeds, feasible: !clipped })
+        }
+        Setup::Leg(l) => {
+            let LegTask::Stance { plan, foot, planar, .. } = &l.task else {
+                return Err(ReferenceError::Hopping);
+            };
+            let mut flat = plan.eval(t);
+            flat.yaw = 0.0;
+            let stance = stance_map(&l.leg, &flat, l.yaw_inertia, *planar);
+            let vehicle = vehicle_map(&l.rigid, &l.leg, *foot, &flat, hint);
+            ReferenceSample::Leg(LegReferenceSample { t, flat, stance, vehicle })
+        }
+    })
+}
+
 /// Samples the reference of `setup` every `dt` seconds from 0 to its end (the rigid and
 /// Euler maps with the controller's model: the feed-forward the controller will apply),
 /// handing each row, in [`columns`] order, to `sink`; returns the rows written. A sink's
@@ -233,67 +295,41 @@ pub fn sample(
     if !dt.is_finite() || dt <= 0.0 {
         return Err(ReferenceError::Period(dt));
     }
-    let mut row = Vec::new();
-    let mut emit = |values: &mut dyn Iterator<Item = Real>| {
-        row.clear();
-        row.extend(values);
-        sink(&row).map_err(ReferenceError::Sink)
-    };
-    match setup {
-        Setup::Rigid(r) => {
-            let n = rows(r.trajectory.duration(), dt)?;
-            let columns = rigid_columns();
-            let mut hint = AxisHint::default();
-            let limits = r.mixer.params();
-            for k in 0..=n {
-                let t = k as Real * dt;
-                let flat = r.trajectory.eval(t);
-                let map = flat_map(&r.controller.model, &flat, &hint);
-                hint = AxisHint::from_matrix(&map.rot);
-                let (_, speeds) = rotor_inputs(&map, r.plant.params.mass, &r.mixer);
-                let feasible =
-                    crate::model::rotors::within_limits(speeds.as_slice(), limits.speed_min, limits.speed_max);
-                let s = RigidReferenceSample { t, flat, map, speeds, feasible };
-                emit(&mut columns.iter().map(|c| (c.read)(&s)))?;
-            }
-            Ok(n as usize + 1)
-        }
-        Setup::Euler(e) => {
-            let n = rows(e.trajectory.duration(), dt)?;
-            let columns = euler_columns();
-            for k in 0..=n {
-                let t = k as Real * dt;
-                let flat = e.trajectory.eval(t);
-                let map = euler_map(&e.controller.model, &flat).ok_or(ReferenceError::Undefined(t))?;
-                let (speeds, clipped) = e.params.speeds_for(map.thrust_n, &map.torque);
-                let s = EulerReferenceSample { t, flat, map, speeds, feasible: !clipped };
-                emit(&mut columns.iter().map(|c| (c.read)(&s)))?;
-            }
-            Ok(n as usize + 1)
-        }
+    let n = match setup {
+        Setup::Rigid(r) => rows(r.trajectory.duration(), dt)?,
+        Setup::Euler(e) => rows(e.trajectory.duration(), dt)?,
         Setup::Leg(l) => {
-            let LegTask::Stance { plan, foot, planar, .. } = &l.task else {
+            let LegTask::Stance { plan, .. } = &l.task else {
                 return Err(ReferenceError::Hopping);
             };
             let n = (plan.duration() / dt).floor();
             if n > 1e8 {
                 return Err(ReferenceError::TooManyRows(dt));
             }
-            let n = n as usize;
-            let mut hint = AxisHint::default();
-            for k in 0..=n {
-                let t = k as Real * dt;
-                let mut flat = plan.eval(t);
-                flat.yaw = 0.0;
-                let stance = stance_map(&l.leg, &flat, l.yaw_inertia, *planar);
-                let vehicle = vehicle_map(&l.rigid, &l.leg, *foot, &flat, &hint);
-                hint = AxisHint::from_matrix(&vehicle.rot);
-                let s = LegReferenceSample { t, flat, stance, vehicle };
-                emit(&mut LEG_COLUMNS.iter().map(|c| (c.read)(&s)))?;
-            }
-            Ok(n + 1)
+            n as u64
         }
+    };
+    let rigid = rigid_columns();
+    let euler = euler_columns();
+    let mut row = Vec::new();
+    let mut hint = AxisHint::default();
+    for k in 0..=n {
+        let s = sample_at(setup, k as Real * dt, &hint)?;
+        row.clear();
+        match &s {
+            ReferenceSample::Rigid(r) => {
+                hint = AxisHint::from_matrix(&r.map.rot);
+                row.extend(rigid.iter().map(|c| (c.read)(r)));
+            }
+            ReferenceSample::Euler(e) => row.extend(euler.iter().map(|c| (c.read)(e))),
+            ReferenceSample::Leg(l) => {
+                hint = AxisHint::from_matrix(&l.vehicle.rot);
+                row.extend(LEG_COLUMNS.iter().map(|c| (c.read)(l)));
+            }
+        }
+        sink(&row).map_err(ReferenceError::Sink)?;
     }
+    Ok(n as usize + 1)
 }
 
 /// The last row index of a reference `duration` long sampled every `dt`.

@@ -51,6 +51,11 @@ pub struct QuadflatApp {
     view: Option<(egui::Rect, Camera)>,
     renderer: String,
     edits: Vec<Edit>,
+    /// The flatness-map inspector is shown.
+    pub inspector_open: bool,
+    /// The run's columns whose curves the plots draw highlighted (the inspector's hovered
+    /// quantity).
+    highlight: Vec<&'static str>,
 }
 
 /// An edit the window asks of the playground: queued while drawing ([`QuadflatApp::edit`]),
@@ -113,6 +118,8 @@ impl QuadflatApp {
             view: None,
             renderer: "none".into(),
             edits: Vec::new(),
+            inspector_open: true,
+            highlight: Vec::new(),
         })
     }
 
@@ -265,6 +272,9 @@ impl eframe::App for QuadflatApp {
         let ctx = ui.ctx().clone();
         egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
         egui::Panel::left("side").resizable(true).default_size(330.0).show(ui, |ui| self.side_panel(ui));
+        if self.inspector_open {
+            egui::Panel::right("inspector").resizable(true).default_size(360.0).show(ui, |ui| self.inspector(ui));
+        }
         egui::Panel::bottom("plots").resizable(true).default_size(260.0).show(ui, |ui| self.plots(ui));
         egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
         self.files.ui(&ctx);
@@ -287,11 +297,13 @@ pub struct LaunchOptions {
     pub screenshot: Option<std::path::PathBuf>,
     /// Frames to render before the screenshot.
     pub frames: u32,
+    /// Open with the flatness-map inspector shown.
+    pub inspector: bool,
 }
 
 impl Default for LaunchOptions {
     fn default() -> Self {
-        Self { preset: "nguyen-waypoints".into(), screenshot: None, frames: 20 }
+        Self { preset: "nguyen-waypoints".into(), screenshot: None, frames: 20, inspector: true }
     }
 }
 
@@ -311,6 +323,7 @@ pub fn run_native(launch: LaunchOptions) -> eframe::Result {
         options,
         Box::new(move |cc| {
             let mut app = QuadflatApp::new(cc, &launch.preset)?.with_files(Box::new(files::NativeFiles::default()));
+            app.inspector_open = launch.inspector;
             if let Some(path) = launch.screenshot.clone() {
                 app = app.screenshot_and_exit(path, launch.frames);
             }

@@ -49,17 +49,26 @@ impl QuadflatApp {
         let tab = self.tab;
         let playhead = self.playhead;
         let (y_label, series) = plot_series(&run, tab);
+        let highlight = self.highlight.clone();
         Plot::new("plot")
             .legend(Legend::default())
             .height(ui.available_height().max(80.0))
             .x_axis_label("t (s)")
             .y_axis_label(y_label)
             .show(ui, |p| {
-                for (name, pts, color) in series {
-                    p.line(Line::new(name, PlotPoints::from(pts)).stroke((1.5, color)));
+                for (name, pts, color, column) in series {
+                    // The inspector's hovered quantity stands out; the rest steps back.
+                    let (width, color) = if highlight.is_empty() {
+                        (1.5, color)
+                    } else if highlight.contains(&column) {
+                        (3.5, color)
+                    } else {
+                        (1.0, color.gamma_multiply(0.35))
+                    };
+                    p.line(Line::new(name, PlotPoints::from(pts)).stroke((width, color)));
                 }
                 if let Some((label, c)) = &compare {
-                    for (name, pts, _) in plot_series(c, tab).1 {
+                    for (name, pts, _, _) in plot_series(c, tab).1 {
                         p.line(
                             Line::new(format!("{name} · {label}"), PlotPoints::from(pts)).stroke((1.0, Color32::GRAY)),
                         );
@@ -70,7 +79,28 @@ impl QuadflatApp {
     }
 }
 
-type Series = (String, Vec<[f64; 2]>, Color32);
+/// A drawn line: legend, points, colour, and the run's column it shows ("" for a limit).
+type Series = (String, Vec<[f64; 2]>, Color32, &'static str);
+
+/// The first plot tab that draws one of `columns` for this run.
+pub(super) fn tab_of(trace: &crate::playground::Trace, columns: &[&str]) -> Option<PlotTab> {
+    ALL_TABS.into_iter().find(|&tab| {
+        let (_, sets) = tab_signals(tab);
+        let set = sets.iter().find(|set| set.iter().all(|(n, _, _)| trace.column(n).is_some()));
+        set.is_some_and(|set| set.iter().any(|(n, _, _)| columns.contains(n)))
+    })
+}
+
+/// Every tab, in display order.
+const ALL_TABS: [PlotTab; 7] = [
+    PlotTab::Position,
+    PlotTab::Attitude,
+    PlotTab::Thrust,
+    PlotTab::Rates,
+    PlotTab::Torques,
+    PlotTab::Rotors,
+    PlotTab::Leg,
+];
 
 /// The signals each plot tab shows, by their schema names (the first set the model has),
 /// each with a scale for display.
@@ -158,15 +188,15 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
             let unit = tr.info(name).map_or("", |c| c.unit);
             let legend =
                 if scale == 1.0 { format!("{name} ({unit})") } else { format!("{name} ({unit}) ×{scale:.0}") };
-            Some((legend, t.iter().zip(data).map(|(&t, &x)| [t, x * scale]).collect(), c))
+            Some((legend, t.iter().zip(data).map(|(&t, &x)| [t, x * scale]).collect(), c, name))
         })
         .collect();
     match tab {
         PlotTab::Rotors => {
             let (lo, hi) = run.rotor_limits;
             let t1 = t.last().copied().unwrap_or(0.0);
-            v.push(("limit max".into(), vec![[0.0, hi], [t1, hi]], Color32::LIGHT_RED));
-            v.push(("limit min".into(), vec![[0.0, lo], [t1, lo]], Color32::LIGHT_RED));
+            v.push(("limit max".into(), vec![[0.0, hi], [t1, hi]], Color32::LIGHT_RED, ""));
+            v.push(("limit min".into(), vec![[0.0, lo], [t1, lo]], Color32::LIGHT_RED, ""));
         }
         PlotTab::Leg => {
             if let Some(phase) = tr.column("phase") {
@@ -175,6 +205,7 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
                     "stance (phase)".into(),
                     t.iter().zip(phase).map(|(&t, &s)| [t, if s > 0.5 { top } else { 0.0 }]).collect(),
                     Color32::GRAY,
+                    "phase",
                 ));
             }
         }
@@ -201,14 +232,14 @@ mod tests {
                 PlotTab::Rotors,
             ] {
                 let (_, series) = plot_series(app.playground.run(), tab);
-                assert!(series.iter().all(|(_, pts, _)| pts.len() >= 2), "{} {tab:?}", p.name);
+                assert!(series.iter().all(|(_, pts, _, _)| pts.len() >= 2), "{} {tab:?}", p.name);
             }
             let leg = app.playground.run().trace.column("foot_x").is_some();
             assert_eq!(leg, p.name.starts_with("leg-"), "{}", p.name);
             if leg {
                 let (_, series) = plot_series(app.playground.run(), PlotTab::Leg);
                 assert_eq!(series.len(), 6);
-                assert!(series.iter().all(|(_, pts, _)| pts.len() >= 2), "{}", p.name);
+                assert!(series.iter().all(|(_, pts, _, _)| pts.len() >= 2), "{}", p.name);
             }
         }
     }

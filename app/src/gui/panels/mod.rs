@@ -6,6 +6,7 @@
 mod controller;
 mod files;
 mod identification;
+pub mod inspector;
 mod leg;
 mod simulation;
 mod vehicle;
@@ -50,6 +51,8 @@ impl QuadflatApp {
                 self.camera = super::viewport::frame_camera(&self.playground);
             }
             ui.checkbox(&mut self.show_polygon, "control polygon");
+            ui.toggle_value(&mut self.inspector_open, "Flatness map")
+                .on_hover_text("The map's chain at the playhead: flat outputs → … → rotor speeds");
             ui.separator();
             if ui.button("Pin for compare").on_hover_text("Overlay this run on the next ones").clicked() {
                 self.edit(Edit::PinCompare);
@@ -58,6 +61,19 @@ impl QuadflatApp {
                 self.edit(Edit::ClearCompare);
             }
         });
+    }
+
+    /// The flatness-map inspector at the playhead; hovering a row highlights its curves in
+    /// the plots, clicking it shows their tab.
+    pub(super) fn inspector(&mut self, ui: &mut egui::Ui) {
+        let ins = crate::inspector::inspect(&self.playground, self.playhead);
+        let r = inspector::ui(ui, &ins);
+        self.highlight = r.hovered;
+        if let Some(cols) = r.clicked
+            && let Some(tab) = super::plots::tab_of(&self.playground.run().trace, &cols)
+        {
+            self.tab = tab;
+        }
     }
 
     /// The side panel: the run's summary and what went wrong, then the panels.
