@@ -475,6 +475,23 @@ impl Playground {
         })
     }
 
+    /// Inserts a waypoint on the planned path at time `t` (between the two waypoints around
+    /// it): where the reference is at `t`, so the path does not move until it is dragged.
+    pub fn insert_waypoint_at(&mut self, t: Real) -> Result<(), String> {
+        let p: [Real; 3] = self.setup.trajectory().eval(t).pos.into();
+        self.edit_waypoints(|w| {
+            let i = w.partition_point(|wp| wp.t < t);
+            if i == 0 || i >= w.len() {
+                return Err(format!("a waypoint goes between two others: t = {t:.3} s is outside the path"));
+            }
+            if (w[i].t - t).abs() < 1e-3 || (t - w[i - 1].t).abs() < 1e-3 {
+                return Err(format!("a waypoint is already at t = {t:.3} s"));
+            }
+            w.insert(i, Waypoint { t, p });
+            Ok(())
+        })
+    }
+
     /// Deletes waypoint `i`.
     pub fn delete_waypoint(&mut self, i: usize) -> Result<(), String> {
         self.edit_waypoints(|w| {

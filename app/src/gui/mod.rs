@@ -56,7 +56,31 @@ pub struct QuadflatApp {
     /// The run's columns whose curves the plots draw highlighted (the inspector's hovered
     /// quantity).
     highlight: Vec<&'static str>,
+    /// Undo and redo over every accepted edit.
+    history: History,
+    /// Counts pointer presses and key strokes: edits to one target within one gesture (a
+    /// drag, a slider pull) undo as one.
+    gesture: u64,
 }
+
+/// One restorable state: the scenario and the preset name the picker shows.
+#[derive(Clone, Debug, PartialEq)]
+struct Snapshot {
+    scenario: quadflat_engine::scenario::Scenario,
+    preset: String,
+}
+
+/// Undo and redo stacks, with what the last recorded edit touched.
+#[derive(Clone, Debug, Default)]
+struct History {
+    undo: Vec<Snapshot>,
+    redo: Vec<Snapshot>,
+    /// (target, gesture) of the last recorded edit.
+    last: Option<(String, u64)>,
+}
+
+/// The most undo steps kept.
+const HISTORY_DEPTH: usize = 200;
 
 /// An edit the window asks of the playground: queued while drawing ([`QuadflatApp::edit`]),
 /// applied in order by [`QuadflatApp::apply_edits`] in `App::logic`.
@@ -75,6 +99,8 @@ pub enum Edit {
     WaypointTime(usize, f64),
     /// A waypoint half-way after waypoint `i`.
     InsertWaypointAfter(usize),
+    /// A waypoint on the planned path at time t, s.
+    InsertWaypointAt(f64),
     /// Waypoint `i` deleted.
     DeleteWaypoint(usize),
     /// Foothold `i` to a ground point, m.
@@ -89,6 +115,31 @@ pub enum Edit {
     PinCompare,
     /// Drop the pinned run.
     ClearCompare,
+    /// Back to the state before the last edit.
+    Undo,
+    /// Reapply the last undone edit.
+    Redo,
+}
+
+impl Edit {
+    /// What the edit changes, for merging a gesture's edits into one undo step; `None` for
+    /// edits that do not change the scenario.
+    fn target(&self) -> Option<String> {
+        Some(match self {
+            Edit::Set { path, .. } => format!("set {path}"),
+            Edit::MoveWaypoint(i, _) => format!("move waypoint {i}"),
+            Edit::WaypointTime(i, _) => format!("time of waypoint {i}"),
+            Edit::MoveFoothold(i, _) => format!("move foothold {i}"),
+            Edit::MoveStanceEnd(i, _) => format!("move stance end {i}"),
+            // Each of these is a step of its own.
+            Edit::InsertWaypointAfter(_)
+            | Edit::InsertWaypointAt(_)
+            | Edit::DeleteWaypoint(_)
+            | Edit::Preset(_)
+            | Edit::ApplyIdentified(_) => String::new(),
+            Edit::PinCompare | Edit::ClearCompare | Edit::Undo | Edit::Redo => return None,
+        })
+    }
 }
 
 impl QuadflatApp {
@@ -120,6 +171,8 @@ impl QuadflatApp {
             edits: Vec::new(),
             inspector_open: true,
             highlight: Vec::new(),
+            history: History::default(),
+            gesture: 0,
         })
     }
 
@@ -195,15 +248,20 @@ impl QuadflatApp {
     }
 
     /// Applies the queued edits in order. The first one the engine refuses ends the queue:
-    /// the playground keeps its last valid state and its message says why, once.
+    /// the playground keeps its last valid state and its message says why, once. Every
+    /// accepted edit that changes the scenario can be undone; a gesture's edits to one
+    /// target (a drag, a slider pull) undo as one step.
     pub fn apply_edits(&mut self) {
         for edit in std::mem::take(&mut self.edits) {
+            let before = self.snapshot();
+            let target = edit.target();
             let pg = &mut self.playground;
             let result = match edit {
                 Edit::Set { path, value } => pg.set(&path, &value),
                 Edit::MoveWaypoint(i, p) => pg.move_waypoint(i, p),
                 Edit::WaypointTime(i, t) => pg.set_waypoint_time(i, t),
                 Edit::InsertWaypointAfter(i) => pg.insert_waypoint_after(i),
+                Edit::InsertWaypointAt(t) => pg.insert_waypoint_at(t),
                 Edit::DeleteWaypoint(i) => pg.delete_waypoint(i).map(|()| self.selected = None),
                 Edit::MoveFoothold(i, p) => pg.move_foothold(i, p),
                 Edit::MoveStanceEnd(i, p) => pg.move_stance_end(i, p),
@@ -218,10 +276,111 @@ impl QuadflatApp {
                     pg.clear_compare();
                     Ok(())
                 }
+                Edit::Undo => self.step_history(true),
+                Edit::Redo => self.step_history(false),
             };
             if result.is_err() {
                 break;
             }
+            if let Some(target) = target
+                && before.scenario != self.playground.scenario().clone()
+            {
+                self.record(before, target);
+            }
+        }
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        Snapshot { scenario: self.playground.scenario().clone(), preset: self.preset.clone() }
+    }
+
+    /// Records `before` as an undo step for an edit of `target`, unless it continues the
+    /// last recorded gesture on the same target.
+    fn record(&mut self, before: Snapshot, target: String) {
+        let key = (target, self.gesture);
+        let continues = !key.0.is_empty() && self.history.last.as_ref() == Some(&key);
+        if !continues {
+            self.history.undo.push(before);
+            if self.history.undo.len() > HISTORY_DEPTH {
+                self.history.undo.remove(0);
+            }
+        }
+        self.history.redo.clear();
+        self.history.last = Some(key);
+    }
+
+    /// Undo (`back`) or redo one step.
+    fn step_history(&mut self, back: bool) -> Result<(), String> {
+        let (from, to) = if back {
+            (&mut self.history.undo, &mut self.history.redo)
+        } else {
+            (&mut self.history.redo, &mut self.history.undo)
+        };
+        let Some(target) = from.pop() else { return Ok(()) };
+        to.push(Snapshot { scenario: self.playground.scenario().clone(), preset: self.preset.clone() });
+        self.history.last = None;
+        let model_changes = target.scenario.model != self.playground.scenario().model;
+        self.playground.try_scenario(target.scenario)?;
+        self.preset = target.preset;
+        if model_changes || self.selected.is_some_and(|i| self.playground.waypoints().is_none_or(|w| i >= w.len())) {
+            self.selected = None;
+        }
+        if model_changes {
+            self.camera = viewport::frame_camera(&self.playground);
+        }
+        Ok(())
+    }
+
+    /// Steps that undo and redo can take now.
+    pub fn history_depth(&self) -> (usize, usize) {
+        (self.history.undo.len(), self.history.redo.len())
+    }
+
+    /// Keyboard shortcuts (not while a text field has the keyboard): Ctrl+Z undo,
+    /// Ctrl+Shift+Z or Ctrl+Y redo, Space play/pause, ←/→ step the playhead by one logged
+    /// sample, Delete removes the selected waypoint.
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let pressed = ctx.input(|i| {
+            i.pointer.any_pressed()
+                || i.events.iter().any(|e| matches!(e, egui::Event::Key { pressed: true, repeat: false, .. }))
+        });
+        if pressed {
+            self.gesture += 1;
+        }
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let redo = ctx.input_mut(|i| {
+            i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z))
+                || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y))
+        });
+        let undo = ctx.input_mut(|i| i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)));
+        if redo {
+            self.edit(Edit::Redo);
+        } else if undo {
+            self.edit(Edit::Undo);
+        }
+        let (space, left, right, delete) = ctx.input(|i| {
+            (
+                i.key_pressed(Key::Space),
+                i.key_pressed(Key::ArrowLeft),
+                i.key_pressed(Key::ArrowRight),
+                i.key_pressed(Key::Delete) || i.key_pressed(Key::Backspace),
+            )
+        });
+        if space {
+            self.playing = !self.playing;
+        }
+        if left || right {
+            self.playing = false;
+            let t = self.playground.run().trace.t();
+            let k = self.sample_index();
+            let k = if right { (k + 1).min(t.len().saturating_sub(1)) } else { k.saturating_sub(1) };
+            self.playhead = t.get(k).copied().unwrap_or(0.0);
+        }
+        if delete && let Some(i) = self.selected {
+            self.edit(Edit::DeleteWaypoint(i));
         }
     }
 
@@ -255,6 +414,7 @@ impl eframe::App for QuadflatApp {
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         self.drive_screenshot(ctx);
         self.poll_files();
+        self.shortcuts(ctx);
         self.apply_edits();
         self.advance_identification();
         if self.playing {
@@ -335,6 +495,86 @@ pub fn run_native(launch: LaunchOptions) -> eframe::Result {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn json(app: &QuadflatApp) -> String {
+        app.playground.scenario().to_json()
+    }
+
+    /// Undo after a drag (many moves in one gesture), a field edit and a preset switch
+    /// restores each previous scenario exactly; redo reapplies them; a new edit clears redo.
+    #[test]
+    fn undo_and_redo_restore_the_exact_scenarios() {
+        let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        let s0 = json(&app);
+        app.gesture = 1;
+        let p = app.playground.waypoints().unwrap()[1].p;
+        for k in 1..=5 {
+            app.edit(Edit::MoveWaypoint(1, [p[0] + 0.05 * f64::from(k), p[1], p[2]]));
+            app.apply_edits();
+        }
+        let s1 = json(&app);
+        app.gesture = 2;
+        app.edit(Edit::Set { path: "sim.duration".into(), value: "8.0".into() });
+        app.apply_edits();
+        let s2 = json(&app);
+        app.gesture = 3;
+        app.edit(Edit::Preset("faessler-circle".into()));
+        app.apply_edits();
+        let s3 = json(&app);
+        assert_ne!(s2, s3);
+        assert_eq!(app.history_depth(), (3, 0), "the drag is one step");
+        for (expected, preset) in [(&s2, "nguyen-waypoints"), (&s1, "nguyen-waypoints"), (&s0, "nguyen-waypoints")] {
+            app.edit(Edit::Undo);
+            app.apply_edits();
+            assert_eq!(&json(&app), expected);
+            assert_eq!(app.preset, preset);
+        }
+        // Nothing more to undo: a no-op.
+        app.edit(Edit::Undo);
+        app.apply_edits();
+        assert_eq!(json(&app), s0);
+        for expected in [&s1, &s2, &s3] {
+            app.edit(Edit::Redo);
+            app.apply_edits();
+            assert_eq!(&json(&app), expected);
+        }
+        assert_eq!(app.preset, "faessler-circle");
+        // Undo twice, then a new edit: redo has nothing left.
+        app.edit(Edit::Undo);
+        app.edit(Edit::Undo);
+        app.apply_edits();
+        assert_eq!(json(&app), s1);
+        app.gesture = 4;
+        app.edit(Edit::Set { path: "sim.duration".into(), value: "9.0".into() });
+        app.apply_edits();
+        assert_eq!(app.history_depth().1, 0);
+        // A refused edit records nothing.
+        let depth = app.history_depth();
+        app.edit(Edit::Set { path: "sim.high_level_hz".into(), value: "333.3".into() });
+        app.apply_edits();
+        assert_eq!(app.history_depth(), depth);
+    }
+
+    /// A double-click's insert puts a waypoint on the planned path without moving it, and
+    /// the keyboard's Delete removes the selected one.
+    #[test]
+    fn a_waypoint_inserted_on_the_path_leaves_the_path_in_place() {
+        let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        let n = app.playground.waypoints().unwrap().len();
+        let before = app.playground.setup().trajectory().eval(4.2).pos;
+        app.edit(Edit::InsertWaypointAt(4.2));
+        app.apply_edits();
+        let w = app.playground.waypoints().unwrap();
+        assert_eq!(w.len(), n + 1);
+        let new = w.iter().find(|w| (w.t - 4.2).abs() < 1e-12).unwrap();
+        assert!((quadflat_engine::math::Vec3::from(new.p) - before).norm() < 1e-9);
+        let after = app.playground.setup().trajectory().eval(4.2).pos;
+        assert!((after - before).norm() < 1e-6, "the path moved by {} m", (after - before).norm());
+        // Outside the path: refused with the reason.
+        app.edit(Edit::InsertWaypointAt(-1.0));
+        app.apply_edits();
+        assert!(app.playground.message().unwrap().contains("outside the path"));
+    }
 
     #[test]
     fn edits_wait_for_logic_and_a_refused_one_keeps_the_last_state() {

@@ -52,6 +52,14 @@ impl QuadflatApp {
                 self.drag_plane_z = best.1.map(|i| handles[i][2] as f32);
             }
         }
+        // Double-click on the planned path: a waypoint there, at that time.
+        if response.double_clicked()
+            && self.playground.waypoints().is_some()
+            && let Some(pos) = response.interact_pointer_pos()
+            && let Some(t) = self.path_time_near(rect, aspect, pos)
+        {
+            self.edit(super::Edit::InsertWaypointAt(t));
+        }
         if response.dragged_by(egui::PointerButton::Primary) {
             match (self.selected, response.interact_pointer_pos()) {
                 (Some(i), Some(pos)) => self.drag_waypoint(i, to_ndc(pos), aspect, shift, response.drag_delta().y),
@@ -92,7 +100,27 @@ impl QuadflatApp {
         let mut view_proj = [0.0f32; 16];
         view_proj.copy_from_slice(vp.as_slice());
         ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, SceneCallback { view_proj, geometry }));
-        ui.painter().text(rect.left_top() + egui::vec2(8.0, 8.0), egui::Align2::LEFT_TOP, "grid 1 m · x red, y green, z blue · drag: orbit, or move a waypoint (Shift: vertical), foothold or stance end · right-drag: pan · wheel: zoom", egui::FontId::proportional(12.0), Color32::from_gray(170));
+        ui.painter().text(rect.left_top() + egui::vec2(8.0, 8.0), egui::Align2::LEFT_TOP, "grid 1 m · x red, y green, z blue · drag: orbit, or move a waypoint (Shift: vertical), foothold or stance end · double-click the path: a waypoint · right-drag: pan · wheel: zoom", egui::FontId::proportional(12.0), Color32::from_gray(170));
+    }
+
+    /// The time of the reference sample drawn nearest `pos` on screen, within 14 points.
+    fn path_time_near(&self, rect: egui::Rect, aspect: f32, pos: egui::Pos2) -> Option<f64> {
+        let tr = &self.playground.run().trace;
+        let pts = tr.points(["px_ref", "py_ref", "pz_ref"]);
+        let mut best = (14.0f32, None);
+        for (k, p) in pts.iter().enumerate() {
+            if let Some(n) = self.camera.project(aspect, [p[0] as f32, p[1] as f32, p[2] as f32]) {
+                let s = egui::pos2(
+                    rect.left() + (n[0] + 1.0) * 0.5 * rect.width(),
+                    rect.top() + (1.0 - n[1]) * 0.5 * rect.height(),
+                );
+                let d = (s - pos).length();
+                if d < best.0 {
+                    best = (d, Some(k));
+                }
+            }
+        }
+        best.1.and_then(|k| tr.t().get(k).copied())
     }
 
     /// The spring leg from the body to the foot, its coils compressing with the length, and

@@ -31,8 +31,19 @@ impl QuadflatApp {
                     }
                 }
             });
+            let (undo, redo) = self.history_depth();
+            if ui.add_enabled(undo > 0, egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
+                self.edit(Edit::Undo);
+            }
+            if ui.add_enabled(redo > 0, egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z").clicked() {
+                self.edit(Edit::Redo);
+            }
             ui.separator();
-            if ui.button(if self.playing { "Pause" } else { "Play" }).clicked() {
+            if ui
+                .button(if self.playing { "Pause" } else { "Play" })
+                .on_hover_text("Space; ← → step the playhead")
+                .clicked()
+            {
                 self.playing = !self.playing;
             }
             ui.add(egui::Slider::new(&mut self.speed, 0.1..=10.0).logarithmic(true).text("× speed"));
