@@ -4,7 +4,8 @@
 // "ERROR" warning, a canvas that is not blank, the renderer really taken, a mouse drag on a
 // waypoint that moves it and replans through it, the scenario in the address; once: a link
 // reopening the scenario, a bad link, CSV download, scenario upload, a page without WebGL2 or
-// WebGPU. Prints `test result: ok. N passed; M failed;` like cargo so tests/run.sh counts it,
+// WebGPU; every preset framed on load; a touch drag and a pinch; the layout at 800×600 and
+// on an upright phone. Prints `test result: ok. N passed; M failed;` like cargo so tests/run.sh counts it,
 // and one JSON line of measurements (first frame, replan times, wasm size).
 //
 // usage: node tests/browser/run.mjs [dist dir] [output dir for screenshots]
@@ -88,14 +89,14 @@ async function drag(page, from, steps, dx, dy) {
 }
 
 /** Opens the page, collects console problems, waits for frames; returns first-frame ms. */
-async function open(context, query, hash = '') {
+async function open(context, query, hash = '', size = { width: 1280, height: 800 }) {
   const page = await context.newPage();
   const problems = [];
   page.on('console', (m) => {
     if (m.type() === 'error' || m.text().includes('ERROR')) problems.push(`${m.type()}: ${m.text()}`);
   });
   page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
-  await page.setViewportSize({ width: 1280, height: 800 });
+  await page.setViewportSize(size);
   await page.goto(`${base}${query}${hash}`);
   const firstFrameMs = await page.waitForFunction(() => {
     const s = window.quadflat?.handle?.state();
@@ -309,6 +310,84 @@ await test('a_stance_preset_drags_its_liftoff_on_the_rest_length_sphere', async 
   check(problems.length === 0, problems.join('\n'));
   await context.close();
 });
+
+await test('every_preset_is_framed_on_load', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const { page, problems } = await open(context, '?backend=webgl');
+  const names = (await state(page)).presets;
+  check(names.length >= 10, `presets: ${names}`);
+  const spans = {};
+  for (const name of names) {
+    await page.evaluate((n) => window.quadflat.handle.load_preset(n), name);
+    await page.waitForFunction((n) => JSON.parse(window.quadflat.handle.state()).scenario === n, name,
+      { timeout: 20_000 });
+    await frames(page, 3);
+    const s = await state(page);
+    const f = s.framing;
+    spans[name] = f.path.map((x) => +x.toFixed(2));
+    check(Math.max(...f.path) >= 1 / 3, `${name}: the path spans only ${f.path} of the view`);
+    if (f.handle_count > 2) check(Math.max(...f.handles) >= 1 / 3, `${name}: the handles span only ${f.handles}`);
+  }
+  measures.framing_path_spans = spans;
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
+await test('a_touch_drag_moves_a_waypoint_and_a_pinch_zooms', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext({ hasTouch: true });
+  const { page, problems } = await open(context, '?backend=webgl');
+  const cdp = await context.newCDPSession(page);
+  const touch = async (type, points) => {
+    await cdp.send('Input.dispatchTouchEvent', { type, touchPoints: points.map(([x, y], id) => ({ x, y, id })) });
+    await frames(page);
+  };
+  const s0 = await state(page);
+  const canvas = await page.locator('canvas#quadflat-canvas').boundingBox();
+  const i = 2;
+  const [sx, sy] = s0.screen[i];
+  const from = [canvas.x + sx, canvas.y + sy];
+  await touch('touchStart', [from]);
+  for (let k = 1; k <= 5; k += 1) await touch('touchMove', [[from[0] + 14 * k, from[1] + 5 * k]]);
+  await touch('touchEnd', []);
+  await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s0.revision,
+    { timeout: 10_000 });
+  const s1 = await state(page);
+  const moved = Math.hypot(s1.waypoints[i][0] - s0.waypoints[i][0], s1.waypoints[i][1] - s0.waypoints[i][1]);
+  check(moved > 0.05, `a touch drag moved waypoint ${i} only ${moved} m`);
+  measures.touch_drag_moved_m = +moved.toFixed(3);
+  // Two fingers moving apart in an empty part of the view: the camera comes closer.
+  const v = s1.viewport;
+  const c = [canvas.x + v[0] + 0.5 * v[2], canvas.y + v[1] + 0.85 * v[3]];
+  const d0 = s1.camera_distance;
+  await touch('touchStart', [[c[0] - 30, c[1]], [c[0] + 30, c[1]]]);
+  for (let k = 1; k <= 6; k += 1) await touch('touchMove', [[c[0] - 30 - 15 * k, c[1]], [c[0] + 30 + 15 * k, c[1]]]);
+  await touch('touchEnd', []);
+  await frames(page, 2);
+  const d1 = (await state(page)).camera_distance;
+  check(d1 < 0.8 * d0, `a pinch did not zoom: distance ${d0} -> ${d1}`);
+  measures.pinch_distance_ratio = +(d1 / d0).toFixed(3);
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
+for (const size of [{ width: 800, height: 600 }, { width: 390, height: 844 }]) {
+  await test(`at_${size.width}x${size.height}_the_view_keeps_half_the_width`, async () => {
+    const browser = await browserFor('webgl');
+    const context = await browser.newContext({ hasTouch: size.width < 500 });
+    const { page, problems } = await open(context, '?backend=webgl', '', size);
+    await frames(page, 3);
+    const s = await state(page);
+    const width = await page.evaluate(() => window.innerWidth);
+    check(s.viewport && s.viewport[2] >= 0.5 * width, `the 3D view is ${s.viewport?.[2]} of ${width} px wide`);
+    check(s.viewport[3] >= 120, `the 3D view is only ${s.viewport[3]} px tall`);
+    measures[`view_at_${size.width}x${size.height}`] = s.viewport.map((x) => Math.round(x));
+    await page.screenshot({ path: path.join(outDir, `layout-${size.width}x${size.height}.png`) });
+    check(problems.length === 0, problems.join('\n'));
+    await context.close();
+  });
+}
 
 await test('a_page_without_webgl2_or_webgpu_says_so', async () => {
   const browser = await browserFor('webgl');

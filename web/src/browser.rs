@@ -115,6 +115,14 @@ impl WebHandle {
         app.replan_timings_ms(n as usize).map_err(|e| JsValue::from_str(&e))
     }
 
+    /// Opens preset `name`, as the preset picker does (at the next frame; an unknown name is
+    /// reported in the state's `file_report`).
+    pub fn load_preset(&self, name: &str) {
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.edit(quadflat::gui::Edit::Preset(name.to_string()));
+        }
+    }
+
     /// Opens the upload field, as the Files › Open… button does.
     pub fn request_open(&self) {
         if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {

@@ -6,6 +6,7 @@
 //! nothing is simulated while drawing.
 
 pub mod files;
+pub mod framing;
 pub mod panels;
 pub mod params;
 pub mod plots;
@@ -61,6 +62,18 @@ pub struct QuadflatApp {
     /// Counts pointer presses and key strokes: edits to one target within one gesture (a
     /// drag, a slider pull) undo as one.
     gesture: u64,
+    /// Fit the camera to the scenario at the next frame (the view's aspect is known then).
+    fit_pending: bool,
+    /// Keep the vehicle at the centre of the view.
+    pub follow: bool,
+    /// Draw the vehicle at its true size (otherwise enlarged to stay readable).
+    pub true_size: bool,
+    /// The factor the vehicle is drawn enlarged by at the last frame.
+    vehicle_scale: f32,
+    /// The side panel is shown (on a narrow screen it is a drawer, closed at start).
+    pub drawer_open: bool,
+    /// The layout has been adapted to the first frame's width.
+    layout_adapted: bool,
 }
 
 /// One restorable state: the scenario and the preset name the picker shows.
@@ -173,6 +186,12 @@ impl QuadflatApp {
             highlight: Vec::new(),
             history: History::default(),
             gesture: 0,
+            fit_pending: true,
+            follow: false,
+            true_size: false,
+            vehicle_scale: 1.0,
+            drawer_open: true,
+            layout_adapted: false,
         })
     }
 
@@ -182,6 +201,7 @@ impl QuadflatApp {
         app.preset = scenario.name.clone();
         app.playground = Playground::new(scenario)?;
         app.camera = viewport::frame_camera(&app.playground);
+        app.fit_pending = true;
         Ok(app)
     }
 
@@ -214,6 +234,7 @@ impl QuadflatApp {
         self.playground.try_scenario(sc).map_err(|e| format!("{name}: {e}"))?;
         self.preset = self.playground.scenario().name.clone();
         self.camera = viewport::frame_camera(&self.playground);
+        self.fit_pending = true;
         self.selected = None;
         self.playhead = 0.0;
         Ok(())
@@ -290,6 +311,11 @@ impl QuadflatApp {
         }
     }
 
+    /// Fits the camera to the scenario at the next frame, keeping its orientation.
+    pub fn request_fit(&mut self) {
+        self.fit_pending = true;
+    }
+
     fn snapshot(&self) -> Snapshot {
         Snapshot { scenario: self.playground.scenario().clone(), preset: self.preset.clone() }
     }
@@ -327,6 +353,7 @@ impl QuadflatApp {
         }
         if model_changes {
             self.camera = viewport::frame_camera(&self.playground);
+            self.fit_pending = true;
         }
         Ok(())
     }
@@ -393,6 +420,7 @@ impl QuadflatApp {
                 self.playhead = 0.0;
                 self.selected = None;
                 self.camera = viewport::frame_camera(&self.playground);
+                self.fit_pending = true;
                 Ok(())
             }
             Err(e) => {
@@ -430,12 +458,34 @@ impl eframe::App for QuadflatApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let started = web_time::Instant::now();
         let ctx = ui.ctx().clone();
-        egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
-        egui::Panel::left("side").resizable(true).default_size(330.0).show(ui, |ui| self.side_panel(ui));
-        if self.inspector_open {
-            egui::Panel::right("inspector").resizable(true).default_size(360.0).show(ui, |ui| self.inspector(ui));
+        // Small screens: on the first frame, a window under 1100 points starts with the
+        // inspector closed and one under 700 (a phone held upright) with the side panel
+        // closed into a drawer, so the 3D view keeps at least half the width.
+        let screen = ctx.content_rect();
+        if !self.layout_adapted {
+            self.layout_adapted = true;
+            self.inspector_open &= screen.width() >= 1100.0;
+            self.drawer_open = screen.width() >= 700.0;
         }
-        egui::Panel::bottom("plots").resizable(true).default_size(260.0).show(ui, |ui| self.plots(ui));
+        let side_width = (0.3 * screen.width()).min(330.0);
+        egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
+        if self.drawer_open {
+            egui::Panel::left("side")
+                .resizable(true)
+                .default_size(side_width)
+                .max_size((0.45 * screen.width()).max(200.0))
+                .show(ui, |ui| self.side_panel(ui));
+        }
+        if self.inspector_open {
+            egui::Panel::right("inspector")
+                .resizable(true)
+                .default_size((0.3 * screen.width()).min(360.0))
+                .show(ui, |ui| self.inspector(ui));
+        }
+        egui::Panel::bottom("plots")
+            .resizable(true)
+            .default_size((0.3 * screen.height()).min(260.0))
+            .show(ui, |ui| self.plots(ui));
         egui::CentralPanel::default().show(ui, |ui| self.viewport(ui));
         self.files.ui(&ctx);
         self.frames += 1;
@@ -553,6 +603,32 @@ mod tests {
         app.edit(Edit::Set { path: "sim.high_level_hz".into(), value: "333.3".into() });
         app.apply_edits();
         assert_eq!(app.history_depth(), depth);
+    }
+
+    /// "Follow" keeps the vehicle at the centre of the view over a played run: drawn through
+    /// the viewport offscreen, its projection stays within the central quarter (|NDC| ≤ 0.5)
+    /// at every playhead; without it, the fitted view keeps the whole run in sight.
+    #[test]
+    fn follow_keeps_the_vehicle_in_the_central_quarter() {
+        use egui_kittest::Harness;
+        for preset in ["faessler-circle", "nguyen-waypoints-wind", "leg-hopping-path"] {
+            let mut app = QuadflatApp::with_preset(preset).unwrap();
+            app.follow = true;
+            app.playing = false;
+            let end = app.duration();
+            let mut harness = Harness::builder()
+                .with_size(egui::vec2(600.0, 480.0))
+                .build_ui_state(|ui, app: &mut QuadflatApp| app.viewport(ui), app);
+            for k in 0..=40 {
+                harness.state_mut().playhead = end * f64::from(k) / 40.0;
+                harness.run();
+                let app = harness.state();
+                let (rect, cam) = app.view.unwrap();
+                let p = app.vehicle_position().unwrap();
+                let n = cam.project(rect.width() / rect.height(), p).unwrap();
+                assert!(n[0].abs() <= 0.5 && n[1].abs() <= 0.5, "{preset} at {}: {n:?}", app.playhead);
+            }
+        }
     }
 
     /// A double-click's insert puts a waypoint on the planned path without moving it, and

@@ -48,8 +48,38 @@ impl QuadflatApp {
             "gpu": self.gpu_ok,
             "renderer": self.renderer,
             "playhead_s": self.playhead,
+            "framing": self.framing_spans(),
+            "camera_distance": self.camera.distance,
+            "presets": quadflat_engine::scenario::presets::names(),
+            "inspector_open": self.inspector_open,
+            "drawer_open": self.drawer_open,
         })
         .to_string()
+    }
+
+    /// The fraction of the view's width and height that the reference path (a stance: the
+    /// body's path with the leg) and the waypoints or footholds span at the last frame.
+    pub fn framing_spans(&self) -> serde_json::Value {
+        use super::framing::span;
+        let Some((rect, cam)) = &self.view else { return serde_json::Value::Null };
+        let aspect = rect.width() / rect.height().max(1.0);
+        let pg = &self.playground;
+        let tr = &pg.run().trace;
+        let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
+        let mut path: Vec<[f32; 3]> = tr.points(["px_ref", "py_ref", "pz_ref"]).into_iter().map(f).collect();
+        if pg.stance_ends().is_some() {
+            path.extend(tr.points(["foot_x", "foot_y", "foot_z"]).into_iter().map(f));
+        }
+        let handles: Vec<[f32; 3]> = match (pg.waypoints(), pg.footholds()) {
+            (Some(w), _) => w.iter().map(|w| f(w.p)).collect(),
+            (_, Some(fh)) => fh.iter().map(|p| [p[0] as f32, p[1] as f32, 0.0]).collect(),
+            _ => Vec::new(),
+        };
+        serde_json::json!({
+            "path": span(cam, aspect, &path),
+            "handles": span(cam, aspect, &handles),
+            "handle_count": handles.len(),
+        })
     }
 
     /// Replan + rerun timing: moves waypoint 1 by ±1 cm `n` times (restoring it after) and

@@ -17,12 +17,34 @@ const C_TRAIL: [f32; 4] = [1.0, 0.62, 0.15, 1.0];
 const C_COMPARE: [f32; 4] = [0.7, 0.7, 0.7, 0.8];
 const C_WP: [f32; 4] = [0.2, 0.85, 0.45, 1.0];
 const C_SEL: [f32; 4] = [1.0, 0.9, 0.2, 1.0];
+const C_SHADOW: [f32; 4] = [0.2, 0.3, 0.5, 0.6];
+const C_DROP: [f32; 4] = [0.55, 0.6, 0.65, 0.7];
+const C_PLANE: [f32; 4] = [1.0, 0.9, 0.3, 0.45];
 
 impl QuadflatApp {
     pub(super) fn viewport(&mut self, ui: &mut egui::Ui) {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
         let aspect = (rect.width() / rect.height().max(1.0)).max(0.01);
+        if self.fit_pending && rect.width() > 1.0 {
+            self.camera = super::framing::fit(&self.camera, aspect, &super::framing::subject_points(&self.playground));
+            self.fit_pending = false;
+        }
+        let vehicle = self.vehicle_position();
+        if self.follow
+            && let Some(p) = vehicle
+        {
+            self.camera.target = p;
+        }
+        // Enlarge the vehicle until its rotors span 60 points, unless asked for its true size.
+        self.vehicle_scale = match vehicle {
+            Some(p) if !self.true_size => {
+                let d = (self.camera.eye() - Vector3::from(p)).norm();
+                let mpp = super::framing::metres_per_point(&self.camera, d, rect.height());
+                super::framing::vehicle_exaggeration(2.0 * vehicle_arm(&self.playground) as f32 + 0.1, mpp, 60.0)
+            }
+            _ => 1.0,
+        };
         self.view = Some((rect, self.camera));
         let to_ndc = |p: egui::Pos2| {
             [2.0 * (p.x - rect.left()) / rect.width() - 1.0, 1.0 - 2.0 * (p.y - rect.top()) / rect.height()]
@@ -63,6 +85,7 @@ impl QuadflatApp {
         if response.dragged_by(egui::PointerButton::Primary) {
             match (self.selected, response.interact_pointer_pos()) {
                 (Some(i), Some(pos)) => self.drag_waypoint(i, to_ndc(pos), aspect, shift, response.drag_delta().y),
+                _ if ui.input(|i| i.multi_touch().is_some_and(|t| t.num_touches >= 2)) => {}
                 _ => {
                     let d = response.drag_delta();
                     self.camera.yaw -= d.x * 0.01;
@@ -78,10 +101,25 @@ impl QuadflatApp {
             self.camera.target[1] -= k * (d.x * cy);
             self.camera.target[2] += k * d.y;
         }
-        if response.hovered() {
+        if response.hovered() || response.contains_pointer() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
-                self.camera.distance = (self.camera.distance * (1.0 - scroll * 0.002)).clamp(0.3, 500.0);
+                self.camera.distance = (self.camera.distance * (1.0 - scroll * 0.002)).clamp(0.02, 500.0);
+            }
+            // Pinch (and Ctrl+wheel) zoom; two fingers pan.
+            let zoom = ui.input(egui::InputState::zoom_delta);
+            if zoom != 1.0 && zoom.is_finite() && zoom > 0.0 {
+                self.camera.distance = (self.camera.distance / zoom).clamp(0.02, 500.0);
+            }
+            if let Some(touch) = ui.input(egui::InputState::multi_touch)
+                && touch.num_touches >= 2
+            {
+                let d = touch.translation_delta;
+                let (sy, cy) = self.camera.yaw.sin_cos();
+                let k = 0.0015 * self.camera.distance;
+                self.camera.target[0] += k * d.x * sy;
+                self.camera.target[1] -= k * (d.x * cy);
+                self.camera.target[2] += k * d.y;
             }
         }
 
@@ -100,7 +138,60 @@ impl QuadflatApp {
         let mut view_proj = [0.0f32; 16];
         view_proj.copy_from_slice(vp.as_slice());
         ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, SceneCallback { view_proj, geometry }));
-        ui.painter().text(rect.left_top() + egui::vec2(8.0, 8.0), egui::Align2::LEFT_TOP, "grid 1 m · x red, y green, z blue · drag: orbit, or move a waypoint (Shift: vertical), foothold or stance end · double-click the path: a waypoint · right-drag: pan · wheel: zoom", egui::FontId::proportional(12.0), Color32::from_gray(170));
+        let spacing = super::framing::grid_spacing(&self.camera);
+        let help = format!(
+            "grid {} · x red, y green, z blue · drag: orbit, or move a waypoint (Shift: vertical), foothold or stance end · double-click the path: a waypoint · right-drag: pan · wheel: zoom",
+            metres(spacing)
+        );
+        ui.painter().text(
+            rect.left_top() + egui::vec2(8.0, 8.0),
+            egui::Align2::LEFT_TOP,
+            help,
+            egui::FontId::proportional(12.0),
+            Color32::from_gray(170),
+        );
+        if self.vehicle_scale > 1.0 {
+            ui.painter().text(
+                rect.left_top() + egui::vec2(8.0, 24.0),
+                egui::Align2::LEFT_TOP,
+                format!("vehicle drawn ×{} its size (\"true size\" in the top bar)", self.vehicle_scale),
+                egui::FontId::proportional(12.0),
+                Color32::from_rgb(230, 200, 120),
+            );
+        }
+        // While a waypoint is dragged: its height, beside it.
+        if let (Some(i), Some(z), true) =
+            (self.selected, self.drag_plane_z, response.dragged_by(egui::PointerButton::Primary))
+            && let Some(h) = self.handles().get(i)
+            && let Some(n) = self.camera.project(aspect, [h[0] as f32, h[1] as f32, h[2] as f32])
+        {
+            let at = egui::pos2(
+                rect.left() + (n[0] + 1.0) * 0.5 * rect.width(),
+                rect.top() + (1.0 - n[1]) * 0.5 * rect.height(),
+            );
+            let text = if shift {
+                format!("z = {:.3} m (vertical)", h[2])
+            } else {
+                format!("z = {z:.3} m, in its horizontal plane")
+            };
+            ui.painter().text(
+                at + egui::vec2(12.0, -12.0),
+                egui::Align2::LEFT_BOTTOM,
+                text,
+                egui::FontId::proportional(13.0),
+                Color32::from_rgb(255, 230, 120),
+            );
+        }
+    }
+
+    /// The vehicle's position at the playhead, m.
+    pub(super) fn vehicle_position(&self) -> Option<[f32; 3]> {
+        let tr = &self.playground.run().trace;
+        let k = self.sample_index();
+        (k < tr.len()).then(|| {
+            let p = tr.pos(k);
+            [p[0] as f32, p[1] as f32, p[2] as f32]
+        })
     }
 
     /// The time of the reference sample drawn nearest `pos` on screen, within 14 points.
@@ -250,11 +341,15 @@ impl QuadflatApp {
         let run = self.playground.run();
         let tr = &run.trace;
         let f = |p: [f64; 3]| [p[0] as f32, p[1] as f32, p[2] as f32];
-        // Ground grid 1 m, 20 m wide, and axes.
-        for k in -10..=10 {
-            let k = k as f32;
-            g.line([k, -10.0, 0.0], [k, 10.0, 0.0], C_GRID);
-            g.line([-10.0, k, 0.0], [10.0, k, 0.0], C_GRID);
+        // Ground grid at a spacing for the zoom (1, 2 or 5 × 10ⁿ m), twelve cells either
+        // side of the point looked at, and the axes.
+        let step = super::framing::grid_spacing(&self.camera);
+        let (cx, cy) = ((self.camera.target[0] / step).round() * step, (self.camera.target[1] / step).round() * step);
+        let half = 12.0 * step;
+        for k in -12..=12 {
+            let k = k as f32 * step;
+            g.line([cx + k, cy - half, 0.0], [cx + k, cy + half, 0.0], C_GRID);
+            g.line([cx - half, cy + k, 0.0], [cx + half, cy + k, 0.0], C_GRID);
         }
         g.line([0.0; 3], [1.0, 0.0, 0.0], [1.0, 0.2, 0.2, 1.0]);
         g.line([0.0; 3], [0.0, 1.0, 0.0], [0.2, 1.0, 0.2, 1.0]);
@@ -270,12 +365,29 @@ impl QuadflatApp {
             let pts: Vec<[f32; 3]> = c.trace.points(["px", "py", "pz"]).into_iter().map(f).collect();
             g.polyline(&pts, C_COMPARE);
         }
+        // Depth cues: the path's shadow on the ground.
+        let shadow: Vec<[f32; 3]> = refs.iter().map(|p| [p[0] as f32, p[1] as f32, 0.001]).collect();
+        g.polyline(&shadow, C_SHADOW);
         let k = self.sample_index();
         let trail: Vec<[f32; 3]> = tr.points(["px", "py", "pz"]).into_iter().take(k + 1).map(f).collect();
         g.polyline(&trail, C_TRAIL);
         if let Some(wps) = self.playground.waypoints() {
             for (i, w) in wps.iter().enumerate() {
-                g.sphere(f(w.p), 0.06, if self.selected == Some(i) { C_SEL } else { C_WP });
+                let selected = self.selected == Some(i);
+                g.sphere(f(w.p), 0.06, if selected { C_SEL } else { C_WP });
+                drop_line(&mut g, f(w.p), if selected { C_SEL } else { C_DROP });
+            }
+            // The plane a waypoint is dragged in.
+            if let (Some(i), Some(z)) = (self.selected, self.drag_plane_z)
+                && let Some(w) = wps.get(i)
+            {
+                let r = (0.25 * step).max(0.3);
+                let c = [w.p[0] as f32, w.p[1] as f32];
+                for k in -2..=2 {
+                    let o = k as f32 * r / 2.0;
+                    g.line([c[0] - r, c[1] + o, z], [c[0] + r, c[1] + o, z], C_PLANE);
+                    g.line([c[0] + o, c[1] - r, z], [c[0] + o, c[1] + r, z], C_PLANE);
+                }
             }
         }
         // Footholds of a hopping scenario, as flat markers on the ground.
@@ -308,6 +420,7 @@ impl QuadflatApp {
             let pos = Vector3::new(p[0] as f32, p[1] as f32, p[2] as f32);
             let r = rot(tr.att(k));
             let arm = vehicle_arm(&self.playground) as f32;
+            drop_line(&mut g, [pos.x, pos.y, pos.z], C_DROP);
             self.vehicle(&mut g, pos, &r, arm, tr.rotor_speeds(k), tr.t()[k], false);
             let pr = tr.pos_ref(k);
             let pref = Vector3::new(pr[0] as f32, pr[1] as f32, pr[2] as f32);
@@ -342,16 +455,19 @@ impl QuadflatApp {
         ghost: bool,
     ) {
         let alpha = if ghost { 0.25 } else { 1.0 };
-        g.cuboid(pos, r, [0.06, 0.045, 0.02], [0.25, 0.27, 0.3, alpha], ghost);
-        let front = pos + r * Vector3::new(0.07, 0.0, 0.0);
-        g.cuboid(front, r, [0.015, 0.015, 0.015], [0.9, 0.15, 0.1, alpha], ghost);
+        // Enlarged about its centre to stay readable (said on screen).
+        let k = self.vehicle_scale;
+        let arm = arm * k;
+        g.cuboid(pos, r, [0.06 * k, 0.045 * k, 0.02 * k], [0.25, 0.27, 0.3, alpha], ghost);
+        let front = pos + r * Vector3::new(0.07 * k, 0.0, 0.0);
+        g.cuboid(front, r, [0.015 * k, 0.015 * k, 0.015 * k], [0.9, 0.15, 0.1, alpha], ghost);
         let d = arm * std::f32::consts::FRAC_1_SQRT_2;
         for (i, (x, y)) in [(d, d), (-d, d), (-d, -d), (d, -d)].into_iter().enumerate() {
             let tip = pos + r * Vector3::new(x, y, 0.0);
             if !ghost {
                 g.line([pos.x, pos.y, pos.z], [tip.x, tip.y, tip.z], [0.8, 0.8, 0.85, 1.0]);
             }
-            let hub = tip + r.column(2) * 0.02;
+            let hub = tip + r.column(2) * (0.02 * k);
             let (u, v) = (r.column(0).into_owned(), r.column(1).into_owned());
             g.disc(hub, u, v, 0.35 * arm, [0.55, 0.6, 0.7, if ghost { 0.15 } else { 0.35 }], true);
             if !ghost {
@@ -371,6 +487,22 @@ impl QuadflatApp {
 fn rot(q: [f64; 4]) -> Matrix3<f32> {
     let uq = UnitQuaternion::new_normalize(Quaternion::new(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32));
     uq.to_rotation_matrix().into_inner()
+}
+
+/// A line from `p` down to the ground with a small cross as its shadow.
+fn drop_line(g: &mut SceneGeometry, p: [f32; 3], color: [f32; 4]) {
+    if p[2] <= 0.0 {
+        return;
+    }
+    g.line(p, [p[0], p[1], 0.0], color);
+    let s = 0.04;
+    g.line([p[0] - s, p[1], 0.001], [p[0] + s, p[1], 0.001], C_SHADOW);
+    g.line([p[0], p[1] - s, 0.001], [p[0], p[1] + s, 0.001], C_SHADOW);
+}
+
+/// A length in metres for the screen (1 m, 0.2 m, 50 m).
+fn metres(x: f32) -> String {
+    if x >= 1.0 { format!("{x:.0} m") } else { format!("{} m", format!("{x:.3}").trim_end_matches('0')) }
 }
 
 fn vehicle_arm(pg: &Playground) -> f64 {

@@ -23,6 +23,7 @@ use quadflat_engine::scenario::{ModelKind, presets};
 impl QuadflatApp {
     pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
+            ui.toggle_value(&mut self.drawer_open, "Panels").on_hover_text("Show or hide the side panel");
             ui.strong("quadflat");
             egui::ComboBox::from_id_salt("preset").selected_text(self.preset.clone()).show_ui(ui, |ui| {
                 for p in presets::PRESETS {
@@ -58,9 +59,12 @@ impl QuadflatApp {
                 self.camera.pitch = 0.0;
                 self.camera.yaw = -std::f32::consts::FRAC_PI_2;
             }
-            if ui.button("Reset view").clicked() {
-                self.camera = super::viewport::frame_camera(&self.playground);
+            if ui.button("Fit").on_hover_text("Frame the path, the waypoints and the vehicle").clicked() {
+                self.request_fit();
             }
+            ui.checkbox(&mut self.follow, "follow").on_hover_text("Keep the vehicle at the centre of the view");
+            ui.checkbox(&mut self.true_size, "true size")
+                .on_hover_text("Draw the vehicle at its true size; otherwise it is enlarged to stay readable, and the view says by how much");
             ui.checkbox(&mut self.show_polygon, "control polygon");
             ui.toggle_value(&mut self.inspector_open, "Flatness map")
                 .on_hover_text("The map's chain at the playhead: flat outputs → … → rotor speeds");
