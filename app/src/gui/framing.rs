@@ -7,7 +7,7 @@ use super::scene::Camera;
 use crate::playground::Playground;
 
 /// Share of the view's half-size the fitted points may use (0.8: a margin of 10 % a side).
-const FIT_FILL: f32 = 0.8;
+pub const FIT_FILL: f32 = 0.8;
 
 /// The points the view should show: the reference path, the flown trail, the waypoints,
 /// footholds and stance ends, and the foot.

@@ -50,7 +50,12 @@ impl QuadflatApp {
         let playhead = self.playhead;
         let (y_label, series) = plot_series(&run, tab);
         let highlight = self.highlight.clone();
+        // One time axis for every tab: switching tabs keeps the zoomed span; right-drag
+        // zooms into a box, double-click resets.
         Plot::new("plot")
+            .link_axis(egui::Id::unique("quadflat-plot-time"), [true, false])
+            .link_cursor(egui::Id::unique("quadflat-plot-time"), [true, false])
+            .allow_boxed_zoom(true)
             .legend(Legend::default())
             .height(ui.available_height().max(80.0))
             .x_axis_label("t (s)")
@@ -86,8 +91,8 @@ type Series = (String, Vec<[f64; 2]>, Color32, &'static str);
 pub(super) fn tab_of(trace: &crate::playground::Trace, columns: &[&str]) -> Option<PlotTab> {
     ALL_TABS.into_iter().find(|&tab| {
         let (_, sets) = tab_signals(tab);
-        let set = sets.iter().find(|set| set.iter().all(|(n, _, _)| trace.column(n).is_some()));
-        set.is_some_and(|set| set.iter().any(|(n, _, _)| columns.contains(n)))
+        let set = sets.iter().find(|set| set.iter().all(|(n, ..)| trace.column(n).is_some()));
+        set.is_some_and(|set| set.iter().any(|(n, ..)| columns.contains(n)))
     })
 }
 
@@ -104,9 +109,9 @@ const ALL_TABS: [PlotTab; 7] = [
 
 /// The signals each plot tab shows, by their schema names (the first set the model has),
 /// each with a scale for display.
-/// A plotted signal: its schema name, a display scale, and whether it is drawn dimmed (a
-/// reference beside its actual).
-type Signal = (&'static str, f64, bool);
+/// A plotted signal: its schema name, a display scale, whether it is drawn dimmed (a
+/// reference beside its actual), and its legend in words (the scale said there).
+type Signal = (&'static str, f64, bool, &'static str);
 
 fn tab_signals(tab: PlotTab) -> (&'static str, &'static [&'static [Signal]]) {
     const DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -114,52 +119,63 @@ fn tab_signals(tab: PlotTab) -> (&'static str, &'static [&'static [Signal]]) {
         PlotTab::Position => (
             "m",
             &[&[
-                ("px", 1.0, false),
-                ("py", 1.0, false),
-                ("pz", 1.0, false),
-                ("px_ref", 1.0, true),
-                ("py_ref", 1.0, true),
-                ("pz_ref", 1.0, true),
-                ("error_m", 10.0, false),
+                ("px", 1.0, false, "x"),
+                ("py", 1.0, false, "y"),
+                ("pz", 1.0, false, "z"),
+                ("px_ref", 1.0, true, "x reference"),
+                ("py_ref", 1.0, true, "y reference"),
+                ("pz_ref", 1.0, true, "z reference"),
+                ("error_m", 10.0, false, "position error |p − p_ref| ×10"),
             ]],
         ),
         PlotTab::Attitude => (
             "deg (roll, pitch, yaw)",
             &[&[
-                ("roll", DEG, false),
-                ("pitch", DEG, false),
-                ("yaw", DEG, false),
-                ("roll_ff", DEG, true),
-                ("pitch_ff", DEG, true),
-                ("yaw_ff", DEG, true),
+                ("roll", DEG, false, "roll φ"),
+                ("pitch", DEG, false, "pitch θ"),
+                ("yaw", DEG, false, "yaw ψ"),
+                ("roll_ff", DEG, true, "roll, flatness reference"),
+                ("pitch_ff", DEG, true, "pitch, flatness reference"),
+                ("yaw_ff", DEG, true, "yaw, flatness reference"),
             ]],
         ),
-        PlotTab::Thrust => ("N", &[&[("thrust_n", 1.0, false)]]),
-        PlotTab::Rates => ("rad/s", &[&[("wx", 1.0, false), ("wy", 1.0, false), ("wz", 1.0, false)]]),
+        PlotTab::Thrust => ("N", &[&[("thrust_n", 1.0, false, "collective thrust")]]),
+        PlotTab::Rates => (
+            "rad/s",
+            &[&[
+                ("wx", 1.0, false, "ω_x (roll rate, body)"),
+                ("wy", 1.0, false, "ω_y (pitch rate, body)"),
+                ("wz", 1.0, false, "ω_z (yaw rate, body)"),
+            ]],
+        ),
         PlotTab::Torques => (
             "N·m",
             &[
-                &[("tau_x", 1.0, false), ("tau_y", 1.0, false), ("tau_z", 1.0, false)],
-                &[("tau_roll", 1.0, false), ("tau_pitch", 1.0, false), ("tau_yaw", 1.0, false)],
+                &[
+                    ("tau_x", 1.0, false, "τ_x (body)"),
+                    ("tau_y", 1.0, false, "τ_y (body)"),
+                    ("tau_z", 1.0, false, "τ_z (body)"),
+                ],
+                &[("tau_roll", 1.0, false, "τ_φ (roll torque)"), ("tau_pitch", 1.0, false, "τ_θ (pitch torque)"), ("tau_yaw", 1.0, false, "τ_ψ (yaw torque)")],
             ],
         ),
         PlotTab::Rotors => (
             "rad/s",
             &[&[
-                ("rotor_speed_0", 1.0, false),
-                ("rotor_speed_1", 1.0, false),
-                ("rotor_speed_2", 1.0, false),
-                ("rotor_speed_3", 1.0, false),
+                ("rotor_speed_0", 1.0, false, "rotor 0"),
+                ("rotor_speed_1", 1.0, false, "rotor 1"),
+                ("rotor_speed_2", 1.0, false, "rotor 2"),
+                ("rotor_speed_3", 1.0, false, "rotor 3"),
             ]],
         ),
         PlotTab::Leg => (
             "N (length in cm)",
             &[&[
-                ("grf_x", 1.0, false),
-                ("grf_y", 1.0, false),
-                ("grf_z", 1.0, false),
-                ("thrust_n", 1.0, false),
-                ("leg_length", 100.0, false),
+                ("grf_x", 1.0, false, "ground reaction x"),
+                ("grf_y", 1.0, false, "ground reaction y"),
+                ("grf_z", 1.0, false, "ground reaction z"),
+                ("thrust_n", 1.0, false, "collective thrust"),
+                ("leg_length", 100.0, false, "leg length ×100 (cm)"),
             ]],
         ),
     }
@@ -178,16 +194,15 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
     ];
     let t = tr.t();
     let (label, sets) = tab_signals(tab);
-    let names = sets.iter().find(|set| set.iter().all(|(n, _, _)| tr.column(n).is_some())).copied().unwrap_or(&[]);
+    let names = sets.iter().find(|set| set.iter().all(|(n, ..)| tr.column(n).is_some())).copied().unwrap_or(&[]);
     let mut v: Vec<Series> = names
         .iter()
         .enumerate()
-        .filter_map(|(i, &(name, scale, dim))| {
+        .filter_map(|(i, &(name, scale, dim, words))| {
             let data = tr.column(name)?;
             let c = if dim { col[i % 3].gamma_multiply(0.5) } else { col[i.min(col.len() - 1)] };
-            let unit = tr.info(name).map_or("", |c| c.unit);
-            let legend =
-                if scale == 1.0 { format!("{name} ({unit})") } else { format!("{name} ({unit}) ×{scale:.0}") };
+            // The unit is the axis's; a scaled signal says its scale in its words.
+            let legend = words.to_string();
             Some((legend, t.iter().zip(data).map(|(&t, &x)| [t, x * scale]).collect(), c, name))
         })
         .collect();
@@ -195,14 +210,14 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
         PlotTab::Rotors => {
             let (lo, hi) = run.rotor_limits;
             let t1 = t.last().copied().unwrap_or(0.0);
-            v.push(("limit max".into(), vec![[0.0, hi], [t1, hi]], Color32::LIGHT_RED, ""));
-            v.push(("limit min".into(), vec![[0.0, lo], [t1, lo]], Color32::LIGHT_RED, ""));
+            v.push(("highest rotor speed".into(), vec![[0.0, hi], [t1, hi]], Color32::LIGHT_RED, ""));
+            v.push(("lowest rotor speed".into(), vec![[0.0, lo], [t1, lo]], Color32::LIGHT_RED, ""));
         }
         PlotTab::Leg => {
             if let Some(phase) = tr.column("phase") {
                 let top = tr.column("grf_z").map_or(1.0, |g| g.iter().copied().fold(1.0, f64::max));
                 v.push((
-                    "stance (phase)".into(),
+                    "in stance".into(),
                     t.iter().zip(phase).map(|(&t, &s)| [t, if s > 0.5 { top } else { 0.0 }]).collect(),
                     Color32::GRAY,
                     "phase",
@@ -218,6 +233,29 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
 mod tests {
     use super::*;
     use quadflat_engine::scenario::presets;
+
+    /// Every legend says what it is in words the default font can draw.
+    #[test]
+    fn legends_explain_themselves_in_drawable_glyphs() {
+        let ctx = egui::Context::default();
+        ctx.begin_pass(Default::default());
+        let font = egui::FontId::proportional(14.0);
+        for p in ["faessler-circle", "nguyen-waypoints", "leg-hopping"] {
+            let app = QuadflatApp::with_preset(p).unwrap();
+            for tab in ALL_TABS {
+                for (legend, ..) in plot_series(app.playground.run(), tab).1 {
+                    assert!(
+                        !legend.contains('_') || legend.contains(' '),
+                        "{p} {tab:?}: a bare column name {legend:?}"
+                    );
+                    ctx.fonts_mut(|f| {
+                        let missing: String = legend.chars().filter(|&c| !f.has_glyph(&font, c)).collect();
+                        assert!(missing.is_empty(), "{p} {tab:?}: {legend:?} lacks {missing:?}");
+                    });
+                }
+            }
+        }
+    }
 
     #[test]
     fn every_plot_tab_has_data_for_every_preset() {

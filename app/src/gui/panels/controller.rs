@@ -2,6 +2,7 @@
 //! strategy and the Table 1 gains with the engine's Proposition 1 check (Euler model).
 
 use super::{Edit, set, slider};
+use crate::gui::params::Param;
 use crate::gui::params::{self, Group};
 use eframe::egui::{self, Color32};
 use quadflat_engine::control::nguyen::{AngleRates, Pid3, Strategy, proposition1};
@@ -19,7 +20,12 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
             {
                 edits.push(set("controller.drag_compensation", comp.to_string()));
             }
-            super::sliders(ui, fields, Group::Controller, edits);
+            let rows = fields.rows(Group::Controller);
+            let (axes, rest): (Vec<_>, Vec<_>) = rows.iter().partition(|(p, _)| p.path.ends_with(']'));
+            gain_grid(ui, "position loop (32)", &["K_pos", "K_vel"], &axes, edits);
+            for (p, v) in rest {
+                slider(ui, edits, p, *v);
+            }
         }
         ModelKind::EulerQuad => {
             let cur = serde_json::to_value(sc.controller.strategy)
@@ -52,13 +58,23 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
                 });
             }
             let rows = fields.rows(Group::Controller);
-            for (name, g) in [("torque", sc.controller.torque_gains), ("attitude", sc.controller.attitude_gains)] {
-                ui.label(format!("{name} gains (Table 1)"));
-                for (p, v) in rows.iter().filter(|(p, _)| p.path.contains(&format!("{name}_gains"))) {
-                    slider(ui, edits, p, *v);
+            for (name, g, paper) in [
+                ("torque", sc.controller.torque_gains, Pid3::table1_torque()),
+                ("attitude", sc.controller.attitude_gains, Pid3::table1_attitude()),
+            ] {
+                let grid: Vec<_> = rows.iter().filter(|(p, _)| p.path.contains(&format!("{name}_gains"))).collect();
+                gain_grid(ui, &format!("{name} gains (Table 1)"), &["K_p", "K_d", "K_i"], &grid, edits);
+                let pid = Pid3 { kp: g.kp.into(), kd: g.kd.into(), ki: g.ki.into() };
+                if pid != paper
+                    && ui
+                        .button(format!("Reset {name} gains to Table 1"))
+                        .on_hover_text("Nguyen et al. Table 1")
+                        .clicked()
+                {
+                    let spec = serde_json::json!({"kp": paper.kp.as_slice(), "kd": paper.kd.as_slice(), "ki": paper.ki.as_slice()});
+                    edits.push(set(&format!("controller.{name}_gains"), spec.to_string()));
                 }
                 // The engine's check, the one `quadflat run` warns with.
-                let pid = Pid3 { kp: g.kp.into(), kd: g.kd.into(), ki: g.ki.into() };
                 for bad in proposition1(name, &pid).0 {
                     ui.colored_label(Color32::from_rgb(255, 110, 90), bad);
                 }
@@ -67,5 +83,110 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
         ModelKind::SpringLeg => {
             ui.label("Flight gains K_pos, K_vel and k_tilt come from the scenario's controller; the leg panel holds the stance's.");
         }
+    }
+}
+
+/// A compact grid of per-axis gains: one row per gain (`names`, in the order the table's
+/// rows come: x, y, z of each), one column per axis, each a drag value with its table
+/// row's range and tooltip.
+fn gain_grid(ui: &mut egui::Ui, title: &str, names: &[&str], rows: &[&(&'static Param, f64)], edits: &mut Vec<Edit>) {
+    ui.label(title);
+    egui::Grid::new(title).num_columns(4).spacing([6.0, 2.0]).show(ui, |ui| {
+        ui.label("");
+        for axis in ["x", "y", "z"] {
+            ui.label(axis);
+        }
+        ui.end_row();
+        for name in names {
+            ui.label(*name);
+            for axis in 0..3 {
+                let Some((p, v)) =
+                    rows.iter().find(|(p, _)| gain_name(p) == *name && p.path.ends_with(&format!("[{axis}]")))
+                else {
+                    ui.label("–");
+                    continue;
+                };
+                let mut x = *v;
+                let (lo, hi) = p.range;
+                let speed = (hi - lo) / 400.0;
+                let r = ui
+                    .add(egui::DragValue::new(&mut x).range(lo..=hi).speed(speed).max_decimals(3))
+                    .on_hover_text(format!("{} ({}): {}", p.label, p.unit, p.tip));
+                if r.changed() {
+                    edits.push(Edit::Set { path: p.path.to_string(), value: format!("{x:?}") });
+                }
+            }
+            ui.end_row();
+        }
+    });
+}
+
+/// The gain a table row sets, as the grid names it: `K_p`, `K_d`, `K_i` (Euler model) or
+/// `K_pos`, `K_vel` (rigid drag).
+fn gain_name(p: &Param) -> &'static str {
+    let path = p.path;
+    if path.contains(".kp[") {
+        if path.starts_with("controller.kp") { "K_pos" } else { "K_p" }
+    } else if path.contains(".kd[") {
+        if path.starts_with("controller.kd") { "K_vel" } else { "K_d" }
+    } else if path.contains(".ki[") {
+        "K_i"
+    } else {
+        ""
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gui::params::Fields;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable;
+    use quadflat_engine::scenario::presets;
+
+    /// Offscreen: the Euler gains are two 3 × 3 grids (nine drag values each, with the
+    /// axes as columns); the reset button appears once a gain leaves Table 1 and queues
+    /// Table 1 back; the rigid model's K_pos, K_vel are a 2 × 3 grid.
+    #[test]
+    fn gains_are_grids_per_axis_with_a_reset_to_table_1() {
+        let mut sc = presets::nguyen_waypoints();
+        sc.controller.torque_gains.kp[1] = 100.0;
+        let fields = Fields::of(&sc);
+        let edits = std::cell::RefCell::new(Vec::new());
+        let mut harness = Harness::builder().with_size(egui::vec2(400.0, 900.0)).build_ui(|ui| {
+            ui.set_max_width(400.0);
+            super::ui(ui, &sc, &fields, &mut edits.borrow_mut());
+        });
+        harness.run();
+        harness.get_by_label("torque gains (Table 1)");
+        harness.get_by_label("attitude gains (Table 1)");
+        assert_eq!(harness.query_all_by_label("K_p").count(), 2);
+        assert_eq!(harness.query_all_by_label("x").count(), 2);
+        // 18 gains shown as drag values: the value 100 among them.
+        assert!(harness.query_all_by_value("100").next().is_some(), "the changed gain is shown");
+        assert!(harness.query_by_label("Reset attitude gains to Table 1").is_none(), "attitude is Table 1's");
+        harness.get_by_label("Reset torque gains to Table 1").click();
+        harness.run();
+        let queued = edits.borrow().clone();
+        let reset = queued.iter().find_map(|e| match e {
+            Edit::Set { path, value } if path == "controller.torque_gains" => Some(value.clone()),
+            _ => None,
+        });
+        let v: serde_json::Value = serde_json::from_str(&reset.expect("a reset edit")).unwrap();
+        assert_eq!(v["kp"], serde_json::json!([225.0, 225.0, 225.0]));
+        // The reset applies through the playground.
+        let mut pg = crate::playground::Playground::new(sc.clone()).unwrap();
+        pg.set("controller.torque_gains", &v.to_string()).unwrap();
+        assert_eq!(pg.scenario().controller.torque_gains.kp, [225.0; 3]);
+
+        let rigid = presets::faessler_circle();
+        let fields = Fields::of(&rigid);
+        let mut harness = Harness::builder().with_size(egui::vec2(400.0, 900.0)).build_ui(|ui| {
+            super::ui(ui, &rigid, &fields, &mut Vec::new());
+        });
+        harness.run();
+        harness.get_by_label("position loop (32)");
+        harness.get_by_label("K_pos");
+        harness.get_by_label("K_vel");
     }
 }
