@@ -187,6 +187,7 @@ impl WebFiles {
         opts.set_type(match kind {
             FileKind::Scenario => "application/json",
             FileKind::RunCsv => "text/csv",
+            FileKind::Png => "image/png",
         });
         let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &opts).map_err(js_err)?;
         let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(js_err)?;

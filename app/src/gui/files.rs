@@ -11,6 +11,8 @@ pub enum FileKind {
     Scenario,
     /// A run, CSV.
     RunCsv,
+    /// A picture of a plot or of the 3D view, PNG.
+    Png,
 }
 
 impl FileKind {
@@ -19,6 +21,7 @@ impl FileKind {
         match self {
             FileKind::Scenario => &["json", "toml"],
             FileKind::RunCsv => &["csv"],
+            FileKind::Png => &["png"],
         }
     }
 }
@@ -183,6 +186,7 @@ impl FileHost for NativeFiles {
             FileRequest::Open => "Open scenario",
             FileRequest::Save { kind: FileKind::Scenario, .. } => "Save scenario",
             FileRequest::Save { kind: FileKind::RunCsv, .. } => "Export run CSV",
+            FileRequest::Save { kind: FileKind::Png, .. } => "Save PNG",
         };
         let mut close = false;
         let mut done = None;

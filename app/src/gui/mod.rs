@@ -9,6 +9,7 @@ pub mod files;
 pub mod framing;
 pub mod panels;
 pub mod params;
+mod picture;
 pub mod plots;
 pub mod probe;
 pub mod scene;
@@ -74,6 +75,10 @@ pub struct QuadflatApp {
     pub drawer_open: bool,
     /// The layout has been adapted to the first frame's width.
     layout_adapted: bool,
+    /// A "Save PNG" in progress.
+    picture: Option<picture::PictureJob>,
+    /// The plot's rectangle at the last frame, points.
+    plot_rect: Option<egui::Rect>,
 }
 
 /// One restorable state: the scenario and the preset name the picker shows.
@@ -192,6 +197,8 @@ impl QuadflatApp {
             vehicle_scale: 1.0,
             drawer_open: true,
             layout_adapted: false,
+            picture: None,
+            plot_rect: None,
         })
     }
 
@@ -441,6 +448,7 @@ impl eframe::App for QuadflatApp {
     /// runs, the playhead.
     fn logic(&mut self, ctx: &egui::Context, _frame: &mut eframe::Frame) {
         self.drive_screenshot(ctx);
+        self.drive_picture(ctx);
         self.poll_files();
         self.shortcuts(ctx);
         self.apply_edits();

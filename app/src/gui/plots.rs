@@ -43,6 +43,18 @@ impl QuadflatApp {
                 }
                 ui.selectable_value(&mut self.tab, tab, name);
             }
+            ui.separator();
+            if ui.button("Save PNG").on_hover_text("A picture of this plot").clicked()
+                && let Some(r) = self.plot_rect
+            {
+                let name = format!("{}-{}.png", self.playground.scenario().name, tab_file_name(self.tab));
+                self.save_picture(r, name);
+            }
+            if ui.button("Save view PNG").on_hover_text("A picture of the 3D view").clicked()
+                && let Some((r, _)) = self.view
+            {
+                self.save_picture(r, format!("{}-view.png", self.playground.scenario().name));
+            }
         });
         let run = self.playground.run().clone();
         let compare = self.playground.compare().cloned();
@@ -50,6 +62,7 @@ impl QuadflatApp {
         let playhead = self.playhead;
         let (y_label, series) = plot_series(&run, tab);
         let highlight = self.highlight.clone();
+        let before = ui.cursor().min;
         // One time axis for every tab: switching tabs keeps the zoomed span; right-drag
         // zooms into a box, double-click resets.
         Plot::new("plot")
@@ -81,6 +94,7 @@ impl QuadflatApp {
                 }
                 p.vline(VLine::new("playhead", playhead).stroke((1.0, Color32::WHITE)));
             });
+        self.plot_rect = Some(egui::Rect::from_min_max(before, ui.min_rect().max));
     }
 }
 
@@ -94,6 +108,19 @@ pub(super) fn tab_of(trace: &crate::playground::Trace, columns: &[&str]) -> Opti
         let set = sets.iter().find(|set| set.iter().all(|(n, ..)| trace.column(n).is_some()));
         set.is_some_and(|set| set.iter().any(|(n, ..)| columns.contains(n)))
     })
+}
+
+/// A tab's name in a file name.
+fn tab_file_name(tab: PlotTab) -> &'static str {
+    match tab {
+        PlotTab::Position => "position",
+        PlotTab::Attitude => "attitude",
+        PlotTab::Thrust => "thrust",
+        PlotTab::Rates => "body-rates",
+        PlotTab::Torques => "torques",
+        PlotTab::Rotors => "rotor-speeds",
+        PlotTab::Leg => "leg",
+    }
 }
 
 /// Every tab, in display order.
@@ -156,7 +183,11 @@ fn tab_signals(tab: PlotTab) -> (&'static str, &'static [&'static [Signal]]) {
                     ("tau_y", 1.0, false, "τ_y (body)"),
                     ("tau_z", 1.0, false, "τ_z (body)"),
                 ],
-                &[("tau_roll", 1.0, false, "τ_φ (roll torque)"), ("tau_pitch", 1.0, false, "τ_θ (pitch torque)"), ("tau_yaw", 1.0, false, "τ_ψ (yaw torque)")],
+                &[
+                    ("tau_roll", 1.0, false, "τ_φ (roll torque)"),
+                    ("tau_pitch", 1.0, false, "τ_θ (pitch torque)"),
+                    ("tau_yaw", 1.0, false, "τ_ψ (yaw torque)"),
+                ],
             ],
         ),
         PlotTab::Rotors => (
