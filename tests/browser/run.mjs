@@ -223,6 +223,25 @@ await test('export_downloads_the_run_csv_and_open_uploads_a_scenario', async () 
   check(csv[0].startsWith('t,px,py,pz'), `CSV header ${csv[0].slice(0, 40)}`);
   check(csv.length - 1 === s0.samples, `${csv.length - 1} CSV rows for ${s0.samples} samples`);
 
+  // "Save PNG" of the plot and of the 3D view: downloads whose pixels are the regions'.
+  for (const [call, name, rect] of [
+    ['request_plot_png', 'nguyen-waypoints-position.png', null],
+    ['request_view_png', 'nguyen-waypoints-view.png', s0.viewport],
+  ]) {
+    const [png] = await Promise.all([
+      page.waitForEvent('download', { timeout: 20_000 }),
+      page.evaluate((c) => window.quadflat.handle[c](), call),
+    ]);
+    check(png.suggestedFilename() === name, png.suggestedFilename());
+    const bytes = fs.readFileSync(await png.path());
+    check(bytes.subarray(1, 4).toString() === 'PNG', `${name} is not a PNG`);
+    const [w, h] = [bytes.readUInt32BE(16), bytes.readUInt32BE(20)];
+    const dpr = await page.evaluate(() => window.devicePixelRatio);
+    if (rect) check(Math.abs(w - rect[2] * dpr) <= 2 && Math.abs(h - rect[3] * dpr) <= 2, `${name} is ${w}×${h}`);
+    check(w > 100 && h > 50, `${name} is ${w}×${h}`);
+    measures[name] = [w, h];
+  }
+
   const hash = await page.evaluate(() => location.hash);
   const sc = JSON.parse(decodeURIComponent(hash.slice('#scenario='.length)));
   sc.name = 'uploaded';

@@ -130,6 +130,20 @@ impl WebHandle {
         }
     }
 
+    /// Downloads a PNG of the current plot, as its "Save PNG" button does.
+    pub fn request_plot_png(&self) {
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.request_plot_png();
+        }
+    }
+
+    /// Downloads a PNG of the 3D view, as "Save view PNG" does.
+    pub fn request_view_png(&self) {
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.request_view_png();
+        }
+    }
+
     /// Downloads the run's CSV, as the Files › Export CSV… button does.
     pub fn request_export_csv(&self) {
         if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {

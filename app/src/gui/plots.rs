@@ -44,16 +44,11 @@ impl QuadflatApp {
                 ui.selectable_value(&mut self.tab, tab, name);
             }
             ui.separator();
-            if ui.button("Save PNG").on_hover_text("A picture of this plot").clicked()
-                && let Some(r) = self.plot_rect
-            {
-                let name = format!("{}-{}.png", self.playground.scenario().name, tab_file_name(self.tab));
-                self.save_picture(r, name);
+            if ui.button("Save PNG").on_hover_text("A picture of this plot").clicked() {
+                self.request_plot_png();
             }
-            if ui.button("Save view PNG").on_hover_text("A picture of the 3D view").clicked()
-                && let Some((r, _)) = self.view
-            {
-                self.save_picture(r, format!("{}-view.png", self.playground.scenario().name));
+            if ui.button("Save view PNG").on_hover_text("A picture of the 3D view").clicked() {
+                self.request_view_png();
             }
         });
         let run = self.playground.run().clone();
@@ -100,6 +95,23 @@ impl QuadflatApp {
 
 /// A drawn line: legend, points, colour, and the run's column it shows ("" for a limit).
 type Series = (String, Vec<[f64; 2]>, Color32, &'static str);
+
+impl QuadflatApp {
+    /// Saves a PNG of the current plot (its tab in the name), as "Save PNG" does.
+    pub fn request_plot_png(&mut self) {
+        if let Some(r) = self.plot_rect {
+            let name = format!("{}-{}.png", self.playground.scenario().name, tab_file_name(self.tab));
+            self.save_picture(r, name);
+        }
+    }
+
+    /// Saves a PNG of the 3D view, as "Save view PNG" does.
+    pub fn request_view_png(&mut self) {
+        if let Some((r, _)) = self.view {
+            self.save_picture(r, format!("{}-view.png", self.playground.scenario().name));
+        }
+    }
+}
 
 /// The first plot tab that draws one of `columns` for this run.
 pub(super) fn tab_of(trace: &crate::playground::Trace, columns: &[&str]) -> Option<PlotTab> {
