@@ -341,6 +341,13 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 .map_err(|e| anyhow::anyhow!("invalid `trajectory.path`: {e}"))?;
             let solve_time_s = started.elapsed().as_secs_f64();
             let pos = &plan.trajectory.position;
+            // Never a plan with a non-finite number in it: name the quantity.
+            if let Some(i) = pos.control_points.iter().position(|c| !c.iter().all(|x| x.is_finite())) {
+                bail!("the plan's control point {i} is not finite: the waypoints' numbers are too large to plan with");
+            }
+            if !plan.cost.is_finite() {
+                bail!("the plan's cost is not finite: the waypoints' numbers are too large to plan with");
+            }
             let json = serde_json::json!({
                 "scenario": sc.name,
                 "degree": pos.degree,

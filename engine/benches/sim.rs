@@ -70,5 +70,24 @@ fn replan_and_rerun(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, closed_loop, euler_closed_loop, replan_and_rerun);
+/// The path `quadflat run` and the playground take: every model through
+/// [`quadflat_engine::sim::DynSimulation::run_rows`], rows built and checked finite.
+fn rows(c: &mut Criterion) {
+    let mut group = c.benchmark_group("rows");
+    for name in ["faessler-circle", "nguyen-waypoints-wind", "leg-hopping"] {
+        let s = presets::get(name).and_then(|s| overrides::apply(&s, "sim.duration", "2.0"));
+        let Ok(setup) = s.and_then(|s| s.validate()) else { return };
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim = black_box(setup.clone()).simulate();
+                let mut n = 0usize;
+                black_box(sim.run_rows(&mut |row| n += row.len()));
+                black_box(n)
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop, euler_closed_loop, replan_and_rerun, rows);
 criterion_main!(benches);

@@ -36,6 +36,16 @@ pub enum ReferenceError {
     /// A hopping scenario plans each stance at its touchdown.
     #[error("a hopping scenario plans each stance at its touchdown and has no single reference: use `quadflat run`")]
     Hopping,
+    /// A quantity of the reference is NaN or infinite (inputs too large for the arithmetic).
+    #[error(
+        "the reference's `{quantity}` is not finite at t = {t} s: the scenario's numbers are too large to compute it"
+    )]
+    NonFinite {
+        /// The column.
+        quantity: &'static str,
+        /// Time, s.
+        t: Real,
+    },
     /// The sink refused a row (e.g. a write error).
     #[error("{0}")]
     Sink(String),
@@ -326,6 +336,9 @@ pub fn sample(
                 hint = AxisHint::from_matrix(&l.vehicle.rot);
                 row.extend(LEG_COLUMNS.iter().map(|c| (c.read)(l)));
             }
+        }
+        if let Some(i) = row.iter().position(|x| !x.is_finite()) {
+            return Err(ReferenceError::NonFinite { quantity: s.names()[i], t: k as Real * dt });
         }
         sink(&row).map_err(ReferenceError::Sink)?;
     }

@@ -35,6 +35,7 @@ impl Scenario {
 
     /// Validation with the waypoint plan already made (`Some`), or to be made (`None`).
     fn validate_using(&self, planned: Option<Option<crate::traj::planner::Plan>>) -> Result<Setup, ScenarioError> {
+        self.magnitudes_ok()?;
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
         for (i, j) in v.inertia.iter().enumerate() {
@@ -103,6 +104,11 @@ impl Scenario {
         positive("sim.rate_loop_hz", s.rate_loop_hz)?;
         positive("sim.high_level_hz", s.high_level_hz)?;
         non_negative("sim.state_delay", s.state_delay)?;
+        // A delay is a buffer of states, one per physics step: beyond a second it is no
+        // longer a latency (the 32 ms of Faessler's setup) and would hold millions.
+        if s.state_delay > 1.0 {
+            return Err(invalid("sim.state_delay", format!("must be at most 1 s, got {:e} s", s.state_delay)));
+        }
         positive("sim.log_hz", s.log_hz)?;
         non_negative("sim.metrics_from", s.metrics_from)?;
         if s.duration / s.physics_dt > 1e9 {
@@ -416,6 +422,7 @@ impl Scenario {
 
     /// Plans a waypoint path; errors name the waypoint or bound at fault.
     pub fn plan(&self) -> Result<Option<crate::traj::planner::Plan>, ScenarioError> {
+        self.magnitudes_ok()?;
         let Some(req) = self.plan_request()? else { return Ok(None) };
         crate::traj::planner::plan(&req).map(Some).map_err(|e| invalid("trajectory.path", e.to_string()))
     }
@@ -516,7 +523,36 @@ fn divides_physics_rate(field: &str, what: &str, hz: Real, physics_dt: Real) -> 
     Ok(every as u64)
 }
 
+/// The largest magnitude a scenario number may have (the seed aside). Beyond it the physics
+/// is meaningless and its squares and products leave what f64 arithmetic carries through a
+/// step (a 10⁹ m path squared is 10¹⁸; a 10³⁰⁰ one overflows).
+pub const MAX_MAGNITUDE: Real = 1e9;
+
 impl Scenario {
+    /// Refuses any number beyond [`MAX_MAGNITUDE`], naming its field.
+    fn magnitudes_ok(&self) -> Result<(), ScenarioError> {
+        fn walk(v: &serde_json::Value, path: &str) -> Option<(String, f64)> {
+            match v {
+                serde_json::Value::Number(n) if !path.ends_with("seed") => {
+                    n.as_f64().filter(|x| x.abs() > MAX_MAGNITUDE).map(|x| (path.to_string(), x))
+                }
+                serde_json::Value::Object(m) => m
+                    .iter()
+                    .find_map(|(k, x)| walk(x, &if path.is_empty() { k.clone() } else { format!("{path}.{k}") })),
+                serde_json::Value::Array(a) => a.iter().enumerate().find_map(|(i, x)| walk(x, &format!("{path}[{i}]"))),
+                _ => None,
+            }
+        }
+        let json = serde_json::to_value(self).map_err(|e| invalid("scenario", e.to_string()))?;
+        match walk(&json, "") {
+            Some((path, x)) => Err(invalid(
+                &path,
+                format!("{x:e} is beyond what the models can compute with (at most {MAX_MAGNITUDE:e} in magnitude)"),
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// The one check of what only the rigid-drag model has: rotor drag (`drag_why` says why
     /// it is refused), a state delay and sensor noise (`who` names the controller).
     fn refuse_unmodelled(&self, drag_why: &str, who: &str) -> Result<(), ScenarioError> {

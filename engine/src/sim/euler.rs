@@ -271,6 +271,9 @@ impl super::Simulation for EulerSim {
     fn columns(&self) -> Vec<Column<EulerSample>> {
         COLUMNS.to_vec()
     }
+    fn abort(&mut self, status: ExitStatus) {
+        self.status = Some(status);
+    }
     fn outcome(&self) -> Outcome {
         let c = &self.setup.controller;
         let (mut violations, mut notes) = (Vec::new(), Vec::new());

@@ -314,6 +314,9 @@ impl<B: HopBody, P: Pilot<B> + core::fmt::Debug> Simulation for HopRun<B, P> {
         let body = if self.last.vehicle.is_some() { VEHICLE_COLUMNS } else { POINT_MASS_COLUMNS };
         [COMMON_COLUMNS, body, DERIVED_COLUMNS].concat()
     }
+    fn abort(&mut self, status: ExitStatus) {
+        self.status = Some(status);
+    }
     fn outcome(&self) -> Outcome {
         let o = &self.out;
         let touchdowns = o.events.iter().filter(|e| matches!(e, HopEvent::Touchdown { .. })).count();

@@ -159,6 +159,12 @@ impl Simulation for LegSim {
             Self::Vehicle(r) => r.step(),
         }
     }
+    fn abort(&mut self, status: ExitStatus) {
+        match self {
+            Self::PointMass(r) => r.abort(status),
+            Self::Vehicle(r) => r.abort(status),
+        }
+    }
     fn steps(&self) -> u64 {
         match self {
             Self::PointMass(r) => Simulation::steps(r.as_ref()),

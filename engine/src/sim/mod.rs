@@ -49,6 +49,8 @@ pub trait Simulation {
     fn columns(&self) -> Vec<Column<Self::Sample>>;
     /// How the run went so far (final once [`Self::step`] has returned a status).
     fn outcome(&self) -> Outcome;
+    /// Ends the run now with `status` (a logged signal went non-finite).
+    fn abort(&mut self, status: ExitStatus);
     /// Simulated time now, s: exactly `steps × dt`.
     fn time(&self) -> Real {
         self.steps() as Real * self.dt()
@@ -58,11 +60,30 @@ pub trait Simulation {
 /// Runs `sim` to its end on the log grid shared by every model: the first sample at t = 0,
 /// then every `log_every`-th step (t = step × dt exactly), and the last step always.
 pub fn run_logged<S: Simulation>(sim: &mut S, mut sink: impl FnMut(&S::Sample)) -> ExitStatus {
+    run_logged_until(sim, |s| {
+        sink(s);
+        None
+    })
+}
+
+/// [`run_logged`] with a sink that may end the run: when it answers the name of a signal
+/// that is not finite, the run ends there as [`Divergence::NonFiniteSignal`].
+pub fn run_logged_until<S: Simulation>(
+    sim: &mut S,
+    mut sink: impl FnMut(&S::Sample) -> Option<&'static str>,
+) -> ExitStatus {
     let log_every = sim.log_every().max(1);
-    if sim.steps() == 0 {
-        sim.with_sample(&mut sink);
-    }
-    // Steps to the next log point (a countdown: no division per step). Every call of
+    let mut emit = |sim: &mut S| -> Option<ExitStatus> {
+        let signal = sim.with_sample(&mut sink)?;
+        let status = ExitStatus::Diverged { t: sim.time(), cause: Divergence::NonFiniteSignal { signal } };
+        sim.abort(status);
+        Some(status)
+    };
+    if sim.steps() == 0
+        && let Some(s) = emit(sim)
+    {
+        return s;
+    } // Steps to the next log point (a countdown: no division per step). Every call of
     // `step` that returns no status advances exactly one step.
     let mut until_log = log_every - sim.steps() % log_every;
     loop {
@@ -72,8 +93,10 @@ pub fn run_logged<S: Simulation>(sim: &mut S, mut sink: impl FnMut(&S::Sample)) 
         if on_grid {
             until_log = log_every;
         }
-        if on_grid || status.is_some() {
-            sim.with_sample(&mut sink);
+        if (on_grid || status.is_some())
+            && let Some(s) = emit(sim)
+        {
+            return s;
         }
         if let Some(s) = status {
             return s;
@@ -102,10 +125,16 @@ impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
     fn run_rows(&mut self, sink: &mut dyn FnMut(&[Real])) -> ExitStatus {
         let columns = Simulation::columns(self);
         let mut row = Vec::with_capacity(columns.len());
-        run_logged(self, |s| {
+        // A run never succeeds with a non-finite value: the first one ends the run, its
+        // row unwritten, naming the signal.
+        run_logged_until(self, |s| {
             row.clear();
             row.extend(columns.iter().map(|c| (c.read)(s)));
+            if let Some(i) = row.iter().position(|x| !x.is_finite()) {
+                return Some(columns[i].name);
+            }
             sink(&row);
+            None
         })
     }
 
@@ -218,6 +247,12 @@ impl Outcome {
 pub enum Divergence {
     /// A state component became NaN or infinite.
     NonFinite,
+    /// A logged signal became NaN or infinite (the row is not written).
+    #[serde(rename = "non_finite")]
+    NonFiniteSignal {
+        /// The signal's column name.
+        signal: &'static str,
+    },
     /// Speed exceeded the scenario's limit, m/s.
     SpeedLimit {
         /// Speed reached, m/s.
@@ -266,7 +301,9 @@ impl ExitStatus {
     pub fn name(&self) -> &'static str {
         match self {
             Self::Completed => "completed",
-            Self::Diverged { cause: Divergence::NonFinite, .. } => "diverged_non_finite",
+            Self::Diverged { cause: Divergence::NonFinite | Divergence::NonFiniteSignal { .. }, .. } => {
+                "diverged_non_finite"
+            }
             Self::Diverged { cause: Divergence::SpeedLimit { .. }, .. } => "diverged_speed",
             Self::Diverged { cause: Divergence::SpinLimit { .. }, .. } => "diverged_spin",
             Self::Diverged { cause: Divergence::DistanceLimit { .. }, .. } => "diverged_distance",

@@ -339,6 +339,9 @@ impl super::Simulation for RigidSim {
     fn columns(&self) -> Vec<Column<RigidSample>> {
         COLUMNS.to_vec()
     }
+    fn abort(&mut self, status: ExitStatus) {
+        self.status = Some(status);
+    }
     fn outcome(&self) -> Outcome {
         let mut details = serde_json::Map::new();
         details.insert("saturation_fraction".into(), self.saturation_fraction().into());
