@@ -78,6 +78,10 @@ enum Command {
         /// Output CSV file (sampled at sim.log_hz).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Add `csv_sha256`, the SHA-256 of the exact CSV bytes `--out` writes, to the
+        /// summary (with or without --out).
+        #[arg(long)]
+        digest: bool,
     },
     /// Print the columns a run CSV (or with --reference, a reference CSV) of the scenario
     /// will hold: name, unit, meaning.
@@ -192,6 +196,14 @@ pub fn fly_into(setup: Setup, out: Option<&mut dyn Write>) -> anyhow::Result<Out
     Ok(sim.outcome())
 }
 
+/// Writes the reference CSV of `setup` sampled every `dt` (header and rows) into `w`.
+pub fn write_reference(setup: &Setup, dt: f64, w: &mut dyn Write) -> anyhow::Result<()> {
+    let columns = quadflat_engine::reference::columns(setup)?;
+    write_csv_header(w, columns.iter().map(|c| c.name))?;
+    quadflat_engine::reference::sample(setup, dt, &mut |row| write_csv_row(w, row).map_err(|e| e.to_string()))?;
+    Ok(())
+}
+
 /// The number of leading CSV columns (the schema lists them first).
 pub fn csv_width(columns: &[ColumnInfo]) -> usize {
     columns.iter().take_while(|c| c.destination == Destination::Csv).count()
@@ -287,14 +299,8 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 bail!("invalid `--dt`: must be a positive number of seconds, got {dt}");
             }
             let (_, setup) = load(&scenario, &set)?;
-            let columns = quadflat_engine::reference::columns(&setup)?;
-            write_atomic(&file, |w| {
-                write_csv_header(w, columns.iter().map(|c| c.name))?;
-                quadflat_engine::reference::sample(&setup, dt, &mut |row| {
-                    write_csv_row(w, row).map_err(|e| e.to_string())
-                })?;
-                Ok(())
-            })?;
+            quadflat_engine::reference::columns(&setup)?;
+            write_atomic(&file, |w| write_reference(&setup, dt, w))?;
             Ok(0)
         }
         Command::Columns { scenario, reference, derived, set } => {
@@ -312,10 +318,24 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             }
             Ok(0)
         }
-        Command::Run { scenario, set, out: file } => {
+        Command::Run { scenario, set, out: file, digest } => {
             let (sc, setup) = load(&scenario, &set)?;
             let started = std::time::Instant::now();
-            let outcome = fly(setup, file.as_ref())?;
+            let (outcome, sha) = if digest {
+                // The same bytes `--out` writes, hashed on their way (or without a file).
+                let hashed = move |w: Option<&mut dyn Write>| {
+                    let mut tee = crate::csv::Tee::new(w);
+                    let o = fly_into(setup, Some(&mut tee))?;
+                    Ok::<_, anyhow::Error>((o, tee.hex()))
+                };
+                let (o, h) = match &file {
+                    None => hashed(None)?,
+                    Some(path) => write_atomic(path, |w| hashed(Some(w)))?,
+                };
+                (o, Some(h))
+            } else {
+                (fly(setup, file.as_ref())?, None)
+            };
             for w in &outcome.warnings {
                 writeln!(err, "warning: {w}")?;
             }
@@ -323,6 +343,9 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             let mut summary = outcome.summary();
             summary.insert("scenario".into(), sc.name.clone().into());
             summary.insert("wall_s".into(), wall_s.into());
+            if let Some(h) = sha {
+                summary.insert("csv_sha256".into(), h.into());
+            }
             writeln!(out, "{}", serde_json::Value::Object(summary))?;
             Ok(if matches!(outcome.status(), ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
         }

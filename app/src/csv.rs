@@ -2,6 +2,7 @@
 //! target, rename on success. The CSV columns themselves are the engine's schema
 //! ([`quadflat_engine::sim::Column`]).
 
+use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -40,4 +41,45 @@ pub fn write_atomic<T>(path: &Path, body: impl FnOnce(&mut dyn Write) -> anyhow:
             Err(e)
         }
     }
+}
+
+/// A writer that hashes what passes through it, and optionally writes it on.
+pub struct Tee<'a> {
+    inner: Option<&'a mut dyn Write>,
+    hash: Sha256,
+}
+
+impl std::fmt::Debug for Tee<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Tee").field("writes_on", &self.inner.is_some()).finish()
+    }
+}
+
+impl<'a> Tee<'a> {
+    /// Hashes, and writes to `inner` when given.
+    pub fn new(inner: Option<&'a mut dyn Write>) -> Self {
+        Self { inner, hash: Sha256::new() }
+    }
+    /// The digest so far, lowercase hex.
+    pub fn hex(self) -> String {
+        hex(&self.hash.finalize())
+    }
+}
+
+impl Write for Tee<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = match &mut self.inner {
+            Some(w) => w.write(buf)?,
+            None => buf.len(),
+        };
+        self.hash.update(&buf[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.as_mut().map_or(Ok(()), |w| w.flush())
+    }
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }

@@ -5,6 +5,7 @@
 
 pub mod cli;
 pub mod csv;
+pub mod digest;
 pub mod gui;
 pub mod inspector;
 pub mod playground;

@@ -408,6 +408,30 @@ for (const size of [{ width: 800, height: 600 }, { width: 390, height: 844 }]) {
   });
 }
 
+await test('every_presets_digests_match_the_committed_ones_in_the_wasm_engine', async () => {
+  const committed = JSON.parse(fs.readFileSync(new URL('../digests.json', import.meta.url), 'utf8'));
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const { page, problems } = await open(context, '?backend=webgl');
+  const names = Object.keys(committed);
+  check(names.length === (await state(page)).presets.length, 'tests/digests.json does not list every preset');
+  const differ = [];
+  for (const name of names) {
+    const got = await page.evaluate((n) => ({
+      run: window.quadflat.handle.run_digest(n),
+      reference: window.quadflat.handle.reference_digest(n) ?? null,
+    }), name);
+    if (got.run !== committed[name].run) differ.push(`${name} run: ${got.run} vs ${committed[name].run}`);
+    if (got.reference !== committed[name].reference) {
+      differ.push(`${name} reference: ${got.reference} vs ${committed[name].reference}`);
+    }
+  }
+  measures.digests_checked = names.length * 2;
+  check(differ.length === 0, `wasm digests differ from the native ones:\n${differ.join('\n')}`);
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
 await test('a_page_without_webgl2_or_webgpu_says_so', async () => {
   const browser = await browserFor('webgl');
   const context = await browser.newContext();

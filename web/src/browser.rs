@@ -130,6 +130,20 @@ impl WebHandle {
         }
     }
 
+    /// SHA-256 (hex) of the run CSV `quadflat run PRESET --out` writes, computed by the wasm
+    /// engine here; the browser test compares it with `tests/digests.json`.
+    pub fn run_digest(&self, preset: &str) -> Result<String, JsValue> {
+        let s = quadflat_engine::scenario::presets::get(preset).map_err(|e| JsValue::from_str(&e.to_string()))?;
+        quadflat::digest::run_digest(&s).map_err(|e| JsValue::from_str(&e))
+    }
+
+    /// SHA-256 (hex) of the reference CSV `quadflat reference PRESET --out` writes; `null`
+    /// for a hopping preset.
+    pub fn reference_digest(&self, preset: &str) -> Result<Option<String>, JsValue> {
+        let s = quadflat_engine::scenario::presets::get(preset).map_err(|e| JsValue::from_str(&e.to_string()))?;
+        quadflat::digest::reference_digest(&s).map_err(|e| JsValue::from_str(&e))
+    }
+
     /// Downloads a PNG of the current plot, as its "Save PNG" button does.
     pub fn request_plot_png(&self) {
         if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {

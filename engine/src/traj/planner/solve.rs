@@ -113,7 +113,7 @@ impl Basis {
                     d[(i, i + 1)] = p as Real / den;
                 }
             }
-            m = d * m;
+            m = mul(&d, &m);
             knots = knots[1..knots.len() - 1].to_vec();
             p -= 1;
         }
@@ -181,6 +181,22 @@ pub(super) fn solve_axis(
     }
 }
 
+/// The matrix product `a b` summed in one fixed order (row by column, k ascending). The
+/// planner's products go through this, not nalgebra's gemm: for large matrices that calls
+/// `matrixmultiply`, whose kernels are chosen at run time (FMA and AVX on x86_64, plain
+/// on wasm32) and round differently, so the same plan would differ in its last bits
+/// between a laptop and the browser.
+pub(super) fn mul(a: &DMatrix<Real>, b: &DMatrix<Real>) -> DMatrix<Real> {
+    debug_assert_eq!(a.ncols(), b.nrows(), "matrix product of mismatched shapes");
+    DMatrix::from_fn(a.nrows(), b.ncols(), |i, j| {
+        let mut sum = 0.0;
+        for k in 0..a.ncols() {
+            sum += a[(i, k)] * b[(k, j)];
+        }
+        sum
+    })
+}
+
 /// Equality constraints eliminated once: every x = x_p + N z meets A x = B, with N a basis
 /// of A's null space and x_p the minimum-norm solution (one column per axis). Each
 /// reweighting then solves only the small reduced system (NᵀHN) z = −NᵀH x_p.
@@ -192,7 +208,7 @@ pub(super) struct NullSpace {
 impl NullSpace {
     pub(super) fn new(a: &DMatrix<Real>, b: &DMatrix<Real>) -> Result<Self, PlanError> {
         let n = a.ncols();
-        let eig = (a.transpose() * a).symmetric_eigen();
+        let eig = mul(&a.transpose(), a).symmetric_eigen();
         let max = eig.eigenvalues.amax();
         let free: Vec<usize> = (0..n).filter(|&i| eig.eigenvalues[i] <= 1e-10 * max).collect();
         if n - free.len() < a.nrows() {
@@ -202,12 +218,12 @@ impl NullSpace {
             });
         }
         let basis = eig.eigenvectors.select_columns(free.iter());
-        let aat = a * a.transpose();
+        let aat = mul(a, &a.transpose());
         let chol = aat.cholesky().ok_or_else(|| PlanError::IllPosed {
             axis: 0,
             detail: "the waypoint and rest conditions are not independent".into(),
         })?;
-        let particular = a.transpose() * chol.solve(b);
+        let particular = mul(&a.transpose(), &chol.solve(b));
         Ok(Self { basis, particular })
     }
 
@@ -216,8 +232,8 @@ impl NullSpace {
         if self.basis.ncols() == 0 {
             return Ok(self.particular.clone());
         }
-        let hn = h * &self.basis;
-        let reduced = self.basis.transpose() * &hn;
+        let hn = mul(h, &self.basis);
+        let reduced = mul(&self.basis.transpose(), &hn);
         let scale = reduced.amax().max(Real::MIN_POSITIVE);
         let undetermined = || PlanError::IllPosed {
             axis: 0,
@@ -230,8 +246,8 @@ impl NullSpace {
             return Err(undetermined());
         }
         let chol = reduced.cholesky().ok_or_else(undetermined)?;
-        let z = chol.solve(&(-(hn.transpose() * &self.particular)));
-        Ok(&self.particular + &self.basis * z)
+        let z = chol.solve(&(-mul(&hn.transpose(), &self.particular)));
+        Ok(&self.particular + mul(&self.basis, &z))
     }
 }
 

@@ -1,0 +1,65 @@
+//! Golden digests: every preset's run CSV and reference CSV hash to the SHA-256 committed in
+//! `tests/digests.json` — the bytes `quadflat run --out` and `quadflat reference --out` write.
+//! The browser test checks the same digests computed by the wasm engine in Chromium.
+//!
+//! A change of digest is deliberate: when a change of model, controller, preset or output
+//! format is meant to change the numbers, refresh them with
+//! `QUADFLAT_REFRESH_DIGESTS=1 cargo test --release -p quadflat-tests --test digests`
+//! and say in the commit why they changed.
+
+use quadflat::digest::{reference_digest, run_digest};
+use quadflat_engine::scenario::presets;
+use std::collections::BTreeMap;
+
+const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/digests.json");
+
+fn compute() -> BTreeMap<String, serde_json::Value> {
+    presets::PRESETS
+        .iter()
+        .map(|p| {
+            let s = presets::get(p.name).unwrap();
+            let run = run_digest(&s).unwrap();
+            let reference = reference_digest(&s).unwrap();
+            (p.name.to_string(), serde_json::json!({"run": run, "reference": reference}))
+        })
+        .collect()
+}
+
+#[test]
+fn every_presets_csvs_match_the_committed_digests() {
+    let now = compute();
+    if std::env::var_os("QUADFLAT_REFRESH_DIGESTS").is_some() {
+        let text = serde_json::to_string_pretty(&now).unwrap() + "\n";
+        std::fs::write(FILE, text).unwrap();
+        println!("wrote {FILE}");
+        return;
+    }
+    let committed: BTreeMap<String, serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(FILE).expect("tests/digests.json")).unwrap();
+    assert_eq!(committed.len(), now.len(), "presets added or removed: refresh the digests");
+    let mut changed = Vec::new();
+    for (name, d) in &now {
+        if committed.get(name) != Some(d) {
+            changed.push(format!("{name}: committed {:?}, now {d}", committed.get(name)));
+        }
+    }
+    assert!(changed.is_empty(), "digests changed (refresh only if meant):\n{}", changed.join("\n"));
+}
+
+/// `quadflat run --digest` prints the digest of the bytes `--out` writes.
+#[test]
+fn the_cli_digest_is_that_of_the_written_csv() {
+    let dir = quadflat_tests::scratch_dir("digest");
+    let csv = dir.join("run.csv");
+    let (code, stdout, stderr) =
+        quadflat_tests::cli(&["run", "nguyen-waypoints", "--digest", "--out", csv.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let out = stdout.as_bytes();
+    let summary: serde_json::Value = serde_json::from_slice(out).unwrap();
+    let bytes = std::fs::read(&csv).unwrap();
+    let mut tee = quadflat::digest::Tee::new(None);
+    std::io::Write::write_all(&mut tee, &bytes).unwrap();
+    assert_eq!(summary["csv_sha256"], tee.hex());
+    assert_eq!(summary["csv_sha256"], run_digest(&presets::get("nguyen-waypoints").unwrap()).unwrap());
+    std::fs::remove_dir_all(&dir).ok();
+}
