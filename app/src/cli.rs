@@ -82,6 +82,9 @@ enum Command {
         /// summary (with or without --out).
         #[arg(long)]
         digest: bool,
+        /// Report progress on stderr at every tenth of the run (long runs).
+        #[arg(long)]
+        progress: bool,
     },
     /// Print the columns a run CSV (or with --reference, a reference CSV) of the scenario
     /// will hold: name, unit, meaning.
@@ -164,26 +167,41 @@ fn load(spec: &str, sets: &[String]) -> anyhow::Result<(Scenario, Setup)> {
 
 /// Flies a validated scenario, streaming its CSV to `file` when given (atomically).
 pub fn fly(setup: Setup, file: Option<&PathBuf>) -> anyhow::Result<Outcome> {
+    fly_reporting(setup, file, &mut |_| {})
+}
+
+/// [`fly`], calling `progress` with the time of every logged row.
+pub fn fly_reporting(setup: Setup, file: Option<&PathBuf>, progress: &mut dyn FnMut(f64)) -> anyhow::Result<Outcome> {
     match file {
-        None => fly_into(setup, None),
-        Some(path) => write_atomic(path, |w| fly_into(setup, Some(w))),
+        None => fly_into_reporting(setup, None, progress),
+        Some(path) => write_atomic(path, |w| fly_into_reporting(setup, Some(w), progress)),
     }
 }
 
 /// Flies a validated scenario, writing its CSV (the schema's CSV columns: header and rows)
 /// into `out` when given.
 pub fn fly_into(setup: Setup, out: Option<&mut dyn Write>) -> anyhow::Result<Outcome> {
+    fly_into_reporting(setup, out, &mut |_| {})
+}
+
+/// [`fly_into`], calling `progress` with the time of every logged row (the first column).
+pub fn fly_into_reporting(
+    setup: Setup,
+    out: Option<&mut dyn Write>,
+    progress: &mut dyn FnMut(f64),
+) -> anyhow::Result<Outcome> {
     let mut sim = setup.simulate();
     let columns = sim.columns();
     let n_csv = csv_width(&columns);
     match out {
         None => {
-            sim.run_rows(&mut |_| {});
+            sim.run_rows(&mut |row| progress(row[0]));
         }
         Some(w) => {
             write_csv_header(w, columns[..n_csv].iter().map(|c| c.name))?;
             let mut io_err = None;
             sim.run_rows(&mut |row| {
+                progress(row[0]);
                 if io_err.is_none() {
                     io_err = write_csv_row(w, &row[..n_csv]).err();
                 }
@@ -318,23 +336,36 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             }
             Ok(0)
         }
-        Command::Run { scenario, set, out: file, digest } => {
+        Command::Run { scenario, set, out: file, digest, progress } => {
             let (sc, setup) = load(&scenario, &set)?;
             let started = std::time::Instant::now();
+            // `--progress`: a line on stderr at every tenth of the run.
+            let duration = sc.sim.duration.max(f64::MIN_POSITIVE);
+            let mut next = 1u32;
+            // The last step lands within one physics step of the duration: a 0.1 % slack.
+            let mark = move |k: u32| duration * (f64::from(k) / 10.0 - 1e-3);
+            let mut report = |t: f64| {
+                if progress && next <= 10 && t >= mark(next) {
+                    let _ = writeln!(err, "progress: {:>3} % (t = {t:.3} of {duration:.3} s)", 10 * next);
+                    while next <= 10 && t >= mark(next) {
+                        next += 1;
+                    }
+                }
+            };
             let (outcome, sha) = if digest {
                 // The same bytes `--out` writes, hashed on their way (or without a file).
-                let hashed = move |w: Option<&mut dyn Write>| {
+                let hashed = move |w: Option<&mut dyn Write>, report: &mut dyn FnMut(f64)| {
                     let mut tee = crate::csv::Tee::new(w);
-                    let o = fly_into(setup, Some(&mut tee))?;
+                    let o = fly_into_reporting(setup, Some(&mut tee), report)?;
                     Ok::<_, anyhow::Error>((o, tee.hex()))
                 };
                 let (o, h) = match &file {
-                    None => hashed(None)?,
-                    Some(path) => write_atomic(path, |w| hashed(Some(w)))?,
+                    None => hashed(None, &mut report)?,
+                    Some(path) => write_atomic(path, |w| hashed(Some(w), &mut report))?,
                 };
                 (o, Some(h))
             } else {
-                (fly(setup, file.as_ref())?, None)
+                (fly_reporting(setup, file.as_ref(), &mut report)?, None)
             };
             for w in &outcome.warnings {
                 writeln!(err, "warning: {w}")?;

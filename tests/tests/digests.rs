@@ -63,3 +63,21 @@ fn the_cli_digest_is_that_of_the_written_csv() {
     assert_eq!(summary["csv_sha256"], run_digest(&presets::get("nguyen-waypoints").unwrap()).unwrap());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `quadflat run --progress` reports every tenth of the run on stderr, and the CSV it
+/// writes is the same bytes as without it.
+#[test]
+fn progress_reports_each_tenth_and_changes_no_byte() {
+    let dir = quadflat_tests::scratch_dir("progress");
+    let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
+    let (code, _, stderr) =
+        quadflat_tests::cli(&["run", "faessler-circle", "--progress", "--out", a.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| l.starts_with("progress:")).collect();
+    assert_eq!(lines.len(), 10, "{stderr}");
+    assert!(lines[0].contains(" 10 %") && lines[9].contains("100 %"), "{lines:?}");
+    let (code, _, _) = quadflat_tests::cli(&["run", "faessler-circle", "--out", b.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    std::fs::remove_dir_all(&dir).ok();
+}
