@@ -6,6 +6,29 @@ use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Temporary files being written now: what an interrupt (Ctrl-C) must remove.
+static PENDING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Removes every temporary file a [`write_atomic`] is writing now (the binary's Ctrl-C
+/// handler calls it before exiting, so an interrupted run leaves no partial output).
+pub fn remove_pending() {
+    if let Ok(mut pending) = PENDING.lock() {
+        for f in pending.drain(..) {
+            let _ = std::fs::remove_file(f);
+        }
+    }
+}
+
+fn pending(tmp: &Path, add: bool) {
+    if let Ok(mut p) = PENDING.lock() {
+        if add {
+            p.push(tmp.to_path_buf());
+        } else {
+            p.retain(|x| x != tmp);
+        }
+    }
+}
+
 /// Writes a file atomically: `body` writes into a temporary file next to `path`, which
 /// is renamed onto `path` only when `body` succeeds; on failure nothing is left behind.
 pub fn write_atomic<T>(path: &Path, body: impl FnOnce(&mut dyn Write) -> anyhow::Result<T>) -> anyhow::Result<T> {
@@ -21,6 +44,7 @@ pub fn write_atomic<T>(path: &Path, body: impl FnOnce(&mut dyn Write) -> anyhow:
         anyhow::bail!("output path `{}` has no file name", path.display());
     }
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    pending(&tmp, true);
     let result = (|| {
         let file =
             std::fs::File::create(&tmp).map_err(|e| anyhow::anyhow!("cannot create `{}`: {e}", tmp.display()))?;
@@ -30,17 +54,17 @@ pub fn write_atomic<T>(path: &Path, body: impl FnOnce(&mut dyn Write) -> anyhow:
         w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?.sync_all()?;
         Ok(value)
     })();
-    match result {
-        Ok(v) => {
-            std::fs::rename(&tmp, path)
-                .map_err(|e| anyhow::anyhow!("cannot move output into `{}`: {e}", path.display()))?;
-            Ok(v)
-        }
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
+    let out = match result {
+        Ok(v) => std::fs::rename(&tmp, path)
+            .map(|()| v)
+            .map_err(|e| anyhow::anyhow!("cannot move output into `{}`: {e}", path.display())),
+        Err(e) => Err(e),
+    };
+    if out.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
+    pending(&tmp, false);
+    out
 }
 
 /// A writer that hashes what passes through it, and optionally writes it on.
