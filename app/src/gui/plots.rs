@@ -122,6 +122,35 @@ pub(super) fn tab_of(trace: &crate::playground::Trace, columns: &[&str]) -> Opti
     })
 }
 
+/// The most points a plotted line keeps: a long run is drawn decimated (its CSV export keeps
+/// every row).
+pub const MAX_PLOT_POINTS: usize = 4000;
+
+/// `pts` thinned to at most `max` points for drawing: in each of `max / 2` time buckets the
+/// lowest and the highest point, in time order, so peaks and spikes stay visible; the first
+/// and last points always stay.
+pub fn decimate(pts: Vec<[f64; 2]>, max: usize) -> Vec<[f64; 2]> {
+    if pts.len() <= max || max < 4 {
+        return pts;
+    }
+    let buckets = (max - 2) / 2;
+    let size = pts.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(max);
+    out.push(pts[0]);
+    for chunk in pts[1..pts.len() - 1].chunks(size) {
+        let (lo, hi) = chunk.iter().enumerate().fold((0, 0), |(lo, hi), (i, p)| {
+            (if p[1] < chunk[lo][1] { i } else { lo }, if p[1] > chunk[hi][1] { i } else { hi })
+        });
+        let (a, b) = (lo.min(hi), lo.max(hi));
+        out.push(chunk[a]);
+        if b != a {
+            out.push(chunk[b]);
+        }
+    }
+    out.push(pts[pts.len() - 1]);
+    out
+}
+
 /// A tab's name in a file name.
 fn tab_file_name(tab: PlotTab) -> &'static str {
     match tab {
@@ -246,7 +275,8 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
             let c = if dim { col[i % 3].gamma_multiply(0.5) } else { col[i.min(col.len() - 1)] };
             // The unit is the axis's; a scaled signal says its scale in its words.
             let legend = words.to_string();
-            Some((legend, t.iter().zip(data).map(|(&t, &x)| [t, x * scale]).collect(), c, name))
+            let pts: Vec<[f64; 2]> = t.iter().zip(data).map(|(&t, &x)| [t, x * scale]).collect();
+            Some((legend, decimate(pts, MAX_PLOT_POINTS), c, name))
         })
         .collect();
     match tab {
@@ -276,6 +306,24 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
 mod tests {
     use super::*;
     use quadflat_engine::scenario::presets;
+
+    /// A long signal is drawn with at most the bound of points, keeping its ends, its
+    /// extremes and its spikes; a short one is drawn whole.
+    #[test]
+    fn long_lines_are_decimated_keeping_their_extremes() {
+        let n = 720_000;
+        let mut pts: Vec<[f64; 2]> = (0..n).map(|k| [k as f64 * 0.005, libm::sin(k as f64 * 0.001)]).collect();
+        pts[123_457][1] = 7.0; // a one-sample spike
+        let d = decimate(pts.clone(), MAX_PLOT_POINTS);
+        assert!(d.len() <= MAX_PLOT_POINTS, "{}", d.len());
+        assert_eq!((d[0], *d.last().unwrap()), (pts[0], pts[n - 1]));
+        assert!(d.iter().any(|p| p[1] == 7.0), "the spike survives");
+        let min = d.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
+        assert!(min < -0.9999, "{min}");
+        assert!(d.windows(2).all(|w| w[0][0] < w[1][0]), "in time order");
+        let short: Vec<[f64; 2]> = pts[..100].to_vec();
+        assert_eq!(decimate(short.clone(), MAX_PLOT_POINTS), short);
+    }
 
     /// Every legend says what it is in words the default font can draw.
     #[test]
