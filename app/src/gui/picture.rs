@@ -17,7 +17,7 @@ pub(super) struct PictureJob {
     requested: bool,
     /// Frames waited for the screenshot (a backend without screenshots never answers).
     waited: u32,
-    image: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    image: ImageSlot,
 }
 
 /// `image` cropped to `region` (points, at `pixels_per_point`), as PNG bytes; an error for
@@ -49,6 +49,22 @@ pub fn crop_png(image: &egui::ColorImage, region: egui::Rect, pixels_per_point: 
     Ok(png)
 }
 
+/// Where a requested window screenshot arrives.
+pub(super) type ImageSlot = Arc<Mutex<Option<Arc<egui::ColorImage>>>>;
+
+/// Asks eframe for a screenshot of the window; it arrives in `slot` some frames later (a
+/// repaint is requested then). Used by "Save PNG" and the smoke tests' screenshot switch.
+pub(super) fn request_screenshot_into(ctx: &egui::Context, slot: &ImageSlot) {
+    let slot = slot.clone();
+    let repaint = ctx.clone();
+    ctx.request_screenshot(move |img| {
+        if let Ok(mut s) = slot.lock() {
+            *s = Some(img);
+        }
+        repaint.request_repaint();
+    });
+}
+
 impl QuadflatApp {
     /// Asks for a PNG of `region` (points) at the next frames, saved as `name`.
     pub(super) fn save_picture(&mut self, region: egui::Rect, name: String) {
@@ -61,14 +77,7 @@ impl QuadflatApp {
         ctx.request_repaint();
         if !job.requested {
             job.requested = true;
-            let slot = job.image.clone();
-            let repaint = ctx.clone();
-            ctx.request_screenshot(move |img| {
-                if let Ok(mut s) = slot.lock() {
-                    *s = Some(img);
-                }
-                repaint.request_repaint();
-            });
+            request_screenshot_into(ctx, &job.image);
             return;
         }
         let img = job.image.lock().ok().and_then(|mut s| s.take());

@@ -29,15 +29,8 @@ pub enum PlotTab {
 impl QuadflatApp {
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            for (tab, name) in [
-                (PlotTab::Position, "Position & error"),
-                (PlotTab::Attitude, "Attitude"),
-                (PlotTab::Thrust, "Thrust"),
-                (PlotTab::Rates, "Body rates"),
-                (PlotTab::Torques, "Torques"),
-                (PlotTab::Rotors, "Rotor speeds"),
-                (PlotTab::Leg, "Leg & contact"),
-            ] {
+            for tab in ALL_TABS {
+                let name = tab_label(tab);
                 if tab == PlotTab::Leg && self.playground.run().trace.column("foot_x").is_none() {
                     continue;
                 }
@@ -149,6 +142,19 @@ pub fn decimate(pts: Vec<[f64; 2]>, max: usize) -> Vec<[f64; 2]> {
     }
     out.push(pts[pts.len() - 1]);
     out
+}
+
+/// A tab's label.
+fn tab_label(tab: PlotTab) -> &'static str {
+    match tab {
+        PlotTab::Position => "Position & error",
+        PlotTab::Attitude => "Attitude",
+        PlotTab::Thrust => "Thrust",
+        PlotTab::Rates => "Body rates",
+        PlotTab::Torques => "Torques",
+        PlotTab::Rotors => "Rotor speeds",
+        PlotTab::Leg => "Leg & contact",
+    }
 }
 
 /// A tab's name in a file name.

@@ -14,7 +14,7 @@ pub(super) struct ScreenshotJob {
     /// CPU time of each frame's UI pass (panels, plots, scene geometry), s.
     pub(super) frame_cpu_s: Vec<f64>,
     pub(super) requested: bool,
-    pub(super) image: Arc<std::sync::Mutex<Option<Arc<egui::ColorImage>>>>,
+    pub(super) image: super::picture::ImageSlot,
 }
 
 impl QuadflatApp {
@@ -146,14 +146,7 @@ impl QuadflatApp {
         }
         if !job.requested {
             job.requested = true;
-            let slot = job.image.clone();
-            let repaint = ctx.clone();
-            ctx.request_screenshot(move |img| {
-                if let Ok(mut s) = slot.lock() {
-                    *s = Some(img);
-                }
-                repaint.request_repaint();
-            });
+            super::picture::request_screenshot_into(ctx, &job.image);
             return;
         }
         let img = job.image.lock().ok().and_then(|mut s| s.take());
