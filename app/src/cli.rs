@@ -4,6 +4,7 @@
 //! field or argument and what is wrong, exit non-zero and leave no output file.
 
 use crate::csv::write_atomic;
+pub use crate::csv::{csv_width, fly_into, fly_into_reporting};
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 use quadflat_engine::ident::{DragParam, IdentOptions, identify_drag};
@@ -178,53 +179,12 @@ pub fn fly_reporting(setup: Setup, file: Option<&PathBuf>, progress: &mut dyn Fn
     }
 }
 
-/// Flies a validated scenario, writing its CSV (the schema's CSV columns: header and rows)
-/// into `out` when given.
-pub fn fly_into(setup: Setup, out: Option<&mut dyn Write>) -> anyhow::Result<Outcome> {
-    fly_into_reporting(setup, out, &mut |_| {})
-}
-
-/// [`fly_into`], calling `progress` with the time of every logged row (the first column).
-pub fn fly_into_reporting(
-    setup: Setup,
-    out: Option<&mut dyn Write>,
-    progress: &mut dyn FnMut(f64),
-) -> anyhow::Result<Outcome> {
-    let mut sim = setup.simulate();
-    let columns = sim.columns();
-    let n_csv = csv_width(&columns);
-    match out {
-        None => {
-            sim.run_rows(&mut |row| progress(row[0]));
-        }
-        Some(w) => {
-            write_csv_header(w, columns[..n_csv].iter().map(|c| c.name))?;
-            let mut io_err = None;
-            sim.run_rows(&mut |row| {
-                progress(row[0]);
-                if io_err.is_none() {
-                    io_err = write_csv_row(w, &row[..n_csv]).err();
-                }
-            });
-            if let Some(e) = io_err {
-                return Err(e.into());
-            }
-        }
-    }
-    Ok(sim.outcome())
-}
-
 /// Writes the reference CSV of `setup` sampled every `dt` (header and rows) into `w`.
 pub fn write_reference(setup: &Setup, dt: f64, w: &mut dyn Write) -> anyhow::Result<()> {
     let columns = quadflat_engine::reference::columns(setup)?;
     write_csv_header(w, columns.iter().map(|c| c.name))?;
     quadflat_engine::reference::sample(setup, dt, &mut |row| write_csv_row(w, row).map_err(|e| e.to_string()))?;
     Ok(())
-}
-
-/// The number of leading CSV columns (the schema lists them first).
-pub fn csv_width(columns: &[ColumnInfo]) -> usize {
-    columns.iter().take_while(|c| c.destination == Destination::Csv).count()
 }
 
 /// A scenario from a preset name or a `.json` / `.toml` file path (the engine does no I/O:

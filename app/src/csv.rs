@@ -1,7 +1,10 @@
-//! Atomic file output for the CLI and the window: write to a temporary file beside the
-//! target, rename on success. The CSV columns themselves are the engine's schema
-//! ([`quadflat_engine::sim::Column`]).
+//! The run CSV and atomic file output for the CLI and the window: fly a scenario into its
+//! CSV; write to a temporary file beside the target, rename on success. The CSV columns
+//! themselves are the engine's schema ([`quadflat_engine::sim::Column`]).
 
+use quadflat_engine::scenario::Setup;
+use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
+use quadflat_engine::sim::{ColumnInfo, Destination, Outcome};
 use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -106,4 +109,45 @@ impl Write for Tee<'_> {
 
 fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Flies a validated scenario, writing its CSV (the schema's CSV columns: header and rows)
+/// into `out` when given.
+pub fn fly_into(setup: Setup, out: Option<&mut dyn Write>) -> anyhow::Result<Outcome> {
+    fly_into_reporting(setup, out, &mut |_| {})
+}
+
+/// [`fly_into`], calling `progress` with the time of every logged row (the first column).
+pub fn fly_into_reporting(
+    setup: Setup,
+    out: Option<&mut dyn Write>,
+    progress: &mut dyn FnMut(f64),
+) -> anyhow::Result<Outcome> {
+    let mut sim = setup.simulate();
+    let columns = sim.columns();
+    let n_csv = csv_width(&columns);
+    match out {
+        None => {
+            sim.run_rows(&mut |row| progress(row[0]));
+        }
+        Some(w) => {
+            write_csv_header(w, columns[..n_csv].iter().map(|c| c.name))?;
+            let mut io_err = None;
+            sim.run_rows(&mut |row| {
+                progress(row[0]);
+                if io_err.is_none() {
+                    io_err = write_csv_row(w, &row[..n_csv]).err();
+                }
+            });
+            if let Some(e) = io_err {
+                return Err(e.into());
+            }
+        }
+    }
+    Ok(sim.outcome())
+}
+
+/// The number of leading CSV columns (the schema lists them first).
+pub fn csv_width(columns: &[ColumnInfo]) -> usize {
+    columns.iter().take_while(|c| c.destination == Destination::Csv).count()
 }

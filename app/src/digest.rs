@@ -3,8 +3,9 @@
 //! wasm engine. `tests/digests.json` commits every preset's; `tests/tests/digests.rs` and the
 //! browser test check them.
 
-use crate::cli::{fly_into, write_reference};
+use crate::cli::write_reference;
 pub use crate::csv::Tee;
+use crate::csv::fly_into;
 use quadflat_engine::scenario::Scenario;
 
 /// SHA-256 of the run CSV `quadflat run SCENARIO --out` writes.

@@ -9,3 +9,4 @@ pub mod digest;
 pub mod gui;
 pub mod inspector;
 pub mod playground;
+pub mod trace;

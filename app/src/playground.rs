@@ -3,141 +3,18 @@
 //! drag a waypoint, change its time, add or delete one, move a slider. Every edit replans
 //! and reruns at once; an edit the engine refuses leaves the last valid state in place and
 //! says why. The GUI draws this model; tests drive it directly.
+//!
+//! A long run (an hour of flight, thousands of waypoints) is flown in slices: with
+//! [`Playground::set_slicing`] an edit flies what fits a first budget at once and the rest
+//! in [`Playground::advance`] calls, one per frame, with [`Playground::progress`] and
+//! [`Playground::cancel_run`]; the trace keeps a bounded number of samples.
 
 use quadflat_engine::math::{Real, Vec3};
 use quadflat_engine::scenario::{PathSpec, Scenario, Setup, YawSpec, overrides, presets};
-use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
-use quadflat_engine::sim::{ColumnInfo, Destination, ExitStatus, Metrics, Outcome, Warning};
+use quadflat_engine::sim::{DynSimulation, ExitStatus, Metrics, Outcome, Warning};
 use quadflat_engine::traj::planner::Waypoint;
 
-/// A run sampled for plotting and playback: every signal of the model's column schema
-/// (the run CSV's columns, then the derived ones), one value per logged sample.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Trace {
-    columns: Vec<ColumnInfo>,
-    data: Vec<Vec<Real>>,
-}
-
-impl Trace {
-    /// An empty trace with the signals `columns`.
-    pub fn new(columns: Vec<ColumnInfo>) -> Self {
-        let data = vec![Vec::new(); columns.len()];
-        Self { columns, data }
-    }
-
-    /// Appends one row (a value per signal, in schema order).
-    pub fn push(&mut self, row: &[Real]) {
-        for (col, v) in self.data.iter_mut().zip(row) {
-            col.push(*v);
-        }
-    }
-
-    /// The signals, in schema order.
-    pub fn columns(&self) -> &[ColumnInfo] {
-        &self.columns
-    }
-
-    /// Number of samples.
-    pub fn len(&self) -> usize {
-        self.data.first().map_or(0, Vec::len)
-    }
-
-    /// True without samples.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The signal `name`, or `None` when the model has no such signal.
-    pub fn column(&self, name: &str) -> Option<&[Real]> {
-        self.columns.iter().position(|c| c.name == name).map(|i| self.data[i].as_slice())
-    }
-
-    /// The description of signal `name`.
-    pub fn info(&self, name: &str) -> Option<&ColumnInfo> {
-        self.columns.iter().find(|c| c.name == name)
-    }
-
-    /// Time, s.
-    pub fn t(&self) -> &[Real] {
-        self.column("t").unwrap_or(&[])
-    }
-
-    /// Signals `names` at sample `k`, or `None` when one is missing.
-    pub fn at<const N: usize>(&self, names: [&str; N], k: usize) -> Option<[Real; N]> {
-        let mut out = [0.0; N];
-        for (o, n) in out.iter_mut().zip(names) {
-            *o = *self.column(n)?.get(k)?;
-        }
-        Some(out)
-    }
-
-    /// Position at sample `k`, m (zeros past the end).
-    pub fn pos(&self, k: usize) -> [Real; 3] {
-        self.at(["px", "py", "pz"], k).unwrap_or_default()
-    }
-
-    /// Reference position at sample `k`, m.
-    pub fn pos_ref(&self, k: usize) -> [Real; 3] {
-        self.at(["px_ref", "py_ref", "pz_ref"], k).unwrap_or_default()
-    }
-
-    /// Every position of signals `names` (x, y, z); empty when one is missing. The columns
-    /// are looked up once, not per sample (the viewport calls this every frame).
-    pub fn points(&self, names: [&str; 3]) -> Vec<[Real; 3]> {
-        match (self.column(names[0]), self.column(names[1]), self.column(names[2])) {
-            (Some(x), Some(y), Some(z)) => x.iter().zip(y).zip(z).map(|((x, y), z)| [*x, *y, *z]).collect(),
-            _ => Vec::new(),
-        }
-    }
-
-    /// Attitude (w, x, y, z) at sample `k`, body to world (identity where the model has
-    /// none).
-    pub fn att(&self, k: usize) -> [Real; 4] {
-        self.at(["qw", "qx", "qy", "qz"], k).unwrap_or([1.0, 0.0, 0.0, 0.0])
-    }
-
-    /// The ghost's attitude at sample `k`: the flatness map's, or the one the feed-forward
-    /// asks for.
-    pub fn att_ff(&self, k: usize) -> [Real; 4] {
-        self.at(["qw_ff", "qx_ff", "qy_ff", "qz_ff"], k).unwrap_or([1.0, 0.0, 0.0, 0.0])
-    }
-
-    /// Rotor speeds at sample `k`, rad/s.
-    pub fn rotor_speeds(&self, k: usize) -> [Real; 4] {
-        self.at(["rotor_speed_0", "rotor_speed_1", "rotor_speed_2", "rotor_speed_3"], k).unwrap_or_default()
-    }
-
-    /// Spring leg: the foot at sample `k`.
-    pub fn foot(&self, k: usize) -> Option<[Real; 3]> {
-        self.at(["foot_x", "foot_y", "foot_z"], k)
-    }
-
-    /// Spring leg: in stance at sample `k`.
-    pub fn in_stance(&self, k: usize) -> bool {
-        self.at(["phase"], k).is_some_and(|[p]| p > 0.5)
-    }
-
-    /// Spring leg: the ground reaction at sample `k`, N.
-    pub fn ground_reaction(&self, k: usize) -> Option<[Real; 3]> {
-        self.at(["grf_x", "grf_y", "grf_z"], k)
-    }
-
-    /// The run CSV: its header and the CSV columns of every sample, the bytes
-    /// `quadflat run --out` writes for the same run.
-    pub fn csv(&self) -> Vec<u8> {
-        let n = self.columns.iter().take_while(|c| c.destination == Destination::Csv).count();
-        let mut out = Vec::new();
-        // Writing into a Vec cannot fail.
-        let _header = write_csv_header(&mut out, self.columns[..n].iter().map(|c| c.name));
-        let mut row = Vec::with_capacity(n);
-        for k in 0..self.len() {
-            row.clear();
-            row.extend(self.data[..n].iter().map(|c| c[k]));
-            let _row = write_csv_row(&mut out, &row);
-        }
-        out
-    }
-}
+pub use crate::trace::Trace;
 
 /// One closed-loop run and its summary.
 #[derive(Clone, Debug, PartialEq)]
@@ -185,7 +62,7 @@ pub struct PlanView {
 }
 
 /// The playground's state.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Playground {
     scenario: Scenario,
     setup: Setup,
@@ -195,10 +72,76 @@ pub struct Playground {
     message: Option<String>,
     revision: u64,
     last_evaluation_s: Option<Real>,
+    slicing: Option<Slicing>,
+    in_flight: Option<InFlight>,
 }
 
-/// Validates, plans and flies `scenario`.
-pub fn evaluate(scenario: &Scenario) -> Result<(Setup, Option<PlanView>, RunOutcome), String> {
+/// Wall-time budgets for flying runs in slices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slicing {
+    /// What an edit may spend at once, s: a run that fits lands with the edit, as if
+    /// unsliced (every preset does, so dragging a waypoint updates the run in the same
+    /// frame); a longer one goes on in [`Playground::advance`].
+    pub first_s: Real,
+    /// What an edit may spend at once while another run is in flight, s (a drag on a long
+    /// scenario keeps the frame rate).
+    pub busy_s: Real,
+}
+
+impl Default for Slicing {
+    fn default() -> Self {
+        Self { first_s: 0.25, busy_s: 0.012 }
+    }
+}
+
+/// How far the run in flight is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunProgress {
+    /// Simulated time flown, s.
+    pub t_s: Real,
+    /// The run's length, s.
+    pub duration_s: Real,
+}
+
+impl RunProgress {
+    /// Share flown, 0 to 1.
+    pub fn fraction(&self) -> Real {
+        if self.duration_s > 0.0 { (self.t_s / self.duration_s).clamp(0.0, 1.0) } else { 1.0 }
+    }
+}
+
+/// A run being flown in slices: the accepted edit's simulation, and the last complete
+/// state, which a cancel brings back.
+#[derive(Debug)]
+struct InFlight {
+    sim: Box<dyn DynSimulation>,
+    spent_s: Real,
+    previous: Box<Settled>,
+}
+
+/// A complete state: scenario, setup, plan and run.
+#[derive(Debug)]
+struct Settled {
+    scenario: Scenario,
+    setup: Setup,
+    plan: Option<PlanView>,
+    run: RunOutcome,
+}
+
+/// Physics steps flown between two looks at the clock.
+const SLICE_STEPS: u64 = 4096;
+
+/// A validated and planned scenario: its setup, plan, an empty run (status `None`) and
+/// the simulation that will fill it.
+struct Prepared {
+    setup: Setup,
+    plan: Option<PlanView>,
+    run: RunOutcome,
+    sim: Box<dyn DynSimulation>,
+}
+
+/// Validates and plans `scenario`.
+fn prepare(scenario: &Scenario) -> Result<Prepared, String> {
     let (setup, planned) = scenario.validate_and_plan().map_err(|e| e.to_string())?;
     let at_waypoints: Vec<[Real; 3]> = match scenario.trajectory.as_ref().map(|t| &t.path) {
         Some(PathSpec::Waypoints { waypoints, .. }) => {
@@ -219,17 +162,55 @@ pub fn evaluate(scenario: &Scenario) -> Result<(Setup, Option<PlanView>, RunOutc
             (t, setup.reference_rotor_speeds(t).is_some_and(|(_, ok)| ok))
         })
         .collect();
-    let mut sim = setup.clone().simulate();
-    let mut trace = Trace::new(sim.columns());
-    sim.run_rows(&mut |row| trace.push(row));
-    Ok((setup, plan, RunOutcome { trace, outcome: sim.outcome(), rotor_limits, feasibility }))
+    let sim = setup.clone().simulate();
+    let trace = Trace::new(sim.columns());
+    let run = RunOutcome { trace, outcome: sim.outcome(), rotor_limits, feasibility };
+    Ok(Prepared { setup, plan, run, sim })
+}
+
+/// Flies `sim` into `run` in slices until `elapsed_s()` reaches `budget_s` (at least one
+/// slice) or the run ends; true when it has ended.
+fn fly_for(sim: &mut dyn DynSimulation, run: &mut RunOutcome, budget_s: Real, elapsed_s: &dyn Fn() -> Real) -> bool {
+    let trace = &mut run.trace;
+    let done = loop {
+        if sim.run_rows_for(SLICE_STEPS, &mut |row| trace.push(row)).is_some() {
+            break true;
+        }
+        if elapsed_s() >= budget_s {
+            break false;
+        }
+    };
+    if done {
+        trace.finish();
+    }
+    run.outcome = sim.outcome();
+    done
+}
+
+/// Validates, plans and flies `scenario` to the end.
+pub fn evaluate(scenario: &Scenario) -> Result<(Setup, Option<PlanView>, RunOutcome), String> {
+    let Prepared { setup, plan, mut run, mut sim } = prepare(scenario)?;
+    fly_for(&mut *sim, &mut run, Real::INFINITY, &|| 0.0);
+    Ok((setup, plan, run))
 }
 
 impl Playground {
-    /// A playground on `scenario`; an error when it cannot be flown.
+    /// A playground on `scenario`, its run flown to the end; an error when it cannot be
+    /// flown.
     pub fn new(scenario: Scenario) -> Result<Self, String> {
         let (setup, plan, run) = evaluate(&scenario)?;
-        Ok(Self { scenario, setup, plan, run, compare: None, message: None, revision: 0, last_evaluation_s: None })
+        Ok(Self {
+            scenario,
+            setup,
+            plan,
+            run,
+            compare: None,
+            message: None,
+            revision: 0,
+            last_evaluation_s: None,
+            slicing: None,
+            in_flight: None,
+        })
     }
 
     /// A playground on the preset `name`.
@@ -237,11 +218,22 @@ impl Playground {
         Self::new(presets::get(name).map_err(|e| e.to_string())?)
     }
 
+    /// Flies the runs of later edits in slices with these budgets (`None`, the default:
+    /// every edit's run is flown to its end at once).
+    pub fn set_slicing(&mut self, slicing: Option<Slicing>) {
+        self.slicing = slicing;
+    }
+
+    /// The slicing budgets (`None`: whole runs).
+    pub fn slicing(&self) -> Option<Slicing> {
+        self.slicing
+    }
+
     /// The scenario as last accepted.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
     }
-    /// The validated setup the current run flew.
+    /// The validated setup the current run flies.
     pub fn setup(&self) -> &Setup {
         &self.setup
     }
@@ -249,7 +241,8 @@ impl Playground {
     pub fn plan(&self) -> Option<&PlanView> {
         self.plan.as_ref()
     }
-    /// The current run.
+    /// The current run: while it is in flight, what has been flown so far (its status
+    /// `None`).
     pub fn run(&self) -> &RunOutcome {
         &self.run
     }
@@ -262,13 +255,80 @@ impl Playground {
         self.message.as_deref()
     }
 
-    /// Counts accepted edits: changes whenever the scenario, plan and run are replaced.
+    /// Counts accepted edits: changes whenever the scenario, plan and run are replaced (and
+    /// when a run in flight lands or is cancelled).
     pub fn revision(&self) -> u64 {
         self.revision
     }
-    /// Wall time of the last replan + rerun (validate, plan, feed-forward, closed loop), s.
+    /// Wall time of the last replan + rerun (validate, plan, feed-forward, closed loop, all
+    /// slices of a sliced run), s.
     pub fn last_evaluation_s(&self) -> Option<Real> {
         self.last_evaluation_s
+    }
+
+    /// How far the run in flight is; `None` when the run is complete.
+    pub fn progress(&self) -> Option<RunProgress> {
+        self.in_flight.as_ref().map(|f| RunProgress {
+            t_s: f.sim.steps_taken() as Real * self.scenario.sim.physics_dt,
+            duration_s: self.scenario.sim.duration,
+        })
+    }
+
+    /// Flies the run in flight on until `elapsed_s()` reaches `budget_s` (at least one
+    /// slice of a few thousand steps); true when it landed in this call.
+    pub fn advance(&mut self, budget_s: Real, elapsed_s: impl Fn() -> Real) -> bool {
+        let Some(f) = &mut self.in_flight else { return false };
+        let started = web_time::Instant::now();
+        let done = fly_for(&mut *f.sim, &mut self.run, budget_s, &elapsed_s);
+        f.spent_s += started.elapsed().as_secs_f64();
+        if done {
+            self.last_evaluation_s = Some(f.spent_s);
+            self.in_flight = None;
+            self.revision += 1;
+        }
+        done
+    }
+
+    /// Flies the run in flight to its end (what a script or test that needs the whole run
+    /// does).
+    pub fn finish_run(&mut self) {
+        while self.in_flight.is_some() {
+            self.advance(Real::INFINITY, || 0.0);
+        }
+    }
+
+    /// Stops the run in flight and brings the last complete state back (its scenario, plan
+    /// and run): the edit is withdrawn, and the message says so. False when no run is in
+    /// flight.
+    pub fn cancel_run(&mut self) -> bool {
+        let Some(f) = self.in_flight.take() else { return false };
+        let t = f.sim.steps_taken() as Real * self.scenario.sim.physics_dt;
+        let duration = self.scenario.sim.duration;
+        let Settled { scenario, setup, plan, run } = *f.previous;
+        (self.scenario, self.setup, self.plan, self.run) = (scenario, setup, plan, run);
+        self.revision += 1;
+        self.message = Some(format!(
+            "run cancelled at t = {t:.1} s of {duration:.1} s: the edit is withdrawn and the last complete run is back"
+        ));
+        true
+    }
+
+    /// The run's CSV, the bytes `quadflat run --out` writes: the run the playground has
+    /// when its trace holds every row, otherwise flown again (same setup, same bytes). An
+    /// error while the run is in flight.
+    pub fn run_csv(&self) -> Result<Vec<u8>, String> {
+        if let Some(p) = self.progress() {
+            return Err(format!(
+                "the run is still being flown (t = {:.1} s of {:.1} s): wait for it, or cancel it",
+                p.t_s, p.duration_s
+            ));
+        }
+        if let Some(csv) = self.run.trace.csv() {
+            return Ok(csv);
+        }
+        let mut out = Vec::new();
+        crate::csv::fly_into(self.setup.clone(), Some(&mut out)).map_err(|e| e.to_string())?;
+        Ok(out)
     }
 
     /// The waypoints of a waypoint path.
@@ -281,25 +341,44 @@ impl Playground {
 
     /// Tries `candidate`: on success it becomes the scenario with a fresh plan and run; on
     /// failure the last valid state stays and the reason is kept in [`Playground::message`].
+    /// With slicing on, a run that does not fit the first budget goes on in flight (see
+    /// [`Playground::advance`]).
     pub fn try_scenario(&mut self, candidate: Scenario) -> Result<(), String> {
         let started = web_time::Instant::now();
-        let result = evaluate(&candidate);
-        self.last_evaluation_s = Some(started.elapsed().as_secs_f64());
-        match result {
-            Ok((setup, plan, run)) => {
-                self.scenario = candidate;
-                self.setup = setup;
-                self.plan = plan;
-                self.run = run;
-                self.message = None;
-                self.revision += 1;
-                Ok(())
-            }
+        let Prepared { setup, plan, mut run, mut sim } = match prepare(&candidate) {
+            Ok(p) => p,
             Err(e) => {
+                self.last_evaluation_s = Some(started.elapsed().as_secs_f64());
                 self.message = Some(e.clone());
-                Err(e)
+                return Err(e);
             }
+        };
+        let budget = match self.slicing {
+            None => Real::INFINITY,
+            Some(s) if self.in_flight.is_some() => s.busy_s,
+            Some(s) => s.first_s,
+        };
+        let done = fly_for(&mut *sim, &mut run, budget, &|| started.elapsed().as_secs_f64());
+        let spent_s = started.elapsed().as_secs_f64();
+        let old = Settled {
+            scenario: std::mem::replace(&mut self.scenario, candidate),
+            setup: std::mem::replace(&mut self.setup, setup),
+            plan: std::mem::replace(&mut self.plan, plan),
+            run: std::mem::replace(&mut self.run, run),
+        };
+        self.message = None;
+        self.revision += 1;
+        if done {
+            self.in_flight = None;
+            self.last_evaluation_s = Some(spent_s);
+        } else {
+            let previous = match self.in_flight.take() {
+                Some(f) => f.previous,
+                None => Box::new(old),
+            };
+            self.in_flight = Some(InFlight { sim, spent_s, previous });
         }
+        Ok(())
     }
 
     /// Sets a field by its dotted path (sliders, text fields), e.g.

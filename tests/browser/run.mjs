@@ -51,7 +51,10 @@ const base = `http://127.0.0.1:${server.address().port}/`;
 let passed = 0;
 let failed = 0;
 const measures = {};
+// BROWSER_TEST_FILTER=part runs only the tests whose name contains it (while debugging one).
+const only = process.env.BROWSER_TEST_FILTER ?? '';
 async function test(name, body) {
+  if (!name.includes(only)) return;
   try {
     await body();
     passed += 1;
@@ -73,6 +76,19 @@ async function frames(page, n = 1) {
   const f0 = (await state(page)).frames;
   await page.waitForFunction((f) => JSON.parse(window.quadflat.handle.state()).frames >= f, f0 + n,
     { timeout: 30_000 });
+}
+
+/** Polls the app's state until `cond(state)` holds; fails naming `what`, with the state. */
+async function until(page, cond, what, timeoutMs = 20_000) {
+  const end = Date.now() + timeoutMs;
+  let s = null;
+  while (Date.now() < end) {
+    s = await state(page);
+    if (s && cond(s)) return s;
+    await page.waitForTimeout(100);
+  }
+  const { presets, screen, ...rest } = s ?? {};
+  throw new Error(`waiting for ${what}: state ${JSON.stringify(rest)}`);
 }
 
 /** A mouse drag from `from` in `steps` moves of (dx, dy) CSS pixels, one app frame apart. */
@@ -428,6 +444,38 @@ await test('every_presets_digests_match_the_committed_ones_in_the_wasm_engine', 
   }
   measures.digests_checked = names.length * 2;
   check(differ.length === 0, `wasm digests differ from the native ones:\n${differ.join('\n')}`);
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
+await test('an_hour_long_run_flies_in_slices_and_the_page_stays_live', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const { page, problems } = await open(context, '?backend=webgl');
+  await page.evaluate(() => window.quadflat.handle.load_preset('faessler-circle'));
+  await page.waitForFunction(() => JSON.parse(window.quadflat.handle.state()).scenario === 'faessler-circle', null,
+    { timeout: 20_000 });
+  await frames(page, 2);
+  const s0 = await state(page);
+  check(s0.in_flight === null && s0.status === 'completed', `before: ${s0.status}`);
+  await page.evaluate(() => window.quadflat.handle.set('sim.duration', '3600'));
+  await until(page, (s) => s.in_flight !== null, 'the hour-long edit in flight');
+  const s1 = await state(page);
+  const t1 = performance.now();
+  await page.waitForTimeout(3000);
+  const s2 = await state(page);
+  const seconds = (performance.now() - t1) / 1000;
+  check(s2.in_flight !== null, 'an hour of flight landed within seconds in the browser?');
+  check(s2.frames >= s1.frames + 4, `the page drew only ${s2.frames - s1.frames} frames in ${seconds} s while flying`);
+  check(s2.in_flight.t_s > s1.in_flight.t_s, `no progress: ${s1.in_flight.t_s} -> ${s2.in_flight.t_s}`);
+  check(s2.status === 'in_flight', s2.status);
+  measures.long_run_frames_per_s = +((s2.frames - s1.frames) / seconds).toFixed(1);
+  measures.long_run_sim_s_per_s = +((s2.in_flight.t_s - s1.in_flight.t_s) / seconds).toFixed(1);
+  await page.evaluate(() => window.quadflat.handle.cancel_run());
+  await until(page, (s) => s.in_flight === null, 'the cancel');
+  const s3 = await state(page);
+  check(s3.status === 'completed' && s3.samples === s0.samples, `after cancel: ${s3.status}, ${s3.samples} samples`);
+  check(/cancelled/.test(s3.message ?? ''), `message: ${s3.message}`);
   check(problems.length === 0, problems.join('\n'));
   await context.close();
 });

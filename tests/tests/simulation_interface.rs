@@ -143,7 +143,7 @@ fn the_windows_export_is_the_run_it_has_and_equals_quadflat_run() {
         let (code, _, err) = cli(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
         assert_eq!(code, 0, "{err}");
         let app = QuadflatApp::with_scenario(sc).unwrap();
-        assert_eq!(app.run_csv(), std::fs::read(&out).unwrap(), "{preset}");
+        assert_eq!(app.run_csv().unwrap(), std::fs::read(&out).unwrap(), "{preset}");
     }
 }
 
@@ -165,5 +165,42 @@ fn one_interface_runs_every_preset_and_its_rows_match_its_columns() {
         assert_eq!(o.status, Some(status), "{}", p.name);
         assert_eq!(first_t, Some(0.0), "{}", p.name);
         assert!(rows >= 2 && o.steps > 0, "{}", p.name);
+    }
+}
+
+/// A run cut into slices of uneven sizes (one step, a prime, a large one) logs the same
+/// rows, bit for bit, and ends with the same outcome as the run whole: the playground's
+/// sliced re-simulation shows what `quadflat run` writes.
+#[test]
+fn a_run_in_slices_logs_the_rows_of_the_run_whole() {
+    for p in presets::PRESETS {
+        let sc = presets::get(p.name).unwrap();
+        let sc = overrides::apply(&sc, "sim.duration", "1.5").unwrap();
+        let setup = sc.validate().unwrap();
+        let mut whole = Vec::new();
+        let mut sim = setup.clone().simulate();
+        let status = sim.run_rows(&mut |row| whole.extend_from_slice(row));
+        let outcome = sim.outcome();
+
+        let mut sliced = Vec::new();
+        let mut sim = setup.simulate();
+        let sizes = [1u64, 7, 0, 1013, 1, 4096];
+        let (mut calls, mut end) = (0usize, None);
+        while end.is_none() {
+            let before = sim.steps_taken();
+            let max = sizes[calls % sizes.len()];
+            end = sim.run_rows_for(max, &mut |row| sliced.extend_from_slice(row));
+            assert!(sim.steps_taken() - before <= max, "{}: a slice took more steps than allowed", p.name);
+            calls += 1;
+        }
+        assert!(calls > 3, "{}: the run should take several slices, took {calls}", p.name);
+        assert_eq!(end, Some(status), "{}", p.name);
+        assert_eq!(sliced.len(), whole.len(), "{}", p.name);
+        assert!(sliced.iter().zip(&whole).all(|(a, b)| a.to_bits() == b.to_bits()), "{}", p.name);
+        assert_eq!(sim.outcome(), outcome, "{}", p.name);
+        // After the end: the status again, no rows, no steps.
+        let steps = sim.steps_taken();
+        assert_eq!(sim.run_rows_for(100, &mut |_| panic!("a row after the end")), Some(status));
+        assert_eq!(sim.steps_taken(), steps);
     }
 }

@@ -63,13 +63,13 @@ impl WebHandle {
                 canvas,
                 options,
                 Box::new(move |cc| {
-                    let (app, note) = match fragment::decode(&hash) {
-                        Ok(Fragment::Scenario(sc)) => match QuadflatApp::with_scenario(*sc) {
-                            Ok(app) => (app, None),
-                            Err(e) => (QuadflatApp::with_preset("nguyen-waypoints")?, Some(e)),
-                        },
-                        Ok(Fragment::Empty) => (QuadflatApp::with_preset("nguyen-waypoints")?, None),
-                        Err(e) => (QuadflatApp::with_preset("nguyen-waypoints")?, Some(e)),
+                    // A link's scenario opens like a file: a long run flies in slices
+                    // (the page stays live), and a cancel leaves the default preset.
+                    let mut app = QuadflatApp::with_preset("nguyen-waypoints")?.sliced();
+                    let note = match fragment::decode(&hash) {
+                        Ok(Fragment::Scenario(sc)) => app.open_scenario(*sc).err(),
+                        Ok(Fragment::Empty) => None,
+                        Err(e) => Some(e),
                     };
                     let mut app = app.with_files(Box::new(WebFiles::default()));
                     app.attach_gpu(cc);
@@ -120,6 +120,21 @@ impl WebHandle {
     pub fn load_preset(&self, name: &str) {
         if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
             app.edit(quadflat::gui::Edit::Preset(name.to_string()));
+        }
+    }
+
+    /// Sets a field by its `--set` path to `value` (JSON), as a slider or text field does
+    /// (at the next frame; a refusal is reported in the state's `message`).
+    pub fn set(&self, path: &str, value: &str) {
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.edit(quadflat::gui::Edit::Set { path: path.to_string(), value: value.to_string() });
+        }
+    }
+
+    /// Stops the run in flight, as its Cancel button does (at the next frame).
+    pub fn cancel_run(&self) {
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.edit(quadflat::gui::Edit::CancelRun);
         }
     }
 

@@ -8,7 +8,7 @@ use eframe::egui;
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct Snapshot {
     pub(super) scenario: quadflat_engine::scenario::Scenario,
-    preset: String,
+    pub(super) preset: String,
 }
 
 /// Undo and redo stacks, with what the last recorded edit touched.
@@ -64,6 +64,40 @@ impl QuadflatApp {
             self.fit_pending = true;
         }
         Ok(())
+    }
+
+    /// Keeps where a run went in flight: `was_flying` and `depth` (undo steps) from before
+    /// the edit just applied; forgets it once the run has landed.
+    pub(super) fn note_flight(&mut self, was_flying: bool, depth: usize, preset: String) {
+        if self.playground.progress().is_none() {
+            self.flight_start = None;
+        } else if !was_flying {
+            self.flight_start = Some((depth, preset));
+        }
+    }
+
+    /// Stops the run in flight: the playground brings its last complete state back, and the
+    /// undo steps recorded since the run went in flight are dropped (they lead to states
+    /// that never ran).
+    pub(super) fn cancel_run(&mut self) {
+        let model = self.playground.scenario().model;
+        if !self.playground.cancel_run() {
+            return;
+        }
+        if let Some((depth, preset)) = self.flight_start.take() {
+            self.history.undo.truncate(depth);
+            self.history.redo.clear();
+            self.history.last = None;
+            self.preset = preset;
+        }
+        if self.selected.is_some_and(|i| self.playground.waypoints().is_none_or(|w| i >= w.len())) {
+            self.selected = None;
+        }
+        if model != self.playground.scenario().model {
+            self.camera = super::viewport::frame_camera(&self.playground);
+            self.fit_pending = true;
+        }
+        self.playhead = self.playhead.min(self.playground.run().trace.t().last().copied().unwrap_or(0.0));
     }
 
     /// Steps that undo and redo can take now.

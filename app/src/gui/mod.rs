@@ -78,6 +78,9 @@ pub struct QuadflatApp {
     layout_adapted: bool,
     /// A "Save PNG" in progress.
     picture: Option<picture::PictureJob>,
+    /// While a run is in flight: the undo depth and the preset name before the edit that
+    /// started it (a cancel withdraws what was recorded since).
+    flight_start: Option<(usize, String)>,
     /// The plot's rectangle at the last frame, points.
     plot_rect: Option<egui::Rect>,
 }
@@ -115,6 +118,9 @@ pub enum Edit {
     PinCompare,
     /// Drop the pinned run.
     ClearCompare,
+    /// Stop the run in flight and bring the last complete run back (the edits that
+    /// started it are withdrawn).
+    CancelRun,
     /// Back to the state before the last edit.
     Undo,
     /// Reapply the last undone edit.
@@ -137,7 +143,7 @@ impl Edit {
             | Edit::DeleteWaypoint(_)
             | Edit::Preset(_)
             | Edit::ApplyIdentified(_) => String::new(),
-            Edit::PinCompare | Edit::ClearCompare | Edit::Undo | Edit::Redo => return None,
+            Edit::PinCompare | Edit::ClearCompare | Edit::Undo | Edit::Redo | Edit::CancelRun => return None,
         })
     }
 }
@@ -181,6 +187,7 @@ impl QuadflatApp {
             layout_adapted: false,
             picture: None,
             plot_rect: None,
+            flight_start: None,
         })
     }
 
@@ -220,7 +227,16 @@ impl QuadflatApp {
             Scenario::from_json(text)
         }
         .map_err(|e| format!("{name}: {e}"))?;
-        self.playground.try_scenario(sc).map_err(|e| format!("{name}: {e}"))?;
+        self.open_scenario(sc).map_err(|e| format!("{name}: {e}"))
+    }
+
+    /// Opens `scenario` (a file's, a link's): the last valid state stays when it is
+    /// refused; a long run goes in flight, and a cancel brings the state before it back.
+    pub fn open_scenario(&mut self, sc: quadflat_engine::scenario::Scenario) -> Result<(), String> {
+        let flying = self.playground.progress().is_some();
+        let (depth, preset) = (self.history_depth().0, self.preset.clone());
+        self.playground.try_scenario(sc)?;
+        self.note_flight(flying, depth, preset);
         self.preset = self.playground.scenario().name.clone();
         self.camera = viewport::frame_camera(&self.playground);
         self.fit_pending = true;
@@ -230,14 +246,15 @@ impl QuadflatApp {
     }
 
     /// The run's CSV, the bytes `quadflat run --out` writes: the run the window already
-    /// has, not flown again.
-    pub fn run_csv(&self) -> Vec<u8> {
-        self.playground.run().trace.csv()
+    /// has, flown again only when its trace was thinned (a long run); an error while the
+    /// run is in flight.
+    pub fn run_csv(&self) -> Result<Vec<u8>, String> {
+        self.playground.run_csv()
     }
 
     /// Called by eframe at start: registers the scene's GPU resources.
     pub fn new(cc: &eframe::CreationContext<'_>, preset: &str) -> Result<Self, String> {
-        let mut app = Self::with_preset(preset)?;
+        let mut app = Self::with_preset(preset)?.sliced();
         app.attach_gpu(cc);
         Ok(app)
     }
@@ -265,6 +282,8 @@ impl QuadflatApp {
         for edit in std::mem::take(&mut self.edits) {
             let before = self.snapshot();
             let target = edit.target();
+            let flying = self.playground.progress().is_some();
+            let depth = self.history_depth().0;
             let pg = &mut self.playground;
             let result = match edit {
                 Edit::Set { path, value } => pg.set(&path, &value),
@@ -286,17 +305,23 @@ impl QuadflatApp {
                     pg.clear_compare();
                     Ok(())
                 }
+                Edit::CancelRun => {
+                    self.cancel_run();
+                    Ok(())
+                }
                 Edit::Undo => self.step_history(true),
                 Edit::Redo => self.step_history(false),
             };
             if result.is_err() {
                 break;
             }
+            let preset = before.preset.clone();
             if let Some(target) = target
                 && before.scenario != self.playground.scenario().clone()
             {
                 self.record(before, target);
             }
+            self.note_flight(flying, depth, preset);
         }
     }
 
@@ -308,8 +333,11 @@ impl QuadflatApp {
     /// Opens preset `name`; an unknown one is reported under the summary.
     fn load_preset(&mut self, name: &str) -> Result<(), String> {
         match Playground::from_preset(name) {
-            Ok(pg) => {
+            Ok(mut pg) => {
+                // A run in flight is dropped with the scenario it flew; slicing stays on.
+                pg.set_slicing(self.playground.slicing());
                 self.playground = pg;
+                self.flight_start = None;
                 self.preset = name.to_string();
                 self.playhead = 0.0;
                 self.selected = None;
@@ -339,6 +367,7 @@ impl eframe::App for QuadflatApp {
         self.poll_files();
         self.shortcuts(ctx);
         self.apply_edits();
+        self.advance_run(ctx);
         self.advance_identification();
         if self.playing {
             let dt = ctx.input(|i| i.stable_dt).min(0.1) as f64;

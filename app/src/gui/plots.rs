@@ -44,11 +44,10 @@ impl QuadflatApp {
                 self.request_view_png();
             }
         });
-        let run = self.playground.run().clone();
-        let compare = self.playground.compare().cloned();
         let tab = self.tab;
         let playhead = self.playhead;
-        let (y_label, series) = plot_series(&run, tab);
+        let (y_label, series) = plot_series(self.playground.run(), tab);
+        let compare = self.playground.compare().map(|(label, c)| (label.clone(), plot_series(c, tab).1));
         let highlight = self.highlight.clone();
         let before = ui.cursor().min;
         // One time axis for every tab: switching tabs keeps the zoomed span; right-drag
@@ -73,8 +72,8 @@ impl QuadflatApp {
                     };
                     p.line(Line::new(name, PlotPoints::from(pts)).stroke((width, color)));
                 }
-                if let Some((label, c)) = &compare {
-                    for (name, pts, _, _) in plot_series(c, tab).1 {
+                if let Some((label, lines)) = compare {
+                    for (name, pts, _, _) in lines {
                         p.line(
                             Line::new(format!("{name} · {label}"), PlotPoints::from(pts)).stroke((1.0, Color32::GRAY)),
                         );
@@ -277,11 +276,19 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
         .iter()
         .enumerate()
         .filter_map(|(i, &(name, scale, dim, words))| {
-            let data = tr.column(name)?;
+            let (lo, hi) = tr.envelope(name)?;
             let c = if dim { col[i % 3].gamma_multiply(0.5) } else { col[i.min(col.len() - 1)] };
             // The unit is the axis's; a scaled signal says its scale in its words.
             let legend = words.to_string();
-            let pts: Vec<[f64; 2]> = t.iter().zip(data).map(|(&t, &x)| [t, x * scale]).collect();
+            // A thinned trace's sample stands for several rows: its lowest and highest
+            // value are drawn, so a spike between samples still shows.
+            let mut pts: Vec<[f64; 2]> = Vec::with_capacity(2 * t.len());
+            for ((&t, &lo), &hi) in t.iter().zip(lo).zip(hi) {
+                pts.push([t, lo * scale]);
+                if hi != lo {
+                    pts.push([t, hi * scale]);
+                }
+            }
             Some((legend, decimate(pts, MAX_PLOT_POINTS), c, name))
         })
         .collect();

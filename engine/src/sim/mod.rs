@@ -72,6 +72,24 @@ pub fn run_logged_until<S: Simulation>(
     sim: &mut S,
     mut sink: impl FnMut(&S::Sample) -> Option<&'static str>,
 ) -> ExitStatus {
+    loop {
+        if let Some(s) = run_logged_slice(sim, u64::MAX, &mut sink) {
+            return s;
+        }
+    }
+}
+
+/// [`run_logged_until`] for at most `max_steps` more physics steps: `None` while the run
+/// goes on (call again to resume on the same log grid, nothing repeated or skipped), its
+/// status once it has ended. A run cut into slices logs the same rows as one run whole.
+pub fn run_logged_slice<S: Simulation>(
+    sim: &mut S,
+    max_steps: u64,
+    mut sink: impl FnMut(&S::Sample) -> Option<&'static str>,
+) -> Option<ExitStatus> {
+    if max_steps == 0 {
+        return None;
+    }
     let log_every = sim.log_every().max(1);
     let mut emit = |sim: &mut S| -> Option<ExitStatus> {
         let signal = sim.with_sample(&mut sink)?;
@@ -82,11 +100,17 @@ pub fn run_logged_until<S: Simulation>(
     if sim.steps() == 0
         && let Some(s) = emit(sim)
     {
-        return s;
-    } // Steps to the next log point (a countdown: no division per step). Every call of
+        return Some(s);
+    }
+    // Steps to the next log point (a countdown: no division per step). Every call of
     // `step` that returns no status advances exactly one step.
     let mut until_log = log_every - sim.steps() % log_every;
+    let mut left = max_steps;
     loop {
+        if left == 0 {
+            return None;
+        }
+        left -= 1;
         let status = sim.step();
         until_log -= 1;
         let on_grid = until_log == 0;
@@ -96,10 +120,10 @@ pub fn run_logged_until<S: Simulation>(
         if (on_grid || status.is_some())
             && let Some(s) = emit(sim)
         {
-            return s;
+            return Some(s);
         }
-        if let Some(s) = status {
-            return s;
+        if status.is_some() {
+            return status;
         }
     }
 }
@@ -112,8 +136,20 @@ pub trait DynSimulation: core::fmt::Debug {
     fn columns(&self) -> Vec<ColumnInfo>;
     /// Runs to the end on the shared log grid (see [`run_logged`]), handing each row to
     /// `sink`.
-    fn run_rows(&mut self, sink: &mut dyn FnMut(&[Real])) -> ExitStatus;
-    /// How the run went.
+    fn run_rows(&mut self, sink: &mut dyn FnMut(&[Real])) -> ExitStatus {
+        loop {
+            if let Some(s) = self.run_rows_for(u64::MAX, sink) {
+                return s;
+            }
+        }
+    }
+    /// [`DynSimulation::run_rows`] for at most `max_steps` more physics steps (see
+    /// [`run_logged_slice`]): `None` while the run goes on, its status once it has ended
+    /// (and on every later call, with no more rows).
+    fn run_rows_for(&mut self, max_steps: u64, sink: &mut dyn FnMut(&[Real])) -> Option<ExitStatus>;
+    /// Physics steps taken so far.
+    fn steps_taken(&self) -> u64;
+    /// How the run went (its status `None` while it runs).
     fn outcome(&self) -> Outcome;
 }
 
@@ -122,12 +158,15 @@ impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
         Simulation::columns(self).iter().map(Column::info).collect()
     }
 
-    fn run_rows(&mut self, sink: &mut dyn FnMut(&[Real])) -> ExitStatus {
+    fn run_rows_for(&mut self, max_steps: u64, sink: &mut dyn FnMut(&[Real])) -> Option<ExitStatus> {
+        if let Some(s) = Simulation::outcome(self).status {
+            return Some(s);
+        }
         let columns = Simulation::columns(self);
         let mut row = Vec::with_capacity(columns.len());
         // A run never succeeds with a non-finite value: the first one ends the run, its
         // row unwritten, naming the signal.
-        run_logged_until(self, |s| {
+        run_logged_slice(self, max_steps, |s| {
             row.clear();
             row.extend(columns.iter().map(|c| (c.read)(s)));
             if let Some(i) = row.iter().position(|x| !x.is_finite()) {
@@ -136,6 +175,10 @@ impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
             sink(&row);
             None
         })
+    }
+
+    fn steps_taken(&self) -> u64 {
+        Simulation::steps(self)
     }
 
     fn outcome(&self) -> Outcome {

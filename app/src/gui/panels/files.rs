@@ -39,7 +39,13 @@ impl QuadflatApp {
 
     /// Hands the run's CSV to the file host (Files › Export CSV…).
     pub fn request_export_csv(&mut self) {
-        let bytes = self.run_csv();
+        let bytes = match self.run_csv() {
+            Ok(b) => b,
+            Err(e) => {
+                self.file_report = Some(format!("not exported: {e}"));
+                return;
+            }
+        };
         let suggested = format!("{}-run.csv", self.playground.scenario().name);
         self.files.request(FileRequest::Save { kind: FileKind::RunCsv, suggested, bytes });
     }
@@ -84,7 +90,7 @@ mod tests {
         assert!(e.starts_with("bad.json: "), "{e}");
         assert_eq!(other.playground.scenario().name, "faessler-circle");
         // The exported CSV is the command line's.
-        let csv = String::from_utf8(app.run_csv()).unwrap();
+        let csv = String::from_utf8(app.run_csv().unwrap()).unwrap();
         assert!(csv.starts_with("t,px,py,pz"));
         assert_eq!(csv.lines().count() - 1, app.playground.run().trace.len());
         app.request_export_csv();

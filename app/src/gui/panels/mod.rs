@@ -1,13 +1,14 @@
 //! The side panel and the top bar, one file per panel: controller, leg, vehicle, wind,
-//! simulation, waypoints, files and identification. A panel draws the scenario as it is and
-//! queues what the person changes as [`Edit`]s; `App::logic` applies them. Sliders are rows
-//! of the parameter table ([`super::params`]).
+//! simulation, waypoints, files, identification and the progress of a long run. A panel
+//! draws the scenario as it is and queues what the person changes as [`Edit`]s;
+//! `App::logic` applies them. Sliders are rows of the parameter table ([`super::params`]).
 
 mod controller;
 mod files;
 mod identification;
 pub mod inspector;
 mod leg;
+mod run_progress;
 mod simulation;
 mod vehicle;
 mod waypoints;
@@ -97,6 +98,7 @@ impl QuadflatApp {
         egui::ScrollArea::vertical().show(ui, |ui| {
             ui.heading(&sc.name);
             ui.label(&sc.description);
+            self.run_in_flight_ui(ui);
             let run = self.playground.run();
             let m = run.metrics();
             ui.label(format!(
@@ -104,7 +106,7 @@ impl QuadflatApp {
                 m.rmse_m * 100.0,
                 m.max_error_m * 100.0,
                 m.iae_m_s,
-                run.status().name()
+                if self.playground.progress().is_some() { "so far" } else { run.status().name() }
             ));
             if let Some(msg) = self.playground.message() {
                 ui.colored_label(Color32::from_rgb(255, 110, 90), msg);
