@@ -1,5 +1,6 @@
 //! Planner and curve speed: the paper's plan (5 waypoints, 12 control points, minimum
-//! length; target ≤ 200 µs), a 50-waypoint plan (target ≤ 5 ms), and evaluation of a
+//! length; target ≤ 200 µs), a 50-waypoint plan (target ≤ 5 ms), long paths of 500 and
+//! 5,000 waypoints (the banded solve; the playground must not freeze), and evaluation of a
 //! planned curve with derivatives to snap (target ≥ 10 million points per second).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -36,6 +37,19 @@ fn fifty(cost: PlanCost) -> PlanRequest {
     PlanRequest { waypoints, control_points: 60, cost, yaw: vec![(0.0, 0.0), (49.0, 1.0)], ..paper() }
 }
 
+/// The same wandering path with `count` waypoints and 1.5 × `count` control points.
+fn long(count: usize, cost: PlanCost) -> PlanRequest {
+    let r = fifty(cost);
+    let waypoints: Vec<Waypoint> = (0..count)
+        .map(|k| {
+            let s = k as f64;
+            Waypoint { t: s, p: [2.0 * libm::sin(0.3 * s), 1.5 * libm::cos(0.21 * s), 2.0 + 0.5 * libm::sin(0.13 * s)] }
+        })
+        .collect();
+    let end = (count - 1) as f64;
+    PlanRequest { waypoints, control_points: count + count / 2, yaw: vec![(0.0, 0.0), (end, 1.0)], ..r }
+}
+
 fn planner(c: &mut Criterion) {
     let mut g = c.benchmark_group("plan");
     let req = paper();
@@ -47,6 +61,14 @@ fn planner(c: &mut Criterion) {
     let req = fifty(PlanCost::Length);
     g.sample_size(20);
     g.bench_function("50_waypoints_min_length", |b| b.iter(|| black_box(plan(black_box(&req)))));
+    // Long paths go to the banded solve (over 150 control points), with half as many
+    // control points again as waypoints, so the cost has freedom to use.
+    for count in [500, 5000] {
+        let req = long(count, PlanCost::Length);
+        g.bench_function(format!("{count}_waypoints_min_length"), |b| b.iter(|| black_box(plan(black_box(&req)))));
+    }
+    let req = long(5000, PlanCost::Snap);
+    g.bench_function("5000_waypoints_min_snap", |b| b.iter(|| black_box(plan(black_box(&req)))));
     g.finish();
 
     let Ok(p) = plan(&paper()) else { return };

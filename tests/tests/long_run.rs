@@ -128,3 +128,49 @@ fn a_run_in_flight_is_not_exported() {
     let e = pg.run_csv().unwrap_err();
     assert!(e.contains("still being flown"), "{e}");
 }
+
+/// 5,000 waypoints: the plan (banded solve) passes through them, a drag of one replans, and
+/// the 2,500 s run flies in slices to a completed, finite end.
+#[test]
+fn five_thousand_waypoints_plan_and_fly_in_slices() {
+    use quadflat_engine::scenario::PathSpec;
+    use quadflat_engine::traj::planner::Waypoint;
+    let mut pg = Playground::from_preset("nguyen-waypoints").unwrap();
+    pg.set_slicing(Some(ONE_SLICE));
+    let mut sc = pg.scenario().clone();
+    let count = 5000;
+    let tr = sc.trajectory.as_mut().unwrap();
+    let PathSpec::Waypoints { waypoints, control_points, .. } = &mut tr.path else { panic!("a waypoint preset") };
+    *waypoints = (0..count)
+        .map(|k| {
+            let s = k as f64 * 0.02;
+            Waypoint { t: 0.5 * k as f64, p: [s.cos() - 1.0, s.sin(), 5.0 + 0.2 * (0.3 * s).sin()] }
+        })
+        .collect();
+    *control_points = count + 4;
+    let end = 0.5 * (count - 1) as f64;
+    let yaw = serde_json::json!({"kind": "waypoints", "waypoints": [{"t": 0.0, "yaw": 0.0}, {"t": end, "yaw": 0.2}]});
+    tr.yaw = serde_json::from_value(yaw).unwrap();
+    sc.sim.duration = end;
+    pg.try_scenario(sc).unwrap();
+    assert!(pg.progress().is_some(), "2,500 s of flight go in flight");
+    let at = &pg.plan().unwrap().at_waypoints;
+    let wps = pg.waypoints().unwrap();
+    assert_eq!(at.len(), count);
+    let miss =
+        wps.iter().zip(at).map(|(w, p)| (0..3).map(|a| (w.p[a] - p[a]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
+    assert!(miss < 1e-8, "the plan misses a waypoint by {miss} m");
+    // A drag on the long path while its run flies: replanned, still in flight.
+    let w = pg.waypoints().unwrap()[2500].p;
+    let to = [w[0] + 0.05, w[1], w[2] + 0.02];
+    pg.move_waypoint(2500, to).unwrap();
+    assert!(pg.progress().is_some());
+    let p = pg.plan().unwrap().at_waypoints[2500];
+    assert!((0..3).all(|a| (p[a] - to[a]).abs() < 1e-8), "{p:?} vs {to:?}");
+    pg.finish_run();
+    let run = pg.run();
+    assert_eq!(run.status().name(), "completed", "{:?}", run.outcome.status);
+    assert_eq!(run.trace.rows(), 249_951, "a row every 10 ms over 2,499.5 s");
+    assert!(run.trace.len() <= MAX_SAMPLES);
+    assert!(run.metrics().max_error_m.is_finite());
+}

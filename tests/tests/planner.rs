@@ -233,3 +233,78 @@ fn the_rigid_drag_vehicle_flies_its_waypoint_plan() {
     assert!(m.max_error_m < 0.02, "{m:?}");
     assert!((sim.state().pos - end.pos).norm() < 0.01);
 }
+
+/// A wandering path of `count` waypoints, one every 0.5 s, with `count + 4` control points.
+fn long_request(count: usize) -> PlanRequest {
+    let waypoints: Vec<Waypoint> = (0..count)
+        .map(|k| {
+            let s = k as f64;
+            Waypoint { t: 0.5 * s, p: [2.0 * (0.3 * s).cos(), 2.0 * (0.3 * s).sin(), 5.0 + 0.3 * (0.1 * s).sin()] }
+        })
+        .collect();
+    let end = waypoints[count - 1].t;
+    PlanRequest {
+        waypoints,
+        control_points: count + 4,
+        yaw: vec![(0.0, 0.0), (0.5 * end, 0.5), (end, 0.1)],
+        ..paper_request(PlanCost::Length)
+    }
+}
+
+/// 5,000 waypoints (the dense solve would take many minutes and 200 MB per matrix): the
+/// banded solve passes through every one, at rest at both ends, its yaw through its
+/// heading waypoints, and the curve's derivative is its velocity (finite differences).
+#[test]
+fn five_thousand_waypoints_plan_through_every_one() {
+    let r = long_request(5000);
+    let p = plan(&r).unwrap();
+    assert_eq!(p.solver, quadflat_engine::traj::planner::PlanSolver::BandedKkt);
+    assert!(p.max_waypoint_error < 1e-8, "{}", p.max_waypoint_error);
+    for w in r.waypoints.iter().step_by(97) {
+        let f = p.trajectory.eval(w.t);
+        let e = ((f.pos.x - w.p[0]).powi(2) + (f.pos.y - w.p[1]).powi(2) + (f.pos.z - w.p[2]).powi(2)).sqrt();
+        assert!(e < 1e-8, "waypoint at {} s missed by {e} m", w.t);
+    }
+    let end = r.waypoints[4999].t;
+    for t in [0.0, end] {
+        let f = p.trajectory.eval(t);
+        assert!(f.vel.norm() < 1e-8 && f.acc.norm() < 1e-7, "not at rest at {t} s: {:?} {:?}", f.vel, f.acc);
+    }
+    for &(t, yaw) in &r.yaw {
+        assert!((p.trajectory.eval(t).yaw - yaw).abs() < 1e-9, "yaw at {t} s");
+    }
+    let h = 1e-5;
+    for t in [100.3, 1234.56, 2400.1] {
+        let (a, b, f) = (p.trajectory.eval(t - h), p.trajectory.eval(t + h), p.trajectory.eval(t));
+        let fd = (b.pos - a.pos) / (2.0 * h);
+        assert!((fd - f.vel).norm() < 1e-5, "at {t} s: {fd:?} vs {:?}", f.vel);
+    }
+}
+
+/// A long bounded path (Clarabel on the sparse problem): the bounds hold on the whole
+/// sampled curve and the waypoints are met.
+#[test]
+fn a_long_bounded_path_keeps_its_bounds() {
+    let mut r = long_request(400);
+    r.cost = PlanCost::Jerk;
+    // Freedom beyond the conditions (with count + 4 the curve is the interpolant itself).
+    r.control_points = 800;
+    let vb = [2.5, 2.5, 1.0];
+    r.bounds = PlanBounds {
+        velocity: Some(vb),
+        box_min: Some([-2.6, -2.6, 4.5]),
+        box_max: Some([2.6, 2.6, 5.5]),
+        ..Default::default()
+    };
+    let p = plan(&r).unwrap();
+    assert_eq!(p.solver, quadflat_engine::traj::planner::PlanSolver::Clarabel);
+    assert!(p.max_waypoint_error < 1e-6, "{}", p.max_waypoint_error);
+    let end = r.waypoints[399].t;
+    for k in 0..=20_000 {
+        let f = p.trajectory.eval(end * k as f64 / 20_000.0);
+        for (a, bound) in vb.iter().enumerate() {
+            assert!(f.vel[a].abs() <= bound + 1e-6, "velocity {:?} at sample {k}", f.vel);
+        }
+        assert!(f.pos.x.abs() <= 2.6 + 1e-6 && f.pos.z >= 4.5 - 1e-6 && f.pos.z <= 5.5 + 1e-6);
+    }
+}

@@ -10,12 +10,13 @@
 //! solved exactly by eliminating the equalities through their null space; with bounds, each
 //! axis is a QP for Clarabel.
 
+mod banded;
 mod solve;
 
 use super::bspline::{BSpline, BSplineTrajectory};
 use crate::math::Real;
 use nalgebra::{DMatrix, DVector};
-use solve::{Basis, NullSpace, cost_order, curve_cost, determined, solve_axis};
+use solve::{Basis, NullSpace, cost_order, curve_cost, determined, solve_axis, solve_axis_sparse};
 
 /// What the planner minimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -89,6 +90,9 @@ pub enum PlanSolver {
     Kkt,
     /// Clarabel interior-point QP (with bounds).
     Clarabel,
+    /// Exact equality-constrained solve of a long path: one banded KKT system, LU with
+    /// partial pivoting.
+    BandedKkt,
 }
 
 /// A solved plan.
@@ -360,107 +364,41 @@ fn check_request(r: &PlanRequest) -> Result<(), PlanError> {
 
 /// Plans the flat trajectory. Deterministic; no clock (callers time it).
 pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
+    plan_with(r, r.control_points > DENSE_MAX_CONTROL_POINTS)
+}
+
+/// [`plan`] with the banded solve (`long`) or the dense one, whatever the size.
+fn plan_with(r: &PlanRequest, long: bool) -> Result<Plan, PlanError> {
     check_request(r)?;
     let (t0, t1) = (r.waypoints[0].t, r.waypoints[r.waypoints.len() - 1].t);
     let basis = Basis::new(r.degree, r.control_points, t0, t1);
-    let n = r.control_points;
-    let k = cost_order(r.cost);
 
-    // Equality constraints (shared matrix, per-axis right-hand sides).
-    let mut rows: Vec<DVector<Real>> = r.waypoints.iter().map(|w| basis.row(w.t, 0)).collect();
-    let mut rhs: Vec<[Real; 3]> = r.waypoints.iter().map(|w| w.p).collect();
+    // Equality constraints (shared matrix, per-axis right-hand sides): (t, derivative,
+    // value per axis).
+    let mut conds: Vec<(Real, usize, [Real; 3])> = r.waypoints.iter().map(|w| (w.t, 0, w.p)).collect();
     for (on, t) in [(r.rest_start, t0), (r.rest_end, t1)] {
         if on {
             for d in 1..=2 {
-                rows.push(basis.row(t, d));
-                rhs.push([0.0; 3]);
+                conds.push((t, d, [0.0; 3]));
             }
         }
     }
-    let a_eq = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
-
-    // Inequalities per axis.
-    let b = &r.bounds;
-    let d1 = basis.derivative_map(1);
-    let d2 = basis.derivative_map(2);
-    let ineq = |axis: usize| -> (DMatrix<Real>, DVector<Real>, Vec<String>) {
-        let mut blocks: Vec<(DMatrix<Real>, Real, String)> = Vec::new();
-        if let Some(v) = b.velocity {
-            blocks.push((d1.clone(), v[axis], format!("velocity[{axis}] = {} m/s", v[axis])));
-            blocks.push((-d1.clone(), v[axis], String::new()));
-        }
-        if let Some(acc) = b.acceleration {
-            blocks.push((d2.clone(), acc[axis], format!("acceleration[{axis}] = {} m/s²", acc[axis])));
-            blocks.push((-d2.clone(), acc[axis], String::new()));
-        }
-        if let Some(hi) = b.box_max {
-            blocks.push((DMatrix::identity(n, n), hi[axis], format!("box_max[{axis}] = {} m", hi[axis])));
-        }
-        if let Some(lo) = b.box_min {
-            blocks.push((-DMatrix::identity(n, n), -lo[axis], format!("box_min[{axis}] = {} m", lo[axis])));
-        }
-        let total: usize = blocks.iter().map(|(m, _, _)| m.nrows()).sum();
-        let mut g = DMatrix::zeros(total, n);
-        let mut h = DVector::zeros(total);
-        let mut at = 0;
-        let mut names = Vec::new();
-        for (m, bound, name) in blocks {
-            g.view_mut((at, 0), (m.nrows(), n)).copy_from(&m);
-            h.rows_mut(at, m.nrows()).fill(bound);
-            at += m.nrows();
-            if !name.is_empty() {
-                names.push(name);
-            }
-        }
-        (g, h, names)
-    };
-
-    let bounded = b.velocity.is_some() || b.acceleration.is_some() || b.box_min.is_some() || b.box_max.is_some();
-    let null_space = if bounded {
-        determined(&basis.gram(k, None), &a_eq, 0)?;
-        None
-    } else {
-        let rhs_m = DMatrix::from_fn(rhs.len(), 3, |i, axis| rhs[i][axis]);
-        Some(NullSpace::new(&a_eq, &rhs_m)?)
-    };
+    let bounded = r.bounds.velocity.is_some()
+        || r.bounds.acceleration.is_some()
+        || r.bounds.box_min.is_some()
+        || r.bounds.box_max.is_some();
+    let solve_once: SolveOnce<'_> =
+        if long { long_solver(r, &basis, &conds, bounded)? } else { dense_solver(r, &basis, &conds, bounded)? };
     let iterations = if r.cost == PlanCost::Length { LENGTH_MAX_ITERATIONS } else { 1 };
     let mut weights: Option<Vec<Real>> = None;
-    let mut cps = vec![[0.0; 3]; n];
-    let mut solver = PlanSolver::Kkt;
+    let mut cps;
+    let mut solver;
     let mut used = 0;
     let mut last_cost = Real::INFINITY;
-    for _ in 0..iterations {
+    loop {
         used += 1;
-        let h = basis.gram(k, weights.as_deref());
-        if let Some(ns) = &null_space {
-            let x = ns.solve(&h)?;
-            for i in 0..n {
-                for axis in 0..3 {
-                    cps[i][axis] = x[(i, axis)];
-                }
-            }
-        } else {
-            for axis in 0..3 {
-                let bv = DVector::from_fn(rhs.len(), |i, _| rhs[i][axis]);
-                let (g, hv, names) = ineq(axis);
-                let (x, s) = solve_axis(axis, &h, &a_eq, &bv, &g, &hv).map_err(|e| match e {
-                    PlanError::Infeasible { axis, .. } => PlanError::Infeasible {
-                        axis,
-                        detail: format!(
-                            "the bounds {} cannot all hold through the waypoints with {n} control points; \
-                             loosen them or add control points",
-                            names.join(", ")
-                        ),
-                    },
-                    other => other,
-                })?;
-                solver = s;
-                for i in 0..n {
-                    cps[i][axis] = x[i];
-                }
-            }
-        }
-        if r.cost != PlanCost::Length {
+        (cps, solver) = solve_once(weights.as_deref())?;
+        if r.cost != PlanCost::Length || used >= iterations {
             break;
         }
         // Reweight: w = 1/‖ż‖ at each quadrature point (floored to keep it bounded).
@@ -489,7 +427,7 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
 
     let position = BSpline::new(r.degree, basis.knots.clone(), cps)
         .ok_or_else(|| PlanError::IllPosed { axis: 0, detail: "inconsistent sizes".into() })?;
-    let z4 = plan_z4(r, &basis, t0, t1)?;
+    let z4 = plan_z4(r, &basis, t0, t1, long)?;
     let trajectory = BSplineTrajectory { position, z4 };
     // Report the cost of the final curve and the waypoint fit.
     let cost = curve_cost(&trajectory.position, r.cost, &basis);
@@ -504,37 +442,203 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
     Ok(Plan { trajectory, cost, solver, iterations: used, max_waypoint_error })
 }
 
+/// Control points up to which a plan is solved densely: the equalities eliminated exactly
+/// through their null space, the rank checked by eigenvalues and singular values. Longer
+/// paths (hundreds to thousands of waypoints) are solved as one banded KKT system in
+/// linear time (`planner/banded.rs`); both give the same curve to rounding (tested).
+pub const DENSE_MAX_CONTROL_POINTS: usize = 150;
+
+/// A solve of the plan's quadratic problem for given quadrature weights: control points.
+type SolveOnce<'a> = Box<dyn Fn(Option<&[Real]>) -> Result<(Vec<[Real; 3]>, PlanSolver), PlanError> + 'a>;
+
+/// The message of an infeasible bounded axis.
+fn infeasible(e: PlanError, names: &[String], n: usize) -> PlanError {
+    match e {
+        PlanError::Infeasible { axis, .. } => PlanError::Infeasible {
+            axis,
+            detail: format!(
+                "the bounds {} cannot all hold through the waypoints with {n} control points; \
+                 loosen them or add control points",
+                names.join(", ")
+            ),
+        },
+        other => other,
+    }
+}
+
+/// The bounds of axis `axis` as rows of a matrix on the control points (with their
+/// bounds, and the names of what they bound): `rows(k)` gives the k-th derivative map,
+/// `neg` negates a row set.
+fn bound_blocks<M: Clone>(
+    b: &PlanBounds,
+    axis: usize,
+    d1: &M,
+    d2: &M,
+    identity: &M,
+    neg: impl Fn(&M) -> M,
+) -> (Vec<(M, Real)>, Vec<String>) {
+    let mut blocks = Vec::new();
+    let mut names = Vec::new();
+    if let Some(v) = b.velocity {
+        blocks.push((d1.clone(), v[axis]));
+        blocks.push((neg(d1), v[axis]));
+        names.push(format!("velocity[{axis}] = {} m/s", v[axis]));
+    }
+    if let Some(acc) = b.acceleration {
+        blocks.push((d2.clone(), acc[axis]));
+        blocks.push((neg(d2), acc[axis]));
+        names.push(format!("acceleration[{axis}] = {} m/s²", acc[axis]));
+    }
+    if let Some(hi) = b.box_max {
+        blocks.push((identity.clone(), hi[axis]));
+        names.push(format!("box_max[{axis}] = {} m", hi[axis]));
+    }
+    if let Some(lo) = b.box_min {
+        blocks.push((neg(identity), -lo[axis]));
+        names.push(format!("box_min[{axis}] = {} m", lo[axis]));
+    }
+    (blocks, names)
+}
+
+/// The dense solve (up to [`DENSE_MAX_CONTROL_POINTS`]).
+fn dense_solver<'a>(
+    r: &'a PlanRequest,
+    basis: &'a Basis,
+    conds: &[(Real, usize, [Real; 3])],
+    bounded: bool,
+) -> Result<SolveOnce<'a>, PlanError> {
+    let n = r.control_points;
+    let k = cost_order(r.cost);
+    let rows: Vec<DVector<Real>> = conds.iter().map(|&(t, d, _)| basis.row(t, d)).collect();
+    let rhs: Vec<[Real; 3]> = conds.iter().map(|c| c.2).collect();
+    let a_eq = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
+    if !bounded {
+        let rhs_m = DMatrix::from_fn(rhs.len(), 3, |i, axis| rhs[i][axis]);
+        let ns = NullSpace::new(&a_eq, &rhs_m)?;
+        return Ok(Box::new(move |weights| {
+            let x = ns.solve(&basis.gram(k, weights))?;
+            Ok(((0..n).map(|i| [x[(i, 0)], x[(i, 1)], x[(i, 2)]]).collect(), PlanSolver::Kkt))
+        }));
+    }
+    determined(&basis.gram(k, None), &a_eq, 0)?;
+    let (d1, d2) = (basis.derivative_map(1), basis.derivative_map(2));
+    let identity = DMatrix::identity(n, n);
+    Ok(Box::new(move |weights| {
+        let h = basis.gram(k, weights);
+        let mut cps = vec![[0.0; 3]; n];
+        let mut solver = PlanSolver::Kkt;
+        for axis in 0..3 {
+            let bv = DVector::from_fn(rhs.len(), |i, _| rhs[i][axis]);
+            let (blocks, names) = bound_blocks(&r.bounds, axis, &d1, &d2, &identity, |m| -m.clone());
+            let total: usize = blocks.iter().map(|(m, _)| m.nrows()).sum();
+            let mut g = DMatrix::zeros(total, n);
+            let mut hv = DVector::zeros(total);
+            let mut at = 0;
+            for (m, bound) in blocks {
+                g.view_mut((at, 0), (m.nrows(), n)).copy_from(&m);
+                hv.rows_mut(at, m.nrows()).fill(bound);
+                at += m.nrows();
+            }
+            let (x, s) = solve_axis(axis, &h, &a_eq, &bv, &g, &hv).map_err(|e| infeasible(e, &names, n))?;
+            solver = s;
+            for i in 0..n {
+                cps[i][axis] = x[i];
+            }
+        }
+        Ok((cps, solver))
+    }))
+}
+
+/// The banded solve of a long path (over [`DENSE_MAX_CONTROL_POINTS`]): time and memory
+/// linear in the number of control points.
+fn long_solver<'a>(
+    r: &'a PlanRequest,
+    basis: &'a Basis,
+    conds: &[(Real, usize, [Real; 3])],
+    bounded: bool,
+) -> Result<SolveOnce<'a>, PlanError> {
+    let n = r.control_points;
+    let k = cost_order(r.cost);
+    let rows: Vec<banded::SparseRow> = conds.iter().map(|&(t, d, _)| basis.sparse_row(t, d)).collect();
+    let rhs: Vec<Vec<Real>> = (0..3).map(|axis| conds.iter().map(|c| c.2[axis]).collect()).collect();
+    let kkt = banded::BandedKkt::new(n, rows.clone());
+    if !bounded {
+        return Ok(Box::new(move |weights| {
+            let x = kkt.solve(&basis.gram_band(k, weights), &rhs)?;
+            Ok(((0..n).map(|i| [x[0][i], x[1][i], x[2][i]]).collect(), PlanSolver::BandedKkt))
+        }));
+    }
+    // Determined: the same test as without bounds (the KKT matrix is regular).
+    kkt.solve(&basis.gram_band(k, None), &[vec![0.0; rows.len()]])?;
+    let (d1, d2) = (basis.derivative_rows(1), basis.derivative_rows(2));
+    let identity: Vec<banded::SparseRow> = (0..n).map(|i| banded::SparseRow { first: i, values: vec![1.0] }).collect();
+    let neg = |m: &Vec<banded::SparseRow>| {
+        m.iter().map(|r| banded::SparseRow { first: r.first, values: r.values.iter().map(|v| -v).collect() }).collect()
+    };
+    Ok(Box::new(move |weights| {
+        let h = basis.gram_band(k, weights);
+        let mut cps = vec![[0.0; 3]; n];
+        let mut solver = PlanSolver::Clarabel;
+        for (axis, bv) in rhs.iter().enumerate() {
+            let (blocks, names) = bound_blocks(&r.bounds, axis, &d1, &d2, &identity, neg);
+            let mut g = Vec::new();
+            let mut hv = Vec::new();
+            for (m, bound) in blocks {
+                hv.extend(std::iter::repeat_n(bound, m.len()));
+                g.extend(m);
+            }
+            let (x, s) = solve_axis_sparse(axis, &h, &rows, bv, &g, &hv).map_err(|e| infeasible(e, &names, n))?;
+            solver = s;
+            for i in 0..n {
+                cps[i][axis] = x[i];
+            }
+        }
+        Ok((cps, solver))
+    }))
+}
+
 /// The z₄ = tan(ψ/2) curve through the yaw waypoints, minimum jerk, at rest at both ends.
-fn plan_z4(r: &PlanRequest, basis: &Basis, t0: Real, t1: Real) -> Result<BSpline<1>, PlanError> {
+fn plan_z4(r: &PlanRequest, basis: &Basis, t0: Real, t1: Real, long: bool) -> Result<BSpline<1>, PlanError> {
     let n = basis.n;
     if r.yaw.is_empty() {
         return BSpline::new(r.degree, basis.knots.clone(), vec![[0.0]; n])
             .ok_or_else(|| PlanError::IllPosed { axis: 3, detail: "inconsistent sizes".into() });
     }
-    let mut rows: Vec<DVector<Real>> = Vec::new();
+    let mut conds: Vec<(Real, usize)> = Vec::new();
     let mut rhs = Vec::new();
     for &(t, y) in &r.yaw {
-        rows.push(basis.row(t, 0));
+        conds.push((t, 0));
         rhs.push(libm::tan(0.5 * y));
     }
     if r.degree >= 2 {
         for t in [t0, t1] {
             for d in 1..=2 {
-                rows.push(basis.row(t, d));
+                conds.push((t, d));
                 rhs.push(0.0);
             }
         }
     }
-    if rows.len() > n {
+    if conds.len() > n {
         return Err(PlanError::TooFewControlPoints {
             control_points: n,
-            constraints: rows.len(),
+            constraints: conds.len(),
             detail: format!("{} yaw waypoints, rest at start and end", r.yaw.len()),
         });
     }
+    let k = cost_order(PlanCost::Jerk).min(r.degree);
+    if long {
+        let rows = conds.iter().map(|&(t, d)| basis.sparse_row(t, d)).collect();
+        let x = banded::BandedKkt::new(n, rows).solve(&basis.gram_band(k, None), &[rhs]).map_err(|e| match e {
+            PlanError::IllPosed { detail, .. } => PlanError::IllPosed { axis: 3, detail },
+            other => other,
+        })?;
+        return BSpline::new(r.degree, basis.knots.clone(), x[0].iter().map(|v| [*v]).collect())
+            .ok_or_else(|| PlanError::IllPosed { axis: 3, detail: "inconsistent sizes".into() });
+    }
+    let rows: Vec<DVector<Real>> = conds.iter().map(|&(t, d)| basis.row(t, d)).collect();
     let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
     let b = DMatrix::from_vec(rhs.len(), 1, rhs);
-    let h = basis.gram(cost_order(PlanCost::Jerk).min(r.degree), None);
+    let h = basis.gram(k, None);
     let at_axis = |e: PlanError| match e {
         PlanError::IllPosed { detail, .. } => PlanError::IllPosed { axis: 3, detail },
         other => other,

@@ -3,9 +3,12 @@
 //! null space of the conditions (KKT), the bounded solve with Clarabel, and the checks that
 //! the problem is determined.
 
+use super::banded::{SparseRow, SymBand};
 use super::{PlanCost, PlanError, PlanSolver};
 use crate::math::Real;
 use crate::traj::bspline::{BSpline, BasisScratch, basis_derivatives_into, clamped_uniform_knots};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, DVector};
 
 pub(super) fn cost_order(cost: PlanCost) -> usize {
@@ -81,6 +84,61 @@ impl Basis {
         r
     }
 
+    /// Row of the k-th derivative of the basis at t, on its degree + 1 control points.
+    pub(super) fn sparse_row(&self, t: Real, k: usize) -> SparseRow {
+        let p = self.degree;
+        let mut rows = vec![0.0; (k + 1) * (p + 1)];
+        let s = basis_derivatives_into(&self.knots, p, t, k, &mut BasisScratch::default(), &mut rows);
+        SparseRow { first: s - p, values: rows[k * (p + 1)..].to_vec() }
+    }
+
+    /// [`Basis::gram`] in band storage (half-width = degree), the same sums in the same
+    /// order.
+    pub(super) fn gram_band(&self, k: usize, weights: Option<&[Real]>) -> SymBand {
+        let p = self.degree;
+        let mut h = SymBand::zeros(self.n, p);
+        for (qi, (w, s, rows)) in self.quad.iter().enumerate() {
+            let w = w * weights.map_or(1.0, |ws| ws[qi]);
+            let row = &rows[k * (p + 1)..(k + 1) * (p + 1)];
+            for a in 0..=p {
+                let wa = w * row[a];
+                for b in 0..=p {
+                    h.add(s - p + a, s - p + b, wa * row[b]);
+                }
+            }
+        }
+        h
+    }
+
+    /// The rows of [`Basis::derivative_map`], sparse: row i of the k-th map touches
+    /// control points i ..= i + k.
+    pub(super) fn derivative_rows(&self, k: usize) -> Vec<SparseRow> {
+        let mut rows: Vec<SparseRow> = (0..self.n).map(|i| SparseRow { first: i, values: vec![1.0] }).collect();
+        let mut knots = self.knots.clone();
+        let mut p = self.degree;
+        for _ in 0..k {
+            let next = (0..rows.len() - 1)
+                .map(|i| {
+                    let den = knots[i + p + 1] - knots[i + 1];
+                    let c = if den > 0.0 { p as Real / den } else { 0.0 };
+                    let (a, b) = (&rows[i], &rows[i + 1]);
+                    let mut values = vec![0.0; b.first + b.values.len() - a.first];
+                    for (j, v) in a.values.iter().enumerate() {
+                        values[j] -= c * v;
+                    }
+                    for (j, v) in b.values.iter().enumerate() {
+                        values[b.first - a.first + j] += c * v;
+                    }
+                    SparseRow { first: a.first, values }
+                })
+                .collect();
+            rows = next;
+            knots = knots[1..knots.len() - 1].to_vec();
+            p -= 1;
+        }
+        rows
+    }
+
     /// ∫ w(t) B⁽ᵏ⁾ B⁽ᵏ⁾ᵀ dt, with w given per quadrature point.
     pub(super) fn gram(&self, k: usize, weights: Option<&[Real]>) -> DMatrix<Real> {
         let p = self.degree;
@@ -132,8 +190,6 @@ pub(super) fn solve_axis(
 ) -> Result<(DVector<Real>, PlanSolver), PlanError> {
     let n = h.nrows();
     let m = a.nrows();
-    use clarabel::algebra::CscMatrix;
-    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
     let to_csc = |mat: &DMatrix<Real>, upper: bool| {
         let (rows, cols) = mat.shape();
         let mut colptr = vec![0usize];
@@ -161,13 +217,72 @@ pub(super) fn solve_axis(
     rhs.extend(hv.iter());
     let p_csc = to_csc(h, true);
     let a_csc = to_csc(&stacked, false);
+    solve_qp(axis, &p_csc, &a_csc, &rhs, m)
+}
+
+/// [`solve_axis`] for a long path: the cost banded, the conditions and bounds sparse rows,
+/// assembled straight into Clarabel's sparse form.
+pub(super) fn solve_axis_sparse(
+    axis: usize,
+    h: &SymBand,
+    a: &[SparseRow],
+    b: &[Real],
+    g: &[SparseRow],
+    hv: &[Real],
+) -> Result<(DVector<Real>, PlanSolver), PlanError> {
+    let n = h.n;
+    let mut colptr = vec![0usize];
+    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+    for j in 0..n {
+        for i in j.saturating_sub(h.p)..=j {
+            let v = h.get(i, j);
+            if v != 0.0 {
+                rowval.push(i);
+                nzval.push(v);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    let p_csc = CscMatrix::new(n, n, colptr, rowval, nzval);
+    let mut columns: Vec<Vec<(usize, Real)>> = vec![Vec::new(); n];
+    for (r, row) in a.iter().chain(g).enumerate() {
+        for (c, v) in row.values.iter().enumerate() {
+            if *v != 0.0 {
+                columns[row.first + c].push((r, *v));
+            }
+        }
+    }
+    let mut colptr = vec![0usize];
+    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
+    for col in &columns {
+        for &(r, v) in col {
+            rowval.push(r);
+            nzval.push(v);
+        }
+        colptr.push(rowval.len());
+    }
+    let a_csc = CscMatrix::new(a.len() + g.len(), n, colptr, rowval, nzval);
+    let rhs: Vec<Real> = b.iter().chain(hv).copied().collect();
+    solve_qp(axis, &p_csc, &a_csc, &rhs, a.len())
+}
+
+/// Minimise ½xᵀPx s.t. the first `m` rows of A x = rhs and the rest A x ≤ rhs, with
+/// Clarabel.
+fn solve_qp(
+    axis: usize,
+    p_csc: &CscMatrix<Real>,
+    a_csc: &CscMatrix<Real>,
+    rhs: &[Real],
+    m: usize,
+) -> Result<(DVector<Real>, PlanSolver), PlanError> {
+    let n = p_csc.n;
     let q = vec![0.0; n];
-    let cones = [SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(g.nrows())];
+    let cones = [SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(a_csc.m - m)];
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .build()
         .map_err(|e| PlanError::IllPosed { axis, detail: format!("solver settings: {e:?}") })?;
-    let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &rhs, &cones, settings)
+    let mut solver = DefaultSolver::new(p_csc, &q, a_csc, rhs, &cones, settings)
         .map_err(|e| PlanError::IllPosed { axis, detail: format!("solver setup: {e:?}") })?;
     solver.solve();
     match solver.solution.status {
