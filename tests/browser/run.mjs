@@ -51,10 +51,10 @@ const base = `http://127.0.0.1:${server.address().port}/`;
 let passed = 0;
 let failed = 0;
 const measures = {};
-// BROWSER_TEST_FILTER=part runs only the tests whose name contains it (while debugging one).
-const only = process.env.BROWSER_TEST_FILTER ?? '';
+// BROWSER_TEST_FILTER=regex runs only the tests whose name matches it (while debugging).
+const only = new RegExp(process.env.BROWSER_TEST_FILTER ?? '');
 async function test(name, body) {
-  if (!name.includes(only)) return;
+  if (!only.test(name)) return;
   try {
     await body();
     passed += 1;
@@ -378,17 +378,28 @@ await test('a_touch_drag_moves_a_waypoint_and_a_pinch_zooms', async () => {
     await cdp.send('Input.dispatchTouchEvent', { type, touchPoints: points.map(([x, y], id) => ({ x, y, id })) });
     await frames(page);
   };
+  await frames(page, 3);
   const s0 = await state(page);
   const canvas = await page.locator('canvas#quadflat-canvas').boundingBox();
   const i = 2;
-  const [sx, sy] = s0.screen[i];
-  const from = [canvas.x + sx, canvas.y + sy];
-  await touch('touchStart', [from]);
-  for (let k = 1; k <= 5; k += 1) await touch('touchMove', [[from[0] + 14 * k, from[1] + 5 * k]]);
-  await touch('touchEnd', []);
-  await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s0.revision,
-    { timeout: 10_000 });
-  const s1 = await state(page);
+  // One retry, counted in the measurements: under a loaded CI machine a first touch has
+  // been seen to reach no waypoint (the state at the failure is printed).
+  let s1 = null;
+  for (let attempt = 0; attempt < 2 && !s1; attempt += 1) {
+    const sNow = await state(page);
+    const [sx, sy] = sNow.screen[i];
+    const from = [canvas.x + sx, canvas.y + sy];
+    await touch('touchStart', [from]);
+    for (let k = 1; k <= 5; k += 1) await touch('touchMove', [[from[0] + 14 * k, from[1] + 5 * k]]);
+    await touch('touchEnd', []);
+    try {
+      s1 = await until(page, (s) => s.revision > s0.revision, 'a touch drag to replan', 15_000);
+    } catch (e) {
+      if (attempt === 1) throw e;
+      console.log(`touch drag attempt 1 reached no waypoint: ${e.message.slice(0, 600)}`);
+      measures.touch_drag_retries = 1;
+    }
+  }
   const moved = Math.hypot(s1.waypoints[i][0] - s0.waypoints[i][0], s1.waypoints[i][1] - s0.waypoints[i][1]);
   check(moved > 0.05, `a touch drag moved waypoint ${i} only ${moved} m`);
   measures.touch_drag_moved_m = +moved.toFixed(3);

@@ -162,6 +162,107 @@ mod tests {
         app.playground.scenario().to_json()
     }
 
+    /// Random edit sequences through the window's edit queue (window-free): waypoint
+    /// moves, inserts, deletes, time edits, gain and mass edits (some refused), long runs
+    /// left in flight, cancels, undo and redo, with the runs advanced a random number of
+    /// slices between edits. Invariants: a refused edit leaves the scenario, the undo stack
+    /// and its top as they were; undo goes to the undo stack's top; a cancel goes back to
+    /// the state before the flight began; undo, redo and cancel only ever reach states
+    /// that were current before; every run, flown or in flight, is finite. Fixed seed;
+    /// `PROPTEST_CASES` sets the budget (64).
+    #[test]
+    fn random_edits_with_undo_and_cancel_keep_valid_states() {
+        use crate::playground::Slicing;
+        use proptest::prelude::*;
+        use proptest::test_runner::{Config, RngSeed, TestRunner};
+        let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(64);
+        let config =
+            Config { cases, rng_seed: RngSeed::Fixed(0x5eed_2026), failure_persistence: None, ..Config::default() };
+        let ops = proptest::collection::vec((0u8..10, any::<usize>(), -3.0f64..3.0, 0usize..4), 1..10);
+        TestRunner::new(config)
+            .run(&ops, |ops| {
+                let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+                // Every run goes in flight: one slice at once, one per advance.
+                app.playground.set_slicing(Some(Slicing { first_s: 0.0, busy_s: 0.0 }));
+                let mut seen = vec![json(&app)];
+                let mut flight_from: Option<String> = None;
+                for (op, i, a, slices) in ops {
+                    app.gesture += 1;
+                    let before = json(&app);
+                    let (depth, top) = (app.history_depth(), app.history.undo.last().map(|s| s.scenario.to_json()));
+                    let flying = app.playground.progress().is_some();
+                    let n = app.playground.waypoints().map_or(1, <[_]>::len).max(1);
+                    let k = i % n;
+                    let w = app.playground.waypoints().and_then(|w| w.get(k)).copied();
+                    let set = |path: &str, value: String| Edit::Set { path: path.into(), value };
+                    let edit = match op {
+                        0 => {
+                            w.map_or(Edit::Undo, |w| Edit::MoveWaypoint(k, [w.p[0] + a, w.p[1] - a, w.p[2] + 0.3 * a]))
+                        }
+                        1 => Edit::InsertWaypointAfter(k),
+                        2 => Edit::DeleteWaypoint(k),
+                        3 => w.map_or(Edit::Undo, |w| Edit::WaypointTime(k, w.t + a)),
+                        4 => set("controller.kp[0]", format!("{}", 10.0 * a)),
+                        5 => set("vehicle.mass", format!("{}", 0.5 * a)),
+                        6 => set("sim.duration", "60".into()),
+                        7 => Edit::CancelRun,
+                        8 => Edit::Undo,
+                        _ => Edit::Redo,
+                    };
+                    let kind = std::mem::discriminant(&edit);
+                    let navigation = matches!(edit, Edit::Undo | Edit::Redo | Edit::CancelRun);
+                    app.edit(edit.clone());
+                    app.apply_edits();
+                    let after = json(&app);
+                    if !navigation && app.playground.message().is_some() {
+                        prop_assert_eq!(&after, &before, "a refused {:?} changed the scenario", edit);
+                        prop_assert_eq!(app.history_depth(), depth);
+                        prop_assert_eq!(app.history.undo.last().map(|s| s.scenario.to_json()), top.clone());
+                    }
+                    if kind == std::mem::discriminant(&Edit::Undo) && !navigation_target_missing(&edit, depth) {
+                        prop_assert_eq!(Some(&after), top.as_ref(), "undo went elsewhere than its top");
+                    }
+                    if matches!(edit, Edit::CancelRun) {
+                        let want = if flying { flight_from.clone().unwrap() } else { before.clone() };
+                        prop_assert_eq!(&after, &want, "cancel went elsewhere than the state before the flight");
+                        prop_assert!(app.playground.progress().is_none());
+                    }
+                    if navigation {
+                        prop_assert!(seen.contains(&after), "{:?} reached a state that was never current", edit);
+                    } else {
+                        seen.push(after.clone());
+                    }
+                    match (flying, app.playground.progress().is_some()) {
+                        (false, true) => flight_from = Some(before),
+                        (_, false) => flight_from = None,
+                        (true, true) => {}
+                    }
+                    for _ in 0..slices {
+                        if app.playground.advance(0.0, || 1.0) {
+                            flight_from = None;
+                        }
+                    }
+                    let trace = &app.playground.run().trace;
+                    for c in trace.columns() {
+                        let col = trace.column(c.name).unwrap();
+                        prop_assert!(col.iter().all(|x| x.is_finite()), "{} not finite after {:?}", c.name, edit);
+                    }
+                }
+                app.playground.finish_run();
+                let trace = &app.playground.run().trace;
+                prop_assert!(
+                    trace.columns().iter().all(|c| trace.column(c.name).unwrap().iter().all(|x| x.is_finite()))
+                );
+                Ok(())
+            })
+            .unwrap();
+    }
+
+    /// An undo with nothing to undo changes nothing.
+    fn navigation_target_missing(edit: &Edit, depth: (usize, usize)) -> bool {
+        matches!(edit, Edit::Undo) && depth.0 == 0
+    }
+
     /// Undo after a drag (many moves in one gesture), a field edit and a preset switch
     /// restores each previous scenario exactly; redo reapplies them; a new edit clears redo.
     #[test]
