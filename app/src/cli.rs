@@ -113,6 +113,29 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Fly every variant of a grid (a Cartesian product of --grid values) or of a list, on
+    /// every core; one row per variant: its overrides, status and summary metrics.
+    Sweep {
+        /// Preset name or .json/.toml scenario file.
+        scenario: String,
+        /// Override a scenario field for every variant: --set PATH=VALUE (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// A grid axis: --grid PATH=V1,V2,… (repeatable; the variants are the Cartesian
+        /// product, the last axis varying fastest; values in JSON syntax).
+        #[arg(long = "grid", value_name = "PATH=V1,V2,…")]
+        grid: Vec<String>,
+        /// A JSON file listing the variants: [{"PATH": value, …}, …] (instead of --grid).
+        #[arg(long)]
+        list: Option<PathBuf>,
+        /// Worker threads (default: every core). The results do not depend on it.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Results file: .json (a list of {variant, set, summary}) or CSV (anything else);
+        /// CSV on stdout without it.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Identify the drag coefficients by Nelder–Mead over closed-loop runs, from zero.
     Identify {
         /// Preset name or .json/.toml scenario file.
@@ -185,6 +208,80 @@ pub fn write_reference(setup: &Setup, dt: f64, w: &mut dyn Write) -> anyhow::Res
     write_csv_header(w, columns.iter().map(|c| c.name))?;
     quadflat_engine::reference::sample(setup, dt, &mut |row| write_csv_row(w, row).map_err(|e| e.to_string()))?;
     Ok(())
+}
+
+/// `quadflat sweep`: the variants, flown on `jobs` threads (every core by default), the
+/// table written atomically (or to `out`); progress and wall time on stderr.
+#[cfg(not(target_arch = "wasm32"))]
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    scenario: &str,
+    set: &[String],
+    grid: &[String],
+    list: Option<PathBuf>,
+    jobs: Option<usize>,
+    file: Option<PathBuf>,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+) -> anyhow::Result<i32> {
+    use quadflat_engine::sweep;
+    let (base, _) = load(scenario, set)?;
+    let variants = match (&list, grid.is_empty()) {
+        (Some(_), false) => bail!("give either --grid or --list, not both"),
+        (Some(path), true) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| anyhow::anyhow!("cannot read `--list {}`: {e}", path.display()))?;
+            sweep::variants_from_json(&text)?
+        }
+        (None, _) => {
+            let axes = grid.iter().map(|g| sweep::parse_axis(g)).collect::<Result<Vec<_>, _>>()?;
+            sweep::cartesian(&axes)
+        }
+    };
+    if variants.is_empty() {
+        bail!("the sweep has no variants (an empty --list)");
+    }
+    let jobs = match jobs {
+        Some(0) => bail!("invalid `--jobs 0`: at least one worker thread"),
+        Some(j) => j,
+        None => crate::sweep::all_cores(),
+    };
+    let started = std::time::Instant::now();
+    let tenth = variants.len().div_ceil(10);
+    let progress = |done: usize, n: usize| {
+        if done.is_multiple_of(tenth) || done == n {
+            eprintln!("sweep: {done}/{n} variants");
+        }
+    };
+    let summaries = crate::sweep::run_all(&base, &variants, jobs, &progress)?;
+    let text = match &file {
+        Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) => {
+            format!("{}\n", serde_json::to_string_pretty(&sweep::to_json(&variants, &summaries))?)
+        }
+        _ => sweep::to_csv(&variants, &summaries),
+    };
+    match &file {
+        Some(path) => write_atomic(path, |w| Ok(w.write_all(text.as_bytes())?))?,
+        None => out.write_all(text.as_bytes())?,
+    }
+    writeln!(err, "sweep: {} variants on {jobs} threads in {:.3} s", variants.len(), started.elapsed().as_secs_f64())?;
+    Ok(0)
+}
+
+/// The browser has no worker threads for a sweep.
+#[cfg(target_arch = "wasm32")]
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    _: &str,
+    _: &[String],
+    _: &[String],
+    _: Option<PathBuf>,
+    _: Option<usize>,
+    _: Option<PathBuf>,
+    _: &mut dyn Write,
+    _: &mut dyn Write,
+) -> anyhow::Result<i32> {
+    bail!("`sweep` runs on the command line, not in the browser")
 }
 
 /// A scenario from a preset name or a `.json` / `.toml` file path (the engine does no I/O:
@@ -339,6 +436,9 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             }
             writeln!(out, "{}", serde_json::Value::Object(summary))?;
             Ok(if matches!(outcome.status(), ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
+        }
+        Command::Sweep { scenario, set, grid, list, jobs, out: file } => {
+            sweep(&scenario, &set, &grid, list, jobs, file, out, err)
         }
         Command::Plan { scenario, set, out: file } => {
             let mut sc = load_scenario(&scenario)?;

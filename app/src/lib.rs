@@ -9,4 +9,6 @@ pub mod digest;
 pub mod gui;
 pub mod inspector;
 pub mod playground;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod sweep;
 pub mod trace;

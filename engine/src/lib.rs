@@ -84,4 +84,5 @@ pub mod ode;
 pub mod reference;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 pub mod traj;

@@ -1,0 +1,47 @@
+//! `quadflat sweep`: every variant of a grid or list flown on a pool of threads, one row
+//! per variant. The table depends only on the scenario and the variants: rows are in
+//! variant order and hold no wall time, so `--jobs 1` and `--jobs 16` write the same
+//! bytes; progress and timing go to stderr.
+
+use quadflat_engine::scenario::Scenario;
+use quadflat_engine::sweep::{SweepError, Variant, run_variant, scenario_of};
+use rayon::prelude::*;
+use serde_json::{Map, Value};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Flies every variant of `base` on `jobs` threads; `progress(done, total)` is called as
+/// variants finish (from the worker threads). Every variant is validated first: one that
+/// is refused stops the sweep before anything is flown, naming it.
+pub fn run_all(
+    base: &Scenario,
+    variants: &[Variant],
+    jobs: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> anyhow::Result<Vec<Map<String, Value>>> {
+    for (i, v) in variants.iter().enumerate() {
+        scenario_of(base, i, v)?;
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| anyhow::anyhow!("cannot start {jobs} worker threads: {e}"))?;
+    let done = AtomicUsize::new(0);
+    let n = variants.len();
+    let results: Result<Vec<_>, SweepError> = pool.install(|| {
+        variants
+            .par_iter()
+            .enumerate()
+            .map(|(i, v)| {
+                let r = run_variant(base, i, v);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
+                r
+            })
+            .collect()
+    });
+    Ok(results?)
+}
+
+/// The default worker count: every core.
+pub fn all_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+}
