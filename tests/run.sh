@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The README's test command: sets up what the tests need on a fresh machine (only the Rust
-# toolchain is assumed), then builds the engine for the browser and runs every test.
+# The README's test command: sets up what the tests need on a fresh machine (the Rust
+# toolchain, Python 3 and Node are assumed), then builds the engine for the browser, the
+# Python package, and runs every test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -39,6 +40,20 @@ echo "== window smoke test under Xvfb"
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 cargo test --locked --release --workspace --test gui_smoke -- --ignored 2>&1 | tee -a "$log"
 [ "${PIPESTATUS[0]}" = 0 ] || status=1
+echo "== Python package: pip install ./python in a virtual environment, then pytest"
+# The environment lives outside the clone and is reused; the extension builds into the
+# same target directory as the workspace (its own workspace: safe to share).
+target_dir=$(cargo metadata --locked --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+venv="${QUADFLAT_VENV:-$HOME/.cache/quadflat/venv}"
+if { [ -x "$venv/bin/python" ] || python3 -m venv "$venv"; } \
+    && "$venv/bin/pip" install -q --disable-pip-version-check maturin numpy pytest pandas \
+    && CARGO_TARGET_DIR="$target_dir" "$venv/bin/pip" install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python; then
+    QUADFLAT_BIN="$target_dir/release/quadflat" "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests 2>&1 | tee -a "$log"
+    [ "${PIPESTATUS[0]}" = 0 ] || status=1
+else
+    echo "test result: FAILED. 0 passed; 1 failed; (the Python package did not install)" | tee -a "$log"
+    status=1
+fi
 echo "== browser version (web/build.sh) and the browser tests in headless Chromium"
 if bash web/build.sh 2>&1 | tee -a "$log" && (cd tests/browser && npm ci --no-audit --no-fund --loglevel=error); then
     node tests/browser/run.mjs dist target/browser 2>&1 | tee -a "$log"

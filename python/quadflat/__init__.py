@@ -1,0 +1,242 @@
+"""quadflat from Python: the engine of the quadflat playground and CLI, with the same
+names, scenarios and `--set` paths.
+
+    >>> import quadflat
+    >>> run = quadflat.run("faessler-circle", set={"sim.duration": 3.0})
+    >>> run.summary["status"], run.columns["px"][:3]
+
+Scenarios are the CLI's files (JSON or TOML). Runs come back as one NumPy float64 array
+per CSV column, equal bit for bit to what ``quadflat run --out`` writes. Bad input raises
+``ValueError`` naming the field. Long runs release the GIL, and Ctrl-C interrupts them.
+"""
+
+from __future__ import annotations
+
+import json as _json
+import os as _os
+from dataclasses import dataclass
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _quadflat as _q
+
+__all__ = [
+    "Column",
+    "Reference",
+    "Run",
+    "Scenario",
+    "presets",
+    "reference",
+    "run",
+    "sweep",
+]
+
+
+def _value(v: Any) -> str:
+    """A Python value as the JSON text a `--set` takes (NaN and infinities are refused by
+    the engine, naming the field)."""
+    if isinstance(v, float) and v != v:
+        return "NaN"
+    if isinstance(v, float) and v in (float("inf"), float("-inf")):
+        return "inf" if v > 0 else "-inf"
+    return _json.dumps(v)
+
+
+def presets() -> List[str]:
+    """The built-in scenarios' names (``quadflat presets``)."""
+    return list(_q.presets_list())
+
+
+class Scenario:
+    """A scenario: what the CLI reads from a preset name or a file.
+
+    ``set`` changes a field in place (and returns the scenario, to chain);
+    ``with_set`` returns a changed copy. Both check the value as a file would be checked.
+    """
+
+    __slots__ = ("_json",)
+
+    def __init__(self, json_text: str) -> None:
+        self._json = _q.parse(json_text)
+
+    @classmethod
+    def preset(cls, name: str) -> "Scenario":
+        """The built-in scenario ``name`` (see :func:`presets`)."""
+        return cls(_q.preset_json(name))
+
+    @classmethod
+    def from_json(cls, text: str) -> "Scenario":
+        """A scenario from JSON text."""
+        return cls(text)
+
+    @classmethod
+    def load(cls, path: Union[str, "_os.PathLike[str]"]) -> "Scenario":
+        """A scenario file: ``.toml`` by its name, JSON otherwise."""
+        p = _os.fspath(path)
+        with open(p, encoding="utf-8") as f:
+            text = f.read()
+        if p.lower().endswith(".toml"):
+            return cls(_q.parse(text, toml=True))
+        return cls(text)
+
+    def to_json(self) -> str:
+        """The scenario as JSON text (what ``quadflat export-preset`` writes)."""
+        return self._json
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The scenario as a dict."""
+        return _json.loads(self._json)
+
+    @property
+    def name(self) -> str:
+        return self.to_dict()["name"]
+
+    @property
+    def model(self) -> str:
+        return self.to_dict()["model"]
+
+    def set(self, path: str, value: Any) -> "Scenario":
+        """Sets the field at the ``--set`` path ``path`` (e.g. ``"controller.kp[0]"``) to
+        ``value``, in place; returns the scenario."""
+        self._json = _q.set_field(self._json, path, _value(value))
+        return self
+
+    def with_set(self, changes: Mapping[str, Any]) -> "Scenario":
+        """A copy with every ``{path: value}`` of ``changes`` set, in order."""
+        out = Scenario(self._json)
+        for path, value in changes.items():
+            out.set(path, value)
+        return out
+
+    def validate(self) -> "Scenario":
+        """Checks the scenario as ``quadflat run`` would; returns it."""
+        _q.validate(self._json)
+        return self
+
+    def __repr__(self) -> str:
+        d = self.to_dict()
+        return f"Scenario({d['name']!r}, model={d['model']!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Scenario) and self._json == other._json
+
+
+ScenarioLike = Union[Scenario, str]
+
+
+def _scenario(s: ScenarioLike) -> Scenario:
+    if isinstance(s, Scenario):
+        return s
+    if isinstance(s, str):
+        if s.lower().endswith((".json", ".toml")):
+            return Scenario.load(s)
+        return Scenario.preset(s)
+    raise TypeError(f"expected a Scenario, a preset name or a scenario file path, got {type(s).__name__}")
+
+
+def _sets(set: Optional[Mapping[str, Any]]) -> List[Tuple[str, str]]:
+    return [(p, _value(v)) for p, v in (set or {}).items()]
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of the schema: its name, SI unit and meaning."""
+
+    name: str
+    unit: str
+    meaning: str
+
+
+class _Table:
+    """Columns of one table, by name, with their schema."""
+
+    def __init__(self, schema: Sequence[Tuple[str, str, str]], arrays: Sequence[np.ndarray]) -> None:
+        self.schema: List[Column] = [Column(*c) for c in schema]
+        self.columns: Dict[str, np.ndarray] = {c.name: a for c, a in zip(self.schema, arrays)}
+
+    def __len__(self) -> int:
+        first = next(iter(self.columns.values()), None)
+        return 0 if first is None else len(first)
+
+    def to_pandas(self):
+        """The columns as a pandas DataFrame (pandas must be installed)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install pandas") from e
+        return pd.DataFrame(self.columns)
+
+
+class Run(_Table):
+    """A closed-loop run: ``summary`` (the CLI's JSON line as a dict), ``columns`` (one
+    NumPy array per CSV column), ``schema`` (name, unit, meaning)."""
+
+    def __init__(self, summary: Dict[str, Any], schema, arrays) -> None:
+        super().__init__(schema, arrays)
+        self.summary = summary
+
+    @property
+    def status(self) -> str:
+        """``completed`` or ``diverged_…``."""
+        return self.summary["status"]
+
+    def __repr__(self) -> str:
+        return f"Run({self.summary.get('scenario')!r}, status={self.status!r}, samples={len(self)})"
+
+
+class Reference(_Table):
+    """A reference and its flatness-map feed-forward, sampled (``quadflat reference``)."""
+
+    def __repr__(self) -> str:
+        return f"Reference(samples={len(self)}, columns={len(self.columns)})"
+
+
+def run(scenario: ScenarioLike, set: Optional[Mapping[str, Any]] = None) -> Run:
+    """Flies ``scenario`` (a :class:`Scenario`, a preset name or a file path), with the
+    ``--set`` changes ``set`` applied, and returns the :class:`Run`."""
+    sc = _scenario(scenario)
+    summary, schema, arrays = _q.run(sc.to_json(), _sets(set))
+    return Run(_json.loads(summary), schema, arrays)
+
+
+def reference(scenario: ScenarioLike, dt: float = 0.01) -> Reference:
+    """The reference and its feed-forward every ``dt`` seconds (``quadflat reference``)."""
+    sc = _scenario(scenario)
+    schema, arrays = _q.reference(sc.to_json(), float(dt))
+    return Reference(schema, arrays)
+
+
+def _variants(grid: Optional[Mapping[str, Iterable[Any]]], variants: Optional[Iterable[Mapping[str, Any]]]):
+    if (grid is None) == (variants is None):
+        raise ValueError("give either grid={path: [values]} or variants=[{path: value}, ...]")
+    if variants is not None:
+        return [[(p, _value(v)) for p, v in var.items()] for var in variants]
+    out: List[List[Tuple[str, str]]] = [[]]
+    for path, values in grid.items():
+        values = list(values)
+        if not values:
+            raise ValueError(f"grid axis `{path}` has no values")
+        out = [v + [(path, _value(x))] for v in out for x in values]
+    return out
+
+
+def sweep(
+    scenario: ScenarioLike,
+    grid: Optional[Mapping[str, Iterable[Any]]] = None,
+    *,
+    variants: Optional[Iterable[Mapping[str, Any]]] = None,
+    jobs: int = 0,
+) -> List[Dict[str, Any]]:
+    """Flies every variant of ``scenario`` (the Cartesian product of ``grid``, the last
+    axis varying fastest, or the list ``variants``) on ``jobs`` threads (0: every core),
+    as ``quadflat sweep`` does. Returns one row per variant, in variant order:
+    ``{"variant", "set", "summary"}`` with the summary of ``quadflat run`` less its wall
+    time. The table does not depend on ``jobs``."""
+    sc = _scenario(scenario)
+    vs = _variants(grid, variants)
+    summaries = _q.sweep(sc.to_json(), vs, int(jobs))
+    return [
+        {"variant": i, "set": {p: _json.loads(v) for p, v in var}, "summary": _json.loads(s)}
+        for i, (var, s) in enumerate(zip(vs, summaries))
+    ]

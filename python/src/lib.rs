@@ -1,0 +1,194 @@
+//! `quadflat._quadflat`: the engine behind the Python package. Scenarios cross as JSON
+//! text (the same files the CLI reads), runs come back as one NumPy array per CSV column,
+//! read through the engine's column schema. Bad input raises `ValueError` naming the field;
+//! a panic is caught here and raised as `RuntimeError`, never crossing into Python as a
+//! `PanicException`. Long calls release the GIL and check for Ctrl-C between slices.
+
+use numpy::PyArray1;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use quadflat_engine::scenario::{Scenario, Setup, overrides, presets};
+use quadflat_engine::sim::{ColumnInfo, Destination};
+use rayon::prelude::*;
+
+/// Physics steps between two checks for Ctrl-C.
+const SLICE_STEPS: u64 = 1 << 16;
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Runs `f`, turning a panic into `RuntimeError` (the engine should never panic; if it
+/// does, Python gets an ordinary exception with the message).
+fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| (*s).to_string()))
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(PyRuntimeError::new_err(format!("quadflat internal error (please report): {msg}")))
+        }
+    }
+}
+
+/// A scenario from JSON text with `sets` (`(path, JSON value)`) applied, validated.
+fn scenario(json: &str, sets: &[(String, String)]) -> PyResult<(Scenario, Setup)> {
+    let mut sc = Scenario::from_json(json).map_err(value_error)?;
+    for (path, value) in sets {
+        sc = overrides::apply(&sc, path, value).map_err(value_error)?;
+    }
+    let setup = sc.validate().map_err(value_error)?;
+    Ok((sc, setup))
+}
+
+/// (name, unit, meaning) of each column.
+type Schema = Vec<(String, String, String)>;
+
+/// The schema of `columns`.
+fn schema(columns: &[ColumnInfo]) -> Schema {
+    columns.iter().map(|c| (c.name.to_string(), c.unit.to_string(), c.meaning.to_string())).collect()
+}
+
+/// The preset names, in the CLI's order.
+#[pyfunction]
+fn presets_list() -> Vec<String> {
+    presets::names().into_iter().map(str::to_string).collect()
+}
+
+/// A preset's scenario as JSON text.
+#[pyfunction]
+fn preset_json(name: &str) -> PyResult<String> {
+    guard(|| Ok(presets::get(name).map_err(value_error)?.to_json()))
+}
+
+/// JSON (or TOML with `toml = True`) text read and checked as a scenario file; its JSON.
+#[pyfunction]
+#[pyo3(signature = (text, toml = false))]
+fn parse(text: &str, toml: bool) -> PyResult<String> {
+    guard(|| {
+        let sc = if toml { Scenario::from_toml(text) } else { Scenario::from_json(text) }.map_err(value_error)?;
+        Ok(sc.to_json())
+    })
+}
+
+/// `json` with the field at `path` set to `value` (JSON), checked; its JSON.
+#[pyfunction]
+fn set_field(json: &str, path: &str, value: &str) -> PyResult<String> {
+    guard(|| {
+        let sc = Scenario::from_json(json).map_err(value_error)?;
+        Ok(overrides::apply(&sc, path, value).map_err(value_error)?.to_json())
+    })
+}
+
+/// Validates a scenario (raises `ValueError` naming the field).
+#[pyfunction]
+fn validate(json: &str) -> PyResult<()> {
+    guard(|| scenario(json, &[]).map(|_| ()))
+}
+
+type Columns<'py> = Vec<Bound<'py, PyArray1<f64>>>;
+
+/// Flies a scenario: (summary JSON, schema, one array per CSV column). The GIL is released
+/// while it flies; Ctrl-C interrupts it (`KeyboardInterrupt`).
+#[pyfunction]
+#[pyo3(signature = (json, sets = Vec::new()))]
+fn run<'py>(py: Python<'py>, json: &str, sets: Vec<(String, String)>) -> PyResult<(String, Schema, Columns<'py>)> {
+    guard(|| {
+        let (sc, setup) = scenario(json, &sets)?;
+        let started = std::time::Instant::now();
+        let (columns, data, outcome) = py.detach(move || -> PyResult<_> {
+            let mut sim = setup.simulate();
+            let columns = sim.columns();
+            let n = columns.iter().take_while(|c| c.destination == Destination::Csv).count();
+            let mut data: Vec<Vec<f64>> = vec![Vec::new(); n];
+            loop {
+                let end = sim.run_rows_for(SLICE_STEPS, &mut |row| {
+                    for (col, v) in data.iter_mut().zip(row) {
+                        col.push(*v);
+                    }
+                });
+                if end.is_some() {
+                    break;
+                }
+                Python::attach(|py| py.check_signals())?;
+            }
+            Ok((columns[..n].to_vec(), data, sim.outcome()))
+        })?;
+        let mut summary = outcome.summary();
+        summary.insert("scenario".into(), sc.name.clone().into());
+        summary.insert("wall_s".into(), started.elapsed().as_secs_f64().into());
+        let arrays = data.into_iter().map(|c| PyArray1::from_vec(py, c)).collect();
+        Ok((serde_json::Value::Object(summary).to_string(), schema(&columns), arrays))
+    })
+}
+
+/// The reference and its flatness-map feed-forward sampled every `dt`: (schema, one
+/// array per column), the columns of `quadflat reference`.
+#[pyfunction]
+fn reference<'py>(py: Python<'py>, json: &str, dt: f64) -> PyResult<(Schema, Columns<'py>)> {
+    guard(|| {
+        if !dt.is_finite() || dt <= 0.0 {
+            return Err(value_error(format!("invalid `dt`: must be a positive number of seconds, got {dt}")));
+        }
+        let (_, setup) = scenario(json, &[])?;
+        let columns = quadflat_engine::reference::columns(&setup).map_err(value_error)?;
+        let mut data: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
+        quadflat_engine::reference::sample(&setup, dt, &mut |row| {
+            for (col, v) in data.iter_mut().zip(row) {
+                col.push(*v);
+            }
+            Ok::<(), String>(())
+        })
+        .map_err(value_error)?;
+        let arrays = data.into_iter().map(|c| PyArray1::from_vec(py, c)).collect();
+        Ok((schema(&columns), arrays))
+    })
+}
+
+/// Flies every variant (a list of `(path, JSON value)` lists) of a scenario on `jobs`
+/// threads (0: every core), the GIL released: each variant's summary JSON, in variant
+/// order, the wall time left out (the table does not depend on the threads).
+#[pyfunction]
+#[pyo3(signature = (json, variants, jobs = 0))]
+fn sweep(py: Python<'_>, json: &str, variants: Vec<Vec<(String, String)>>, jobs: usize) -> PyResult<Vec<String>> {
+    guard(|| {
+        let base = Scenario::from_json(json).map_err(value_error)?;
+        for (i, v) in variants.iter().enumerate() {
+            quadflat_engine::sweep::scenario_of(&base, i, v).map_err(value_error)?;
+        }
+        let jobs =
+            if jobs == 0 { std::thread::available_parallelism().map_or(1, std::num::NonZero::get) } else { jobs };
+        py.detach(move || {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(value_error)?;
+            pool.install(|| {
+                variants
+                    .par_iter()
+                    .enumerate()
+                    .map(|(i, v)| {
+                        quadflat_engine::sweep::run_variant(&base, i, v)
+                            .map(|s| serde_json::Value::Object(s).to_string())
+                            .map_err(value_error)
+                    })
+                    .collect()
+            })
+        })
+    })
+}
+
+/// The native module.
+#[pymodule]
+fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(presets_list, m)?)?;
+    m.add_function(wrap_pyfunction!(preset_json, m)?)?;
+    m.add_function(wrap_pyfunction!(parse, m)?)?;
+    m.add_function(wrap_pyfunction!(set_field, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(reference, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add("ENGINE_VERSION", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
