@@ -221,22 +221,83 @@ def _variants(grid: Optional[Mapping[str, Iterable[Any]]], variants: Optional[It
     return out
 
 
+def _sweep_batch(scenario_json: str, first: int, batch: List[List[Tuple[str, str]]]) -> List[str]:
+    """One Dask task: variants ``first ..`` of a sweep on the worker's threads. Each
+    summary depends only on the scenario and its overrides, so where it runs does not
+    matter; the variant's index is checked against the whole sweep's numbering."""
+    # One thread per task: the worker runs as many tasks at once as it has threads (the
+    # engine releases the GIL), so a task need not fan out itself.
+    return list(_q.sweep_indexed(scenario_json, first, batch, 1))
+
+
 def sweep(
     scenario: ScenarioLike,
     grid: Optional[Mapping[str, Iterable[Any]]] = None,
     *,
     variants: Optional[Iterable[Mapping[str, Any]]] = None,
     jobs: int = 0,
+    backend: str = "local",
+    address: Optional[str] = None,
+    client: Any = None,
+    batch_size: int = 16,
+    progress: bool = False,
 ) -> List[Dict[str, Any]]:
     """Flies every variant of ``scenario`` (the Cartesian product of ``grid``, the last
-    axis varying fastest, or the list ``variants``) on ``jobs`` threads (0: every core),
-    as ``quadflat sweep`` does. Returns one row per variant, in variant order:
-    ``{"variant", "set", "summary"}`` with the summary of ``quadflat run`` less its wall
-    time. The table does not depend on ``jobs``."""
+    axis varying fastest, or the list ``variants``) and returns one row per variant, in
+    variant order: ``{"variant", "set", "summary"}`` with the summary of ``quadflat run``
+    less its wall time.
+
+    ``backend="local"`` uses ``jobs`` threads here (0: every core), as ``quadflat sweep``
+    does. ``backend="dask"`` sends batches of ``batch_size`` variants as tasks to a Dask
+    distributed scheduler: ``client`` (a ``dask.distributed.Client``), or one made for
+    ``address`` (e.g. ``"tcp://127.0.0.1:8786"``, or a dask-jobqueue / Kubernetes
+    cluster's). Its workers need quadflat installed. The table is the same, bit for bit,
+    whatever the backend, the threads or the order tasks finish in. ``progress`` prints
+    the batches done on stderr.
+    """
     sc = _scenario(scenario)
     vs = _variants(grid, variants)
-    summaries = _q.sweep(sc.to_json(), vs, int(jobs))
+    text = sc.to_json()
+    # Refuse a bad variant here, before any task is sent, naming it.
+    _q.check_variants(text, vs)
+    if backend == "local":
+        summaries = list(_q.sweep(text, vs, int(jobs)))
+    elif backend == "dask":
+        summaries = _dask_sweep(text, vs, address, client, max(1, int(batch_size)), progress)
+    else:
+        raise ValueError(f'unknown backend {backend!r}: "local" or "dask"')
     return [
         {"variant": i, "set": {p: _json.loads(v) for p, v in var}, "summary": _json.loads(s)}
         for i, (var, s) in enumerate(zip(vs, summaries))
     ]
+
+
+def _dask_sweep(text, vs, address, client, batch_size, progress) -> List[str]:
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError('backend="dask" needs dask.distributed: pip install "dask[distributed]"') from e
+    own = None
+    if client is None:
+        if address is None:
+            raise ValueError('backend="dask" needs address="tcp://host:port" or client=Client(...)')
+        client = own = Client(address)
+    try:
+        starts = list(range(0, len(vs), batch_size))
+        futures = {
+            client.submit(_sweep_batch, text, first, vs[first : first + batch_size], pure=False): first
+            for first in starts
+        }
+        out: List[Optional[str]] = [None] * len(vs)
+        for done, fut in enumerate(as_completed(futures), start=1):
+            first = futures[fut]
+            for k, s in enumerate(fut.result()):
+                out[first + k] = s
+            if progress:
+                import sys
+
+                print(f"sweep: {done}/{len(starts)} batches ({min(len(vs), done * batch_size)} variants)", file=sys.stderr)
+        return [s for s in out if s is not None]
+    finally:
+        if own is not None:
+            own.close()

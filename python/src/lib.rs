@@ -154,11 +154,35 @@ fn reference<'py>(py: Python<'py>, json: &str, dt: f64) -> PyResult<(Schema, Col
 #[pyfunction]
 #[pyo3(signature = (json, variants, jobs = 0))]
 fn sweep(py: Python<'_>, json: &str, variants: Vec<Vec<(String, String)>>, jobs: usize) -> PyResult<Vec<String>> {
+    check_variants(json, variants.clone())?;
+    sweep_indexed(py, json, 0, variants, jobs)
+}
+
+/// Checks every variant of a sweep (raises `ValueError` naming the first refused one).
+#[pyfunction]
+fn check_variants(json: &str, variants: Vec<Vec<(String, String)>>) -> PyResult<()> {
     guard(|| {
         let base = Scenario::from_json(json).map_err(value_error)?;
         for (i, v) in variants.iter().enumerate() {
             quadflat_engine::sweep::scenario_of(&base, i, v).map_err(value_error)?;
         }
+        Ok(())
+    })
+}
+
+/// [`sweep`] of a batch whose first variant is number `first` of the whole sweep (a Dask
+/// task): errors name the variant by its number in the sweep.
+#[pyfunction]
+#[pyo3(signature = (json, first, variants, jobs = 0))]
+fn sweep_indexed(
+    py: Python<'_>,
+    json: &str,
+    first: usize,
+    variants: Vec<Vec<(String, String)>>,
+    jobs: usize,
+) -> PyResult<Vec<String>> {
+    guard(|| {
+        let base = Scenario::from_json(json).map_err(value_error)?;
         let jobs =
             if jobs == 0 { std::thread::available_parallelism().map_or(1, std::num::NonZero::get) } else { jobs };
         py.detach(move || {
@@ -168,7 +192,7 @@ fn sweep(py: Python<'_>, json: &str, variants: Vec<Vec<(String, String)>>, jobs:
                     .par_iter()
                     .enumerate()
                     .map(|(i, v)| {
-                        quadflat_engine::sweep::run_variant(&base, i, v)
+                        quadflat_engine::sweep::run_variant(&base, first + i, v)
                             .map(|s| serde_json::Value::Object(s).to_string())
                             .map_err(value_error)
                     })
@@ -189,6 +213,8 @@ fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(reference, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_indexed, m)?)?;
+    m.add_function(wrap_pyfunction!(check_variants, m)?)?;
     m.add("ENGINE_VERSION", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
