@@ -454,29 +454,8 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             let plan = quadflat_engine::traj::planner::plan(&req)
                 .map_err(|e| anyhow::anyhow!("invalid `trajectory.path`: {e}"))?;
             let solve_time_s = started.elapsed().as_secs_f64();
-            let pos = &plan.trajectory.position;
-            // Never a plan with a non-finite number in it: name the quantity.
-            if let Some(i) = pos.control_points.iter().position(|c| !c.iter().all(|x| x.is_finite())) {
-                bail!("the plan's control point {i} is not finite: the waypoints' numbers are too large to plan with");
-            }
-            if !plan.cost.is_finite() {
-                bail!("the plan's cost is not finite: the waypoints' numbers are too large to plan with");
-            }
-            let json = serde_json::json!({
-                "scenario": sc.name,
-                "degree": pos.degree,
-                "knots": pos.knots,
-                "control_points": pos.control_points,
-                "waypoints": req.waypoints,
-                "cost": plan.cost,
-                "cost_kind": req.cost,
-                "solver": plan.solver,
-                "status": "solved",
-                "iterations": plan.iterations,
-                "max_waypoint_error_m": plan.max_waypoint_error,
-                "solve_time_s": solve_time_s,
-                "z4": { "knots": plan.trajectory.z4.knots, "control_points": plan.trajectory.z4.control_points.iter().map(|c| c[0]).collect::<Vec<_>>() },
-            });
+            let json = quadflat_engine::traj::planner::summary(&sc.name, &req, &plan, solve_time_s)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
             let text = serde_json::to_string_pretty(&json)?;
             write_atomic(&file, |w| Ok(writeln!(w, "{text}")?))?;
             Ok(0)
@@ -511,27 +490,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 }
                 true
             });
-            let mut summary = serde_json::Map::new();
-            summary.insert("scenario".into(), sc.name.clone().into());
-            for (p, v) in &res.values {
-                summary.insert(p.name().into(), (*v).into());
-            }
-            summary.insert("iterations".into(), res.iterations.into());
-            summary.insert("runs".into(), res.runs.into());
-            summary.insert("rmse_m".into(), res.rmse_m.into());
-            summary.insert("converged".into(), res.converged.into());
-            let truth = &sc.vehicle.drag;
-            summary.insert(
-                "true".into(),
-                serde_json::json!({"dx": truth.dx, "dy": truth.dy, "dz": truth.dz, "k_h": truth.k_h}),
-            );
-            // With per-rotor drag the plant's dx, dy hold at hover only: say so.
-            if !sc.vehicle.drag_model.is_constant() {
-                summary.insert(
-                    "true_drag_model".into(),
-                    serde_json::to_value(sc.vehicle.drag_model).unwrap_or(serde_json::Value::Null),
-                );
-            }
+            let summary = quadflat_engine::ident::summary(&sc, &res);
             writeln!(out, "{}", serde_json::Value::Object(summary))?;
             Ok(0)
         }

@@ -36,6 +36,11 @@ pub enum ReferenceError {
     /// A hopping scenario plans each stance at its touchdown.
     #[error("a hopping scenario plans each stance at its touchdown and has no single reference: use `quadflat run`")]
     Hopping,
+    /// The spring leg's map is not of free flat outputs.
+    #[error(
+        "the spring leg's stance map takes its own plan's flat outputs, not free ones: use the reference of the scenario"
+    )]
+    LegFlatOutputs,
     /// A quantity of the reference is NaN or infinite (inputs too large for the arithmetic).
     #[error(
         "the reference's `{quantity}` is not finite at t = {t} s: the scenario's numbers are too large to compute it"
@@ -265,9 +270,21 @@ impl ReferenceSample {
 /// map's axis `hint` is the previous sample's attitude there; it matters only at the map's
 /// singular configurations).
 pub fn sample_at(setup: &Setup, t: Real, hint: &AxisHint) -> Result<ReferenceSample, ReferenceError> {
+    match setup {
+        Setup::Rigid(r) => map_flat(setup, t, &r.trajectory.eval(t), hint),
+        Setup::Euler(e) => map_flat(setup, t, &e.trajectory.eval(t), hint),
+        Setup::Leg(_) => sample_leg(setup, t, hint),
+    }
+}
+
+/// The flatness map of the rigid or Euler model of `setup` (the controller's model, as
+/// [`sample_at`] uses) at the flat outputs `flat`, labelled time `t`: any flat outputs, not
+/// only the scenario's trajectory. A spring-leg setup's stance has its own plan: use
+/// [`sample_at`].
+pub fn map_flat(setup: &Setup, t: Real, flat: &FlatOutput, hint: &AxisHint) -> Result<ReferenceSample, ReferenceError> {
+    let flat = *flat;
     Ok(match setup {
         Setup::Rigid(r) => {
-            let flat = r.trajectory.eval(t);
             let map = flat_map(&r.controller.model, &flat, hint);
             let (_, speeds) = rotor_inputs(&map, r.plant.params.mass, &r.mixer);
             let limits = r.mixer.params();
@@ -275,11 +292,17 @@ pub fn sample_at(setup: &Setup, t: Real, hint: &AxisHint) -> Result<ReferenceSam
             ReferenceSample::Rigid(RigidReferenceSample { t, flat, map, speeds, feasible })
         }
         Setup::Euler(e) => {
-            let flat = e.trajectory.eval(t);
             let map = euler_map(&e.controller.model, &flat).ok_or(ReferenceError::Undefined(t))?;
             let (speeds, clipped) = e.params.speeds_for(map.thrust_n, &map.torque);
             ReferenceSample::Euler(EulerReferenceSample { t, flat, map, speeds, feasible: !clipped })
         }
+        Setup::Leg(_) => return Err(ReferenceError::LegFlatOutputs),
+    })
+}
+
+fn sample_leg(setup: &Setup, t: Real, hint: &AxisHint) -> Result<ReferenceSample, ReferenceError> {
+    Ok(match setup {
+        Setup::Rigid(_) | Setup::Euler(_) => return sample_at(setup, t, hint),
         Setup::Leg(l) => {
             let LegTask::Stance { plan, foot, planar, .. } = &l.task else {
                 return Err(ReferenceError::Hopping);

@@ -25,7 +25,11 @@ __all__ = [
     "Column",
     "Reference",
     "Run",
+    "Plan",
     "Scenario",
+    "flat_map",
+    "identify",
+    "plan",
     "presets",
     "reference",
     "run",
@@ -204,6 +208,88 @@ def reference(scenario: ScenarioLike, dt: float = 0.01) -> Reference:
     """The reference and its feed-forward every ``dt`` seconds (``quadflat reference``)."""
     sc = _scenario(scenario)
     schema, arrays = _q.reference(sc.to_json(), float(dt))
+    return Reference(schema, arrays)
+
+
+class Plan:
+    """A planned waypoint path: ``info`` is the ``quadflat plan`` JSON as a dict (knots,
+    control points, cost, solver, iterations, waypoint error, the z4 curve)."""
+
+    def __init__(self, info: Dict[str, Any], path: Any) -> None:
+        self.info = info
+        self._path = path
+
+    def evaluate(self, t: Any, derivative: int = 0) -> np.ndarray:
+        """Position (``derivative`` 0) or its derivatives up to snap (4) at the times
+        ``t``: an (n, 3) array."""
+        tt = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=np.float64)))
+        return self._path.evaluate(tt, int(derivative))
+
+    def yaw(self, t: Any) -> np.ndarray:
+        """The heading at the times ``t``, rad."""
+        tt = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=np.float64)))
+        return self._path.yaw(tt)
+
+    def __getitem__(self, key: str) -> Any:
+        return self.info[key]
+
+    def __repr__(self) -> str:
+        return f"Plan({self.info['scenario']!r}, cost={self.info['cost']:.6g}, solver={self.info['solver']!r})"
+
+
+def plan(scenario: ScenarioLike) -> Plan:
+    """Plans a waypoint scenario's path (``quadflat plan``)."""
+    sc = _scenario(scenario)
+    info, path = _q.plan(sc.to_json())
+    return Plan(_json.loads(info), path)
+
+
+def identify(scenario: ScenarioLike, params: Sequence[str] = ("dx", "dy"), max_runs: int = 150) -> Dict[str, Any]:
+    """Identifies drag coefficients by Nelder–Mead over closed-loop runs from zero, as
+    ``quadflat identify`` does (rigid-drag scenarios); its JSON as a dict. Ctrl-C stops
+    it (``KeyboardInterrupt``)."""
+    sc = _scenario(scenario)
+    return _json.loads(_q.identify(sc.to_json(), list(params), int(max_runs)))
+
+
+def flat_map(
+    scenario: ScenarioLike,
+    pos: Any,
+    vel: Any = None,
+    acc: Any = None,
+    jerk: Any = None,
+    snap: Any = None,
+    yaw: Any = None,
+    yaw_rate: Any = None,
+    yaw_acc: Any = None,
+    t: Any = None,
+) -> Reference:
+    """The flatness map of a rigid-drag or Euler scenario (its controller's model) at any
+    flat outputs: ``pos``, ``vel``, ``acc``, ``jerk``, ``snap`` as (n, 3) arrays (zeros
+    when left out), ``yaw``, ``yaw_rate``, ``yaw_acc`` as (n,) arrays. Returns the
+    columns of ``quadflat reference`` (attitude, thrust, body rates and their rates,
+    torques, rotor speeds, feasibility), computed as it computes them."""
+    sc = _scenario(scenario)
+    p = np.ascontiguousarray(pos, dtype=np.float64)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"`pos` must have shape (n, 3), got {p.shape}")
+    n = p.shape[0]
+
+    def vec(a, name):
+        if a is None:
+            return np.zeros((n, 3))
+        return np.ascontiguousarray(a, dtype=np.float64)
+
+    def scalar(a):
+        if a is None:
+            return np.zeros(n)
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(a, dtype=np.float64), (n,)))
+
+    tt = np.zeros(n) if t is None else scalar(t)
+    schema, arrays = _q.flat_map(
+        sc.to_json(), tt, p, vec(vel, "vel"), vec(acc, "acc"), vec(jerk, "jerk"), vec(snap, "snap"),
+        scalar(yaw), scalar(yaw_rate), scalar(yaw_acc),
+    )
     return Reference(schema, arrays)
 
 

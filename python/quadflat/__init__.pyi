@@ -5,7 +5,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Column", "Reference", "Run", "Scenario", "presets", "reference", "run", "sweep"]
+__all__ = ["Column", "Plan", "Reference", "Run", "Scenario", "flat_map", "identify", "plan", "presets", "reference", "run", "sweep"]
 
 def presets() -> List[str]: ...
 
@@ -50,10 +50,35 @@ class Reference(_Table): ...
 
 def run(scenario: ScenarioLike, set: Optional[Mapping[str, Any]] = ...) -> Run: ...
 def reference(scenario: ScenarioLike, dt: float = ...) -> Reference: ...
+class Plan:
+    info: Dict[str, Any]
+    def evaluate(self, t: npt.ArrayLike, derivative: int = ...) -> npt.NDArray[np.float64]: ...
+    def yaw(self, t: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
+    def __getitem__(self, key: str) -> Any: ...
+
+def plan(scenario: ScenarioLike) -> Plan: ...
+def identify(scenario: ScenarioLike, params: Sequence[str] = ..., max_runs: int = ...) -> Dict[str, Any]: ...
+def flat_map(
+    scenario: ScenarioLike,
+    pos: npt.ArrayLike,
+    vel: Optional[npt.ArrayLike] = ...,
+    acc: Optional[npt.ArrayLike] = ...,
+    jerk: Optional[npt.ArrayLike] = ...,
+    snap: Optional[npt.ArrayLike] = ...,
+    yaw: Optional[npt.ArrayLike] = ...,
+    yaw_rate: Optional[npt.ArrayLike] = ...,
+    yaw_acc: Optional[npt.ArrayLike] = ...,
+    t: Optional[npt.ArrayLike] = ...,
+) -> Reference: ...
 def sweep(
     scenario: ScenarioLike,
     grid: Optional[Mapping[str, Iterable[Any]]] = ...,
     *,
     variants: Optional[Iterable[Mapping[str, Any]]] = ...,
     jobs: int = ...,
+    backend: str = ...,
+    address: Optional[str] = ...,
+    client: Any = ...,
+    batch_size: int = ...,
+    progress: bool = ...,
 ) -> List[Dict[str, Any]]: ...

@@ -4,7 +4,7 @@
 //! a panic is caught here and raised as `RuntimeError`, never crossing into Python as a
 //! `PanicException`. Long calls release the GIL and check for Ctrl-C between slices.
 
-use numpy::PyArray1;
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use quadflat_engine::scenario::{Scenario, Setup, overrides, presets};
@@ -158,6 +158,177 @@ fn sweep(py: Python<'_>, json: &str, variants: Vec<Vec<(String, String)>>, jobs:
     sweep_indexed(py, json, 0, variants, jobs)
 }
 
+/// The flatness map of a rigid or Euler scenario (the controller's model) at free flat
+/// outputs: `t` (n), `pos`, `vel`, `acc`, `jerk`, `snap` (n × 3), `yaw`, `yaw_rate`,
+/// `yaw_acc` (n). Returns (schema, one array per column): the columns of `quadflat
+/// reference`, computed as it computes them (each sample's attitude hints the next).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn flat_map<'py>(
+    py: Python<'py>,
+    json: &str,
+    t: PyReadonlyArray1<'py, f64>,
+    pos: PyReadonlyArray2<'py, f64>,
+    vel: PyReadonlyArray2<'py, f64>,
+    acc: PyReadonlyArray2<'py, f64>,
+    jerk: PyReadonlyArray2<'py, f64>,
+    snap: PyReadonlyArray2<'py, f64>,
+    yaw: PyReadonlyArray1<'py, f64>,
+    yaw_rate: PyReadonlyArray1<'py, f64>,
+    yaw_acc: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(Schema, Columns<'py>)> {
+    use quadflat_engine::flat::FlatOutput;
+    use quadflat_engine::flat::rigid_drag::AxisHint;
+    use quadflat_engine::math::Vec3;
+    use quadflat_engine::reference::{ReferenceSample, columns, map_flat};
+    guard(|| {
+        let (_, setup) = scenario(json, &[])?;
+        let cols = columns(&setup).map_err(value_error)?;
+        let t = t.as_slice().map_err(value_error)?;
+        let n = t.len();
+        let vectors = [("pos", &pos), ("vel", &vel), ("acc", &acc), ("jerk", &jerk), ("snap", &snap)];
+        let mut v3: Vec<Vec<Vec3>> = Vec::new();
+        for (name, a) in vectors {
+            let a = a.as_array();
+            if a.shape() != [n, 3] {
+                return Err(value_error(format!("`{name}` must have shape ({n}, 3), like `t`; got {:?}", a.shape())));
+            }
+            v3.push(a.outer_iter().map(|r| Vec3::new(r[0], r[1], r[2])).collect());
+        }
+        let mut scalars: Vec<&[f64]> = Vec::new();
+        for (name, a) in [("yaw", &yaw), ("yaw_rate", &yaw_rate), ("yaw_acc", &yaw_acc)] {
+            let a = a.as_slice().map_err(value_error)?;
+            if a.len() != n {
+                return Err(value_error(format!("`{name}` must have length {n}, like `t`; got {}", a.len())));
+            }
+            scalars.push(a);
+        }
+        let mut data: Vec<Vec<f64>> = vec![Vec::with_capacity(n); cols.len()];
+        let mut hint = AxisHint::default();
+        for k in 0..n {
+            let flat = FlatOutput {
+                pos: v3[0][k],
+                vel: v3[1][k],
+                acc: v3[2][k],
+                jerk: v3[3][k],
+                snap: v3[4][k],
+                yaw: scalars[0][k],
+                yaw_rate: scalars[1][k],
+                yaw_acc: scalars[2][k],
+            };
+            let s = map_flat(&setup, t[k], &flat, &hint).map_err(value_error)?;
+            if let ReferenceSample::Rigid(r) = &s {
+                hint = AxisHint::from_matrix(&r.map.rot);
+            }
+            for (col, v) in data.iter_mut().zip(s.row()) {
+                col.push(v);
+            }
+        }
+        let arrays = data.into_iter().map(|c| PyArray1::from_vec(py, c)).collect();
+        Ok((schema(&cols), arrays))
+    })
+}
+
+/// A planned waypoint path: the B-spline, evaluated on NumPy arrays.
+#[pyclass(frozen, module = "quadflat._quadflat")]
+struct PlannedPath {
+    trajectory: quadflat_engine::traj::bspline::BSplineTrajectory,
+}
+
+#[pymethods]
+impl PlannedPath {
+    /// The `derivative`-th derivative of position (0 position … 4 snap) at the times `t`,
+    /// an (n, 3) array; a time outside the plan is clamped to its ends.
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        derivative: usize,
+    ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        use quadflat_engine::traj::Trajectory;
+        if derivative > 4 {
+            return Err(value_error(format!("`derivative` must be 0 (position) to 4 (snap), got {derivative}")));
+        }
+        let t = t.as_slice().map_err(value_error)?;
+        let mut out = numpy::ndarray::Array2::<f64>::zeros((t.len(), 3));
+        for (k, &tk) in t.iter().enumerate() {
+            if !tk.is_finite() {
+                return Err(value_error(format!("`t[{k}]` = {tk} is not a finite time")));
+            }
+            let f = self.trajectory.eval(tk);
+            let v = [f.pos, f.vel, f.acc, f.jerk, f.snap][derivative];
+            for a in 0..3 {
+                out[(k, a)] = v[a];
+            }
+        }
+        Ok(numpy::IntoPyArray::into_pyarray(out, py))
+    }
+
+    /// The heading ψ at the times `t`, rad.
+    fn yaw<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        use quadflat_engine::traj::Trajectory;
+        let t = t.as_slice().map_err(value_error)?;
+        Ok(PyArray1::from_vec(py, t.iter().map(|&tk| self.trajectory.eval(tk).yaw).collect()))
+    }
+}
+
+/// Plans a waypoint scenario: (the `quadflat plan` JSON, the planned path).
+#[pyfunction]
+fn plan(py: Python<'_>, json: &str) -> PyResult<(String, PlannedPath)> {
+    guard(|| {
+        let sc = Scenario::from_json(json).map_err(value_error)?;
+        let req = sc.plan_request().map_err(value_error)?.ok_or_else(|| {
+            value_error(format!(
+                "scenario `{}` has an analytic path, not waypoints: plan needs trajectory.path.kind = \"waypoints\"",
+                sc.name
+            ))
+        })?;
+        let started = std::time::Instant::now();
+        let planned = py
+            .detach(|| quadflat_engine::traj::planner::plan(&req))
+            .map_err(|e| value_error(format!("invalid `trajectory.path`: {e}")))?;
+        let json = quadflat_engine::traj::planner::summary(&sc.name, &req, &planned, started.elapsed().as_secs_f64())
+            .map_err(value_error)?;
+        Ok((json.to_string(), PlannedPath { trajectory: planned.trajectory }))
+    })
+}
+
+/// Identifies drag coefficients (`params`: dx, dy, dz, k_h) by Nelder–Mead over at most
+/// `max_runs` closed-loop runs from zero, the GIL released; the `quadflat identify` JSON.
+#[pyfunction]
+#[pyo3(signature = (json, params, max_runs = 150))]
+fn identify(py: Python<'_>, json: &str, params: Vec<String>, max_runs: usize) -> PyResult<String> {
+    use quadflat_engine::ident::{DragParam, IdentOptions, identify_drag};
+    guard(|| {
+        let mut parsed = Vec::new();
+        for p in &params {
+            let dp = DragParam::parse(p.trim())
+                .ok_or_else(|| value_error(format!("invalid `params`: unknown coefficient `{p}` (dx, dy, dz, k_h)")))?;
+            if parsed.contains(&dp) {
+                return Err(value_error(format!("invalid `params`: `{p}` given twice")));
+            }
+            parsed.push(dp);
+        }
+        if parsed.is_empty() {
+            return Err(value_error("invalid `params`: name at least one of dx, dy, dz, k_h"));
+        }
+        if max_runs < parsed.len() + 1 {
+            return Err(value_error(format!(
+                "invalid `max_runs`: needs at least {} runs for the initial simplex",
+                parsed.len() + 1
+            )));
+        }
+        let (sc, setup) = scenario(json, &[])?;
+        let rigid = setup.rigid().map_err(value_error)?.clone();
+        let opts = IdentOptions { params: parsed, max_runs, ..IdentOptions::default() };
+        let res = py.detach(move || identify_drag(&rigid, &opts, |_| Python::attach(|py| py.check_signals()).is_ok()));
+        if res.cancelled {
+            return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("identification interrupted"));
+        }
+        Ok(serde_json::Value::Object(quadflat_engine::ident::summary(&sc, &res)).to_string())
+    })
+}
+
 /// Checks every variant of a sweep (raises `ValueError` naming the first refused one).
 #[pyfunction]
 fn check_variants(json: &str, variants: Vec<Vec<(String, String)>>) -> PyResult<()> {
@@ -215,6 +386,10 @@ fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_indexed, m)?)?;
     m.add_function(wrap_pyfunction!(check_variants, m)?)?;
+    m.add_function(wrap_pyfunction!(flat_map, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_class::<PlannedPath>()?;
     m.add("ENGINE_VERSION", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

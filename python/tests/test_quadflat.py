@@ -137,3 +137,71 @@ def test_to_pandas_has_the_columns():
     assert isinstance(df, pd.DataFrame)
     assert list(df.columns) == list(r.columns)
     assert math.isclose(df["t"].iloc[-1], r.columns["t"][-1])
+
+
+@pytest.mark.parametrize("name", ["faessler-circle", "faessler-lemniscate-ramp", "nguyen-waypoints"])
+def test_the_vectorised_flatness_map_equals_the_reference_csv(name, tmp_path):
+    out = tmp_path / "ref.csv"
+    p = cli("reference", name, "--dt", "0.01", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    cols, header = read_csv(out)
+    v = lambda a: np.stack([cols[a + "x"], cols[a + "y"], cols[a + "z"]], axis=1)
+    m = quadflat.flat_map(
+        name, v("p"), v("v"), v("a"), v("j"), v("s"),
+        yaw=cols["yaw"], yaw_rate=cols["yaw_rate"], yaw_acc=cols["yaw_acc"], t=cols["t"],
+    )
+    assert list(m.columns) == header
+    for k in header:
+        if name.startswith("faessler"):
+            # The rigid map's inputs are the CSV's own columns: the same bits out.
+            assert np.array_equal(m.columns[k].view(np.uint64), cols[k].view(np.uint64)), k
+        else:
+            # The Euler map goes through z4 = tan(psi/2) and its jets; the CSV's yaw
+            # columns are the map's outputs, so fed back they differ by rounding.
+            assert np.allclose(m.columns[k], cols[k], rtol=1e-12, atol=1e-15), k
+
+
+def test_the_flatness_map_refuses_bad_shapes_and_the_leg():
+    with pytest.raises(ValueError, match="shape"):
+        quadflat.flat_map("faessler-circle", np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="vel"):
+        quadflat.flat_map("faessler-circle", np.zeros((4, 3)), vel=np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="spring leg"):
+        quadflat.flat_map("leg-stance-2d", np.zeros((4, 3)))
+    hover = quadflat.flat_map("faessler-circle", np.array([[0.0, 0.0, 1.0]]))
+    assert hover.columns["qw"][0] == 1.0 and hover.columns["feasible"][0] == 1.0
+
+
+def test_plan_equals_the_cli_plan_and_evaluates_through_the_waypoints(tmp_path):
+    out = tmp_path / "plan.json"
+    p = cli("plan", "nguyen-waypoints", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    want = json.loads(out.read_text())
+    got = quadflat.plan("nguyen-waypoints")
+    drop = lambda d: {k: v for k, v in d.items() if k != "solve_time_s"}
+    assert drop(got.info) == drop(want)
+    ts = np.array([w["t"] for w in want["waypoints"]])
+    pts = np.array([w["p"] for w in want["waypoints"]])
+    assert np.max(np.abs(got.evaluate(ts) - pts)) < 1e-9
+    # Derivative 1 against central differences of position.
+    t, h = np.array([2.0, 6.3]), 1e-5
+    fd = (got.evaluate(t + h) - got.evaluate(t - h)) / (2 * h)
+    assert np.max(np.abs(fd - got.evaluate(t, 1))) < 1e-6
+    assert abs(got.yaw(10.0)[0] - np.deg2rad(10.0)) < 1e-9
+    with pytest.raises(ValueError, match="derivative"):
+        got.evaluate(t, 7)
+    with pytest.raises(ValueError, match="waypoints"):
+        quadflat.plan("faessler-circle")
+
+
+def test_identify_equals_the_cli(tmp_path):
+    args = ["faessler-circle", "--set", "sim.duration=4", "--max-runs", "12"]
+    p = cli("identify", *args)
+    assert p.returncode == 0, p.stderr
+    want = json.loads(p.stdout)
+    s = quadflat.Scenario.preset("faessler-circle").set("sim.duration", 4)
+    assert quadflat.identify(s, max_runs=12) == want
+    with pytest.raises(ValueError, match="params"):
+        quadflat.identify(s, params=["dq"])
+    with pytest.raises(ValueError, match="rigid_drag"):
+        quadflat.identify("nguyen-waypoints")

@@ -225,3 +225,29 @@ pub fn evaluate(setup: &RigidSetup, params: &[DragParam], x: &[Real]) -> (Real, 
         ExitStatus::Diverged { .. } => (DIVERGED_COST + rmse, penalty),
     }
 }
+
+/// The summary `quadflat identify` prints for `res` on scenario `sc`: the identified
+/// coefficients, iterations, runs, the final `rmse_m`, `converged`, the true values and,
+/// with per-rotor drag, the true drag model.
+pub fn summary(sc: &crate::scenario::Scenario, res: &IdentResult) -> serde_json::Map<String, serde_json::Value> {
+    let mut summary = serde_json::Map::new();
+    summary.insert("scenario".into(), sc.name.clone().into());
+    for (p, v) in &res.values {
+        summary.insert(p.name().into(), (*v).into());
+    }
+    summary.insert("iterations".into(), res.iterations.into());
+    summary.insert("runs".into(), res.runs.into());
+    summary.insert("rmse_m".into(), res.rmse_m.into());
+    summary.insert("converged".into(), res.converged.into());
+    let truth = &sc.vehicle.drag;
+    summary
+        .insert("true".into(), serde_json::json!({"dx": truth.dx, "dy": truth.dy, "dz": truth.dz, "k_h": truth.k_h}));
+    // With per-rotor drag the plant's dx, dy hold at hover only: say so.
+    if !sc.vehicle.drag_model.is_constant() {
+        summary.insert(
+            "true_drag_model".into(),
+            serde_json::to_value(sc.vehicle.drag_model).unwrap_or(serde_json::Value::Null),
+        );
+    }
+    summary
+}

@@ -11,7 +11,10 @@
 //! axis is a QP for Clarabel.
 
 mod banded;
+mod output;
 mod solve;
+
+pub use output::summary;
 
 use super::bspline::{BSpline, BSplineTrajectory};
 use crate::math::Real;

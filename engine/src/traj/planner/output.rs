@@ -1,0 +1,44 @@
+//! The plan as `quadflat plan` writes it (and the Python package returns it): the B-spline
+//! and what the solve reports, refused when a number in it is not finite.
+
+use super::{Plan, PlanRequest};
+use crate::math::Real;
+
+/// The JSON of `plan` for `request` of scenario `name`, solved in `solve_time_s`: degree,
+/// knots, control points, waypoints, cost, solver, iterations, waypoint error and the z₄
+/// curve. An error naming the quantity when the plan holds a NaN or an infinity (the
+/// waypoints' numbers were too large to plan with).
+pub fn summary(
+    name: &str,
+    request: &PlanRequest,
+    plan: &Plan,
+    solve_time_s: Real,
+) -> Result<serde_json::Value, String> {
+    let pos = &plan.trajectory.position;
+    if let Some(i) = pos.control_points.iter().position(|c| !c.iter().all(|x| x.is_finite())) {
+        return Err(format!(
+            "the plan's control point {i} is not finite: the waypoints' numbers are too large to plan with"
+        ));
+    }
+    if !plan.cost.is_finite() {
+        return Err("the plan's cost is not finite: the waypoints' numbers are too large to plan with".into());
+    }
+    Ok(serde_json::json!({
+        "scenario": name,
+        "degree": pos.degree,
+        "knots": pos.knots,
+        "control_points": pos.control_points,
+        "waypoints": request.waypoints,
+        "cost": plan.cost,
+        "cost_kind": request.cost,
+        "solver": plan.solver,
+        "status": "solved",
+        "iterations": plan.iterations,
+        "max_waypoint_error_m": plan.max_waypoint_error,
+        "solve_time_s": solve_time_s,
+        "z4": {
+            "knots": plan.trajectory.z4.knots,
+            "control_points": plan.trajectory.z4.control_points.iter().map(|c| c[0]).collect::<Vec<_>>(),
+        },
+    }))
+}
