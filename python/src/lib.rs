@@ -98,12 +98,15 @@ type Columns<'py> = Vec<Bound<'py, PyArray1<f64>>>;
 fn run<'py>(py: Python<'py>, json: &str, sets: Vec<(String, String)>) -> PyResult<(String, Schema, Columns<'py>)> {
     guard(|| {
         let (sc, setup) = scenario(json, &sets)?;
+        let expected_rows = sc.sim.duration * sc.sim.log_hz + 2.0;
         let started = std::time::Instant::now();
         let (columns, data, outcome) = py.detach(move || -> PyResult<_> {
             let mut sim = setup.simulate();
             let columns = sim.columns();
             let n = columns.iter().take_while(|c| c.destination == Destination::Csv).count();
-            let mut data: Vec<Vec<f64>> = vec![Vec::new(); n];
+            // Room for every logged row up front: no reallocation while it flies.
+            let rows = (expected_rows as usize).min(1 << 26);
+            let mut data: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(rows)).collect();
             loop {
                 let end = sim.run_rows_for(SLICE_STEPS, &mut |row| {
                     for (col, v) in data.iter_mut().zip(row) {
