@@ -185,6 +185,13 @@ class Run(_Table):
         """``completed`` or ``diverged_…``."""
         return self.summary["status"]
 
+    @property
+    def events(self) -> List[Dict[str, Any]]:
+        """The hopper's events in order (``{"event": "touchdown", "t", "foot"}``,
+        ``liftoff``, ``slip``, …, as ``quadflat run`` prints them); empty for the other
+        models."""
+        return list(self.summary.get("events", []))
+
     def __repr__(self) -> str:
         return f"Run({self.summary.get('scenario')!r}, status={self.status!r}, samples={len(self)})"
 

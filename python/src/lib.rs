@@ -376,6 +376,17 @@ fn sweep_indexed(
     })
 }
 
+/// Panics inside the guard: what the test that no panic crosses into Python calls.
+#[pyfunction]
+fn _panic_for_test() -> PyResult<()> {
+    guard(|| {
+        let v: Vec<u8> = Vec::new();
+        // An out-of-bounds index: a real panic, as an engine bug would raise.
+        let x = v[usize::from(v.is_empty())];
+        Err(value_error(format!("unreachable: {x}")))
+    })
+}
+
 /// The native module.
 #[pymodule]
 fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -393,6 +404,7 @@ fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_class::<PlannedPath>()?;
+    m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add("ENGINE_VERSION", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

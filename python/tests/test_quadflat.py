@@ -8,6 +8,7 @@ import json
 import math
 import os
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -205,3 +206,51 @@ def test_identify_equals_the_cli(tmp_path):
         quadflat.identify(s, params=["dq"])
     with pytest.raises(ValueError, match="rigid_drag"):
         quadflat.identify("nguyen-waypoints")
+
+
+def test_the_hoppers_events_are_the_clis():
+    r = quadflat.run("leg-hopping-path")
+    p = cli("run", "leg-hopping-path")
+    assert r.events == json.loads(p.stdout)["events"]
+    kinds = [e["event"] for e in r.events]
+    assert kinds[:2] == ["touchdown", "liftoff"] and kinds.count("touchdown") == 8
+    times = [e["t"] for e in r.events]
+    assert times == sorted(times)
+    # Each touchdown is where the run's foot is when the phase turns to stance.
+    c = r.columns
+    first = np.argmax(c["phase"] > 0.5)
+    assert abs(c["t"][first] - r.events[0]["t"]) < 0.011
+    assert quadflat.run("faessler-circle", set={"sim.duration": 1.0}).events == []
+
+
+def test_a_panic_comes_back_as_runtime_error_not_panic_exception():
+    from quadflat import _quadflat
+
+    with pytest.raises(RuntimeError, match="internal error") as e:
+        _quadflat._panic_for_test()
+    assert type(e.value) is RuntimeError
+
+
+def test_ctrl_c_interrupts_a_long_run():
+    import signal
+    import sys
+
+    code = (
+        "import quadflat, sys\n"
+        "print('flying', flush=True)\n"
+        "try:\n"
+        "    quadflat.run('faessler-circle', set={'sim.duration': 36000})\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True); sys.exit(7)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "flying"
+        time.sleep(0.5)
+        p.send_signal(signal.SIGINT)
+        rc = p.wait(timeout=10)
+        assert rc == 7 and p.stdout.read().strip() == "interrupted"
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
