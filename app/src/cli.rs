@@ -136,6 +136,28 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Export the reference for a flight stack: `setpoints`, a timed table of position,
+    /// velocity, acceleration, jerk, yaw and the flatness feed-forward (attitude, thrust,
+    /// body rates), in ENU/FLU or, with --frame ned, PX4's NED/FRD and field names.
+    Export {
+        /// Preset name or .json/.toml scenario file.
+        scenario: String,
+        /// Output format.
+        #[arg(long, value_enum)]
+        format: ExportFormat,
+        /// Sample rate, Hz.
+        #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+        rate: f64,
+        /// Frames: enu (world ENU, body FLU) or ned (world NED, body FRD, PX4's names).
+        #[arg(long, value_enum, default_value_t = ExportFrame::Enu)]
+        frame: ExportFrame,
+        /// Override a scenario field: --set PATH=VALUE (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Output CSV file.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Identify the drag coefficients by Nelder–Mead over closed-loop runs, from zero.
     Identify {
         /// Preset name or .json/.toml scenario file.
@@ -153,6 +175,22 @@ enum Command {
         #[arg(long)]
         progress: bool,
     },
+}
+
+/// `quadflat export --format`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ExportFormat {
+    /// A timed setpoint table (CSV).
+    Setpoints,
+}
+
+/// `quadflat export --frame`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ExportFrame {
+    /// World east-north-up, body forward-left-up.
+    Enu,
+    /// World north-east-down, body forward-right-down (PX4).
+    Ned,
 }
 
 /// Runs the CLI with `args` (including the program name), writing to `out` and `err`.
@@ -436,6 +474,20 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             }
             writeln!(out, "{}", serde_json::Value::Object(summary))?;
             Ok(if matches!(outcome.status(), ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
+        }
+        Command::Export { scenario, format: ExportFormat::Setpoints, rate, frame, set, out: file } => {
+            use quadflat_engine::export::{Frame, columns, setpoints};
+            let frame = match frame {
+                ExportFrame::Enu => Frame::Enu,
+                ExportFrame::Ned => Frame::Ned,
+            };
+            let (_, setup) = load(&scenario, &set)?;
+            write_atomic(&file, |w| {
+                write_csv_header(w, columns(frame).iter().map(|c| c.0))?;
+                setpoints(&setup, rate, frame, &mut |row| write_csv_row(w, row).map_err(|e| e.to_string()))?;
+                Ok(())
+            })?;
+            Ok(0)
         }
         Command::Sweep { scenario, set, grid, list, jobs, out: file } => {
             sweep(&scenario, &set, &grid, list, jobs, file, out, err)

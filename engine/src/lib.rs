@@ -75,6 +75,7 @@
 //!   presets (`presets`). The engine does no I/O: files are read by the app.
 
 pub mod control;
+pub mod export;
 pub mod flat;
 pub mod ident;
 pub mod math;

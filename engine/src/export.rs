@@ -1,0 +1,193 @@
+//! Setpoint tables for flight stacks: the reference and its flatness-map feed-forward,
+//! sampled at a fixed rate, in ENU/FLU (this project's frames) or in PX4's NED/FRD with its
+//! message field names (`TrajectorySetpoint`: position, velocity, acceleration, jerk, yaw,
+//! yawspeed; `VehicleAttitudeSetpoint`: q_d, thrust_body; `VehicleRatesSetpoint`: roll,
+//! pitch, yaw). For the rigid-drag and Euler models.
+
+use crate::flat::rigid_drag::AxisHint;
+use crate::math::{Quat, Real, Vec3};
+use crate::reference::{ReferenceError, ReferenceSample, sample_at};
+use crate::scenario::Setup;
+
+/// The frames of a setpoint table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Frame {
+    /// World east-north-up, body forward-left-up (the engine's own).
+    Enu,
+    /// World north-east-down, body forward-right-down (PX4).
+    Ned,
+}
+
+/// The columns of a setpoint table in `frame`, with their units.
+pub fn columns(frame: Frame) -> Vec<(&'static str, &'static str)> {
+    match frame {
+        Frame::Enu => vec![
+            ("t", "s"),
+            ("x", "m"),
+            ("y", "m"),
+            ("z", "m"),
+            ("vx", "m/s"),
+            ("vy", "m/s"),
+            ("vz", "m/s"),
+            ("ax", "m/s²"),
+            ("ay", "m/s²"),
+            ("az", "m/s²"),
+            ("jx", "m/s³"),
+            ("jy", "m/s³"),
+            ("jz", "m/s³"),
+            ("yaw", "rad"),
+            ("yaw_rate", "rad/s"),
+            ("qw", "1"),
+            ("qx", "1"),
+            ("qy", "1"),
+            ("qz", "1"),
+            ("thrust_n", "N"),
+            ("wx", "rad/s"),
+            ("wy", "rad/s"),
+            ("wz", "rad/s"),
+        ],
+        Frame::Ned => vec![
+            ("timestamp_us", "µs"),
+            ("position[0]", "m"),
+            ("position[1]", "m"),
+            ("position[2]", "m"),
+            ("velocity[0]", "m/s"),
+            ("velocity[1]", "m/s"),
+            ("velocity[2]", "m/s"),
+            ("acceleration[0]", "m/s²"),
+            ("acceleration[1]", "m/s²"),
+            ("acceleration[2]", "m/s²"),
+            ("jerk[0]", "m/s³"),
+            ("jerk[1]", "m/s³"),
+            ("jerk[2]", "m/s³"),
+            ("yaw", "rad"),
+            ("yawspeed", "rad/s"),
+            ("q_d[0]", "1"),
+            ("q_d[1]", "1"),
+            ("q_d[2]", "1"),
+            ("q_d[3]", "1"),
+            ("thrust_body[2]", "N"),
+            ("rates_sp.roll", "rad/s"),
+            ("rates_sp.pitch", "rad/s"),
+            ("rates_sp.yaw", "rad/s"),
+        ],
+    }
+}
+
+/// Why a setpoint table cannot be made.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ExportError {
+    /// The rate is not a positive number, or gives too many rows.
+    #[error("invalid `--rate`: must be a positive number of hertz giving at most 10⁸ rows, got {0}")]
+    Rate(Real),
+    /// The model has no such table.
+    #[error("setpoint tables cover the rigid_drag and euler_quad models; this scenario flies `{0}`")]
+    Model(&'static str),
+    /// The reference could not be sampled.
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    /// The sink refused a row.
+    #[error("{0}")]
+    Sink(String),
+}
+
+/// The ZYX Euler angles (φ, θ, ψ) as a unit quaternion, body → world.
+fn quat_zyx(eta: Vec3) -> [Real; 4] {
+    let (sr, cr) = (libm::sin(0.5 * eta.x), libm::cos(0.5 * eta.x));
+    let (sp, cp) = (libm::sin(0.5 * eta.y), libm::cos(0.5 * eta.y));
+    let (sy, cy) = (libm::sin(0.5 * eta.z), libm::cos(0.5 * eta.z));
+    [cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr, cy * sp * cr + sy * cp * sr, sy * cp * cr - cy * sp * sr]
+}
+
+/// A quaternion product (w, x, y, z).
+fn qmul(a: [Real; 4], b: [Real; 4]) -> [Real; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// ψ wrapped to (−π, π].
+fn wrap(a: Real) -> Real {
+    let pi = core::f64::consts::PI;
+    let w = a - 2.0 * pi * libm::floor((a + pi) / (2.0 * pi));
+    if w <= -pi { w + 2.0 * pi } else { w }
+}
+
+/// Samples the setpoints of `setup` at `rate_hz` from 0 to the reference's end, handing
+/// each row (in [`columns`] order) to `sink`; returns the rows written.
+pub fn setpoints(
+    setup: &Setup,
+    rate_hz: Real,
+    frame: Frame,
+    sink: &mut dyn FnMut(&[Real]) -> Result<(), String>,
+) -> Result<usize, ExportError> {
+    let (duration, mass) = match setup {
+        Setup::Rigid(r) => (crate::traj::Trajectory::duration(&*r.trajectory), r.plant.params.mass),
+        Setup::Euler(e) => (crate::traj::Trajectory::duration(&*e.trajectory), e.params.mass),
+        Setup::Leg(_) => return Err(ExportError::Model(setup.model_name())),
+    };
+    if !rate_hz.is_finite() || rate_hz <= 0.0 || duration * rate_hz > 1e8 {
+        return Err(ExportError::Rate(rate_hz));
+    }
+    // The reference CSV's grid: t = k·dt with dt = 1/rate, k = 0 … ⌊duration/dt⌋.
+    let dt = 1.0 / rate_hz;
+    let n = libm::floor(duration / dt + 1e-9) as u64;
+    let mut hint = AxisHint::default();
+    let mut row = Vec::with_capacity(23);
+    // ENU → NED (a rotation by π about (1, 1, 0)/√2) and FLU → FRD (π about x).
+    let h = core::f64::consts::FRAC_1_SQRT_2;
+    let (q_ned_enu, q_flu_frd) = ([0.0, h, h, 0.0], [0.0, 1.0, 0.0, 0.0]);
+    for k in 0..=n {
+        let t = k as Real * dt;
+        let s = sample_at(setup, t, &hint)?;
+        let (flat, q, thrust_n, rates) = match &s {
+            ReferenceSample::Rigid(r) => {
+                hint = AxisHint::from_matrix(&r.map.rot);
+                let a: &Quat = &r.map.att;
+                (r.flat, [a.w, a.i, a.j, a.k], mass * r.map.thrust, r.map.rates)
+            }
+            ReferenceSample::Euler(e) => {
+                // The heading as the map computes it (through z₄), matching its attitude.
+                let mut flat = e.flat;
+                (flat.yaw, flat.yaw_rate) = (e.map.eta.z, e.map.eta_dot.z);
+                (flat, quat_zyx(e.map.eta), e.map.thrust_n, e.map.rates)
+            }
+            ReferenceSample::Leg(_) => return Err(ExportError::Model(setup.model_name())),
+        };
+        row.clear();
+        match frame {
+            Frame::Enu => {
+                row.push(t);
+                for v in [flat.pos, flat.vel, flat.acc, flat.jerk] {
+                    row.extend([v.x, v.y, v.z]);
+                }
+                row.extend([flat.yaw, flat.yaw_rate]);
+                row.extend(q);
+                row.push(thrust_n);
+                row.extend([rates.x, rates.y, rates.z]);
+            }
+            Frame::Ned => {
+                row.push(libm::round(t * 1e6));
+                for v in [flat.pos, flat.vel, flat.acc, flat.jerk] {
+                    row.extend([v.y, v.x, -v.z]);
+                }
+                row.extend([wrap(core::f64::consts::FRAC_PI_2 - flat.yaw), -flat.yaw_rate]);
+                let mut qn = qmul(qmul(q_ned_enu, q), q_flu_frd);
+                if qn[0] < 0.0 {
+                    qn = qn.map(|x| -x);
+                }
+                row.extend(qn);
+                row.push(-thrust_n);
+                row.extend([rates.x, -rates.y, -rates.z]);
+            }
+        }
+        if let Some(i) = row.iter().position(|x| !x.is_finite()) {
+            return Err(ExportError::Reference(ReferenceError::NonFinite { quantity: columns(frame)[i].0, t }));
+        }
+        sink(&row).map_err(ExportError::Sink)?;
+    }
+    Ok(n as usize + 1)
+}
