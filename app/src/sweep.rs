@@ -4,7 +4,7 @@
 //! bytes; progress and timing go to stderr.
 
 use quadflat_engine::scenario::Scenario;
-use quadflat_engine::sweep::{SweepError, Variant, run_variant, scenario_of};
+use quadflat_engine::sweep::{Variant, fly, prepare};
 use rayon::prelude::*;
 use serde_json::{Map, Value};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -18,27 +18,23 @@ pub fn run_all(
     jobs: usize,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> anyhow::Result<Vec<Map<String, Value>>> {
-    for (i, v) in variants.iter().enumerate() {
-        scenario_of(base, i, v)?;
-    }
+    let prepared = variants.iter().enumerate().map(|(i, v)| prepare(base, i, v)).collect::<Result<Vec<_>, _>>()?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
         .map_err(|e| anyhow::anyhow!("cannot start {jobs} worker threads: {e}"))?;
     let done = AtomicUsize::new(0);
-    let n = variants.len();
-    let results: Result<Vec<_>, SweepError> = pool.install(|| {
-        variants
-            .par_iter()
-            .enumerate()
-            .map(|(i, v)| {
-                let r = run_variant(base, i, v);
+    let n = prepared.len();
+    Ok(pool.install(|| {
+        prepared
+            .into_par_iter()
+            .map(|(sc, setup)| {
+                let summary = fly(&sc, setup);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
-                r
+                summary
             })
             .collect()
-    });
-    Ok(results?)
+    }))
 }
 
 /// The default worker count: every core.

@@ -3,9 +3,10 @@
 //! time. A variant's result depends only on the base scenario and its overrides (its seed
 //! is the scenario's `sim.seed`, or the variant's own when it sets one), so a sweep gives
 //! the same table whatever runs it: one thread, a pool, or a cluster. The engine has no
-//! threads; the CLI and the Python package map [`run_variant`] over the variants.
+//! threads; the CLI and the Python package [`prepare`] every variant, then map [`fly`] over
+//! them on their own threads.
 
-use crate::scenario::{Scenario, ScenarioError, overrides};
+use crate::scenario::{Scenario, ScenarioError, Setup, overrides};
 use serde_json::{Map, Value};
 
 /// One variant: `--set` assignments (dotted path, value in JSON syntax), applied in order.
@@ -115,27 +116,26 @@ pub fn describe(v: &Variant) -> String {
     v.iter().map(|(p, x)| format!("{p}={x}")).collect::<Vec<_>>().join(" ")
 }
 
-/// The scenario of variant `index`: `base` with its overrides, validated.
-pub fn scenario_of(base: &Scenario, index: usize, v: &Variant) -> Result<Scenario, SweepError> {
+/// Variant `index` of `base`, ready to fly: its scenario (with its overrides) and that
+/// scenario validated and planned.
+pub fn prepare(base: &Scenario, index: usize, v: &Variant) -> Result<(Scenario, Setup), SweepError> {
     let wrap = |source| SweepError::Variant { index, overrides: describe(v), source };
     let mut sc = base.clone();
     for (path, value) in v {
         sc = overrides::apply(&sc, path, value).map_err(wrap)?;
     }
-    sc.validate().map_err(wrap)?;
-    Ok(sc)
+    let setup = sc.validate().map_err(wrap)?;
+    Ok((sc, setup))
 }
 
-/// Flies variant `index` of `base`: the summary `quadflat run` prints (its status,
-/// metrics, size and the model's details), without the wall time.
-pub fn run_variant(base: &Scenario, index: usize, v: &Variant) -> Result<Map<String, Value>, SweepError> {
-    let sc = scenario_of(base, index, v)?;
-    let wrap = |source| SweepError::Variant { index, overrides: describe(v), source };
-    let mut sim = sc.validate().map_err(wrap)?.simulate();
+/// Flies a prepared variant: the summary `quadflat run` prints (its status, metrics, size
+/// and the model's details), without the wall time.
+pub fn fly(sc: &Scenario, setup: Setup) -> Map<String, Value> {
+    let mut sim = setup.simulate();
     sim.run_rows(&mut |_| {});
     let mut summary = sim.outcome().summary();
     summary.insert("scenario".into(), sc.name.clone().into());
-    Ok(summary)
+    summary
 }
 
 /// A summary flattened to `key` / `outer.inner` scalar cells.

@@ -320,7 +320,7 @@ def _sweep_batch(scenario_json: str, first: int, batch: List[List[Tuple[str, str
     matter; the variant's index is checked against the whole sweep's numbering."""
     # One thread per task: the worker runs as many tasks at once as it has threads (the
     # engine releases the GIL), so a task need not fan out itself.
-    return list(_q.sweep_indexed(scenario_json, first, batch, 1))
+    return list(_q.sweep(scenario_json, first, batch, 1))
 
 
 def sweep(
@@ -351,11 +351,11 @@ def sweep(
     sc = _scenario(scenario)
     vs = _variants(grid, variants)
     text = sc.to_json()
-    # Refuse a bad variant here, before any task is sent, naming it.
-    _q.check_variants(text, vs)
     if backend == "local":
-        summaries = list(_q.sweep(text, vs, int(jobs)))
+        summaries = list(_q.sweep(text, 0, vs, int(jobs)))
     elif backend == "dask":
+        # Refuse a bad variant here, before any task is sent, naming it.
+        _q.check_variants(text, vs)
         summaries = _dask_sweep(text, vs, address, client, max(1, int(batch_size)), progress)
     else:
         raise ValueError(f'unknown backend {backend!r}: "local" or "dask"')

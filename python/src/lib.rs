@@ -151,16 +151,6 @@ fn reference<'py>(py: Python<'py>, json: &str, dt: f64) -> PyResult<(Schema, Col
     })
 }
 
-/// Flies every variant (a list of `(path, JSON value)` lists) of a scenario on `jobs`
-/// threads (0: every core), the GIL released: each variant's summary JSON, in variant
-/// order, the wall time left out (the table does not depend on the threads).
-#[pyfunction]
-#[pyo3(signature = (json, variants, jobs = 0))]
-fn sweep(py: Python<'_>, json: &str, variants: Vec<Vec<(String, String)>>, jobs: usize) -> PyResult<Vec<String>> {
-    check_variants(json, variants.clone())?;
-    sweep_indexed(py, json, 0, variants, jobs)
-}
-
 /// The flatness map of a rigid or Euler scenario (the controller's model) at free flat
 /// outputs: `t` (n), `pos`, `vel`, `acc`, `jerk`, `snap` (n × 3), `yaw`, `yaw_rate`,
 /// `yaw_acc` (n). Returns (schema, one array per column): the columns of `quadflat
@@ -332,23 +322,31 @@ fn identify(py: Python<'_>, json: &str, params: Vec<String>, max_runs: usize) ->
     })
 }
 
-/// Checks every variant of a sweep (raises `ValueError` naming the first refused one).
-#[pyfunction]
-fn check_variants(json: &str, variants: Vec<Vec<(String, String)>>) -> PyResult<()> {
-    guard(|| {
-        let base = Scenario::from_json(json).map_err(value_error)?;
-        for (i, v) in variants.iter().enumerate() {
-            quadflat_engine::sweep::scenario_of(&base, i, v).map_err(value_error)?;
-        }
-        Ok(())
-    })
+/// Variants `first ..` of a sweep, each validated (`ValueError` naming the first refused
+/// one by its number in the whole sweep).
+fn prepare_all(json: &str, first: usize, variants: &[Vec<(String, String)>]) -> PyResult<Vec<(Scenario, Setup)>> {
+    let base = Scenario::from_json(json).map_err(value_error)?;
+    variants
+        .iter()
+        .enumerate()
+        .map(|(i, v)| quadflat_engine::sweep::prepare(&base, first + i, v).map_err(value_error))
+        .collect()
 }
 
-/// [`sweep`] of a batch whose first variant is number `first` of the whole sweep (a Dask
-/// task): errors name the variant by its number in the sweep.
+/// Checks every variant of a sweep (raises `ValueError` naming the first refused one):
+/// what the Dask backend does before it sends a task.
+#[pyfunction]
+fn check_variants(json: &str, variants: Vec<Vec<(String, String)>>) -> PyResult<()> {
+    guard(|| prepare_all(json, 0, &variants).map(|_| ()))
+}
+
+/// Flies variants `first ..` of a sweep (the whole sweep, or one Dask task's batch) on
+/// `jobs` threads (0: every core), the GIL released: every variant validated first, then
+/// each one's summary JSON, in variant order, the wall time left out (the table does not
+/// depend on the threads).
 #[pyfunction]
 #[pyo3(signature = (json, first, variants, jobs = 0))]
-fn sweep_indexed(
+fn sweep(
     py: Python<'_>,
     json: &str,
     first: usize,
@@ -356,22 +354,17 @@ fn sweep_indexed(
     jobs: usize,
 ) -> PyResult<Vec<String>> {
     guard(|| {
-        let base = Scenario::from_json(json).map_err(value_error)?;
+        let prepared = prepare_all(json, first, &variants)?;
         let jobs =
             if jobs == 0 { std::thread::available_parallelism().map_or(1, std::num::NonZero::get) } else { jobs };
         py.detach(move || {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(value_error)?;
-            pool.install(|| {
-                variants
-                    .par_iter()
-                    .enumerate()
-                    .map(|(i, v)| {
-                        quadflat_engine::sweep::run_variant(&base, first + i, v)
-                            .map(|s| serde_json::Value::Object(s).to_string())
-                            .map_err(value_error)
-                    })
+            Ok(pool.install(|| {
+                prepared
+                    .into_par_iter()
+                    .map(|(sc, setup)| serde_json::Value::Object(quadflat_engine::sweep::fly(&sc, setup)).to_string())
                     .collect()
-            })
+            }))
         })
     })
 }
@@ -398,7 +391,6 @@ fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(reference, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
-    m.add_function(wrap_pyfunction!(sweep_indexed, m)?)?;
     m.add_function(wrap_pyfunction!(check_variants, m)?)?;
     m.add_function(wrap_pyfunction!(flat_map, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;

@@ -219,7 +219,7 @@ mod tests {
                         prop_assert_eq!(app.history_depth(), depth);
                         prop_assert_eq!(app.history.undo.last().map(|s| s.scenario.to_json()), top.clone());
                     }
-                    if kind == std::mem::discriminant(&Edit::Undo) && !navigation_target_missing(&edit, depth) {
+                    if kind == std::mem::discriminant(&Edit::Undo) && depth.0 > 0 {
                         prop_assert_eq!(Some(&after), top.as_ref(), "undo went elsewhere than its top");
                     }
                     if matches!(edit, Edit::CancelRun) {
@@ -256,11 +256,6 @@ mod tests {
                 Ok(())
             })
             .unwrap();
-    }
-
-    /// An undo with nothing to undo changes nothing.
-    fn navigation_target_missing(edit: &Edit, depth: (usize, usize)) -> bool {
-        matches!(edit, Edit::Undo) && depth.0 == 0
     }
 
     /// Undo after a drag (many moves in one gesture), a field edit and a preset switch

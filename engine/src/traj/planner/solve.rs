@@ -95,19 +95,25 @@ impl Basis {
     /// [`Basis::gram`] in band storage (half-width = degree), the same sums in the same
     /// order.
     pub(super) fn gram_band(&self, k: usize, weights: Option<&[Real]>) -> SymBand {
+        let mut h = SymBand::zeros(self.n, self.degree);
+        self.gram_terms(k, weights, |i, j, v| h.add(i, j, v));
+        h
+    }
+
+    /// The terms of ∫ w(t) B⁽ᵏ⁾ B⁽ᵏ⁾ᵀ dt, quadrature point by point, handed to `add(i, j, v)`
+    /// in one fixed order (so the dense and the banded matrix hold the same bits).
+    fn gram_terms(&self, k: usize, weights: Option<&[Real]>, mut add: impl FnMut(usize, usize, Real)) {
         let p = self.degree;
-        let mut h = SymBand::zeros(self.n, p);
         for (qi, (w, s, rows)) in self.quad.iter().enumerate() {
             let w = w * weights.map_or(1.0, |ws| ws[qi]);
             let row = &rows[k * (p + 1)..(k + 1) * (p + 1)];
             for a in 0..=p {
                 let wa = w * row[a];
                 for b in 0..=p {
-                    h.add(s - p + a, s - p + b, wa * row[b]);
+                    add(s - p + a, s - p + b, wa * row[b]);
                 }
             }
         }
-        h
     }
 
     /// The rows of [`Basis::derivative_map`], sparse: row i of the k-th map touches
@@ -141,18 +147,8 @@ impl Basis {
 
     /// ∫ w(t) B⁽ᵏ⁾ B⁽ᵏ⁾ᵀ dt, with w given per quadrature point.
     pub(super) fn gram(&self, k: usize, weights: Option<&[Real]>) -> DMatrix<Real> {
-        let p = self.degree;
         let mut h = DMatrix::zeros(self.n, self.n);
-        for (qi, (w, s, rows)) in self.quad.iter().enumerate() {
-            let w = w * weights.map_or(1.0, |ws| ws[qi]);
-            let row = &rows[k * (p + 1)..(k + 1) * (p + 1)];
-            for a in 0..=p {
-                let wa = w * row[a];
-                for b in 0..=p {
-                    h[(s - p + a, s - p + b)] += wa * row[b];
-                }
-            }
-        }
+        self.gram_terms(k, weights, |i, j, v| h[(i, j)] += v);
         h
     }
 
