@@ -76,7 +76,8 @@ enum Command {
         /// Override a scenario field: --set PATH=VALUE (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
-        /// Output CSV file (sampled at sim.log_hz).
+        /// Output file: the run CSV (sampled at sim.log_hz), or with a `.mcap` name an MCAP
+        /// log for Foxglove and PlotJuggler (transforms, scene, every column as a topic).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Add `csv_sha256`, the SHA-256 of the exact CSV bytes `--out` writes, to the
@@ -138,7 +139,9 @@ enum Command {
     },
     /// Export the reference for a flight stack: `setpoints`, a timed table of position,
     /// velocity, acceleration, jerk, yaw and the flatness feed-forward (attitude, thrust,
-    /// body rates), in ENU/FLU or, with --frame ned, PX4's NED/FRD and field names.
+    /// body rates), in ENU/FLU or, with --frame ned, PX4's NED/FRD and field names;
+    /// `crazyflie-poly`, the 33-column CSV of degree-7 pieces; `crazyflie-compressed`, the
+    /// firmware's compressed trajectory memory. Prints a JSON report.
     Export {
         /// Preset name or .json/.toml scenario file.
         scenario: String,
@@ -151,10 +154,16 @@ enum Command {
         /// Frames: enu (world ENU, body FLU) or ned (world NED, body FRD, PX4's names).
         #[arg(long, value_enum, default_value_t = ExportFrame::Enu)]
         frame: ExportFrame,
+        /// Crazyflie formats: largest position miss of a fitted piece, mm.
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+        tolerance_mm: f64,
+        /// Crazyflie formats: largest yaw miss of a fitted piece, degrees.
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+        tolerance_deg: f64,
         /// Override a scenario field: --set PATH=VALUE (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
-        /// Output CSV file.
+        /// Output file (CSV; binary for crazyflie-compressed).
         #[arg(long)]
         out: PathBuf,
     },
@@ -182,6 +191,10 @@ enum Command {
 enum ExportFormat {
     /// A timed setpoint table (CSV).
     Setpoints,
+    /// Crazyflie polynomial pieces (CSV: duration, x^0..x^7, y^0..y^7, z^0..z^7, yaw^0..yaw^7).
+    CrazyfliePoly,
+    /// The Crazyflie firmware's compressed trajectory memory (binary).
+    CrazyflieCompressed,
 }
 
 /// `quadflat export --frame`.
@@ -216,6 +229,21 @@ pub fn run(args: Vec<String>, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
             EXIT_ERROR
         }
     }
+}
+
+/// `quadflat run --out FILE.mcap` (native builds: the `mcap` crate).
+#[cfg(not(target_arch = "wasm32"))]
+fn mcap_run(
+    setup: Setup,
+    w: &mut dyn Write,
+    progress: &mut dyn FnMut(f64),
+) -> anyhow::Result<(Outcome, serde_json::Value)> {
+    crate::mcap_log::fly_mcap(setup, w, progress)
+}
+
+#[cfg(target_arch = "wasm32")]
+fn mcap_run(_: Setup, _: &mut dyn Write, _: &mut dyn FnMut(f64)) -> anyhow::Result<(Outcome, serde_json::Value)> {
+    bail!("MCAP logs are written by the native command line")
 }
 
 fn load(spec: &str, sets: &[String]) -> anyhow::Result<(Scenario, Setup)> {
@@ -447,7 +475,17 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                     }
                 }
             };
-            let (outcome, sha) = if digest {
+            let is_mcap = file.as_ref().is_some_and(|f| f.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")));
+            let mut mcap_report = None;
+            let (outcome, sha) = if is_mcap {
+                if digest {
+                    bail!("invalid `--digest`: it hashes the run CSV; write a .csv with --out (or none) to hash it");
+                }
+                let path = file.as_ref().context("an --out file")?;
+                let (o, r) = write_atomic(path, |w| mcap_run(setup, w, &mut report))?;
+                mcap_report = Some(r);
+                (o, None)
+            } else if digest {
                 // The same bytes `--out` writes, hashed on their way (or without a file).
                 let hashed = move |w: Option<&mut dyn Write>, report: &mut dyn FnMut(f64)| {
                     let mut tee = crate::csv::Tee::new(w);
@@ -472,21 +510,32 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             if let Some(h) = sha {
                 summary.insert("csv_sha256".into(), h.into());
             }
+            if let Some(r) = mcap_report {
+                summary.insert("mcap".into(), r);
+            }
             writeln!(out, "{}", serde_json::Value::Object(summary))?;
             Ok(if matches!(outcome.status(), ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
         }
-        Command::Export { scenario, format: ExportFormat::Setpoints, rate, frame, set, out: file } => {
-            use quadflat_engine::export::{Frame, columns, setpoints};
+        Command::Export { scenario, format, rate, frame, tolerance_mm, tolerance_deg, set, out: file } => {
+            use crate::export::Format;
+            use quadflat_engine::export::{Frame, crazyflie::Tolerance};
             let frame = match frame {
                 ExportFrame::Enu => Frame::Enu,
                 ExportFrame::Ned => Frame::Ned,
             };
-            let (_, setup) = load(&scenario, &set)?;
-            write_atomic(&file, |w| {
-                write_csv_header(w, columns(frame).iter().map(|c| c.0))?;
-                setpoints(&setup, rate, frame, &mut |row| write_csv_row(w, row).map_err(|e| e.to_string()))?;
-                Ok(())
-            })?;
+            let tol = Tolerance { position: tolerance_mm * 1e-3, yaw: tolerance_deg.to_radians() };
+            let format = match format {
+                ExportFormat::Setpoints => Format::Setpoints { rate, frame },
+                ExportFormat::CrazyfliePoly => Format::CrazyfliePoly(tol),
+                ExportFormat::CrazyflieCompressed => Format::CrazyflieCompressed(tol),
+            };
+            let mut sc = load_scenario(&scenario)?;
+            for s in &set {
+                sc = overrides::apply_assignment(&sc, s)?;
+            }
+            let (setup, plan) = sc.validate_and_plan().with_context(|| format!("scenario `{scenario}`"))?;
+            let report = write_atomic(&file, |w| crate::export::write(&setup, plan.as_ref(), format, w))?;
+            writeln!(out, "{report}")?;
             Ok(0)
         }
         Command::Sweep { scenario, set, grid, list, jobs, out: file } => {
@@ -503,8 +552,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 );
             };
             let started = std::time::Instant::now();
-            let plan = quadflat_engine::traj::planner::plan(&req)
-                .map_err(|e| anyhow::anyhow!("invalid `trajectory.path`: {e}"))?;
+            let plan = sc.plan()?.context("a waypoint path plans")?;
             let solve_time_s = started.elapsed().as_secs_f64();
             let json = quadflat_engine::traj::planner::summary(&sc.name, &req, &plan, solve_time_s)
                 .map_err(|e| anyhow::anyhow!("{e}"))?;

@@ -6,8 +6,11 @@
 pub mod cli;
 pub mod csv;
 pub mod digest;
+pub mod export;
 pub mod gui;
 pub mod inspector;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod mcap_log;
 pub mod playground;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod sweep;

@@ -277,9 +277,11 @@ fn plan(py: Python<'_>, json: &str) -> PyResult<(String, PlannedPath)> {
             ))
         })?;
         let started = std::time::Instant::now();
+        // Through the scenario: free waypoint times are fitted there.
         let planned = py
-            .detach(|| quadflat_engine::traj::planner::plan(&req))
-            .map_err(|e| value_error(format!("invalid `trajectory.path`: {e}")))?;
+            .detach(|| sc.plan())
+            .map_err(value_error)?
+            .ok_or_else(|| value_error("the scenario's path is not a waypoint plan"))?;
         let json = quadflat_engine::traj::planner::summary(&sc.name, &req, &planned, started.elapsed().as_secs_f64())
             .map_err(value_error)?;
         Ok((json.to_string(), PlannedPath { trajectory: planned.trajectory }))

@@ -195,6 +195,26 @@ def test_plan_equals_the_cli_plan_and_evaluates_through_the_waypoints(tmp_path):
         quadflat.plan("faessler-circle")
 
 
+def test_a_free_time_plan_reports_the_times_and_binding_the_cli_reports(tmp_path):
+    free = '{"kind": "free", "margin": 0.9}'
+    out = tmp_path / "plan.json"
+    p = cli("plan", "nguyen-waypoints", "--set", f"trajectory.path.times={free}", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    want = json.loads(out.read_text())
+    s = quadflat.Scenario.preset("nguyen-waypoints").set("trajectory.path.times", json.loads(free))
+    got = quadflat.plan(s)
+    drop = lambda d: {k: v for k, v in d.items() if k != "solve_time_s"}
+    assert drop(got.info) == drop(want)
+    timing = got.info["timing"]
+    assert timing["duration"] < timing["given_duration"] == 10.0
+    assert 0.99 <= timing["binding"]["usage"] <= 1.0
+    # The waypoints carry the times found, and the curve passes them there.
+    ts = np.array([w["t"] for w in got.info["waypoints"]])
+    assert np.allclose(ts, timing["times"])
+    pts = np.array([w["p"] for w in got.info["waypoints"]])
+    assert np.max(np.abs(got.evaluate(ts) - pts)) < 1e-9
+
+
 def test_identify_equals_the_cli(tmp_path):
     args = ["faessler-circle", "--set", "sim.duration=4", "--max-runs", "12"]
     p = cli("identify", *args)

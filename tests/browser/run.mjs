@@ -258,6 +258,37 @@ await test('export_downloads_the_run_csv_and_open_uploads_a_scenario', async () 
     measures[name] = [w, h];
   }
 
+  // Free times, then the flight exports of the fitted plan as downloads.
+  await page.evaluate(() => window.quadflat.handle.set('trajectory.path.times', '{"kind":"free","margin":0.9}'));
+  const fitted = await until(page, (s) => s.time_fit, 'a free-time fit', 20_000);
+  check(fitted.time_fit.duration < 10 && fitted.time_fit.usage >= 0.99, `fit ${JSON.stringify(fitted.time_fit)}`);
+  measures.browser_fit_duration_s = +fitted.time_fit.duration.toFixed(3);
+  for (const [format, name] of [
+    ['crazyflie-poly', 'nguyen-waypoints-crazyflie-poly.csv'],
+    ['crazyflie-compressed', 'nguyen-waypoints-crazyflie-compressed.bin'],
+    ['setpoints-ned', 'nguyen-waypoints-setpoints.csv'],
+  ]) {
+    const [dl] = await Promise.all([
+      page.waitForEvent('download', { timeout: 20_000 }),
+      page.evaluate((f) => window.quadflat.handle.request_flight_export(f), format),
+    ]);
+    check(dl.suggestedFilename() === name, dl.suggestedFilename());
+    const bytes = fs.readFileSync(await dl.path());
+    if (format === 'crazyflie-poly') {
+      const rows = bytes.toString('utf8').trimEnd().split('\n');
+      check(rows[0].split(',').length === 33 && rows[0].startsWith('duration,x^0'), rows[0].slice(0, 40));
+      const total = rows.slice(1).reduce((a, r) => a + Number(r.split(',')[0]), 0);
+      check(Math.abs(total - fitted.time_fit.duration) < 1e-9, `pieces last ${total} s`);
+    } else if (format === 'crazyflie-compressed') {
+      // The start point: (0, 0, 5) m as int16 millimetres.
+      check(bytes.readInt16LE(0) === 0 && bytes.readInt16LE(4) === 5000, `start ${[...bytes.subarray(0, 8)]}`);
+    } else {
+      check(bytes.toString('utf8').startsWith('timestamp_us,position[0]'), 'the NED setpoints header');
+    }
+  }
+  await page.evaluate(() => window.quadflat.handle.set('trajectory.path.times', '{"kind":"fixed"}'));
+  await until(page, (s) => !s.time_fit, 'fixed times again', 20_000);
+
   const hash = await page.evaluate(() => location.hash);
   const sc = JSON.parse(decodeURIComponent(hash.slice('#scenario='.length)));
   sc.name = 'uploaded';

@@ -173,6 +173,24 @@ impl WebHandle {
         }
     }
 
+    /// Downloads the reference for a flight stack, as the Files › For flight buttons do:
+    /// `crazyflie-poly`, `crazyflie-compressed`, `setpoints-enu` or `setpoints-ned`.
+    pub fn request_flight_export(&self, format: &str) -> Result<(), JsValue> {
+        use quadflat::export::Format;
+        use quadflat_engine::export::{Frame, crazyflie::Tolerance};
+        let f = match format {
+            "crazyflie-poly" => Format::CrazyfliePoly(Tolerance::default()),
+            "crazyflie-compressed" => Format::CrazyflieCompressed(Tolerance::default()),
+            "setpoints-enu" => Format::Setpoints { rate: 100.0, frame: Frame::Enu },
+            "setpoints-ned" => Format::Setpoints { rate: 100.0, frame: Frame::Ned },
+            other => return Err(JsValue::from_str(&format!("unknown flight format `{other}`"))),
+        };
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.request_flight_export(f);
+        }
+        Ok(())
+    }
+
     /// Downloads the run's CSV, as the Files › Export CSV… button does.
     pub fn request_export_csv(&self) {
         if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
@@ -231,6 +249,8 @@ impl WebFiles {
             FileKind::Scenario => "application/json",
             FileKind::RunCsv => "text/csv",
             FileKind::Png => "image/png",
+            FileKind::FlightCsv => "text/csv",
+            FileKind::FlightBin => "application/octet-stream",
         });
         let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &opts).map_err(js_err)?;
         let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(js_err)?;

@@ -13,6 +13,10 @@ pub enum FileKind {
     RunCsv,
     /// A picture of a plot or of the 3D view, PNG.
     Png,
+    /// A trajectory for a flight stack, CSV (setpoints, Crazyflie polynomial pieces).
+    FlightCsv,
+    /// A trajectory for a flight stack, binary (the Crazyflie's compressed memory).
+    FlightBin,
 }
 
 impl FileKind {
@@ -22,6 +26,8 @@ impl FileKind {
             FileKind::Scenario => &["json", "toml"],
             FileKind::RunCsv => &["csv"],
             FileKind::Png => &["png"],
+            FileKind::FlightCsv => &["csv"],
+            FileKind::FlightBin => &["bin"],
         }
     }
 }
@@ -187,6 +193,7 @@ impl FileHost for NativeFiles {
             FileRequest::Save { kind: FileKind::Scenario, .. } => "Save scenario",
             FileRequest::Save { kind: FileKind::RunCsv, .. } => "Export run CSV",
             FileRequest::Save { kind: FileKind::Png, .. } => "Save PNG",
+            FileRequest::Save { kind: FileKind::FlightCsv | FileKind::FlightBin, .. } => "Export for flight",
         };
         let mut close = false;
         let mut done = None;

@@ -106,6 +106,12 @@ pub enum Edit {
     InsertWaypointAt(f64),
     /// Waypoint `i` deleted.
     DeleteWaypoint(usize),
+    /// Free the waypoint times, fitted with this margin on the rotor range.
+    FitTimes(f64),
+    /// Pin waypoint `i`'s time where the fit put it (true), or free it (false).
+    PinTime(usize, bool),
+    /// Fix the times the fit found.
+    FixTimes,
     /// Foothold `i` to a ground point, m.
     MoveFoothold(usize, [f64; 2]),
     /// A stance end (0 touchdown, 1 liftoff) towards a point, m.
@@ -135,12 +141,15 @@ impl Edit {
             Edit::Set { path, .. } => format!("set {path}"),
             Edit::MoveWaypoint(i, _) => format!("move waypoint {i}"),
             Edit::WaypointTime(i, _) => format!("time of waypoint {i}"),
+            Edit::FitTimes(_) => "fit times".to_string(),
             Edit::MoveFoothold(i, _) => format!("move foothold {i}"),
             Edit::MoveStanceEnd(i, _) => format!("move stance end {i}"),
             // Each of these is a step of its own.
             Edit::InsertWaypointAfter(_)
             | Edit::InsertWaypointAt(_)
             | Edit::DeleteWaypoint(_)
+            | Edit::PinTime(..)
+            | Edit::FixTimes
             | Edit::Preset(_)
             | Edit::ApplyIdentified(_) => String::new(),
             Edit::PinCompare | Edit::ClearCompare | Edit::Undo | Edit::Redo | Edit::CancelRun => return None,
@@ -289,6 +298,9 @@ impl QuadflatApp {
                 Edit::Set { path, value } => pg.set(&path, &value),
                 Edit::MoveWaypoint(i, p) => pg.move_waypoint(i, p),
                 Edit::WaypointTime(i, t) => pg.set_waypoint_time(i, t),
+                Edit::FitTimes(m) => pg.fit_times(m),
+                Edit::PinTime(i, on) => pg.pin_time(i, on),
+                Edit::FixTimes => pg.fix_times(),
                 Edit::InsertWaypointAfter(i) => pg.insert_waypoint_after(i),
                 Edit::InsertWaypointAt(t) => pg.insert_waypoint_at(t),
                 Edit::DeleteWaypoint(i) => pg.delete_waypoint(i).map(|()| self.selected = None),

@@ -36,6 +36,9 @@ impl QuadflatApp {
             "viewport": self.viewport_rect(),
             "selected": self.selected,
             "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
+            "time_fit": pg.plan().and_then(|p| p.timing.as_ref()).map(|f| serde_json::json!({
+                "duration": f.duration, "times": f.times, "binds": f.binding.quantity, "usage": f.binding.usage
+            })),
             "footholds": pg.footholds(),
             "stance_ends": pg.stance_ends(),
             "stance_failures": run.plan_failures().count(),

@@ -159,6 +159,23 @@ impl QuadflatApp {
                 Color32::from_rgb(230, 200, 120),
             );
         }
+        // Free times: the binding constraint named beside its mark.
+        if let Some(fit) = self.playground.plan().and_then(|p| p.timing.as_ref())
+            && let Some(n) = self.camera.project(aspect, fit.binding.position.map(|x| x as f32))
+        {
+            let at = egui::pos2(
+                rect.left() + (n[0] + 1.0) * 0.5 * rect.width(),
+                rect.top() + (1.0 - n[1]) * 0.5 * rect.height(),
+            );
+            let b = &fit.binding;
+            ui.painter().text(
+                at + egui::vec2(10.0, 10.0),
+                egui::Align2::LEFT_TOP,
+                format!("binds: {} at t = {:.2} s", b.quantity, b.t),
+                egui::FontId::proportional(12.0),
+                Color32::from_rgb(255, 120, 100),
+            );
+        }
         // While a waypoint is dragged: its height, beside it.
         if let (Some(i), Some(z), true) =
             (self.selected, self.drag_plane_z, response.dragged_by(egui::PointerButton::Primary))
@@ -414,6 +431,12 @@ impl QuadflatApp {
         if let (true, Some(plan)) = (self.show_polygon, self.playground.plan()) {
             let pts: Vec<[f32; 3]> = plan.control_points.iter().map(|&p| f(p)).collect();
             g.polyline(&pts, [0.6, 0.6, 0.6, 0.6]);
+        }
+        // Free times: where the binding constraint binds, on the curve.
+        if let Some(b) = self.playground.plan().and_then(|p| p.timing.as_ref()).map(|f| &f.binding) {
+            let c = Vector3::new(b.position[0] as f32, b.position[1] as f32, b.position[2] as f32);
+            g.disc(c, Vector3::x(), Vector3::y(), 0.06, C_BAD, false);
+            g.disc(c, Vector3::x(), Vector3::z(), 0.06, C_BAD, false);
         }
         if k < tr.len() {
             let p = tr.pos(k);

@@ -52,19 +52,25 @@ impl EulerParams {
         (t, tau)
     }
 
-    /// Rotor speeds (rad/s, clipped to [0, speed_max]) for thrust `t` and torques `tau`,
-    /// inverting (5)–(8). The second value is true when a speed was clipped.
-    pub fn speeds_for(&self, t: Real, tau: &Vec3) -> (Vec4, bool) {
+    /// The squared rotor speeds ϖᵢ² (rad²/s², negative where no speed gives the demand) for
+    /// thrust `t` and torques `tau`, inverting (5)–(8).
+    pub fn speed_squares(&self, t: Real, tau: &Vec3) -> Vec4 {
         let s = t / self.k_t;
         let y = tau.z / self.b;
         let (s24, s13) = (0.5 * (s + y), 0.5 * (s - y));
         let lk = self.arm * self.k_t;
-        let u = Vec4::new(
+        Vec4::new(
             0.5 * (s13 - tau.y / lk),
             0.5 * (s24 - tau.x / lk),
             0.5 * (s13 + tau.y / lk),
             0.5 * (s24 + tau.x / lk),
-        );
+        )
+    }
+
+    /// Rotor speeds (rad/s, clipped to [0, speed_max]) for thrust `t` and torques `tau`,
+    /// inverting (5)–(8). The second value is true when a speed was clipped.
+    pub fn speeds_for(&self, t: Real, tau: &Vec3) -> (Vec4, bool) {
+        let u = self.speed_squares(t, tau);
         let mut clipped = false;
         let w = u.map(|ui| {
             let wi = libm::sqrt(ui.max(0.0));

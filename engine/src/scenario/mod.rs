@@ -358,7 +358,42 @@ pub enum PathSpec {
         /// Optional bounds (convex hull of the control points).
         #[serde(default)]
         bounds: PlanBounds,
+        /// The waypoints' times: as given (`fixed`, the default) or `free`, fitted for the
+        /// fastest plan the vehicle can fly.
+        #[serde(default, skip_serializing_if = "WaypointTimes::is_fixed")]
+        times: WaypointTimes,
     },
+}
+
+/// How a waypoint path's times are chosen.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WaypointTimes {
+    /// The waypoints' own times.
+    #[default]
+    Fixed,
+    /// Fitted: the fastest plan whose reference stays within the rotors' limits through the
+    /// flatness map (and within the plan's bounds); the given times are the first guess.
+    Free {
+        /// Share of the rotor range (and of the rotor acceleration bound) the plan may use,
+        /// centred in it: 0.9 leaves 5 % of the range free at each end.
+        #[serde(default = "default_margin")]
+        margin: Real,
+        /// Waypoints that keep their given times (the first always does).
+        #[serde(default)]
+        pinned: Vec<usize>,
+    },
+}
+
+impl WaypointTimes {
+    /// True for the given times.
+    pub fn is_fixed(&self) -> bool {
+        *self == Self::Fixed
+    }
+}
+
+fn default_margin() -> Real {
+    1.0
 }
 
 /// The heading reference.

@@ -37,13 +37,19 @@ pub fn apply(scenario: &Scenario, path: &str, value: &str) -> Result<Scenario, S
     let mut root = serde_json::to_value(scenario).map_err(|e| err(path, e.to_string()))?;
     let mut node = &mut root;
     let mut walked = String::new();
-    for seg in &segs {
+    for (k, seg) in segs.iter().enumerate() {
         let here = if walked.is_empty() { "the scenario".to_string() } else { format!("`{walked}`") };
         node = match node {
             Value::Object(map) => {
                 let keys: Vec<String> = map.keys().cloned().collect();
-                map.get_mut(seg.as_str())
-                    .ok_or_else(|| err(path, format!("no field `{seg}` in {here} (fields: {})", keys.join(", "))))?
+                let missing = || err(path, format!("no field `{seg}` in {here} (fields: {})", keys.join(", ")));
+                if !map.contains_key(seg.as_str()) && k + 1 == segs.len() {
+                    // A field left out at its default (e.g. `trajectory.path.times`): set when
+                    // the scenario takes it, else the missing field is the error.
+                    map.insert(seg.clone(), new.clone());
+                    return serde_path_to_error::deserialize::<_, Scenario>(root).map_err(|_| missing());
+                }
+                map.get_mut(seg.as_str()).ok_or_else(missing)?
             }
             Value::Array(items) => {
                 let n = items.len();

@@ -331,6 +331,7 @@ pub fn faessler_waypoints() -> Scenario {
             rest_start: true,
             rest_end: true,
             bounds: PlanBounds::default(),
+            times: Default::default(),
         },
         8.0,
     );
@@ -401,6 +402,7 @@ pub fn nguyen_waypoints() -> Scenario {
                 rest_start: true,
                 rest_end: true,
                 bounds: PlanBounds::default(),
+                times: Default::default(),
             },
             yaw: YawSpec::Waypoints {
                 waypoints: vec![YawWaypoint { t: 0.0, yaw: 0.0 }, YawWaypoint { t: 10.0, yaw: 10f64.to_radians() }],

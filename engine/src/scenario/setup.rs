@@ -2,12 +2,56 @@
 //! (its simulation, its reference, the rotor limits) without matching on the model.
 
 use super::ScenarioError;
+use crate::flat::FlatOutput;
 use crate::math::Real;
 use crate::model::rotors::within_limits;
 use crate::sim::euler::EulerSetup;
 use crate::sim::rigid::RigidSetup;
 use crate::traj::Trajectory;
+use crate::traj::planner::{FlatLimits, Quantity};
 use std::sync::Arc;
+
+/// The rigid-drag map's rotor speeds, for the free-time fit.
+struct RigidLimits {
+    model: crate::model::RigidDragParams,
+    mass: Real,
+    mixer: crate::model::Mixer,
+    quantities: Vec<Quantity>,
+}
+
+impl FlatLimits for RigidLimits {
+    fn quantities(&self) -> &[Quantity] {
+        &self.quantities
+    }
+    fn values(&self, f: &FlatOutput, out: &mut [Real]) -> bool {
+        let m = crate::flat::rigid_drag::flat_map(&self.model, f, &Default::default());
+        let (_, w) = crate::flat::rigid_drag::rotor_inputs(&m, self.mass, &self.mixer);
+        out.copy_from_slice(w.as_slice());
+        true
+    }
+}
+
+/// The Euler map's rotor speeds (signed: −√|ϖ²| where the demand needs a negative square),
+/// for the free-time fit.
+struct EulerLimits {
+    model: crate::flat::euler::EulerMapParams,
+    params: crate::model::euler_quad::EulerParams,
+    quantities: Vec<Quantity>,
+}
+
+impl FlatLimits for EulerLimits {
+    fn quantities(&self) -> &[Quantity] {
+        &self.quantities
+    }
+    fn values(&self, f: &FlatOutput, out: &mut [Real]) -> bool {
+        let Some(m) = crate::flat::euler::euler_map(&self.model, f) else { return false };
+        let u = self.params.speed_squares(m.thrust_n, &m.torque);
+        for (o, x) in out.iter_mut().zip(u.iter()) {
+            *o = libm::copysign(libm::sqrt(x.abs()), *x);
+        }
+        true
+    }
+}
 
 /// A validated scenario: typed, ready to simulate.
 #[derive(Clone, Debug)]
@@ -106,6 +150,45 @@ impl Setup {
                     Some((crate::math::Vec4::repeat(w), within_limits(&[w], l.rotors.1, l.rotors.2)))
                 }
             },
+        }
+    }
+
+    /// The flatness map as the free-time fit checks it: the rotor speeds the reference
+    /// needs (with the controller's model, as [`Self::reference_rotor_speeds`]) within the
+    /// rotor range, and for the Euler model the rotors' acceleration bound. `None` for the
+    /// spring leg, whose flights keep their own planner.
+    pub fn flat_limits(&self) -> Option<Box<dyn FlatLimits>> {
+        let quantities = |lo: Real, hi: Real, rate: Option<Real>| -> Vec<Quantity> {
+            (1..=4)
+                .map(|i| Quantity {
+                    name: format!("rotor {i} speed"),
+                    unit: "rad/s",
+                    lo,
+                    hi,
+                    rate_max: rate,
+                    rate_unit: "rad/s²",
+                })
+                .collect()
+        };
+        match self {
+            Setup::Rigid(r) => {
+                let p = r.mixer.params();
+                Some(Box::new(RigidLimits {
+                    model: r.controller.model.clone(),
+                    mass: r.plant.params.mass,
+                    mixer: r.mixer.clone(),
+                    quantities: quantities(p.speed_min, p.speed_max, None),
+                }))
+            }
+            Setup::Euler(e) => {
+                let rate = e.params.accel_max.is_finite().then_some(e.params.accel_max);
+                Some(Box::new(EulerLimits {
+                    model: e.controller.model.clone(),
+                    params: e.params.clone(),
+                    quantities: quantities(0.0, e.params.speed_max, rate),
+                }))
+            }
+            Setup::Leg(_) => None,
         }
     }
 

@@ -36,6 +36,11 @@ impl Scenario {
     /// Validation with the waypoint plan already made (`Some`), or to be made (`None`).
     fn validate_using(&self, planned: Option<Option<crate::traj::planner::Plan>>) -> Result<Setup, ScenarioError> {
         self.magnitudes_ok()?;
+        self.validate_sized(planned)
+    }
+
+    /// [`Self::validate_using`] once the magnitudes are known to be in range.
+    fn validate_sized(&self, planned: Option<Option<crate::traj::planner::Plan>>) -> Result<Setup, ScenarioError> {
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
         for (i, j) in v.inertia.iter().enumerate() {
@@ -388,7 +393,8 @@ impl Scenario {
     /// The planning problem of a waypoint path, or `None` for analytic shapes.
     pub fn plan_request(&self) -> Result<Option<PlanRequest>, ScenarioError> {
         let Some(tr) = &self.trajectory else { return Ok(None) };
-        let PathSpec::Waypoints { waypoints, control_points, degree, cost, rest_start, rest_end, bounds } = &tr.path
+        let PathSpec::Waypoints { waypoints, control_points, degree, cost, rest_start, rest_end, bounds, .. } =
+            &tr.path
         else {
             return Ok(None);
         };
@@ -424,7 +430,34 @@ impl Scenario {
     pub fn plan(&self) -> Result<Option<crate::traj::planner::Plan>, ScenarioError> {
         self.magnitudes_ok()?;
         let Some(req) = self.plan_request()? else { return Ok(None) };
-        crate::traj::planner::plan(&req).map(Some).map_err(|e| invalid("trajectory.path", e.to_string()))
+        let Some(TrajectorySpec {
+            path: PathSpec::Waypoints { times: WaypointTimes::Free { margin, pinned }, .. },
+            ..
+        }) = &self.trajectory
+        else {
+            return crate::traj::planner::plan(&req).map(Some).map_err(|e| invalid("trajectory.path", e.to_string()));
+        };
+        // The map the fit checks against: the scenario's vehicle and controller, validated
+        // with a hover in place of the path (which is what is being planned).
+        let mut bare = self.clone();
+        bare.trajectory = Some(TrajectorySpec {
+            path: PathSpec::Hover { position: req.waypoints[0].p },
+            yaw: YawSpec::Constant { yaw: 0.0 },
+        });
+        // (Its numbers are this scenario's, checked above.)
+        let setup = bare.validate_sized(Some(None))?;
+        let limits = setup.flat_limits().ok_or_else(|| {
+            invalid(
+                "trajectory.path.times",
+                format!("free times need a map with rotor limits; `{}` has none", setup.model_name()),
+            )
+        })?;
+        let spec =
+            crate::traj::planner::FitSpec { margin: *margin, pinned: pinned.clone(), check_dt: 1.0 / self.sim.log_hz };
+        crate::traj::planner::fit_times(&req, &spec, &*limits).map(Some).map_err(|e| match e {
+            crate::traj::planner::PlanError::TimesInfeasible { .. } => invalid("trajectory.path.times", e.to_string()),
+            other => invalid("trajectory.path", other.to_string()),
+        })
     }
 
     /// The reference as a typed trajectory, with its fields checked (planned for a

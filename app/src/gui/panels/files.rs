@@ -2,9 +2,31 @@
 //! same files and columns as the command line; natively through a file dialog, in the
 //! browser through upload and download.
 
+use crate::export::Format;
 use crate::gui::QuadflatApp;
 use crate::gui::files::{FileEvent, FileKind, FileRequest};
 use eframe::egui;
+use quadflat_engine::export::Frame;
+use quadflat_engine::export::crazyflie::Tolerance;
+
+/// The flight exports the panel offers, as the command line's defaults.
+fn flight_formats() -> [Format; 4] {
+    [
+        Format::CrazyfliePoly(Tolerance::default()),
+        Format::CrazyflieCompressed(Tolerance::default()),
+        Format::Setpoints { rate: 100.0, frame: Frame::Enu },
+        Format::Setpoints { rate: 100.0, frame: Frame::Ned },
+    ]
+}
+
+fn flight_label(f: Format) -> &'static str {
+    match f {
+        Format::CrazyfliePoly(_) => "Crazyflie poly…",
+        Format::CrazyflieCompressed(_) => "Crazyflie compressed…",
+        Format::Setpoints { frame: Frame::Enu, .. } => "Setpoints ENU…",
+        Format::Setpoints { frame: Frame::Ned, .. } => "Setpoints NED (PX4)…",
+    }
+}
 
 impl QuadflatApp {
     /// Open and save the scenario as JSON (or TOML to open), export the run as CSV — the
@@ -24,6 +46,15 @@ impl QuadflatApp {
                 if ui.button("Export CSV…").on_hover_text("The run's CSV, as `quadflat run --out` writes it").clicked()
                 {
                     self.request_export_csv();
+                }
+            });
+            ui.horizontal_wrapped(|ui| {
+                ui.label("For flight:");
+                for format in flight_formats() {
+                    let tip = format!("The reference as `quadflat export --format {}` writes it", format.name());
+                    if ui.button(flight_label(format)).on_hover_text(tip).clicked() {
+                        self.request_flight_export(format);
+                    }
                 }
             });
         });
@@ -48,6 +79,26 @@ impl QuadflatApp {
         };
         let suggested = format!("{}-run.csv", self.playground.scenario().name);
         self.files.request(FileRequest::Save { kind: FileKind::RunCsv, suggested, bytes });
+    }
+
+    /// Hands the reference in a flight stack's `format` to the file host (Files › For
+    /// flight), with the export's report under the run summary.
+    pub fn request_flight_export(&mut self, format: Format) {
+        let mut bytes = Vec::new();
+        let plan = self.playground.scenario().plan();
+        let report = match plan {
+            Ok(plan) => crate::export::write(self.playground.setup(), plan.as_ref(), format, &mut bytes),
+            Err(e) => Err(anyhow::anyhow!("{e}")),
+        };
+        match report {
+            Ok(r) => {
+                let kind = if format.extension() == "bin" { FileKind::FlightBin } else { FileKind::FlightCsv };
+                let suggested = format!("{}-{}.{}", self.playground.scenario().name, format.name(), format.extension());
+                self.file_report = Some(format!("{}: {r}", format.name()));
+                self.files.request(FileRequest::Save { kind, suggested, bytes });
+            }
+            Err(e) => self.file_report = Some(format!("not exported: {e}")),
+        }
     }
 
     /// Shows `text` under the run summary (e.g. why a link's scenario was not opened).

@@ -11,7 +11,7 @@ mod leg;
 mod run_progress;
 mod simulation;
 mod vehicle;
-mod waypoints;
+pub(crate) mod waypoints;
 pub mod wind;
 
 pub use wind::{DEFAULT_GUSTS_JSON, DEFAULT_WIND_JSON};
@@ -139,9 +139,14 @@ impl QuadflatApp {
                 .show(ui, |ui| wind::ui(ui, &sc, &fields, &mut edits));
             egui::CollapsingHeader::new("Simulation").show(ui, |ui| simulation::ui(ui, &sc, &fields, &mut edits));
             if let Some(wps) = self.playground.waypoints().map(<[_]>::to_vec) {
+                let timing = waypoints::Timing {
+                    times: self.playground.waypoint_times().cloned().unwrap_or_default(),
+                    planned: self.playground.waypoint_times_planned().unwrap_or_default(),
+                    fit: self.playground.plan().and_then(|p| p.timing.clone()),
+                };
                 egui::CollapsingHeader::new("Waypoints")
                     .default_open(true)
-                    .show(ui, |ui| waypoints::ui(ui, &wps, &mut self.selected, &mut edits));
+                    .show(ui, |ui| waypoints::ui(ui, &wps, &timing, &mut self.selected, &mut edits));
             }
             for e in edits {
                 self.edit(e);

@@ -13,8 +13,10 @@
 mod banded;
 mod output;
 mod solve;
+mod timing;
 
 pub use output::summary;
+pub use timing::{Binding, FitSpec, FlatLimits, Quantity, TimeFit, fit_times};
 
 use super::bspline::{BSpline, BSplineTrajectory};
 use crate::math::Real;
@@ -111,6 +113,8 @@ pub struct Plan {
     pub iterations: usize,
     /// Largest waypoint miss, m.
     pub max_waypoint_error: Real,
+    /// With free times: the times found and the constraint that binds.
+    pub timing: Option<TimeFit>,
 }
 
 /// Why a plan could not be made; each names the waypoint, bound or size at fault.
@@ -224,6 +228,12 @@ pub enum PlanError {
         /// Axis 0..2 (3: yaw).
         axis: usize,
         /// Which bounds were active.
+        detail: String,
+    },
+    /// Free times that no timing makes feasible, or a bad fit request.
+    #[error("free waypoint times: {detail}")]
+    TimesInfeasible {
+        /// What stands in the way.
         detail: String,
     },
     /// The cost leaves the curve undetermined, or the solver failed.
@@ -372,6 +382,12 @@ pub fn plan(r: &PlanRequest) -> Result<Plan, PlanError> {
 
 /// [`plan`] with the banded solve (`long`) or the dense one, whatever the size.
 fn plan_with(r: &PlanRequest, long: bool) -> Result<Plan, PlanError> {
+    plan_with_rtol(r, long, LENGTH_RTOL)
+}
+
+/// [`plan_with`] with the length cost's reweighting stopped at `length_rtol` (the free-time
+/// search plans coarsely; its final plan is [`plan`]'s).
+fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan, PlanError> {
     check_request(r)?;
     let (t0, t1) = (r.waypoints[0].t, r.waypoints[r.waypoints.len() - 1].t);
     let basis = Basis::new(r.degree, r.control_points, t0, t1);
@@ -422,7 +438,7 @@ fn plan_with(r: &PlanRequest, long: bool) -> Result<Plan, PlanError> {
         let mean = length / (t1 - t0);
         let floor = 1e-3 * mean.max(1e-9);
         weights = Some(speeds.iter().map(|s| 1.0 / s.max(floor)).collect());
-        if (last_cost - length).abs() <= LENGTH_RTOL * length {
+        if (last_cost - length).abs() <= length_rtol * length {
             break;
         }
         last_cost = length;
@@ -442,7 +458,7 @@ fn plan_with(r: &PlanRequest, long: bool) -> Result<Plan, PlanError> {
             ((p[0] - w.p[0]).powi(2) + (p[1] - w.p[1]).powi(2) + (p[2] - w.p[2]).powi(2)).sqrt()
         })
         .fold(0.0, Real::max);
-    Ok(Plan { trajectory, cost, solver, iterations: used, max_waypoint_error })
+    Ok(Plan { trajectory, cost, solver, iterations: used, max_waypoint_error, timing: None })
 }
 
 /// Control points up to which a plan is solved densely: the equalities eliminated exactly

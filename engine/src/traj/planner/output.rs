@@ -6,7 +6,7 @@ use crate::math::Real;
 
 /// The JSON of `plan` for `request` of scenario `name`, solved in `solve_time_s`: degree,
 /// knots, control points, waypoints, cost, solver, iterations, waypoint error and the z₄
-/// curve. An error naming the quantity when the plan holds a NaN or an infinity (the
+/// curve (and with free times, `timing`: the times found and the binding constraint). An error naming the quantity when the plan holds a NaN or an infinity (the
 /// waypoints' numbers were too large to plan with).
 pub fn summary(
     name: &str,
@@ -23,12 +23,17 @@ pub fn summary(
     if !plan.cost.is_finite() {
         return Err("the plan's cost is not finite: the waypoints' numbers are too large to plan with".into());
     }
-    Ok(serde_json::json!({
+    // With free times, the waypoints at the times found.
+    let waypoints: Vec<super::Waypoint> = match &plan.timing {
+        Some(fit) => request.waypoints.iter().zip(&fit.times).map(|(w, &t)| super::Waypoint { t, p: w.p }).collect(),
+        None => request.waypoints.clone(),
+    };
+    let mut out = serde_json::json!({
         "scenario": name,
         "degree": pos.degree,
         "knots": pos.knots,
         "control_points": pos.control_points,
-        "waypoints": request.waypoints,
+        "waypoints": waypoints,
         "cost": plan.cost,
         "cost_kind": request.cost,
         "solver": plan.solver,
@@ -40,5 +45,9 @@ pub fn summary(
             "knots": plan.trajectory.z4.knots,
             "control_points": plan.trajectory.z4.control_points.iter().map(|c| c[0]).collect::<Vec<_>>(),
         },
-    }))
+    });
+    if let Some(fit) = &plan.timing {
+        out["timing"] = serde_json::to_value(fit).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
 }

@@ -59,6 +59,8 @@ pub struct PlanView {
     pub cost: Real,
     /// The planned reference position at each waypoint's time, m (equals the waypoint).
     pub at_waypoints: Vec<[Real; 3]>,
+    /// With free times: the times found and the constraint that binds.
+    pub timing: Option<quadflat_engine::traj::planner::TimeFit>,
 }
 
 /// The playground's state.
@@ -128,6 +130,7 @@ struct Settled {
     run: RunOutcome,
 }
 
+mod times;
 /// Physics steps flown between two looks at the clock.
 const SLICE_STEPS: u64 = 4096;
 
@@ -143,16 +146,23 @@ struct Prepared {
 /// Validates and plans `scenario`.
 fn prepare(scenario: &Scenario) -> Result<Prepared, String> {
     let (setup, planned) = scenario.validate_and_plan().map_err(|e| e.to_string())?;
+    let timing = planned.as_ref().and_then(|p| p.timing.clone());
     let at_waypoints: Vec<[Real; 3]> = match scenario.trajectory.as_ref().map(|t| &t.path) {
-        Some(PathSpec::Waypoints { waypoints, .. }) => {
-            waypoints.iter().map(|w| setup.trajectory().eval(w.t).pos.into()).collect()
-        }
+        Some(PathSpec::Waypoints { waypoints, .. }) => waypoints
+            .iter()
+            .enumerate()
+            .map(|(i, w)| {
+                let t = timing.as_ref().map_or(w.t, |f| f.times[i]);
+                setup.trajectory().eval(t).pos.into()
+            })
+            .collect(),
         _ => Vec::new(),
     };
     let plan = planned.map(|p| PlanView {
         control_points: p.trajectory.position.control_points.clone(),
         cost: p.cost,
         at_waypoints,
+        timing,
     });
     let rotor_limits = setup.rotor_speed_limits();
     let duration = setup.trajectory().duration().min(scenario.sim.duration);

@@ -4,6 +4,8 @@
 //! yawspeed; `VehicleAttitudeSetpoint`: q_d, thrust_body; `VehicleRatesSetpoint`: roll,
 //! pitch, yaw). For the rigid-drag and Euler models.
 
+pub mod crazyflie;
+
 use crate::flat::rigid_drag::AxisHint;
 use crate::math::{Quat, Real, Vec3};
 use crate::reference::{ReferenceError, ReferenceSample, sample_at};
@@ -81,8 +83,11 @@ pub enum ExportError {
     #[error("invalid `--rate`: must be a positive number of hertz giving at most 10⁸ rows, got {0}")]
     Rate(Real),
     /// The model has no such table.
-    #[error("setpoint tables cover the rigid_drag and euler_quad models; this scenario flies `{0}`")]
+    #[error("exports cover the rigid_drag and euler_quad models' references; this scenario flies `{0}`")]
     Model(&'static str),
+    /// The Crazyflie pieces cannot be made.
+    #[error(transparent)]
+    Crazyflie(#[from] crazyflie::CrazyflieError),
     /// The reference could not be sampled.
     #[error(transparent)]
     Reference(#[from] ReferenceError),

@@ -1,0 +1,93 @@
+//! `quadflat export` and the playground's export menu: one writer per format, streaming to
+//! any `Write`, each returning a JSON report of what it wrote.
+
+use quadflat_engine::export::crazyflie::{self, TRAJECTORY_MEMORY_BYTES, Tolerance};
+use quadflat_engine::export::{Frame, columns, setpoints};
+use quadflat_engine::scenario::Setup;
+use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
+use quadflat_engine::traj::planner::Plan;
+use std::io::Write;
+
+/// What to export.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Format {
+    /// The timed setpoint table at `rate` Hz.
+    Setpoints {
+        /// Hz.
+        rate: f64,
+        /// ENU/FLU or NED/FRD.
+        frame: Frame,
+    },
+    /// The 33-column CSV of polynomial pieces.
+    CrazyfliePoly(Tolerance),
+    /// The firmware's compressed trajectory memory.
+    CrazyflieCompressed(Tolerance),
+}
+
+impl Format {
+    /// The format's name, as `--format` spells it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Format::Setpoints { .. } => "setpoints",
+            Format::CrazyfliePoly(_) => "crazyflie-poly",
+            Format::CrazyflieCompressed(_) => "crazyflie-compressed",
+        }
+    }
+
+    /// The file extension of the format.
+    pub fn extension(&self) -> &'static str {
+        match self {
+            Format::CrazyflieCompressed(_) => "bin",
+            _ => "csv",
+        }
+    }
+}
+
+/// Writes the export of `setup` (with its waypoint `plan`, if any) in `format` to `w`.
+pub fn write(
+    setup: &Setup,
+    plan: Option<&Plan>,
+    format: Format,
+    w: &mut dyn Write,
+) -> anyhow::Result<serde_json::Value> {
+    match format {
+        Format::Setpoints { rate, frame } => {
+            write_csv_header(w, columns(frame).iter().map(|c| c.0))?;
+            let rows = setpoints(setup, rate, frame, &mut |row| write_csv_row(w, row).map_err(|e| e.to_string()))?;
+            Ok(serde_json::json!({
+                "format": format.name(),
+                "rows": rows,
+                "rate_hz": rate,
+                "frame": match frame { Frame::Enu => "enu", Frame::Ned => "ned" },
+            }))
+        }
+        Format::CrazyfliePoly(tol) | Format::CrazyflieCompressed(tol) => {
+            let compressed = matches!(format, Format::CrazyflieCompressed(_));
+            let p = crazyflie::of_setup(setup, plan, tol, compressed)?;
+            let mut report = serde_json::json!({
+                "format": format.name(),
+                "pieces": p.pieces.len(),
+                "duration_s": p.pieces.iter().map(|x| x.duration).sum::<f64>(),
+                "exact_position": p.exact_position,
+                "position_error_m": p.position_error,
+                "yaw_error_deg": p.yaw_error.to_degrees(),
+                "tolerance_mm": tol.position * 1e3,
+                "tolerance_deg": tol.yaw.to_degrees(),
+            });
+            if compressed {
+                let bytes = crazyflie::compressed(&p)?;
+                w.write_all(&bytes)?;
+                report["bytes"] = bytes.len().into();
+                report["memory_bytes"] = TRAJECTORY_MEMORY_BYTES.into();
+                report["fits_memory"] = (bytes.len() <= TRAJECTORY_MEMORY_BYTES).into();
+            } else {
+                write_csv_header(w, crazyflie::poly_header().iter().map(String::as_str))?;
+                for piece in &p.pieces {
+                    write_csv_row(w, &crazyflie::poly_row(piece))?;
+                }
+                report["bytes_uncompressed_memory"] = (132 * p.pieces.len()).into();
+            }
+            Ok(report)
+        }
+    }
+}

@@ -1,0 +1,295 @@
+//! `quadflat run … --out FILE.mcap`: the run as an MCAP log that Foxglove and PlotJuggler
+//! open without configuration. JSON messages with JSON-Schema schemas:
+//!
+//! - `/tf` (`foxglove.FrameTransforms`), one message per logged row: world → body (the
+//!   vehicle's position and attitude; the Euler model's ZYX angles as a quaternion), and for
+//!   the spring leg world → foot.
+//! - `/scene` (`foxglove.SceneUpdate`): at the start the planned path (entity `plan`, for
+//!   models with a reference), then every second of the run a segment of the flown trail
+//!   (`trail/k`) and of the reference the controller tracked (`reference/k`), each a line
+//!   strip beginning where the last ended.
+//! - `/run/<column>` (`quadflat.Signal`: `{"value": …}`), one channel per column of the run
+//!   schema (CSV and derived), its unit and meaning in the channel's metadata.
+//!
+//! Times are the run's: log time = publish time = t in nanoseconds.
+
+use quadflat_engine::scenario::Setup;
+use quadflat_engine::sim::{ColumnInfo, Destination, Outcome};
+use serde_json::{Value, json};
+use std::collections::BTreeMap;
+use std::io::{Cursor, Write};
+
+/// The MCAP writer, into memory (it seeks; the file is then written atomically).
+type Log = mcap::Writer<Cursor<Vec<u8>>>;
+/// Writes one JSON message on a channel at a time.
+type WriteFn<'a> = dyn FnMut(&mut Log, u16, f64, &Value) -> anyhow::Result<()> + 'a;
+
+/// Seconds of run per scene segment.
+const SEGMENT_S: f64 = 1.0;
+
+fn stamp(t: f64) -> Value {
+    let ns = (t * 1e9).round().max(0.0) as u64;
+    json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
+}
+
+fn vec3() -> Value {
+    json!({ "type": "object", "properties": { "x": { "type": "number" }, "y": { "type": "number" }, "z": { "type": "number" } } })
+}
+
+fn time_schema() -> Value {
+    json!({ "type": "object", "properties": { "sec": { "type": "integer" }, "nsec": { "type": "integer" } } })
+}
+
+/// The JSON Schema of `foxglove.FrameTransforms`.
+fn transforms_schema() -> Value {
+    json!({
+        "title": "foxglove.FrameTransforms",
+        "type": "object",
+        "properties": { "transforms": { "type": "array", "items": {
+            "type": "object",
+            "properties": {
+                "timestamp": time_schema(),
+                "parent_frame_id": { "type": "string" },
+                "child_frame_id": { "type": "string" },
+                "translation": vec3(),
+                "rotation": { "type": "object", "properties": {
+                    "x": { "type": "number" }, "y": { "type": "number" }, "z": { "type": "number" }, "w": { "type": "number" }
+                } }
+            }
+        } } }
+    })
+}
+
+/// The JSON Schema of `foxglove.SceneUpdate`, with the line primitives this log uses.
+fn scene_schema() -> Value {
+    let color = json!({ "type": "object", "properties": {
+        "r": { "type": "number" }, "g": { "type": "number" }, "b": { "type": "number" }, "a": { "type": "number" }
+    } });
+    let line = json!({ "type": "object", "properties": {
+        "type": { "type": "integer", "description": "0 line strip, 1 line loop, 2 line list" },
+        "pose": { "type": "object", "properties": { "position": vec3(), "orientation": { "type": "object" } } },
+        "thickness": { "type": "number" },
+        "scale_invariant": { "type": "boolean" },
+        "points": { "type": "array", "items": vec3() },
+        "color": color,
+        "colors": { "type": "array" },
+        "indices": { "type": "array" }
+    } });
+    let entity = json!({ "type": "object", "properties": {
+        "timestamp": time_schema(),
+        "frame_id": { "type": "string" },
+        "id": { "type": "string" },
+        "lifetime": time_schema(),
+        "frame_locked": { "type": "boolean" },
+        "metadata": { "type": "array" },
+        "arrows": { "type": "array" }, "cubes": { "type": "array" }, "spheres": { "type": "array" },
+        "cylinders": { "type": "array" }, "lines": { "type": "array", "items": line },
+        "triangles": { "type": "array" }, "texts": { "type": "array" }, "models": { "type": "array" }
+    } });
+    json!({
+        "title": "foxglove.SceneUpdate",
+        "type": "object",
+        "properties": { "deletions": { "type": "array" }, "entities": { "type": "array", "items": entity } }
+    })
+}
+
+fn signal_schema() -> Value {
+    json!({
+        "title": "quadflat.Signal",
+        "description": "One column of a quadflat run; its unit and meaning are in the channel's metadata",
+        "type": "object",
+        "properties": { "value": { "type": "number" } }
+    })
+}
+
+/// A line-strip scene entity.
+fn line_entity(t: f64, id: &str, points: &[[f64; 3]], color: [f64; 4]) -> Value {
+    let pts: Vec<Value> = points.iter().map(|p| json!({ "x": p[0], "y": p[1], "z": p[2] })).collect();
+    json!({
+        "timestamp": stamp(t), "frame_id": "world", "id": id, "lifetime": { "sec": 0, "nsec": 0 },
+        "frame_locked": false, "metadata": [], "arrows": [], "cubes": [], "spheres": [], "cylinders": [],
+        "lines": [{
+            "type": 0,
+            "pose": { "position": { "x": 0.0, "y": 0.0, "z": 0.0 }, "orientation": { "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 } },
+            "thickness": 0.02, "scale_invariant": false, "points": pts,
+            "color": { "r": color[0], "g": color[1], "b": color[2], "a": color[3] }, "colors": [], "indices": []
+        }],
+        "triangles": [], "texts": [], "models": []
+    })
+}
+
+/// The ZYX angles as a quaternion (w, x, y, z).
+fn quat_zyx(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
+    let (sr, cr) = libm::sincos(0.5 * roll);
+    let (sp, cp) = libm::sincos(0.5 * pitch);
+    let (sy, cy) = libm::sincos(0.5 * yaw);
+    [cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr, cy * sp * cr + sy * cp * sr, sy * cp * cr - cy * sp * sr]
+}
+
+/// Where the pose is in a row.
+enum Attitude {
+    Quaternion([usize; 4]),
+    Euler([usize; 3]),
+}
+
+fn index(columns: &[ColumnInfo], name: &str) -> Option<usize> {
+    columns.iter().position(|c| c.name == name)
+}
+
+/// Flies `setup`, writing its MCAP log to `w`; `progress` gets each row's time. Returns the
+/// outcome and a report (channels, schemas, messages per topic).
+pub fn fly_mcap(setup: Setup, w: &mut dyn Write, progress: &mut dyn FnMut(f64)) -> anyhow::Result<(Outcome, Value)> {
+    let plan_path = if matches!(setup, Setup::Leg(_)) {
+        None
+    } else {
+        let traj = setup.trajectory().clone();
+        let d = traj.duration();
+        let n = ((d / 0.02).ceil() as usize).clamp(2, 5000);
+        Some((0..=n).map(|k| traj.eval(d * k as f64 / n as f64).pos.into()).collect::<Vec<[f64; 3]>>())
+    };
+    let mut sim = setup.simulate();
+    let columns = sim.columns();
+    let need =
+        |name: &str| index(&columns, name).ok_or_else(|| anyhow::anyhow!("the run schema has no `{name}` column"));
+    let pos = [need("px")?, need("py")?, need("pz")?];
+    let reference = [need("px_ref")?, need("py_ref")?, need("pz_ref")?];
+    let attitude = match (index(&columns, "qw"), index(&columns, "roll")) {
+        (Some(_), _) => Attitude::Quaternion([need("qw")?, need("qx")?, need("qy")?, need("qz")?]),
+        (None, Some(_)) => Attitude::Euler([need("roll")?, need("pitch")?, need("yaw")?]),
+        _ => anyhow::bail!("the run schema has no attitude columns"),
+    };
+    let foot = match index(&columns, "foot_x") {
+        Some(_) => Some([need("foot_x")?, need("foot_y")?, need("foot_z")?]),
+        None => None,
+    };
+
+    let mut mcap = mcap::WriteOptions::new()
+        .library(concat!("quadflat ", env!("CARGO_PKG_VERSION")))
+        .create(Cursor::new(Vec::new()))?;
+    let json_schema = |v: Value| serde_json::to_vec(&v).unwrap_or_default();
+    let tf_schema = mcap.add_schema("foxglove.FrameTransforms", "jsonschema", &json_schema(transforms_schema()))?;
+    let scene_schema_id = mcap.add_schema("foxglove.SceneUpdate", "jsonschema", &json_schema(scene_schema()))?;
+    let signal = mcap.add_schema("quadflat.Signal", "jsonschema", &json_schema(signal_schema()))?;
+    let tf = mcap.add_channel(tf_schema, "/tf", "json", &BTreeMap::new())?;
+    let scene = mcap.add_channel(scene_schema_id, "/scene", "json", &BTreeMap::new())?;
+    let mut signals = Vec::new();
+    for c in &columns {
+        let meta: BTreeMap<String, String> = [
+            ("unit".to_string(), c.unit.to_string()),
+            ("meaning".to_string(), c.meaning.to_string()),
+            ("in_csv".to_string(), (c.destination == Destination::Csv).to_string()),
+        ]
+        .into();
+        signals.push(mcap.add_channel(signal, &format!("/run/{}", c.name), "json", &meta)?);
+    }
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    let mut sequence = 0u32;
+    let mut write = |mcap: &mut Log, channel: u16, t: f64, body: &Value| -> anyhow::Result<()> {
+        let ns = (t * 1e9).round().max(0.0) as u64;
+        sequence = sequence.wrapping_add(1);
+        let header = mcap::records::MessageHeader { channel_id: channel, sequence, log_time: ns, publish_time: ns };
+        mcap.write_to_known_channel(&header, &serde_json::to_vec(body)?)?;
+        Ok(())
+    };
+    if let Some(path) = &plan_path {
+        write(
+            &mut mcap,
+            scene,
+            0.0,
+            &json!({ "deletions": [], "entities": [line_entity(0.0, "plan", path, [0.3, 0.5, 1.0, 0.8])] }),
+        )?;
+        *counts.entry("/scene".into()).or_default() += 1;
+    }
+
+    let mut error = None;
+    let (mut trail, mut tracked): (Vec<[f64; 3]>, Vec<[f64; 3]>) = (Vec::new(), Vec::new());
+    let mut segment = 0usize;
+    let mut rows = 0u64;
+    let mut flush_segment = |mcap: &mut Log,
+                             write: &mut WriteFn<'_>,
+                             t: f64,
+                             trail: &mut Vec<[f64; 3]>,
+                             tracked: &mut Vec<[f64; 3]>|
+     -> anyhow::Result<bool> {
+        if trail.len() < 2 {
+            return Ok(false);
+        }
+        let entities = vec![
+            line_entity(t, &format!("trail/{segment}"), trail, [1.0, 0.55, 0.1, 1.0]),
+            line_entity(t, &format!("reference/{segment}"), tracked, [0.2, 0.8, 0.3, 0.8]),
+        ];
+        write(mcap, scene, t, &json!({ "deletions": [], "entities": entities }))?;
+        segment += 1;
+        // The next segment begins where this one ended.
+        let (a, b) = (trail[trail.len() - 1], tracked[tracked.len() - 1]);
+        (*trail, *tracked) = (vec![a], vec![b]);
+        Ok(true)
+    };
+    let mut scenes = 0u64;
+    let mut last_t = 0.0;
+    let mut segment_start = 0.0;
+    sim.run_rows(&mut |row| {
+        if error.is_some() {
+            return;
+        }
+        progress(row[0]);
+        let t = row[0];
+        last_t = t;
+        let result = (|| -> anyhow::Result<()> {
+            let p = pos.map(|i| row[i]);
+            let q = match &attitude {
+                Attitude::Quaternion(i) => i.map(|k| row[k]),
+                Attitude::Euler([r, pi, y]) => quat_zyx(row[*r], row[*pi], row[*y]),
+            };
+            let frame = |child: &str, p: [f64; 3], q: [f64; 4]| {
+                json!({
+                    "timestamp": stamp(t), "parent_frame_id": "world", "child_frame_id": child,
+                    "translation": { "x": p[0], "y": p[1], "z": p[2] },
+                    "rotation": { "x": q[1], "y": q[2], "z": q[3], "w": q[0] }
+                })
+            };
+            let mut transforms = vec![frame("body", p, q)];
+            if let Some(f) = foot {
+                transforms.push(frame("foot", f.map(|i| row[i]), [1.0, 0.0, 0.0, 0.0]));
+            }
+            write(&mut mcap, tf, t, &json!({ "transforms": transforms }))?;
+            for (i, &ch) in signals.iter().enumerate() {
+                write(&mut mcap, ch, t, &json!({ "value": row[i] }))?;
+            }
+            trail.push(p);
+            tracked.push(reference.map(|i| row[i]));
+            if t - segment_start >= SEGMENT_S && flush_segment(&mut mcap, &mut write, t, &mut trail, &mut tracked)? {
+                scenes += 1;
+                segment_start = t;
+            }
+            Ok(())
+        })();
+        rows += 1;
+        if let Err(e) = result {
+            error = Some(e);
+        }
+    });
+    if let Some(e) = error {
+        return Err(e);
+    }
+    if flush_segment(&mut mcap, &mut write, last_t, &mut trail, &mut tracked)? {
+        scenes += 1;
+    }
+    mcap.finish()?;
+    let bytes = mcap.into_inner().into_inner();
+    w.write_all(&bytes)?;
+    *counts.entry("/scene".into()).or_default() += scenes;
+    counts.insert("/tf".into(), rows);
+    for c in &columns {
+        counts.insert(format!("/run/{}", c.name), rows);
+    }
+    let report = json!({
+        "bytes": bytes.len(),
+        "channels": 2 + columns.len(),
+        "schemas": 3,
+        "messages": counts.values().sum::<u64>(),
+        "rows": rows,
+        "scene_updates": counts["/scene"],
+    });
+    Ok((sim.outcome(), report))
+}
