@@ -270,24 +270,30 @@ pub fn pieces(
     let spline = spline.filter(|s| s.position.degree < COEFFS);
     let snap = |t: Real| if ms_grid { t0 + libm::round((t - t0) * 1e3) * 1e-3 } else { t };
     // First breakpoints: the knots, or whole pieces of at most MAX_PIECE_S.
+    let end = snap(t1).max(t0 + MIN_PIECE_S);
     let mut breaks = vec![t0];
     if let Some(s) = spline {
         for &k in &s.position.knots {
+            // On the millisecond grid a knot may land on the one before it or on the end:
+            // no piece of zero length.
             let k = snap(k);
-            if k > breaks[breaks.len() - 1] && k < t1 {
+            if k > breaks[breaks.len() - 1] && k < end {
                 breaks.push(k);
             }
         }
     }
-    breaks.push(snap(t1).max(t0 + MIN_PIECE_S));
+    breaks.push(end);
     let mut spans: Vec<(Real, Real)> = Vec::new();
     for w in breaks.windows(2) {
         let n = libm::ceil((w[1] - w[0]) / MAX_PIECE_S).max(1.0) as usize;
         for i in 0..n {
-            spans.push((
+            let (a, b) = (
                 snap(w[0] + (w[1] - w[0]) * i as Real / n as Real),
                 snap(w[0] + (w[1] - w[0]) * (i + 1) as Real / n as Real),
-            ));
+            );
+            if b > a {
+                spans.push((a, b));
+            }
         }
     }
     let mut out = Vec::new();
@@ -428,4 +434,32 @@ pub fn of_setup(
         None => (0.0, traj.duration()),
     };
     Ok(pieces(&**traj, spline, t0, t1, tol, ms_grid)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::traj::bspline::BSpline;
+
+    /// On the millisecond grid a knot within half a millisecond of the end (or of another
+    /// knot) makes no empty piece: every piece has a length, the export is finite.
+    #[test]
+    fn knots_that_snap_together_make_no_empty_piece() {
+        let p = 5;
+        let mut knots = vec![0.0; p + 1];
+        knots.extend([0.5, 0.5002, 1.0001]);
+        knots.extend(vec![1.0003; p + 1]);
+        let n = knots.len() - p - 1;
+        let cps: Vec<[Real; 3]> = (0..n).map(|i| [i as Real * 0.1, libm::sin(i as Real), 1.0]).collect();
+        let position = BSpline::new(p, knots.clone(), cps).unwrap();
+        let z4 = BSpline::new(p, knots, vec![[0.0]; n]).unwrap();
+        let traj = BSplineTrajectory { position, z4 };
+        let pc = pieces(&traj, Some(&traj), 0.0, 1.0003, Tolerance::default(), true).unwrap();
+        assert!(
+            pc.pieces.iter().all(|x| x.duration >= 1e-3 - 1e-12),
+            "{:?}",
+            pc.pieces.iter().map(|x| x.duration).collect::<Vec<_>>()
+        );
+        assert!(compressed(&pc).is_ok());
+    }
 }

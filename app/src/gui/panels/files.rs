@@ -149,3 +149,24 @@ mod tests {
         assert!(app.file_report.as_deref().unwrap_or("").contains("not available"));
     }
 }
+
+#[cfg(test)]
+mod flight_tests {
+    use super::flight_formats;
+    use crate::gui::{Edit, QuadflatApp};
+
+    /// Files › For flight on a plan with free times: every format exports (its report under
+    /// the run summary names it), none is refused.
+    #[test]
+    fn every_flight_export_of_a_fitted_plan_is_made() {
+        let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        app.edit(Edit::Set { path: "trajectory.path.times".into(), value: r#"{"kind":"free","margin":0.9}"#.into() });
+        app.apply_edits();
+        assert!(app.playground.plan().is_some_and(|p| p.timing.is_some()));
+        for f in flight_formats() {
+            app.request_flight_export(f);
+            let report = app.file_report.clone().unwrap_or_default();
+            assert!(report.starts_with(&format!("{}: {{", f.name())), "{report}");
+        }
+    }
+}
