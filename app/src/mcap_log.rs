@@ -118,14 +118,6 @@ fn line_entity(t: f64, id: &str, points: &[[f64; 3]], color: [f64; 4]) -> Value 
     })
 }
 
-/// The ZYX angles as a quaternion (w, x, y, z).
-fn quat_zyx(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
-    let (sr, cr) = libm::sincos(0.5 * roll);
-    let (sp, cp) = libm::sincos(0.5 * pitch);
-    let (sy, cy) = libm::sincos(0.5 * yaw);
-    [cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr, cy * sp * cr + sy * cp * sr, sy * cp * cr - cy * sp * sr]
-}
-
 /// Where the pose is in a row.
 enum Attitude {
     Quaternion([usize; 4]),
@@ -239,7 +231,9 @@ pub fn fly_mcap(setup: Setup, w: &mut dyn Write, progress: &mut dyn FnMut(f64)) 
             let p = pos.map(|i| row[i]);
             let q = match &attitude {
                 Attitude::Quaternion(i) => i.map(|k| row[k]),
-                Attitude::Euler([r, pi, y]) => quat_zyx(row[*r], row[*pi], row[*y]),
+                Attitude::Euler([r, pi, y]) => {
+                    quadflat_engine::export::quat_zyx(quadflat_engine::math::Vec3::new(row[*r], row[*pi], row[*y]))
+                }
             };
             let frame = |child: &str, p: [f64; 3], q: [f64; 4]| {
                 json!({

@@ -97,7 +97,7 @@ pub enum ExportError {
 }
 
 /// The ZYX Euler angles (φ, θ, ψ) as a unit quaternion, body → world.
-fn quat_zyx(eta: Vec3) -> [Real; 4] {
+pub fn quat_zyx(eta: Vec3) -> [Real; 4] {
     let (sr, cr) = (libm::sin(0.5 * eta.x), libm::cos(0.5 * eta.x));
     let (sp, cp) = (libm::sin(0.5 * eta.y), libm::cos(0.5 * eta.y));
     let (sy, cy) = (libm::sin(0.5 * eta.z), libm::cos(0.5 * eta.z));

@@ -115,15 +115,7 @@ impl<'a> Checker<'a> {
         mut per_segment: Option<&mut [Real]>,
     ) -> Worst {
         let mut worst = Worst::default();
-        let all: Vec<usize>;
-        let idx = match which {
-            Some(w) => w,
-            None => {
-                all = (0..samples.len()).collect();
-                &all
-            }
-        };
-        for &k in idx {
+        let mut visit = |k: usize| {
             let here = self.sample_usage(samples, k, alpha);
             if let Some(seg) = per_segment.as_deref_mut() {
                 let s = samples[k].segment;
@@ -132,6 +124,10 @@ impl<'a> Checker<'a> {
             if here.usage > worst.usage {
                 worst = here;
             }
+        };
+        match which {
+            Some(w) => w.iter().for_each(|&k| visit(k)),
+            None => (0..samples.len()).for_each(&mut visit),
         }
         worst
     }
