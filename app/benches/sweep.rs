@@ -17,7 +17,7 @@ fn sweep(c: &mut Criterion) {
     g.throughput(Throughput::Elements(variants.len() as u64));
     for jobs in [1, 2] {
         g.bench_function(format!("8_circles_10s_jobs_{jobs}"), |b| {
-            b.iter(|| black_box(quadflat::sweep::run_all(&base, &variants, jobs, &|_, _| {}).map(|r| r.len())))
+            b.iter(|| black_box(quadflat::sweep::run_all(&base, &variants, jobs, &mut |_, _| {}).map(|r| r.len())))
         });
     }
     g.finish();

@@ -314,12 +314,12 @@ fn sweep(
     };
     let started = std::time::Instant::now();
     let tenth = variants.len().div_ceil(10);
-    let progress = |done: usize, n: usize| {
+    let mut progress = |done: usize, n: usize| {
         if done.is_multiple_of(tenth) || done == n {
-            eprintln!("sweep: {done}/{n} variants");
+            let _ = writeln!(err, "sweep: {done}/{n} variants");
         }
     };
-    let summaries = crate::sweep::run_all(&base, &variants, jobs, &progress)?;
+    let summaries = crate::sweep::run_all(&base, &variants, jobs, &mut progress)?;
     let text = match &file {
         Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) => {
             format!("{}\n", serde_json::to_string_pretty(&sweep::to_json(&variants, &summaries))?)

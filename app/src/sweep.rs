@@ -9,32 +9,44 @@ use rayon::prelude::*;
 use serde_json::{Map, Value};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Flies every variant of `base` on `jobs` threads; `progress(done, total)` is called as
-/// variants finish (from the worker threads). Every variant is validated first: one that
-/// is refused stops the sweep before anything is flown, naming it.
+/// Flies every variant of `base` on `jobs` threads; `progress(done, total)` is called on
+/// the calling thread as variants finish (the workers send their counts over a channel), so
+/// it may write to a stream the caller holds locked. Every variant is validated first: one
+/// that is refused stops the sweep before anything is flown, naming it.
 pub fn run_all(
     base: &Scenario,
     variants: &[Variant],
     jobs: usize,
-    progress: &(dyn Fn(usize, usize) + Sync),
+    progress: &mut dyn FnMut(usize, usize),
 ) -> anyhow::Result<Vec<Map<String, Value>>> {
     let prepared = variants.iter().enumerate().map(|(i, v)| prepare(base, i, v)).collect::<Result<Vec<_>, _>>()?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
         .map_err(|e| anyhow::anyhow!("cannot start {jobs} worker threads: {e}"))?;
-    let done = AtomicUsize::new(0);
     let n = prepared.len();
-    Ok(pool.install(|| {
-        prepared
-            .into_par_iter()
-            .map(|(sc, setup)| {
-                let summary = fly(&sc, setup);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
-                summary
+    let (tx, rx) = std::sync::mpsc::channel::<usize>();
+    std::thread::scope(|scope| {
+        let flying = scope.spawn(move || {
+            let done = AtomicUsize::new(0);
+            pool.install(|| {
+                prepared
+                    .into_par_iter()
+                    .map(|(sc, setup)| {
+                        let summary = fly(&sc, setup);
+                        // The receiver lives until every worker is done.
+                        let _ = tx.send(done.fetch_add(1, Ordering::Relaxed) + 1);
+                        summary
+                    })
+                    .collect::<Vec<_>>()
             })
-            .collect()
-    }))
+        });
+        // The channel closes when the pool (holding the last sender) is done.
+        for done in rx {
+            progress(done, n);
+        }
+        flying.join().map_err(|_| anyhow::anyhow!("a sweep worker thread panicked"))
+    })
 }
 
 /// The default worker count: every core.

@@ -1,35 +1,264 @@
-//! Guards the real `quadflat` process: exit codes, stdout and stderr as a script sees them.
-#![expect(clippy::expect_used, reason = "a test fails loudly when the binary cannot start")]
+//! Guards the real `quadflat` process as a script or a shell runs it: every subcommand at
+//! least once through the built binary, with real (piped) stdout and stderr, progress
+//! output included, and a timeout that fails the test. An in-process call with `Vec`
+//! writers once hid a `quadflat sweep` that deadlocked on the locked stderr in every shell.
+#![expect(clippy::expect_used, clippy::panic, reason = "a test fails loudly")]
 
-use std::process::Command;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
-fn quadflat(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_quadflat")).args(args).output().expect("quadflat runs")
+/// What a finished process gave.
+struct Ran {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+/// Runs `quadflat args…` with piped streams; kills it and fails the test when it has not
+/// ended within `limit`.
+fn quadflat_within(args: &[&str], limit: Duration) -> Ran {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quadflat"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("quadflat starts");
+    // Drain both pipes on their own threads, so a full pipe cannot stall the child.
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut s = Vec::new();
+            let _ = r.read_to_end(&mut s);
+            String::from_utf8_lossy(&s).into_owned()
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().expect("stdout piped")));
+    let err = drain(Box::new(child.stderr.take().expect("stderr piped")));
+    let started = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            break s;
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("`quadflat {}` did not return within {limit:?}: killed", args.join(" "));
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    Ran { code: status.code(), stdout: out.join().expect("stdout"), stderr: err.join().expect("stderr") }
+}
+
+/// [`quadflat_within`] with a minute.
+fn quadflat(args: &[&str]) -> Ran {
+    quadflat_within(args, Duration::from_secs(60))
+}
+
+/// The same command in-process, with `Vec` writers: (code, stdout, stderr).
+fn in_process(args: &[&str]) -> (i32, String, String) {
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let argv = std::iter::once("quadflat").chain(args.iter().copied()).map(String::from).collect();
+    let code = quadflat::cli::run(argv, &mut out, &mut err);
+    (code, String::from_utf8_lossy(&out).into_owned(), String::from_utf8_lossy(&err).into_owned())
+}
+
+/// A fresh directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("quadflat-process-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("a UTF-8 path")
 }
 
 #[test]
-fn run_exits_zero_with_one_json_line() {
-    let out = quadflat(&["run", "faessler-circle", "--set", "sim.duration=1"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let stdout = String::from_utf8(out.stdout).expect("utf-8");
-    assert_eq!(stdout.lines().count(), 1);
-    assert!(stdout.contains("\"status\":\"completed\""));
+fn run_exits_zero_with_one_json_line_and_progress_on_stderr() {
+    let r = quadflat(&["run", "faessler-circle", "--set", "sim.duration=1", "--progress"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert_eq!(r.stdout.lines().count(), 1, "{}", r.stdout);
+    let summary: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    assert_eq!(summary["status"], "completed");
+    let lines: Vec<&str> = r.stderr.lines().filter(|l| l.starts_with("progress:")).collect();
+    assert_eq!(lines.len(), 10, "{}", r.stderr);
+    assert!(lines[9].contains("100 %"), "{}", lines[9]);
+}
+
+#[test]
+fn run_digest_is_the_hash_of_the_file_it_writes() {
+    let dir = scratch("digest");
+    let csv = dir.join("run.csv");
+    let r = quadflat(&["run", "nguyen-waypoints", "--set", "sim.duration=2", "--digest", "--out", s(&csv)]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let summary: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    let bytes = std::fs::read(&csv).expect("the CSV");
+    let (code, stdout, _) = in_process(&["run", "nguyen-waypoints", "--set", "sim.duration=2", "--digest"]);
+    assert_eq!(code, 0);
+    let inproc: serde_json::Value = serde_json::from_str(&stdout).expect("JSON");
+    assert_eq!(summary["csv_sha256"], inproc["csv_sha256"], "the process and the call hash differently");
+    assert!(bytes.starts_with(b"t,"), "not a run CSV");
+    // The MCAP log of the same run, through the process.
+    let mcap = dir.join("run.mcap");
+    let r = quadflat(&["run", "nguyen-waypoints", "--set", "sim.duration=2", "--out", s(&mcap)]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(std::fs::read(&mcap).expect("the MCAP").starts_with(b"\x89MCAP0\r\n"), "not an MCAP file");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn bad_input_exits_one_and_says_why_on_stderr() {
-    let out = quadflat(&["run", "faessler-circle", "--set", "vehicle.mass=0"]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(out.stdout.is_empty());
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("vehicle.mass") && err.contains("must be positive"), "{err}");
+    let r = quadflat(&["run", "faessler-circle", "--set", "vehicle.mass=0"]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stdout.is_empty());
+    assert!(r.stderr.contains("vehicle.mass") && r.stderr.contains("must be positive"), "{}", r.stderr);
 }
 
 #[test]
 fn malformed_command_line_exits_two() {
-    let out = quadflat(&["run"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("SCENARIO"));
+    let r = quadflat(&["run"]);
+    assert_eq!(r.code, Some(2));
+    assert!(r.stderr.contains("SCENARIO"), "{}", r.stderr);
+}
+
+#[test]
+fn presets_lists_every_preset_and_export_preset_writes_each_back() {
+    let r = quadflat(&["presets"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let names = quadflat_engine::scenario::presets::names();
+    assert_eq!(r.stdout.lines().count(), names.len(), "{}", r.stdout);
+    for name in names {
+        assert!(r.stdout.lines().any(|l| l.split_whitespace().next() == Some(name)), "{name} missing:\n{}", r.stdout);
+    }
+    let dir = scratch("presets");
+    let file = dir.join("p.json");
+    let r = quadflat(&["export-preset", "leg-hopping-path", "--out", s(&file)]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let back = quadflat_engine::scenario::Scenario::from_json(&std::fs::read_to_string(&file).expect("written"))
+        .expect("a scenario");
+    assert_eq!(back, quadflat_engine::scenario::presets::get("leg-hopping-path").expect("preset"));
+    // On stdout without --out.
+    let r = quadflat(&["export-preset", "faessler-circle"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(quadflat_engine::scenario::Scenario::from_json(&r.stdout).is_ok(), "{}", r.stdout);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn columns_and_reference_agree() {
+    let r = quadflat(&["columns", "faessler-circle", "--reference"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let names: Vec<&str> = r.stdout.lines().filter_map(|l| l.split_whitespace().next()).collect();
+    let dir = scratch("reference");
+    let file = dir.join("ref.csv");
+    let w = quadflat(&["reference", "faessler-circle", "--dt", "0.1", "--out", s(&file)]);
+    assert_eq!(w.code, Some(0), "{}", w.stderr);
+    let text = std::fs::read_to_string(&file).expect("written");
+    let header: Vec<&str> = text.lines().next().expect("a header").split(',').collect();
+    assert_eq!(header, names, "the reference CSV's header is not what `columns --reference` lists");
+    let t: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().expect("a time")).collect();
+    assert!(t.len() > 10, "{} rows", t.len());
+    assert!(t.windows(2).all(|w| (w[1] - w[0] - 0.1).abs() < 1e-9), "not one row every 0.1 s");
+    // The run's columns.
+    let r = quadflat(&["columns", "nguyen-waypoints"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(r.stdout.lines().next().is_some_and(|l| l.starts_with("t ")), "{}", r.stdout);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn plan_writes_the_b_spline_as_json() {
+    let dir = scratch("plan");
+    let file = dir.join("plan.json");
+    let r = quadflat(&["plan", "nguyen-waypoints", "--out", s(&file)]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).expect("written")).expect("JSON");
+    assert!(plan.is_object(), "{plan}");
+    let r = quadflat(&["plan", "faessler-circle", "--out", s(&dir.join("none.json"))]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stderr.contains("waypoints"), "{}", r.stderr);
+    assert!(!dir.join("none.json").exists(), "a refused plan left a file");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The deadlock: `main` held the locked stderr while the workers' progress waited for it.
+/// A 3×3 grid, as a process, on one thread and on two: it returns, its progress reaches
+/// stderr, and it writes the same bytes as the in-process call.
+#[test]
+fn sweep_as_a_process_returns_and_writes_what_the_call_writes() {
+    let dir = scratch("sweep");
+    let grid = [
+        "--grid",
+        "controller.kp[0]=4,8,12",
+        "--grid",
+        "controller.strategy=\"combined\",\"flat_position\",\"flat_angle\"",
+    ];
+    let mut tables = Vec::new();
+    for jobs in ["1", "2"] {
+        let file = dir.join(format!("t{jobs}.csv"));
+        let mut args =
+            vec!["sweep", "nguyen-waypoints-wind", "--set", "sim.duration=2", "--jobs", jobs, "--out", s(&file)];
+        args.extend_from_slice(&grid);
+        let r = quadflat_within(&args, Duration::from_secs(60));
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        assert!(r.stderr.contains("sweep: 9/9 variants"), "no progress on stderr: {}", r.stderr);
+        assert!(r.stderr.contains(&format!("9 variants on {jobs} threads")), "{}", r.stderr);
+        tables.push(std::fs::read(&file).expect("the table"));
+        // The same sweep in-process, to stdout.
+        let mut args = vec!["sweep", "nguyen-waypoints-wind", "--set", "sim.duration=2", "--jobs", jobs];
+        args.extend_from_slice(&grid);
+        let (code, stdout, stderr) = in_process(&args);
+        assert_eq!(code, 0, "{stderr}");
+        assert!(stdout.as_bytes() == tables[tables.len() - 1], "the process and the call wrote different tables");
+        // And the process to its stdout (a pipe).
+        let r = quadflat_within(&args, Duration::from_secs(60));
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        assert_eq!(r.stdout, stdout);
+    }
+    assert_eq!(tables[0], tables[1], "--jobs 1 and --jobs 2 differ");
+    assert_eq!(String::from_utf8_lossy(&tables[0]).lines().count(), 10);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn export_writes_every_format() {
+    let dir = scratch("export");
+    for (format, name) in
+        [("setpoints", "sp.csv"), ("crazyflie-poly", "poly.csv"), ("crazyflie-compressed", "traj.bin")]
+    {
+        let file = dir.join(name);
+        let r = quadflat(&["export", "nguyen-waypoints", "--format", format, "--out", s(&file)]);
+        assert_eq!(r.code, Some(0), "{format}: {}", r.stderr);
+        assert!(serde_json::from_str::<serde_json::Value>(r.stdout.trim()).is_ok(), "{format}: {}", r.stdout);
+        assert!(std::fs::metadata(&file).expect("written").len() > 0, "{format}: empty");
+    }
+    let r =
+        quadflat(&["export", "nguyen-waypoints", "--format", "setpoints", "--rate", "-1", "--out", s(&dir.join("x"))]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(r.stderr.contains("rate"), "{}", r.stderr);
+    assert!(!dir.join("x").exists(), "a refused export left a file");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn identify_reports_progress_and_one_json_line() {
+    let r = quadflat_within(
+        &["identify", "faessler-circle", "--set", "sim.duration=2", "--max-runs", "6", "--progress"],
+        Duration::from_secs(120),
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert_eq!(r.stdout.lines().count(), 1, "{}", r.stdout);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    assert!(v.is_object());
+    let runs = r.stderr.lines().filter(|l| l.starts_with("run ")).count();
+    assert!((1..=6).contains(&runs), "{}", r.stderr);
+    let r = quadflat(&["identify", "faessler-circle", "--params", "dq"]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stderr.contains("unknown coefficient `dq`"), "{}", r.stderr);
 }
 
 /// Ctrl-C during a long run that writes a CSV: the process exits 130 and leaves neither
@@ -37,23 +266,21 @@ fn malformed_command_line_exits_two() {
 #[cfg(unix)]
 #[test]
 fn an_interrupted_run_leaves_no_partial_or_temporary_file() {
-    let dir = std::env::temp_dir().join(format!("quadflat-sigint-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = scratch("sigint");
     let out = dir.join("long.csv");
     let mut child = Command::new(env!("CARGO_BIN_EXE_quadflat"))
         .args(["run", "faessler-circle", "--set", "sim.duration=3000", "--out"])
         .arg(&out)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
         .spawn()
         .expect("quadflat starts");
     // Wait until it is writing: the temporary file exists.
-    let started = std::time::Instant::now();
+    let started = Instant::now();
     while std::fs::read_dir(&dir).expect("dir").next().is_none() && started.elapsed().as_secs() < 20 {
-        std::thread::sleep(std::time::Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(20));
     }
-    std::thread::sleep(std::time::Duration::from_millis(300));
+    std::thread::sleep(Duration::from_millis(300));
     let killed = Command::new("kill").args(["-INT", &child.id().to_string()]).status().expect("kill runs");
     assert!(killed.success());
     let status = child.wait().expect("quadflat ends");

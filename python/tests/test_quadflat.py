@@ -207,7 +207,11 @@ def test_a_free_time_plan_reports_the_times_and_binding_the_cli_reports(tmp_path
     assert drop(got.info) == drop(want)
     timing = got.info["timing"]
     assert timing["duration"] < timing["given_duration"] == 10.0
-    assert 0.99 <= timing["binding"]["usage"] <= 1.0
+    assert 0.0 < timing["binding"]["usage"] <= 1.0
+    # The closed-loop check flew it: within its tolerance, lengthened no less than 1.
+    flown = timing["flown"]
+    assert flown["max_error_m"] <= flown["tolerance_m"] and flown["lengthened_by"] >= 1.0
+    assert timing["duration"] <= 0.85 * timing["given_duration"]
     # The waypoints carry the times found, and the curve passes them there.
     ts = np.array([w["t"] for w in got.info["waypoints"]])
     assert np.allclose(ts, timing["times"])

@@ -259,9 +259,13 @@ await test('export_downloads_the_run_csv_and_open_uploads_a_scenario', async () 
   }
 
   // Free times, then the flight exports of the fitted plan as downloads.
-  await page.evaluate(() => window.quadflat.handle.set('trajectory.path.times', '{"kind":"free","margin":0.9}'));
+  await page.evaluate(() => window.quadflat.handle.set('trajectory.path.times', '{"kind":"free","margin":0.8}'));
   const fitted = await until(page, (s) => s.time_fit, 'a free-time fit', 20_000);
-  check(fitted.time_fit.duration < 10 && fitted.time_fit.usage >= 0.99, `fit ${JSON.stringify(fitted.time_fit)}`);
+  const flown = fitted.time_fit.flown;
+  check(
+    fitted.time_fit.duration <= 8.5 && fitted.time_fit.usage <= 1 && flown && flown.max_error_m <= flown.tolerance_m,
+    `fit ${JSON.stringify(fitted.time_fit)}`,
+  );
   measures.browser_fit_duration_s = +fitted.time_fit.duration.toFixed(3);
   for (const [format, name] of [
     ['crazyflie-poly', 'nguyen-waypoints-crazyflie-poly.csv'],

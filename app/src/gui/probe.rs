@@ -37,7 +37,8 @@ impl QuadflatApp {
             "selected": self.selected,
             "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
             "time_fit": pg.plan().and_then(|p| p.timing.as_ref()).map(|f| serde_json::json!({
-                "duration": f.duration, "times": f.times, "binds": f.binding.quantity, "usage": f.binding.usage
+                "duration": f.duration, "times": f.times, "binds": f.binding.quantity, "usage": f.binding.usage,
+                "flown": f.flown
             })),
             "footholds": pg.footholds(),
             "stance_ends": pg.stance_ends(),

@@ -4,6 +4,7 @@
 //! once by [`Scenario::validate`] into typed values ([`Setup`]); every error names the
 //! dotted path of the field at fault (`vehicle.mass`, `sim.physics_dt`, …).
 
+mod free_times;
 pub mod leg;
 pub mod overrides;
 pub mod presets;
@@ -375,8 +376,9 @@ pub enum WaypointTimes {
     /// Fitted: the fastest plan whose reference stays within the rotors' limits through the
     /// flatness map (and within the plan's bounds); the given times are the first guess.
     Free {
-        /// Share of the rotor range (and of the rotor acceleration bound) the plan may use,
-        /// centred in it: 0.9 leaves 5 % of the range free at each end.
+        /// Share of the way from hover to each rotor limit (and of the rotor acceleration
+        /// bound, and of the plan's bounds) that the plan may use: 0.5 lets a rotor go half
+        /// way from its hover speed to its top speed, and half way down to its lowest.
         #[serde(default = "default_margin")]
         margin: Real,
         /// Waypoints that keep their given times (the first always does).
@@ -392,8 +394,12 @@ impl WaypointTimes {
     }
 }
 
+/// The margin of free waypoint times when the scenario gives none (and of the playground's
+/// first "Fit times").
+pub const DEFAULT_TIME_MARGIN: Real = 0.8;
+
 fn default_margin() -> Real {
-    1.0
+    DEFAULT_TIME_MARGIN
 }
 
 /// The heading reference.

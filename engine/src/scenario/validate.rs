@@ -40,7 +40,10 @@ impl Scenario {
     }
 
     /// [`Self::validate_using`] once the magnitudes are known to be in range.
-    fn validate_sized(&self, planned: Option<Option<crate::traj::planner::Plan>>) -> Result<Setup, ScenarioError> {
+    pub(super) fn validate_sized(
+        &self,
+        planned: Option<Option<crate::traj::planner::Plan>>,
+    ) -> Result<Setup, ScenarioError> {
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
         for (i, j) in v.inertia.iter().enumerate() {
@@ -426,40 +429,6 @@ impl Scenario {
         }))
     }
 
-    /// Plans a waypoint path; errors name the waypoint or bound at fault.
-    pub fn plan(&self) -> Result<Option<crate::traj::planner::Plan>, ScenarioError> {
-        self.magnitudes_ok()?;
-        let Some(req) = self.plan_request()? else { return Ok(None) };
-        let Some(TrajectorySpec {
-            path: PathSpec::Waypoints { times: WaypointTimes::Free { margin, pinned }, .. },
-            ..
-        }) = &self.trajectory
-        else {
-            return crate::traj::planner::plan(&req).map(Some).map_err(|e| invalid("trajectory.path", e.to_string()));
-        };
-        // The map the fit checks against: the scenario's vehicle and controller, validated
-        // with a hover in place of the path (which is what is being planned).
-        let mut bare = self.clone();
-        bare.trajectory = Some(TrajectorySpec {
-            path: PathSpec::Hover { position: req.waypoints[0].p },
-            yaw: YawSpec::Constant { yaw: 0.0 },
-        });
-        // (Its numbers are this scenario's, checked above.)
-        let setup = bare.validate_sized(Some(None))?;
-        let limits = setup.flat_limits().ok_or_else(|| {
-            invalid(
-                "trajectory.path.times",
-                format!("free times need a map with rotor limits; `{}` has none", setup.model_name()),
-            )
-        })?;
-        let spec =
-            crate::traj::planner::FitSpec { margin: *margin, pinned: pinned.clone(), check_dt: 1.0 / self.sim.log_hz };
-        crate::traj::planner::fit_times(&req, &spec, &*limits).map(Some).map_err(|e| match e {
-            crate::traj::planner::PlanError::TimesInfeasible { .. } => invalid("trajectory.path.times", e.to_string()),
-            other => invalid("trajectory.path", other.to_string()),
-        })
-    }
-
     /// The reference as a typed trajectory, with its fields checked (planned for a
     /// waypoint path; past its last waypoint a plan holds its end values).
     pub fn trajectory_validated(&self) -> Result<Arc<dyn Trajectory>, ScenarioError> {
@@ -563,7 +532,7 @@ pub const MAX_MAGNITUDE: Real = 1e9;
 
 impl Scenario {
     /// Refuses any number beyond [`MAX_MAGNITUDE`], naming its field.
-    fn magnitudes_ok(&self) -> Result<(), ScenarioError> {
+    pub(super) fn magnitudes_ok(&self) -> Result<(), ScenarioError> {
         fn walk(v: &serde_json::Value, path: &str) -> Option<(String, f64)> {
             match v {
                 serde_json::Value::Number(n) if !path.ends_with("seed") => {

@@ -353,7 +353,15 @@ impl BSplineTrajectory {
 }
 
 impl Trajectory for BSplineTrajectory {
+    /// Outside its span the plan holds a hover at its end point (position and heading, every
+    /// derivative zero): a held jerk or snap would keep asking the rotors for body rates
+    /// while the position stays put, and the vehicle would settle off the end point.
     fn eval(&self, t: Real) -> FlatOutput {
+        let (t0, t1) = (self.position.t_start(), self.position.t_end());
+        if t > t1 || t < t0 {
+            let end = self.eval(t.clamp(t0, t1));
+            return FlatOutput::hover(end.pos, end.yaw);
+        }
         let d = self.position.eval_derivs::<5>(t);
         let v = |k: usize| Vec3::new(d[k][0], d[k][1], d[k][2]);
         let [[z], [z1], [z2]] = self.z4.eval_derivs::<3>(t);

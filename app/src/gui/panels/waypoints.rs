@@ -2,8 +2,9 @@
 //! delete the selected one. A time edit goes through the playground's own, so the run's
 //! length follows the last waypoint.
 //!
-//! Above it, the times: "Fit times" frees them (the fastest plan the rotors can fly, within
-//! the margin slider's share of their range), each row's pin keeps a waypoint at the time
+//! Above it, the times: "Fit times" frees them (the fastest plan the rotors can fly, using
+//! the margin slider's share of the way from hover to each limit, then flown in closed loop
+//! and lengthened until the run tracks it), each row's pin keeps a waypoint at the time
 //! shown, and "Fix times" keeps what the fit found. The constraint that binds is named
 //! here and marked on the curve in the 3D view.
 
@@ -16,8 +17,8 @@ use quadflat_engine::traj::planner::{TimeFit, Waypoint};
 /// only the rows in view, so the frame time does not grow with the path.
 const ROWS_IN_VIEW: usize = 30;
 
-/// The margin a first "Fit times" uses.
-pub(crate) const DEFAULT_MARGIN: f64 = 0.9;
+/// The margin a first "Fit times" uses: the scenario's default.
+pub(crate) const DEFAULT_MARGIN: f64 = quadflat_engine::scenario::DEFAULT_TIME_MARGIN;
 
 /// How the path's times are chosen and what the plan made of them.
 #[derive(Debug, Default)]
@@ -30,13 +31,24 @@ pub(crate) struct Timing {
     pub fit: Option<TimeFit>,
 }
 
-/// One line naming the binding constraint of a fit.
+/// One line naming the binding constraint of a fit, and what the closed loop made of it.
 pub(crate) fn binding_text(fit: &TimeFit) -> String {
     let b = &fit.binding;
-    format!(
+    let mut text = format!(
         "{:.2} s (given {:.2} s) · binds: {} {:.1} {} (limit {:.1}) at t = {:.2} s",
         fit.duration, fit.given_duration, b.quantity, b.value, b.unit, b.limit, b.t
-    )
+    );
+    if let Some(f) = &fit.flown {
+        text.push_str(&format!(
+            "\nflown: max error {:.1} cm (allowed {:.1} cm)",
+            100.0 * f.max_error_m,
+            100.0 * f.tolerance_m
+        ));
+        if f.lengthened_by > 1.0 {
+            text.push_str(&format!(", lengthened ×{:.2} from {:.2} s", f.lengthened_by, f.fitted_duration));
+        }
+    }
+    text
 }
 
 /// Draws the table of `wps`; `selected` is the selection; changes go to `edits`.
@@ -85,7 +97,8 @@ fn times_ui(ui: &mut egui::Ui, timing: &Timing, edits: &mut Vec<Edit>) {
         WaypointTimes::Free { margin, .. } => {
             ui.horizontal(|ui| {
                 let mut m = *margin;
-                let tip = "Share of the rotor range (and acceleration bound) the plan may use, centred in it";
+                let tip =
+                    "Share of the way from hover to each rotor limit (and of the acceleration bound) the plan may use";
                 if ui.add(egui::Slider::new(&mut m, 0.3..=1.0).text("margin")).on_hover_text(tip).changed() {
                     edits.push(Edit::FitTimes(m));
                 }
@@ -160,6 +173,7 @@ fn rows(
 
 #[cfg(test)]
 mod tests {
+    use super::DEFAULT_MARGIN;
     use crate::gui::{Edit, QuadflatApp};
     use eframe::egui;
     use egui_kittest::Harness;
@@ -184,7 +198,9 @@ mod tests {
         harness.get_by_label("Fit times").click();
         harness.run_steps(3);
         let app = harness.state();
-        assert!(matches!(app.playground.waypoint_times(), Some(WaypointTimes::Free { margin, .. }) if *margin == 0.9));
+        assert!(
+            matches!(app.playground.waypoint_times(), Some(WaypointTimes::Free { margin, .. }) if *margin == DEFAULT_MARGIN)
+        );
         let fit = app.playground.plan().and_then(|p| p.timing.clone()).expect("a fit");
         assert!(fit.duration < given, "{} s is not faster than {given} s", fit.duration);
         harness.get_by_label_contains("binds:");
@@ -215,5 +231,34 @@ mod tests {
             "the run follows the plan's end"
         );
         assert!(harness.query_by_label("Fix times").is_none());
+    }
+
+    /// "Fit times" on each waypoint preset gives a plan the closed loop flies to completion
+    /// (the fit's last check flies it), faster than the given times.
+    #[test]
+    fn fit_times_gives_a_completed_run_on_every_waypoint_preset() {
+        for name in ["nguyen-waypoints", "nguyen-waypoints-wind", "faessler-waypoints"] {
+            let app = QuadflatApp::with_preset(name).unwrap();
+            let given = app.playground.setup().trajectory().duration();
+            let mut harness = Harness::builder().with_size(egui::vec2(420.0, 900.0)).build_ui_state(
+                |ui, app: &mut QuadflatApp| {
+                    app.apply_edits();
+                    egui::ScrollArea::vertical().show(ui, |ui| app.side_panel(ui));
+                },
+                app,
+            );
+            harness.run_steps(2);
+            harness.get_by_label("Fit times").click();
+            harness.run_steps(3);
+            harness.get_by_label_contains("flown: max error");
+            let app = harness.state_mut();
+            app.playground.finish_run();
+            let fit = app.playground.plan().and_then(|p| p.timing.clone()).expect("a fit");
+            assert!(fit.duration < given, "{name}: {} s is not faster than {given} s", fit.duration);
+            let run = app.playground.run();
+            assert_eq!(run.status(), quadflat_engine::sim::ExitStatus::Completed, "{name}");
+            let flown = fit.flown.expect("flown");
+            assert!(run.metrics().max_error_m <= flown.tolerance_m, "{name}: {:?}", run.metrics());
+        }
     }
 }

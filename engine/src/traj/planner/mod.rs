@@ -16,7 +16,9 @@ mod solve;
 mod timing;
 
 pub use output::summary;
-pub use timing::{Binding, FitSpec, FlatLimits, Quantity, TimeFit, fit_times};
+pub use timing::{
+    Binding, FLOWN_TOLERANCE_M, FitSpec, FlatLimits, FlownCheck, Quantity, TimeFit, fit_times, lengthened,
+};
 
 use super::bspline::{BSpline, BSplineTrajectory};
 use crate::math::Real;

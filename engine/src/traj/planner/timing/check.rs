@@ -35,11 +35,18 @@ pub(super) struct Worst {
     pub(super) rate: bool,
 }
 
-/// The map's usage of a plan's samples under time scalings.
+/// The map's usage of a plan's samples under time scalings. The margin m lets a quantity
+/// move the fraction m of the way from its hover value to each of its limits: the band is
+/// [h − m (h − lo), h + m (hi − h)], not a band centred in the range (a vehicle that hovers
+/// at 10 % of its rotor range keeps its whole way up).
 pub(super) struct Checker<'a> {
     pub(super) limits: &'a dyn FlatLimits,
-    pub(super) center: Vec<Real>,
-    pub(super) half: Vec<Real>,
+    /// Each quantity's value at hover.
+    pub(super) hover: Vec<Real>,
+    /// How far above its hover value each quantity may go (after the margin).
+    pub(super) up: Vec<Real>,
+    /// How far below.
+    pub(super) down: Vec<Real>,
     pub(super) rate: Vec<Option<Real>>,
     pub(super) has_rates: bool,
     pub(super) values: Vec<Real>,
@@ -48,19 +55,27 @@ pub(super) struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
-    pub(super) fn new(limits: &'a dyn FlatLimits, margin: Real) -> Self {
+    /// The checker of `limits` with `margin`, its bands measured from `hover` (the values at
+    /// a hover, each within its range: see [`hover_values`]).
+    pub(super) fn new(limits: &'a dyn FlatLimits, margin: Real, hover: Vec<Real>) -> Self {
         let q = limits.quantities();
         let rate: Vec<Option<Real>> = q.iter().map(|q| q.rate_max.map(|r| r * margin)).collect();
         Self {
             limits,
-            center: q.iter().map(|q| 0.5 * (q.lo + q.hi)).collect(),
-            half: q.iter().map(|q| 0.5 * margin * (q.hi - q.lo)).collect(),
+            up: q.iter().zip(&hover).map(|(q, h)| margin * (q.hi - h)).collect(),
+            down: q.iter().zip(&hover).map(|(q, h)| margin * (h - q.lo)).collect(),
+            hover,
             has_rates: rate.iter().any(Option::is_some),
             rate,
             values: vec![0.0; q.len()],
             centre: vec![0.0; q.len()],
             side: vec![0.0; q.len()],
         }
+    }
+
+    /// The band's end on the side of `v` for quantity `i`.
+    pub(super) fn limit_towards(&self, i: usize, v: Real) -> Real {
+        if v >= self.hover[i] { self.hover[i] + self.up[i] } else { self.hover[i] - self.down[i] }
     }
 
     /// The usage of every quantity at `f` (values into `values`); infinite where the map is
@@ -71,7 +86,9 @@ impl<'a> Checker<'a> {
         }
         let mut worst = (0.0, 0);
         for (i, v) in self.values.iter().enumerate() {
-            let u = (v - self.center[i]).abs() / self.half[i];
+            let d = v - self.hover[i];
+            let room = if d >= 0.0 { self.up[i] } else { self.down[i] };
+            let u = if d == 0.0 { 0.0 } else { d.abs() / room };
             if u > worst.0 || u.is_nan() {
                 worst = (if u.is_nan() { Real::INFINITY } else { u }, i);
             }
@@ -176,12 +193,17 @@ pub(super) fn samples_of(plan: &Plan, times: &[Real], extra: &[Real], rates: boo
     s_all.sort_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
     s_all.dedup_by(|a, b| a.0 == b.0);
     let traj = &plan.trajectory;
+    let (start, end) = (traj.position.t_start(), traj.position.t_end());
     s_all
         .into_iter()
         .map(|(s, knot)| Sample {
             s,
             flat: traj.eval(s),
-            around: [(rates && knot).then(|| traj.eval(s - RATE_STEP)), rates.then(|| traj.eval(s + RATE_STEP))],
+            // At either end only the difference inside: outside the plan holds a hover.
+            around: [
+                (rates && knot && s - RATE_STEP >= start).then(|| traj.eval(s - RATE_STEP)),
+                (rates && s + RATE_STEP <= end).then(|| traj.eval(s + RATE_STEP)),
+            ],
             segment: times.partition_point(|&t| t <= s).clamp(1, times.len() - 1) - 1,
         })
         .collect()
@@ -189,10 +211,11 @@ pub(super) fn samples_of(plan: &Plan, times: &[Real], extra: &[Real], rates: boo
 
 /// The plan's control polygon against its velocity and acceleration bounds: per bound and
 /// axis, the largest |control point| of the derivative curve over the bound.
+/// With the margin m the polygon may use the fraction m of each bound (hover is at rest).
 pub(super) struct Hull(Vec<(i32, usize, Real)>);
 
 impl Hull {
-    pub(super) fn new(plan: &Plan, r: &PlanRequest) -> Self {
+    pub(super) fn new(plan: &Plan, r: &PlanRequest, margin: Real) -> Self {
         let mut out = Vec::new();
         if r.bounds.velocity.is_none() && r.bounds.acceleration.is_none() {
             return Self(out);
@@ -203,7 +226,7 @@ impl Hull {
             let (Some(b), Some(c)) = (bound, curve) else { continue };
             for a in 0..3 {
                 let m = c.control_points.iter().map(|q| q[a].abs()).fold(0.0, Real::max);
-                out.push((order, a, m / b[a]));
+                out.push((order, a, m / (margin * b[a])));
             }
         }
         Self(out)
@@ -356,10 +379,39 @@ pub(super) fn refine(
         samples.push(Sample {
             s,
             flat: traj.eval(s),
-            around: [None, rates.then(|| traj.eval(s + RATE_STEP))],
+            around: [None, (rates && s + RATE_STEP <= traj.position.t_end()).then(|| traj.eval(s + RATE_STEP))],
             segment: samples[k].segment,
         });
     }
+}
+
+/// The values of `limits` at a hover at `pos` (yaw `yaw`), each checked within its range:
+/// the fit measures its bands from there.
+pub(super) fn hover_values(limits: &dyn FlatLimits, pos: crate::math::Vec3, yaw: Real) -> Result<Vec<Real>, PlanError> {
+    let q = limits.quantities();
+    let mut h = vec![0.0; q.len()];
+    let at = || format!("({:.3}, {:.3}, {:.3}) m", pos.x, pos.y, pos.z);
+    if !limits.values(&FlatOutput::hover(pos, yaw), &mut h) {
+        return Err(PlanError::TimesInfeasible {
+            detail: format!("the flatness map is undefined at a hover at {}", at()),
+        });
+    }
+    for (q, v) in q.iter().zip(&h) {
+        if !(q.lo..=q.hi).contains(v) {
+            return Err(PlanError::TimesInfeasible {
+                detail: format!(
+                    "hovering at {} needs {} = {v:.1} {}, outside its range [{:.1}, {:.1}] {}",
+                    at(),
+                    q.name,
+                    q.unit,
+                    q.lo,
+                    q.hi,
+                    q.unit
+                ),
+            });
+        }
+    }
+    Ok(h)
 }
 
 /// The error of a path that no time scaling makes feasible: hovering at some sample is
@@ -380,8 +432,8 @@ pub(super) fn never_feasible(chk: &mut Checker<'_>, samples: &[Sample]) -> PlanE
                     q[i].name,
                     chk.values[i],
                     q[i].unit,
-                    chk.center[i] - chk.half[i],
-                    chk.center[i] + chk.half[i],
+                    chk.hover[i] - chk.down[i],
+                    chk.hover[i] + chk.up[i],
                     q[i].unit
                 ),
             };

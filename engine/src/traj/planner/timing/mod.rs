@@ -49,8 +49,10 @@ pub trait FlatLimits {
 /// How the times are fitted.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitSpec {
-    /// Fraction of each quantity's band that may be used, centred in it (1: the whole range;
-    /// 0.9 leaves 5 % of the range free at each end), and of each rate bound.
+    /// Fraction of the way from hover to each limit that the plan may use: a rotor speed
+    /// within [h − m (h − lo), h + m (hi − h)] about its hover value h, and |rate| within m
+    /// times its bound, the plan's velocity and acceleration bounds likewise (1: the whole
+    /// range).
     pub margin: Real,
     /// Waypoints whose times are kept (the first one always is).
     pub pinned: Vec<usize>,
@@ -94,11 +96,36 @@ pub struct TimeFit {
     pub binding: Binding,
     /// Plans made.
     pub plans: usize,
+    /// The closed-loop check of the fitted plan, when the scenario flew it (see
+    /// [`FlownCheck`]); `None` from [`fit_times`] alone.
+    pub flown: Option<FlownCheck>,
 }
+
+/// The fit's last check: the scenario's closed loop (its controller, rotors, delay and
+/// noise) flown on the fitted plan, which is lengthened until the run completes with a
+/// maximum position error within [`FlownCheck::tolerance_m`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FlownCheck {
+    /// The flown run's largest position error, m (of the plan returned).
+    pub max_error_m: Real,
+    /// The same with the times as given, m; `None` when that run did not complete.
+    pub given_max_error_m: Option<Real>,
+    /// The error allowed: 5 cm or twice the given times' error, whichever is larger, m.
+    pub tolerance_m: Real,
+    /// The plan's length as the reference check alone fitted it, s.
+    pub fitted_duration: Real,
+    /// The factor the segments after the last pin were lengthened by (1: not at all).
+    pub lengthened_by: Real,
+    /// Closed-loop runs flown (the given times' one included).
+    pub runs: usize,
+}
+
+/// The largest position error the closed-loop check of the fit allows at least, m.
+pub const FLOWN_TOLERANCE_M: Real = 0.05;
 
 mod check;
 
-use check::{Checker, Hull, samples_of, smallest_scale};
+use check::{Checker, Hull, hover_values, samples_of, smallest_scale};
 
 /// The length cost's reweighting tolerance in the search's plans.
 const SEARCH_LENGTH_RTOL: Real = 1e-3;
@@ -176,7 +203,8 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
     let n = r.waypoints.len();
     let t0 = r.waypoints[0].t;
     let given: Vec<Real> = r.waypoints.iter().map(|w| w.t).collect();
-    let mut chk = Checker::new(limits, spec.margin);
+    let hover = hover_values(limits, r.waypoints[0].p.into(), r.yaw.first().map_or(0.0, |y| y.1))?;
+    let mut chk = Checker::new(limits, spec.margin, hover);
     let mut plans = 0;
     let mut d: Vec<Real> = given.windows(2).map(|w| w[1] - w[0]).collect();
     let last_pin = (0..n).rev().find(|&i| pinned[i]).unwrap_or(0);
@@ -186,19 +214,28 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
     let mut best: Option<(Real, Vec<Real>)> = None;
     for _ in 0..MAX_SPLITS {
         // The scale of the free tail (segments from the last pin on) for this split.
-        let (d_scaled, usage) = if last_pin == 0 {
+        let scaled = if last_pin == 0 {
             let req = retimed(r, &times_of(t0, &d));
-            let p = super::plan_with_rtol(&req, true, SEARCH_LENGTH_RTOL)?;
-            plans += 1;
-            let mut samples =
-                samples_of(&p, &req.waypoints.iter().map(|w| w.t).collect::<Vec<_>>(), &[], chk.has_rates);
-            let (alpha, seg) = smallest_scale(&mut chk, &Hull::new(&p, r), &p, &mut samples, n - 1)?;
-            let ds: Vec<Real> = d.iter().map(|x| x * alpha).collect();
-            (ds, seg)
+            super::plan_with_rtol(&req, true, SEARCH_LENGTH_RTOL).and_then(|p| {
+                plans += 1;
+                let mut samples =
+                    samples_of(&p, &req.waypoints.iter().map(|w| w.t).collect::<Vec<_>>(), &[], chk.has_rates);
+                let hull = Hull::new(&p, r, spec.margin);
+                let (alpha, seg) = smallest_scale(&mut chk, &hull, &p, &mut samples, n - 1)?;
+                Ok((d.iter().map(|x| x * alpha).collect::<Vec<Real>>(), seg))
+            })
         } else {
-            let (ds, seg, made) = tail_scale(&mut chk, r, &d, &section, last_pin, t0)?;
-            plans += made;
-            (ds, seg)
+            tail_scale(&mut chk, r, spec.margin, &d, &section, last_pin, t0).map(|(ds, seg, made)| {
+                plans += made;
+                (ds, seg)
+            })
+        };
+        // A split that squeezes segments until the plan is ill-posed (several waypoints in
+        // one knot span) ends the improvements: the best split so far stands.
+        let (d_scaled, usage) = match scaled {
+            Ok(x) => x,
+            Err(_) if best.is_some() => break,
+            Err(e) => return Err(e),
         };
         let total: Real = d_scaled.iter().sum();
         let gain = best.as_ref().map_or(1.0, |(t, _)| 1.0 - total / t);
@@ -247,11 +284,11 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
         full.yaw = moved.yaw;
         let mut p = plan(&full)?;
         plans += 1;
-        let binding = grid_binding(&mut chk, &p, r, spec.check_dt, &times);
+        let binding = grid_binding(&mut chk, &p, r, spec, &times);
         if !rescaled && binding.as_ref().is_none_or(|b| b.usage < TIGHT) {
             rescaled = true;
             let mut samples = samples_of(&p, &times, &[], chk.has_rates);
-            let (alpha, _) = smallest_scale(&mut chk, &Hull::new(&p, r), &p, &mut samples, n - 1)?;
+            let (alpha, _) = smallest_scale(&mut chk, &Hull::new(&p, r, spec.margin), &p, &mut samples, n - 1)?;
             d.iter_mut().for_each(|x| *x *= alpha);
             continue;
         }
@@ -265,6 +302,7 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
                 margin: spec.margin,
                 binding,
                 plans,
+                flown: None,
             });
             return Ok(p);
         }
@@ -277,11 +315,65 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
     Err(PlanError::TimesInfeasible { detail: "the fitted plan does not pass its check on the reference grid".into() })
 }
 
+/// `fitted` (a plan of [`fit_times`] for `r` and `spec`) with the segments after its last
+/// pinned waypoint lengthened by `factor`, planned as [`fit_times`] plans its result (so
+/// fixing its times reproduces it); its timing reports the new times and binding.
+pub fn lengthened(
+    r: &PlanRequest,
+    spec: &FitSpec,
+    limits: &dyn FlatLimits,
+    fitted: &Plan,
+    factor: Real,
+) -> Result<Plan, PlanError> {
+    let fit = fitted
+        .timing
+        .as_ref()
+        .ok_or_else(|| PlanError::TimesInfeasible { detail: "the plan has no fitted times".into() })?;
+    let pinned = check_fit(r, spec, limits)?;
+    let n = r.waypoints.len();
+    let last_pin = (0..n).rev().find(|&i| pinned[i]).unwrap_or(0);
+    if last_pin == n - 1 {
+        return Err(PlanError::TimesInfeasible {
+            detail: "every waypoint's time is pinned: there is nothing to lengthen".into(),
+        });
+    }
+    let t0 = fit.times[0];
+    let d: Vec<Real> = fit
+        .times
+        .windows(2)
+        .enumerate()
+        .map(|(i, w)| (w[1] - w[0]) * if i >= last_pin { factor } else { 1.0 })
+        .collect();
+    let times = times_of(t0, &d);
+    let mut full = r.clone();
+    let moved = retimed(r, &times);
+    full.waypoints = moved.waypoints;
+    full.yaw = moved.yaw;
+    let mut p = plan(&full)?;
+    let hover = hover_values(limits, r.waypoints[0].p.into(), r.yaw.first().map_or(0.0, |y| y.1))?;
+    let mut chk = Checker::new(limits, spec.margin, hover);
+    let binding = grid_binding(&mut chk, &p, r, spec, &times).ok_or_else(|| PlanError::TimesInfeasible {
+        detail: format!("the fitted plan lengthened by {factor:.3} leaves its bands on the reference grid"),
+    })?;
+    p.timing = Some(TimeFit {
+        yaw_times: full.yaw.iter().map(|y| y.0).collect(),
+        duration: times[n - 1] - t0,
+        times,
+        given_duration: fit.given_duration,
+        margin: spec.margin,
+        binding,
+        plans: fit.plans + 1,
+        flown: fit.flown.clone(),
+    });
+    Ok(p)
+}
+
 /// The tail scale with pins: bisection on the factor of the segments after the last pin,
 /// a plan per step. Returns the scaled lengths, the usage per segment and the plans made.
 fn tail_scale(
     chk: &mut Checker<'_>,
     r: &PlanRequest,
+    margin: Real,
     d: &[Real],
     section: &[usize],
     last_pin: usize,
@@ -297,7 +389,7 @@ fn tail_scale(
         made += 1;
         let samples = samples_of(&p, &req.waypoints.iter().map(|w| w.t).collect::<Vec<_>>(), &[], chk.has_rates);
         let mut seg = vec![0.0; n - 1];
-        let u = chk.worst(&samples, None, 1.0, Some(&mut seg)).usage.max(Hull::new(&p, r).usage(1.0).0);
+        let u = chk.worst(&samples, None, 1.0, Some(&mut seg)).usage.max(Hull::new(&p, r, margin).usage(1.0).0);
         Ok((u, ds, seg))
     };
     let tail = last_pin < n - 1;
@@ -358,7 +450,8 @@ fn tail_scale(
 
 /// The binding constraint of `p` on the grid t₀ + k·dt (and the knot-span samples), or
 /// `None` when a constraint is exceeded there.
-fn grid_binding(chk: &mut Checker<'_>, p: &Plan, r: &PlanRequest, dt: Real, times: &[Real]) -> Option<Binding> {
+fn grid_binding(chk: &mut Checker<'_>, p: &Plan, r: &PlanRequest, spec: &FitSpec, times: &[Real]) -> Option<Binding> {
+    let dt = spec.check_dt;
     let traj = &p.trajectory;
     let t0 = traj.position.t_start();
     let t1 = traj.position.t_end();
@@ -366,7 +459,7 @@ fn grid_binding(chk: &mut Checker<'_>, p: &Plan, r: &PlanRequest, dt: Real, time
     let grid: Vec<Real> = (0..=steps).map(|k| t0 + k as Real * dt).collect();
     let samples = samples_of(p, times, &grid, chk.has_rates);
     let w = chk.worst(&samples, None, 1.0, None);
-    let (hull, hull_name) = Hull::new(p, r).usage(1.0);
+    let (hull, hull_name) = Hull::new(p, r, spec.margin).usage(1.0);
     if w.usage > 1.0 || hull > 1.0 {
         return None;
     }
@@ -391,9 +484,7 @@ fn grid_binding(chk: &mut Checker<'_>, p: &Plan, r: &PlanRequest, dt: Real, time
         let r = chk.rate[w.quantity].unwrap_or(Real::INFINITY);
         (format!("{} rate (magnitude)", q.name), q.rate_unit, w.usage * r, r)
     } else {
-        let c = chk.center[w.quantity];
-        let limit = if v >= c { c + chk.half[w.quantity] } else { c - chk.half[w.quantity] };
-        (q.name.clone(), q.unit, v, limit)
+        (q.name.clone(), q.unit, v, chk.limit_towards(w.quantity, v))
     };
     Some(Binding { quantity: name, unit, t: smp.s, position: pos, value, limit, usage: w.usage })
 }
