@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# The engine must build for wasm32 on its own (STYLE.md).
+# The engine must build for wasm32 on its own: the browser build depends on it.
 if command -v rustup >/dev/null 2>&1 && ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
     rustup target add wasm32-unknown-unknown
 fi
@@ -38,7 +38,7 @@ cargo test --locked --release --workspace 2>&1 | tee "$log"
 status=${PIPESTATUS[0]}
 echo "== window smoke test under Xvfb"
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
-cargo test --locked --release --workspace --test gui_smoke -- --ignored 2>&1 | tee -a "$log"
+cargo test --locked --release -p quadflat --test process -- --ignored window 2>&1 | tee -a "$log"
 [ "${PIPESTATUS[0]}" = 0 ] || status=1
 echo "== Python package: pip install ./python in a virtual environment, then pytest"
 # The environment lives outside the clone and is reused; the extension builds into the

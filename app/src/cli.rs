@@ -1,4 +1,4 @@
-//! The headless command line (the scripting contract of DESIGN.md).
+//! The headless command line: the scripting contract the README's *Command line* documents.
 //!
 //! `run` and `identify` print one line of JSON on stdout. Errors go to stderr, name the
 //! field or argument and what is wrong, exit non-zero and leave no output file.
@@ -8,7 +8,7 @@ pub use crate::csv::{csv_width, fly_into, fly_into_reporting};
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 use quadflat_engine::ident::{DragParam, IdentOptions, identify_drag};
-use quadflat_engine::scenario::{Scenario, Setup, overrides, presets};
+use quadflat_engine::scenario::{Scenario, Setup, presets};
 use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
 use quadflat_engine::sim::{ColumnInfo, Destination, ExitStatus, Outcome};
 use std::io::Write;
@@ -247,10 +247,7 @@ fn mcap_run(_: Setup, _: &mut dyn Write, _: &mut dyn FnMut(f64)) -> anyhow::Resu
 }
 
 fn load(spec: &str, sets: &[String]) -> anyhow::Result<(Scenario, Setup)> {
-    let mut sc = load_scenario(spec)?;
-    for s in sets {
-        sc = overrides::apply_assignment(&sc, s)?;
-    }
+    let sc = load_scenario(spec)?.with_assignments(sets)?;
     let setup = sc.validate().with_context(|| format!("scenario `{spec}`"))?;
     Ok((sc, setup))
 }
@@ -276,21 +273,24 @@ pub fn write_reference(setup: &Setup, dt: f64, w: &mut dyn Write) -> anyhow::Res
     Ok(())
 }
 
-/// `quadflat sweep`: the variants, flown on `jobs` threads (every core by default), the
-/// table written atomically (or to `out`); progress and wall time on stderr.
-#[cfg(not(target_arch = "wasm32"))]
-#[allow(clippy::too_many_arguments)]
-fn sweep(
-    scenario: &str,
-    set: &[String],
-    grid: &[String],
+/// The arguments of `quadflat sweep` (see [`Command::Sweep`]).
+#[derive(Debug)]
+struct SweepArgs {
+    scenario: String,
+    set: Vec<String>,
+    grid: Vec<String>,
     list: Option<PathBuf>,
     jobs: Option<usize>,
     file: Option<PathBuf>,
-    out: &mut dyn Write,
-    err: &mut dyn Write,
-) -> anyhow::Result<i32> {
+}
+
+/// `quadflat sweep`: the variants, flown on `jobs` threads (every core by default), the
+/// table written atomically (or to `out`); progress and wall time on stderr.
+#[cfg(not(target_arch = "wasm32"))]
+fn sweep(args: SweepArgs, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Result<i32> {
     use quadflat_engine::sweep;
+    let SweepArgs { scenario, set, grid, list, jobs, file } = args;
+    let (scenario, set, grid) = (scenario.as_str(), set.as_slice(), grid.as_slice());
     let (base, _) = load(scenario, set)?;
     let variants = match (&list, grid.is_empty()) {
         (Some(_), false) => bail!("give either --grid or --list, not both"),
@@ -336,17 +336,7 @@ fn sweep(
 
 /// The browser has no worker threads for a sweep.
 #[cfg(target_arch = "wasm32")]
-#[allow(clippy::too_many_arguments)]
-fn sweep(
-    _: &str,
-    _: &[String],
-    _: &[String],
-    _: Option<PathBuf>,
-    _: Option<usize>,
-    _: Option<PathBuf>,
-    _: &mut dyn Write,
-    _: &mut dyn Write,
-) -> anyhow::Result<i32> {
+fn sweep(_: SweepArgs, _: &mut dyn Write, _: &mut dyn Write) -> anyhow::Result<i32> {
     bail!("`sweep` runs on the command line, not in the browser")
 }
 
@@ -529,23 +519,17 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 ExportFormat::CrazyfliePoly => Format::CrazyfliePoly(tol),
                 ExportFormat::CrazyflieCompressed => Format::CrazyflieCompressed(tol),
             };
-            let mut sc = load_scenario(&scenario)?;
-            for s in &set {
-                sc = overrides::apply_assignment(&sc, s)?;
-            }
+            let sc = load_scenario(&scenario)?.with_assignments(&set)?;
             let (setup, plan) = sc.validate_and_plan().with_context(|| format!("scenario `{scenario}`"))?;
             let report = write_atomic(&file, |w| crate::export::write(&setup, plan.as_ref(), format, w))?;
             writeln!(out, "{report}")?;
             Ok(0)
         }
         Command::Sweep { scenario, set, grid, list, jobs, out: file } => {
-            sweep(&scenario, &set, &grid, list, jobs, file, out, err)
+            sweep(SweepArgs { scenario, set, grid, list, jobs, file }, out, err)
         }
         Command::Plan { scenario, set, out: file } => {
-            let mut sc = load_scenario(&scenario)?;
-            for s in &set {
-                sc = overrides::apply_assignment(&sc, s)?;
-            }
+            let sc = load_scenario(&scenario)?.with_assignments(&set)?;
             let Some(req) = sc.plan_request()? else {
                 bail!(
                     "scenario `{scenario}` has an analytic path, not waypoints: `plan` needs trajectory.path.kind = \"waypoints\""

@@ -132,16 +132,11 @@ pub fn fly_into_reporting(
         }
         Some(w) => {
             write_csv_header(w, columns[..n_csv].iter().map(|c| c.name))?;
-            let mut io_err = None;
-            sim.run_rows(&mut |row| {
+            // A failed write ends the run there, with its error.
+            quadflat_engine::sim::run_into(&mut *sim, &mut |row| {
                 progress(row[0]);
-                if io_err.is_none() {
-                    io_err = write_csv_row(w, &row[..n_csv]).err();
-                }
-            });
-            if let Some(e) = io_err {
-                return Err(e.into());
-            }
+                write_csv_row(w, &row[..n_csv])
+            })?;
         }
     }
     Ok(sim.outcome())

@@ -1,6 +1,6 @@
 //! Golden digests: the SHA-256 of the exact bytes `quadflat run --out` and
 //! `quadflat reference --out` write, computed the same way natively and in the browser's
-//! wasm engine. `tests/digests.json` commits every preset's; `tests/tests/digests.rs` and the
+//! wasm engine. `tests/digests.json` commits every preset's; `tests/tests/integration/digests.rs` and the
 //! browser test check them.
 
 use crate::cli::write_reference;

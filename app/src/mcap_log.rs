@@ -193,7 +193,6 @@ pub fn fly_mcap(setup: Setup, w: &mut dyn Write, progress: &mut dyn FnMut(f64)) 
         *counts.entry("/scene".into()).or_default() += 1;
     }
 
-    let mut error = None;
     let (mut trail, mut tracked): (Vec<[f64; 3]>, Vec<[f64; 3]>) = (Vec::new(), Vec::new());
     let mut segment = 0usize;
     let mut rows = 0u64;
@@ -220,10 +219,8 @@ pub fn fly_mcap(setup: Setup, w: &mut dyn Write, progress: &mut dyn FnMut(f64)) 
     let mut scenes = 0u64;
     let mut last_t = 0.0;
     let mut segment_start = 0.0;
-    sim.run_rows(&mut |row| {
-        if error.is_some() {
-            return;
-        }
+    // A failed write ends the run there, with its error (the run harness).
+    quadflat_engine::sim::run_into(&mut *sim, &mut |row| {
         progress(row[0]);
         let t = row[0];
         last_t = t;
@@ -259,13 +256,8 @@ pub fn fly_mcap(setup: Setup, w: &mut dyn Write, progress: &mut dyn FnMut(f64)) 
             Ok(())
         })();
         rows += 1;
-        if let Err(e) = result {
-            error = Some(e);
-        }
-    });
-    if let Some(e) = error {
-        return Err(e);
-    }
+        result
+    })?;
     if flush_segment(&mut mcap, &mut write, last_t, &mut trail, &mut tracked)? {
         scenes += 1;
     }

@@ -150,6 +150,23 @@ pub fn euler_from_quat(q: &Quat) -> Vec3 {
     )
 }
 
+/// The ZYX Euler angles η = (φ, θ, ψ) as a unit quaternion (w, x, y, z), body → world, by
+/// the half-angle products: the one formula for every quaternion of Euler angles (the Euler
+/// run's `qw…` signals, the setpoint export, the MCAP pose).
+pub fn quat_zyx(eta: Vec3) -> [Real; 4] {
+    let (sr, cr) = (libm::sin(0.5 * eta.x), libm::cos(0.5 * eta.x));
+    let (sp, cp) = (libm::sin(0.5 * eta.y), libm::cos(0.5 * eta.y));
+    let (sy, cy) = (libm::sin(0.5 * eta.z), libm::cos(0.5 * eta.z));
+    [cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr, cy * sp * cr + sy * cp * sr, sy * cp * cr - cy * sp * sr]
+}
+
+/// An angle wrapped to (−π, π]: the one wrap of headings and heading errors.
+pub fn wrap_pi(a: Real) -> Real {
+    let pi = core::f64::consts::PI;
+    let w = a - 2.0 * pi * libm::floor((a + pi) / (2.0 * pi));
+    if w <= -pi { w + 2.0 * pi } else { w }
+}
+
 /// Rotation angle between two attitudes, rad, in [0, π].
 pub fn angle_between(a: &Quat, b: &Quat) -> Real {
     let d = (a.w * b.w + a.i * b.i + a.j * b.j + a.k * b.k).abs().min(1.0);

@@ -6,7 +6,7 @@
 //! threads; the CLI and the Python package [`prepare`] every variant, then map [`fly`] over
 //! them on their own threads.
 
-use crate::scenario::{Scenario, ScenarioError, Setup, overrides};
+use crate::scenario::{Scenario, ScenarioError, Setup};
 use serde_json::{Map, Value};
 
 /// One variant: `--set` assignments (dotted path, value in JSON syntax), applied in order.
@@ -119,13 +119,7 @@ pub fn describe(v: &Variant) -> String {
 /// Variant `index` of `base`, ready to fly: its scenario (with its overrides) and that
 /// scenario validated and planned.
 pub fn prepare(base: &Scenario, index: usize, v: &Variant) -> Result<(Scenario, Setup), SweepError> {
-    let wrap = |source| SweepError::Variant { index, overrides: describe(v), source };
-    let mut sc = base.clone();
-    for (path, value) in v {
-        sc = overrides::apply(&sc, path, value).map_err(wrap)?;
-    }
-    let setup = sc.validate().map_err(wrap)?;
-    Ok((sc, setup))
+    base.with_overrides(v).map_err(|source| SweepError::Variant { index, overrides: describe(v), source })
 }
 
 /// Flies a prepared variant: the summary `quadflat run` prints (its status, metrics, size

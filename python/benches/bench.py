@@ -56,7 +56,7 @@ print(f"sweep speed-up, 2 threads over 1: {rates[2] / rates[1]:.2f} x")
 
 # 3. The peer, same session.
 if peer:
-    out = subprocess.run([peer, os.path.join(os.path.dirname(__file__), "../../../shared/peer/rotorpy_circle.py"), "1000", "5"],
+    out = subprocess.run([peer, os.path.join(os.path.dirname(__file__), "peer", "rotorpy_circle.py"), "1000", "5"],
                          capture_output=True, text=True)
     print("peer:", out.stdout.strip() or out.stderr.strip()[-400:])
     c1k = quadflat.Scenario.preset("faessler-circle")

@@ -36,12 +36,7 @@ fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
 
 /// A scenario from JSON text with `sets` (`(path, JSON value)`) applied, validated.
 fn scenario(json: &str, sets: &[(String, String)]) -> PyResult<(Scenario, Setup)> {
-    let mut sc = Scenario::from_json(json).map_err(value_error)?;
-    for (path, value) in sets {
-        sc = overrides::apply(&sc, path, value).map_err(value_error)?;
-    }
-    let setup = sc.validate().map_err(value_error)?;
-    Ok((sc, setup))
+    Scenario::from_json(json).and_then(|sc| sc.with_overrides(sets)).map_err(value_error)
 }
 
 /// (name, unit, meaning) of each column.
@@ -156,7 +151,7 @@ fn reference<'py>(py: Python<'py>, json: &str, dt: f64) -> PyResult<(Schema, Col
 /// `yaw_acc` (n). Returns (schema, one array per column): the columns of `quadflat
 /// reference`, computed as it computes them (each sample's attitude hints the next).
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, reason = "the Python call's arguments: one array per flat output")]
 fn flat_map<'py>(
     py: Python<'py>,
     json: &str,

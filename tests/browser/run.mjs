@@ -434,17 +434,15 @@ await test('a_touch_drag_moves_a_waypoint_and_a_pinch_zooms', async () => {
       measures.touch_drag_retries = attempt + 1;
     }
   }
-  // Debian's Chromium 156.0.8078.149 (2026-12) delivers a one-finger CDP touch drag to the
-  // page (touch and pointer events arrive, see the session notes) but egui 0.37 does not turn
-  // it into a press: the drag is then reported, not failed, until that is understood. The
-  // pinch below and the mouse drags of the other tests still must work.
+  // The viewport reads the touch events itself (egui's pointer emulation gave no drag from
+  // a CDP touch in Debian's Chromium 156): a finger on a waypoint must move it.
   measures.touch_drag_reached = s1 !== null;
+  check(s1 !== null, 'a one-finger touch drag reached no waypoint');
   if (s1) {
     const moved = Math.hypot(s1.waypoints[i][0] - s0.waypoints[i][0], s1.waypoints[i][1] - s0.waypoints[i][1]);
     check(moved > 0.05, `a touch drag moved waypoint ${i} only ${moved} m`);
     measures.touch_drag_moved_m = +moved.toFixed(3);
   } else {
-    console.log('warning: the one-finger touch drag did not reach the waypoint in this Chromium build');
     s1 = await state(page);
   }
   // Two fingers moving apart in an empty part of the view: the camera comes closer.

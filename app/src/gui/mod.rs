@@ -14,6 +14,7 @@ mod picture;
 pub mod plots;
 pub mod probe;
 pub mod scene;
+mod touch;
 pub mod viewport;
 
 pub use plots::PlotTab;
@@ -40,6 +41,9 @@ pub struct QuadflatApp {
     /// Selected waypoint.
     pub selected: Option<usize>,
     drag_plane_z: Option<f32>,
+    /// A one-finger touch on a handle: the finger and the handle it drags (the viewport
+    /// takes touches itself, as pointer emulation gives no drag in every browser).
+    touch_drag: Option<(egui::TouchId, usize)>,
     gpu_ok: bool,
     screenshot: Option<probe::ScreenshotJob>,
     ident: Option<Identification>,
@@ -173,6 +177,7 @@ impl QuadflatApp {
             tab: PlotTab::Position,
             selected: None,
             drag_plane_z: None,
+            touch_drag: None,
             gpu_ok: false,
             screenshot: None,
             ident: None,

@@ -51,28 +51,15 @@ impl QuadflatApp {
         };
         let shift = ui.input(|i| i.modifiers.shift);
 
+        // One finger on a handle drags it, read from the touch events themselves.
+        self.touch_drags(ui, rect, aspect);
         // Picking: the waypoint nearest the press on screen, within 14 points.
-        if response.drag_started_by(egui::PointerButton::Primary) || response.clicked() {
-            self.selected = None;
+        if self.touch_drag.is_none() && (response.drag_started_by(egui::PointerButton::Primary) || response.clicked()) {
             // Where the button went down, not where the pointer is once the drag is
             // recognised (a fast drag is already several points away by then).
             let pressed_at = ui.input(|i| i.pointer.press_origin()).or(response.interact_pointer_pos());
-            let handles = self.handles();
-            if let Some(pos) = pressed_at {
-                let mut best = (14.0f32, None);
-                for (i, w) in handles.iter().enumerate() {
-                    if let Some(n) = self.camera.project(aspect, [w[0] as f32, w[1] as f32, w[2] as f32]) {
-                        let sx = rect.left() + (n[0] + 1.0) * 0.5 * rect.width();
-                        let sy = rect.top() + (1.0 - n[1]) * 0.5 * rect.height();
-                        let d = (egui::pos2(sx, sy) - pos).length();
-                        if d < best.0 {
-                            best = (d, Some(i));
-                        }
-                    }
-                }
-                self.selected = best.1;
-                self.drag_plane_z = best.1.map(|i| handles[i][2] as f32);
-            }
+            self.selected = pressed_at.and_then(|pos| self.pick(rect, aspect, pos, 14.0));
+            self.drag_plane_z = self.selected.map(|i| self.handles()[i][2] as f32);
         }
         // Double-click on the planned path: a waypoint there, at that time.
         if response.double_clicked()
@@ -82,7 +69,7 @@ impl QuadflatApp {
         {
             self.edit(super::Edit::InsertWaypointAt(t));
         }
-        if response.dragged_by(egui::PointerButton::Primary) {
+        if response.dragged_by(egui::PointerButton::Primary) && self.touch_drag.is_none() {
             match (self.selected, response.interact_pointer_pos()) {
                 (Some(i), Some(pos)) => self.drag_waypoint(i, to_ndc(pos), aspect, shift, response.drag_delta().y),
                 _ if ui.input(|i| i.multi_touch().is_some_and(|t| t.num_touches >= 2)) => {}

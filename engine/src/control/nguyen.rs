@@ -149,11 +149,6 @@ pub struct NguyenController {
     prev: Option<(Vec3, Vec3)>,
 }
 
-fn wrap(a: Real) -> Real {
-    let two_pi = 2.0 * core::f64::consts::PI;
-    a - two_pi * libm::floor((a + core::f64::consts::PI) / two_pi)
-}
-
 impl NguyenController {
     /// A controller at rest (integrators zero).
     pub fn new(strategy: Strategy, torque: Pid3, attitude: Pid3, model: EulerMapParams) -> Self {
@@ -205,7 +200,7 @@ impl NguyenController {
                     AngleRates::BackwardDifference => match self.prev {
                         Some((prev, prev_dot)) => {
                             let mut d = eta_ref - prev;
-                            d.z = wrap(d.z);
+                            d.z = crate::math::wrap_pi(d.z);
                             let d1 = d / dt;
                             (d1, (d1 - prev_dot) / dt)
                         }
@@ -222,7 +217,7 @@ impl NguyenController {
             // (39)–(40): τ = M(η) τ' + V(η, η̇), τ' = η̈_ref + K_d ε̇ + K_p ε + K_i ∫ε.
             Strategy::FlatAngle | Strategy::Combined => {
                 let mut e = eta_ref - x.eta;
-                e.z = wrap(e.z);
+                e.z = crate::math::wrap_pi(e.z);
                 let e_dot = eta_ref_dot - eta_dot;
                 self.int_eta += e * dt;
                 let g = &self.torque;

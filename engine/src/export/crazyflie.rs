@@ -174,6 +174,10 @@ fn falling(j: usize, k: usize) -> Real {
 }
 
 /// Gaussian elimination with partial pivoting of a 4×4 system (augmented).
+#[allow(
+    clippy::needless_range_loop,
+    reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+)]
 fn solve4(mut m: [[Real; 5]; 4]) -> [Real; 4] {
     for col in 0..4 {
         let piv = (col..4).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs())).unwrap_or(col);
@@ -194,6 +198,10 @@ fn solve4(mut m: [[Real; 5]; 4]) -> [Real; 4] {
 }
 
 /// The piece on [a, a + h] of `traj` (`spline`: its B-spline, converted exactly).
+#[allow(
+    clippy::needless_range_loop,
+    reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+)]
 fn piece(traj: &dyn Trajectory, spline: Option<&BSplineTrajectory>, a: Real, h: Real) -> Piece {
     let mut coeffs = [[0.0; COEFFS]; 4];
     let fa = traj.eval(a);

@@ -7,7 +7,7 @@
 pub mod crazyflie;
 
 use crate::flat::rigid_drag::AxisHint;
-use crate::math::{Quat, Real, Vec3};
+use crate::math::{Quat, Real};
 use crate::reference::{ReferenceError, ReferenceSample, sample_at};
 use crate::scenario::Setup;
 
@@ -96,13 +96,7 @@ pub enum ExportError {
     Sink(String),
 }
 
-/// The ZYX Euler angles (φ, θ, ψ) as a unit quaternion, body → world.
-pub fn quat_zyx(eta: Vec3) -> [Real; 4] {
-    let (sr, cr) = (libm::sin(0.5 * eta.x), libm::cos(0.5 * eta.x));
-    let (sp, cp) = (libm::sin(0.5 * eta.y), libm::cos(0.5 * eta.y));
-    let (sy, cy) = (libm::sin(0.5 * eta.z), libm::cos(0.5 * eta.z));
-    [cy * cp * cr + sy * sp * sr, cy * cp * sr - sy * sp * cr, cy * sp * cr + sy * cp * sr, sy * cp * cr - cy * sp * sr]
-}
+pub use crate::math::quat_zyx;
 
 /// A quaternion product (w, x, y, z).
 fn qmul(a: [Real; 4], b: [Real; 4]) -> [Real; 4] {
@@ -112,13 +106,6 @@ fn qmul(a: [Real; 4], b: [Real; 4]) -> [Real; 4] {
         a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
         a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
     ]
-}
-
-/// ψ wrapped to (−π, π].
-fn wrap(a: Real) -> Real {
-    let pi = core::f64::consts::PI;
-    let w = a - 2.0 * pi * libm::floor((a + pi) / (2.0 * pi));
-    if w <= -pi { w + 2.0 * pi } else { w }
 }
 
 /// Samples the setpoints of `setup` at `rate_hz` from 0 to the reference's end, handing
@@ -179,7 +166,7 @@ pub fn setpoints(
                 for v in [flat.pos, flat.vel, flat.acc, flat.jerk] {
                     row.extend([v.y, v.x, -v.z]);
                 }
-                row.extend([wrap(core::f64::consts::FRAC_PI_2 - flat.yaw), -flat.yaw_rate]);
+                row.extend([crate::math::wrap_pi(core::f64::consts::FRAC_PI_2 - flat.yaw), -flat.yaw_rate]);
                 let mut qn = qmul(qmul(q_ned_enu, q), q_flu_frd);
                 if qn[0] < 0.0 {
                     qn = qn.map(|x| -x);

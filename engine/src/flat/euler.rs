@@ -4,7 +4,7 @@
 //! Roll, pitch and yaw come from (29)–(31), thrust from (32). The torques are computed as
 //! τ = I ω̇ + ω × Iω with ω = W(η) η̇ and ω̇ = W η̈ + Ẇ η̇, where η̇ and η̈ are exact
 //! derivatives of (29)–(31) by second-order jets — the paper's appendix formulas are not
-//! transcribed (they are OCR-garbled; DESIGN.md).
+//! transcribed (they are garbled in the available text; `docs/errata.md`).
 
 use super::FlatOutput;
 use super::jet::Jet;

@@ -8,7 +8,7 @@
 //!   relative to the foot, l = ‖r‖, e_l = r / l,
 //!   m r̈ = F − k (l − l0) e_l − c l̇ e_l − m g e_z;
 //! - the seed's polar (2D, eqs. 1a–1b) and spherical (3D, eqs. 9a–9c) equations, with the
-//!   errata of `DESIGN.md` applied (1b: −2 m l l̇ θ̇), kept to check the Cartesian form
+//!   errata of `docs/errata.md` applied (1b: −2 m l l̇ θ̇), kept to check the Cartesian form
 //!   and the flatness maps against the paper's own equations.
 //!
 //! Spherical coordinates: θ from the vertical (x = l sin θ cos φ, y = l sin θ sin φ,

@@ -13,12 +13,47 @@ fn segments(path: &str) -> Vec<String> {
     path.replace('[', ".").replace(']', "").split('.').filter(|s| !s.is_empty()).map(str::to_string).collect()
 }
 
-/// Parses one `PATH=VALUE` argument and applies it.
-pub fn apply_assignment(scenario: &Scenario, assignment: &str) -> Result<Scenario, ScenarioError> {
+/// Splits one `PATH=VALUE` argument into its path and its value.
+pub fn split_assignment(assignment: &str) -> Result<(&str, &str), ScenarioError> {
     let Some((path, value)) = assignment.split_once('=') else {
         return Err(err(assignment, "expected PATH=VALUE, e.g. controller.drag_compensation=false"));
     };
-    apply(scenario, path.trim(), value.trim())
+    Ok((path.trim(), value.trim()))
+}
+
+/// Parses one `PATH=VALUE` argument and applies it.
+pub fn apply_assignment(scenario: &Scenario, assignment: &str) -> Result<Scenario, ScenarioError> {
+    let (path, value) = split_assignment(assignment)?;
+    apply(scenario, path, value)
+}
+
+impl Scenario {
+    /// This scenario with `overrides` applied in order, each a dotted path and a value in
+    /// JSON syntax (the two halves of `--set PATH=VALUE`).
+    pub fn overridden<P: AsRef<str>, V: AsRef<str>>(&self, overrides: &[(P, V)]) -> Result<Scenario, ScenarioError> {
+        let mut sc = self.clone();
+        for (path, value) in overrides {
+            sc = apply(&sc, path.as_ref(), value.as_ref())?;
+        }
+        Ok(sc)
+    }
+
+    /// [`Self::overridden`], then validated: the one recipe of the command line, sweeps and
+    /// Python for "a scenario with these overrides, ready to fly".
+    pub fn with_overrides<P: AsRef<str>, V: AsRef<str>>(
+        &self,
+        overrides: &[(P, V)],
+    ) -> Result<(Scenario, super::Setup), ScenarioError> {
+        let sc = self.overridden(overrides)?;
+        let setup = sc.validate()?;
+        Ok((sc, setup))
+    }
+
+    /// [`Self::overridden`] from `PATH=VALUE` arguments.
+    pub fn with_assignments(&self, assignments: &[String]) -> Result<Scenario, ScenarioError> {
+        let pairs = assignments.iter().map(|a| split_assignment(a)).collect::<Result<Vec<_>, _>>()?;
+        self.overridden(&pairs)
+    }
 }
 
 /// Sets the field at dotted `path` to `value` (JSON syntax; bare words are strings; `null`

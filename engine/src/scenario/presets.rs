@@ -350,7 +350,7 @@ pub fn faessler_waypoints() -> Scenario {
 const NGUYEN_SPEED_MAX: Real = 58_800.0 * 2.0 * PI / 60.0;
 
 /// The vehicle of Nguyen et al. Sec. 5.1, as stated (m = 0.5 kg, L = 0.225 m — not the real
-/// 27 g Crazyflie 2.0 the paper names; DESIGN.md). Chosen here: C_D = 1.0, ρ = 1.225 kg/m³,
+/// 27 g Crazyflie 2.0 the paper names; `docs/errata.md`). Chosen here: C_D = 1.0, ρ = 1.225 kg/m³,
 /// projected areas A_x = A_y = 0.015 m², A_z = 0.05 m² (a 450 mm-class frame).
 pub fn nguyen_vehicle() -> VehicleSpec {
     VehicleSpec {

@@ -153,6 +153,36 @@ pub trait DynSimulation: core::fmt::Debug {
     fn outcome(&self) -> Outcome;
 }
 
+/// Physics steps between two looks at a sink's error in [`run_into`].
+const SINK_SLICE: u64 = 4096;
+
+/// Runs `sim` to its end on the shared log grid (see [`run_logged`]), handing each row to
+/// `sink`: the run harness of every output. The first error a sink returns ends the run
+/// there: no row after it reaches the sink, the simulation stops within
+/// [`SINK_SLICE`] physics steps, and the error is returned (so a failed write leaves no
+/// run flying on behind it).
+pub fn run_into<E>(
+    sim: &mut dyn DynSimulation,
+    sink: &mut dyn FnMut(&[Real]) -> Result<(), E>,
+) -> Result<ExitStatus, E> {
+    let mut failed = None;
+    loop {
+        let status = sim.run_rows_for(SINK_SLICE, &mut |row| {
+            if failed.is_none()
+                && let Err(e) = sink(row)
+            {
+                failed = Some(e);
+            }
+        });
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        if let Some(s) = status {
+            return Ok(s);
+        }
+    }
+}
+
 impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
     fn columns(&self) -> Vec<ColumnInfo> {
         Simulation::columns(self).iter().map(Column::info).collect()

@@ -188,6 +188,10 @@ impl<const D: usize> BSpline<D> {
         Some(c)
     }
 
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+    )]
     fn build_spans(&mut self) {
         let p = self.degree;
         let n = self.control_points.len();
@@ -293,6 +297,10 @@ impl<const D: usize> BSpline<D> {
     }
 
     /// Value at `t` by de Boor's algorithm (independent of the basis routines).
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+    )]
     pub fn de_boor(&self, t: Real) -> [Real; D] {
         let p = self.degree;
         let s = find_span(&self.knots, p, t.clamp(self.t_start(), self.t_end()));
@@ -312,6 +320,10 @@ impl<const D: usize> BSpline<D> {
 
     /// The derivative curve (degree p − 1) with derivative control points
     /// Q_i = p (P_{i+1} − P_i) / (τ_{i+p+1} − τ_{i+1}); `None` for degree 0.
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+    )]
     pub fn derivative(&self) -> Option<Self> {
         let p = self.degree;
         if p == 0 {
@@ -388,6 +400,10 @@ impl Trajectory for BSplineTrajectory {
 mod tests {
     use super::*;
 
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+    )]
     fn curve(p: usize) -> BSpline<3> {
         let n = p + 7;
         let cps: Vec<[Real; 3]> = (0..n)
@@ -424,6 +440,10 @@ mod tests {
     }
 
     #[test]
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+    )]
     fn evaluation_matches_de_boor_and_finite_differences() {
         for p in 1..=7 {
             let c = curve(p);

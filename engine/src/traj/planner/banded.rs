@@ -83,6 +83,10 @@ impl Band {
 
     /// LU with partial pivoting in place; the row swaps in `perm`. `Err(k)` when column k
     /// has no pivot above `tiny`.
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+    )]
     fn factor(&mut self, tiny: Real) -> Result<Vec<usize>, usize> {
         let n = self.n;
         let mut perm = vec![0; n];
@@ -123,6 +127,10 @@ impl Band {
     }
 
     /// Solves with the factors of [`Band::factor`], `b` in place.
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+    )]
     fn solve(&self, perm: &[usize], b: &mut [Real]) {
         let n = self.n;
         for k in 0..n {

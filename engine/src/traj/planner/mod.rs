@@ -263,6 +263,10 @@ fn cost_name(cost: PlanCost) -> &'static str {
     }
 }
 
+#[allow(
+    clippy::needless_range_loop,
+    reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+)]
 fn check_request(r: &PlanRequest) -> Result<(), PlanError> {
     let w = &r.waypoints;
     if w.len() < 2 {

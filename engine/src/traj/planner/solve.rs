@@ -102,6 +102,10 @@ impl Basis {
 
     /// The terms of ∫ w(t) B⁽ᵏ⁾ B⁽ᵏ⁾ᵀ dt, quadrature point by point, handed to `add(i, j, v)`
     /// in one fixed order (so the dense and the banded matrix hold the same bits).
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+    )]
     fn gram_terms(&self, k: usize, weights: Option<&[Real]>, mut add: impl FnMut(usize, usize, Real)) {
         let p = self.degree;
         for (qi, (w, s, rows)) in self.quad.iter().enumerate() {
@@ -386,6 +390,10 @@ pub(super) fn determined(h: &DMatrix<Real>, a: &DMatrix<Real>, axis: usize) -> R
     Ok(())
 }
 
+#[allow(
+    clippy::needless_range_loop,
+    reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
+)]
 pub(super) fn curve_cost(c: &BSpline<3>, cost: PlanCost, basis: &Basis) -> Real {
     let k = cost_order(cost);
     let p = c.degree;

@@ -4,7 +4,7 @@
 //! next beyond a small allowance).
 //!
 //! Not part of the suite (it takes minutes): `SOAK_ROUNDS=200 cargo test --release -p
-//! quadflat-tests --test soak -- --ignored --nocapture` prints its figures.
+//! quadflat-tests --test integration soak:: -- --ignored --nocapture` prints its figures.
 
 use quadflat_engine::scenario::presets;
 

@@ -1,5 +1,5 @@
 //! Fuzzing in the test suite (proptest, a fixed seed and budget; a failing case is kept in
-//! `tests/tests/fuzz.proptest-regressions` and replayed first on every run):
+//! `tests/tests/integration/fuzz.proptest-regressions` and replayed first on every run):
 //! - mutated scenarios: a field set to a wrong type, an extreme or odd number, through
 //!   `--set` paths; and the JSON text itself cut or with a byte changed, through parsing;
 //!   each refused with a message, or validated and run (0.5 s) to a finite outcome;
@@ -10,7 +10,7 @@
 //!   deletes, time edits, gain and parameter edits, preset switches; a refused edit leaves
 //!   the last valid state exactly, and every accepted state's run is finite.
 //!
-//! A long run: `PROPTEST_CASES=20000 cargo test --release -p quadflat-tests --test fuzz`.
+//! A long run: `PROPTEST_CASES=20000 cargo test --release -p quadflat-tests --test integration fuzz::`.
 
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
@@ -66,9 +66,14 @@ const VALUES: &[&str] = &[
 fn check_runs_finite(mut s: Scenario) -> Result<(), TestCaseError> {
     s.sim.duration = s.sim.duration.min(0.5);
     let Ok(setup) = s.validate() else { return Ok(()) };
-    let _ = quadflat_engine::reference::sample(&setup, 0.01, &mut |row| {
+    // The reference refuses what it cannot compute (naming it) or writes finite rows: a
+    // non-finite row reaching the sink fails the case.
+    let reference = quadflat_engine::reference::sample(&setup, 0.01, &mut |row| {
         if row.iter().all(|x| x.is_finite()) { Ok(()) } else { Err("a non-finite reference row was written".into()) }
     });
+    if let Err(quadflat_engine::reference::ReferenceError::Sink(e)) = &reference {
+        return Err(TestCaseError::fail(e.clone()));
+    }
     let mut sim = setup.simulate();
     let mut bad = 0usize;
     sim.run_rows(&mut |row| bad += usize::from(row.iter().any(|x| !x.is_finite())));

@@ -1,10 +1,12 @@
-//! Golden digests: every preset's run CSV and reference CSV hash to the SHA-256 committed in
-//! `tests/digests.json` — the bytes `quadflat run --out` and `quadflat reference --out` write.
+//! Golden digests: every preset's run CSV and reference CSV, its plan JSON, its exports
+//! (setpoints ENU and NED, Crazyflie poly and compressed) and its MCAP log hash to the
+//! SHA-256 committed in `tests/digests.json` — the bytes `quadflat run --out`, `reference`,
+//! `plan`, `export` and `run --out X.mcap` write (`refused: …` where a preset has none).
 //! The browser test checks the same digests computed by the wasm engine in Chromium.
 //!
 //! A change of digest is deliberate: when a change of model, controller, preset or output
 //! format is meant to change the numbers, refresh them with
-//! `QUADFLAT_REFRESH_DIGESTS=1 cargo test --release -p quadflat-tests --test digests`
+//! `QUADFLAT_REFRESH_DIGESTS=1 cargo test --release -p quadflat-tests --test integration digests::`
 //! and say in the commit why they changed.
 
 use quadflat::digest::{reference_digest, run_digest};
@@ -13,20 +15,59 @@ use std::collections::BTreeMap;
 
 const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/digests.json");
 
+/// SHA-256 of whatever `write` writes, or `null` where the preset has no such output (its
+/// error's first words, so a new refusal shows as a changed digest).
+fn hash(write: impl FnOnce(&mut dyn std::io::Write) -> anyhow::Result<()>) -> serde_json::Value {
+    let mut tee = quadflat::digest::Tee::new(None);
+    match write(&mut tee) {
+        Ok(()) => tee.hex().into(),
+        Err(e) => format!("refused: {}", e.to_string().chars().take(60).collect::<String>()).into(),
+    }
+}
+
 fn compute() -> BTreeMap<String, serde_json::Value> {
+    use quadflat::export::Format;
+    use quadflat_engine::export::{Frame, crazyflie::Tolerance};
     presets::PRESETS
         .iter()
         .map(|p| {
             let s = presets::get(p.name).unwrap();
             let run = run_digest(&s).unwrap();
             let reference = reference_digest(&s).unwrap();
-            (p.name.to_string(), serde_json::json!({"run": run, "reference": reference}))
+            let (setup, plan) = s.validate_and_plan().unwrap();
+            // `quadflat plan`'s JSON, its wall-clock solve time left out.
+            let plan_json = match (s.plan_request().unwrap(), &plan) {
+                (Some(req), Some(pl)) => hash(|w| {
+                    let mut j = quadflat_engine::traj::planner::summary(&s.name, &req, pl, 0.0)
+                        .map_err(|e| anyhow::anyhow!(e))?;
+                    j.as_object_mut().map(|m| m.remove("solve_time_s"));
+                    Ok(writeln!(w, "{}", serde_json::to_string_pretty(&j)?)?)
+                }),
+                _ => serde_json::Value::Null,
+            };
+            let export =
+                |format: Format| hash(|w| quadflat::export::write(&setup, plan.as_ref(), format, w).map(|_| ()));
+            let tol = Tolerance::default();
+            let mcap = hash(|w| quadflat::mcap_log::fly_mcap(setup.clone(), w, &mut |_| {}).map(|_| ()));
+            (
+                p.name.to_string(),
+                serde_json::json!({
+                    "run": run,
+                    "reference": reference,
+                    "plan": plan_json,
+                    "setpoints_enu": export(Format::Setpoints { rate: 100.0, frame: Frame::Enu }),
+                    "setpoints_ned": export(Format::Setpoints { rate: 100.0, frame: Frame::Ned }),
+                    "crazyflie_poly": export(Format::CrazyfliePoly(tol)),
+                    "crazyflie_compressed": export(Format::CrazyflieCompressed(tol)),
+                    "mcap": mcap,
+                }),
+            )
         })
         .collect()
 }
 
 #[test]
-fn every_presets_csvs_match_the_committed_digests() {
+fn every_presets_outputs_match_the_committed_digests() {
     let now = compute();
     if std::env::var_os("QUADFLAT_REFRESH_DIGESTS").is_some() {
         let text = serde_json::to_string_pretty(&now).unwrap() + "\n";

@@ -125,12 +125,14 @@ fn the_reported_cases_are_refused_or_end_non_finite() {
                     "{preset} {path} = {value}: {}",
                     serde_json::to_string(&sim.outcome().summary()).unwrap_or_default()
                 );
+                // Refused above, or ended the run as non-finite naming what (the reference,
+                // when it has one, refused the value too, or wrote only finite rows).
                 assert!(
-                    status == ExitStatus::Completed
-                        || status.name() == "diverged_non_finite"
-                        || r.is_err()
-                        || status.name().starts_with("diverged"),
-                    "{preset} {path}: {status:?}"
+                    matches!(
+                        status,
+                        ExitStatus::Diverged { cause: Divergence::NonFiniteSignal { .. } | Divergence::NonFinite, .. }
+                    ),
+                    "{preset} {path} = {value}: ran to {status:?} (reference: {r:?})"
                 );
             }
         }

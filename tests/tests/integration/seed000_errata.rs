@@ -81,7 +81,7 @@ fn the_vertical_acceleration_19_has_a_minus_on_its_tau_theta_term() {
     let (m, k, l0, g) = (leg.mass, leg.stiffness, leg.rest_length, leg.gravity);
     for (l, th, ph, f, tt, tp) in [(0.27, 0.35, 0.8, 9.0, 0.4, -0.2), (0.29, 0.2, -1.1, 6.0, -0.3, 0.1)] {
         let [el, et, ep] = spherical_basis(th, ph);
-        // The thrust force of the seed's inputs (DESIGN.md): F = f e_l + τθ/l e_θ + τφ/(l sin θ) e_φ.
+        // The thrust force of the seed's inputs (`docs/errata.md`): F = f e_l + τθ/l e_θ + τφ/(l sin θ) e_φ.
         let thrust = el * f + et * (tt / l) + ep * (tp / (l * f64::sin(th)));
         let a = leg.stance_accel(&(el * l), &Vec3::zeros(), &thrust);
         let corrected = (f - k * (l - l0)) / m * th.cos() - tt / (m * l) * th.sin() - g;

@@ -109,6 +109,38 @@ fn run_digest_is_the_hash_of_the_file_it_writes() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// Determinism across processes: two `quadflat` processes write the same run and
+/// reference bytes, and those are the bytes committed in `tests/digests.json` (made by
+/// earlier builds, and checked in the browser's wasm engine too).
+#[test]
+fn two_processes_write_the_committed_bytes() {
+    use sha2::Digest;
+    let committed: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/digests.json")).expect("digests"),
+    )
+    .expect("JSON");
+    let dir = scratch("determinism");
+    for preset in ["faessler-circle", "nguyen-waypoints-wind", "leg-stance-3d"] {
+        let runs: Vec<String> = (0..2)
+            .map(|_| {
+                let r = quadflat(&["run", preset, "--digest"]);
+                assert_eq!(r.code, Some(0), "{preset}: {}", r.stderr);
+                let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+                v["csv_sha256"].as_str().expect("a digest").to_string()
+            })
+            .collect();
+        assert_eq!(runs[0], runs[1], "{preset}: two processes wrote different run CSVs");
+        assert_eq!(committed[preset]["run"], runs[0].as_str(), "{preset}: not the committed run bytes");
+        let file = dir.join(format!("{preset}.csv"));
+        let r = quadflat(&["reference", preset, "--out", s(&file)]);
+        assert_eq!(r.code, Some(0), "{preset}: {}", r.stderr);
+        let hex: String =
+            sha2::Sha256::digest(std::fs::read(&file).expect("written")).iter().map(|b| format!("{b:02x}")).collect();
+        assert_eq!(committed[preset]["reference"], hex.as_str(), "{preset}: not the committed reference bytes");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn bad_input_exits_one_and_says_why_on_stderr() {
     let r = quadflat(&["run", "faessler-circle", "--set", "vehicle.mass=0"]);
