@@ -177,6 +177,34 @@ pub fn angle_between(a: &Quat, b: &Quat) -> Real {
 mod tests {
     use super::*;
 
+    /// The half-angle quaternion of ZYX angles is the rotation R = R_z(ψ) R_y(θ) R_x(φ)
+    /// (built here by nalgebra, independently), to rounding and up to sign; the two
+    /// formulas the MCAP pose and the Euler run's `qw…` once used differ by at most this.
+    #[test]
+    fn quat_zyx_is_the_rotation_of_the_zyx_angles() {
+        let mut worst: Real = 0.0;
+        for k in 0..2000 {
+            let f = k as Real;
+            let eta = Vec3::new(1.5 * libm::sin(0.37 * f), 1.4 * libm::sin(0.23 * f + 1.0), 3.1 * libm::sin(0.11 * f));
+            let r = nalgebra::Rotation3::from_euler_angles(eta.x, eta.y, eta.z).into_inner();
+            let m = quat_from_matrix(&r);
+            let q = quat_zyx(eta);
+            let s = if q[0] * m.w + q[1] * m.i + q[2] * m.j + q[3] * m.k < 0.0 { -1.0 } else { 1.0 };
+            for (a, b) in q.iter().zip([m.w, m.i, m.j, m.k]) {
+                worst = worst.max((a - s * b).abs());
+            }
+            assert!(
+                (wrap_pi(eta.z + 7.0 * core::f64::consts::PI) - wrap_pi(eta.z + core::f64::consts::PI)).abs() < 1e-12
+            );
+        }
+        eprintln!("quat_zyx against the rotation matrix's quaternion: at most {worst:e}");
+        assert!(worst < 1e-15, "the two formulas differ by {worst}");
+        // The wrap's interval: (−π, π].
+        assert_eq!(wrap_pi(core::f64::consts::PI), core::f64::consts::PI);
+        assert_eq!(wrap_pi(-core::f64::consts::PI), core::f64::consts::PI);
+        assert!((wrap_pi(3.0 * core::f64::consts::PI / 2.0) + core::f64::consts::PI / 2.0).abs() < 1e-15);
+    }
+
     #[test]
     fn quaternion_matrix_round_trip() {
         for (i, v) in

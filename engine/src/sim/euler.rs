@@ -8,7 +8,7 @@ use crate::control::nguyen::{Measurement, NguyenCommand, NguyenController};
 use crate::flat::FlatOutput;
 use crate::flat::euler::rotation;
 use crate::flat::euler::{EulerFlatState, euler_map};
-use crate::math::{Quat, quat_from_matrix};
+use crate::math::Quat;
 use crate::math::{Real, Vec3, Vec4};
 use crate::model::euler_quad::{EulerParams, EulerState, rk4_step};
 use crate::model::wind::WindField;
@@ -294,7 +294,8 @@ impl super::Simulation for EulerSim {
 
 /// The Euler model's attitude η as a quaternion, body to world.
 fn quat_of(eta: &Vec3) -> Quat {
-    quat_from_matrix(&rotation(eta))
+    let [w, x, y, z] = crate::math::quat_zyx(*eta);
+    Quat::new_unchecked(crate::math::nalgebra::Quaternion::new(w, x, y, z))
 }
 
 /// The flatness map's angles at the reference (the heading alone where it is undefined).
