@@ -275,6 +275,7 @@ pub fn write_reference(setup: &Setup, dt: f64, w: &mut dyn Write) -> anyhow::Res
 
 /// The arguments of `quadflat sweep` (see [`Command::Sweep`]).
 #[derive(Debug)]
+#[cfg_attr(target_arch = "wasm32", allow(dead_code, reason = "the browser refuses a sweep before reading them"))]
 struct SweepArgs {
     scenario: String,
     set: Vec<String>,

@@ -159,7 +159,7 @@ const SINK_SLICE: u64 = 4096;
 /// Runs `sim` to its end on the shared log grid (see [`run_logged`]), handing each row to
 /// `sink`: the run harness of every output. The first error a sink returns ends the run
 /// there: no row after it reaches the sink, the simulation stops within
-/// [`SINK_SLICE`] physics steps, and the error is returned (so a failed write leaves no
+/// 4,096 physics steps, and the error is returned (so a failed write leaves no
 /// run flying on behind it).
 pub fn run_into<E>(
     sim: &mut dyn DynSimulation,
