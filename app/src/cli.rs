@@ -7,7 +7,7 @@ use crate::csv::write_atomic;
 pub use crate::csv::{csv_width, fly_into, fly_into_reporting};
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
-use quadflat_engine::ident::{DragParam, IdentOptions, identify_drag};
+use quadflat_engine::ident::{IdentOptions, identify_drag};
 use quadflat_engine::scenario::{Scenario, Setup, presets};
 use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
 use quadflat_engine::sim::{ColumnInfo, Destination, ExitStatus, Outcome};
@@ -546,25 +546,10 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             Ok(0)
         }
         Command::Identify { scenario, set, params, max_runs, progress } => {
-            let mut parsed = Vec::new();
-            for p in &params {
-                let Some(dp) = DragParam::parse(p.trim()) else {
-                    bail!("invalid `--params`: unknown coefficient `{p}` (choose from dx, dy, dz, k_h)");
-                };
-                if parsed.contains(&dp) {
-                    bail!("invalid `--params`: `{p}` given twice");
-                }
-                parsed.push(dp);
-            }
-            if parsed.is_empty() {
-                bail!("invalid `--params`: name at least one of dx, dy, dz, k_h");
-            }
-            if max_runs < parsed.len() + 1 {
-                bail!("invalid `--max-runs`: needs at least {} runs for the initial simplex", parsed.len() + 1);
-            }
+            let opts = IdentOptions::from_names(&params, max_runs, ("--params", "--max-runs"))
+                .map_err(|e| anyhow::anyhow!(e))?;
             let (sc, setup) = load(&scenario, &set)?;
             let rigid = setup.rigid().context("identify")?;
-            let opts = IdentOptions { params: parsed, max_runs, ..IdentOptions::default() };
             let res = identify_drag(rigid, &opts, |p| {
                 if progress {
                     let _ = writeln!(

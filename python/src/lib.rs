@@ -288,29 +288,11 @@ fn plan(py: Python<'_>, json: &str) -> PyResult<(String, PlannedPath)> {
 #[pyfunction]
 #[pyo3(signature = (json, params, max_runs = 150))]
 fn identify(py: Python<'_>, json: &str, params: Vec<String>, max_runs: usize) -> PyResult<String> {
-    use quadflat_engine::ident::{DragParam, IdentOptions, identify_drag};
+    use quadflat_engine::ident::{IdentOptions, identify_drag};
     guard(|| {
-        let mut parsed = Vec::new();
-        for p in &params {
-            let dp = DragParam::parse(p.trim())
-                .ok_or_else(|| value_error(format!("invalid `params`: unknown coefficient `{p}` (dx, dy, dz, k_h)")))?;
-            if parsed.contains(&dp) {
-                return Err(value_error(format!("invalid `params`: `{p}` given twice")));
-            }
-            parsed.push(dp);
-        }
-        if parsed.is_empty() {
-            return Err(value_error("invalid `params`: name at least one of dx, dy, dz, k_h"));
-        }
-        if max_runs < parsed.len() + 1 {
-            return Err(value_error(format!(
-                "invalid `max_runs`: needs at least {} runs for the initial simplex",
-                parsed.len() + 1
-            )));
-        }
+        let opts = IdentOptions::from_names(&params, max_runs, ("params", "max_runs")).map_err(value_error)?;
         let (sc, setup) = scenario(json, &[])?;
         let rigid = setup.rigid().map_err(value_error)?.clone();
-        let opts = IdentOptions { params: parsed, max_runs, ..IdentOptions::default() };
         let res = py.detach(move || identify_drag(&rigid, &opts, |_| Python::attach(|py| py.check_signals()).is_ok()));
         if res.cancelled {
             return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("identification interrupted"));

@@ -65,6 +65,38 @@ impl Default for IdentOptions {
     }
 }
 
+impl IdentOptions {
+    /// The default options with the coefficients named in `params` (dx, dy, dz, k_h, each
+    /// once, at least one) and at most `max_runs` runs (at least one more than the
+    /// coefficients, for the initial simplex): the one check of the command line's and
+    /// Python's arguments. `names` are the two arguments as the caller spells them (e.g.
+    /// `("--params", "--max-runs")`), for the message.
+    pub fn from_names<S: AsRef<str>>(params: &[S], max_runs: usize, names: (&str, &str)) -> Result<Self, String> {
+        let (p_name, runs_name) = names;
+        let mut parsed = Vec::new();
+        for p in params {
+            let p = p.as_ref();
+            let dp = DragParam::parse(p.trim()).ok_or_else(|| {
+                format!("invalid `{p_name}`: unknown coefficient `{p}` (choose from dx, dy, dz, k_h)")
+            })?;
+            if parsed.contains(&dp) {
+                return Err(format!("invalid `{p_name}`: `{p}` given twice"));
+            }
+            parsed.push(dp);
+        }
+        if parsed.is_empty() {
+            return Err(format!("invalid `{p_name}`: name at least one of dx, dy, dz, k_h"));
+        }
+        if max_runs < parsed.len() + 1 {
+            return Err(format!(
+                "invalid `{runs_name}`: needs at least {} runs for the initial simplex",
+                parsed.len() + 1
+            ));
+        }
+        Ok(Self { params: parsed, max_runs, ..Self::default() })
+    }
+}
+
 /// Progress report after each closed-loop run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IdentProgress {
@@ -250,4 +282,29 @@ pub fn summary(sc: &crate::scenario::Scenario, res: &IdentResult) -> serde_json:
         );
     }
     summary
+}
+
+#[cfg(test)]
+mod option_tests {
+    use super::*;
+
+    /// The one check of `--params` / `--max-runs` (and Python's `params` / `max_runs`).
+    #[test]
+    fn options_from_names_accept_each_coefficient_once_and_enough_runs() {
+        let names = ("--params", "--max-runs");
+        let o = IdentOptions::from_names(&["dx", " k_h", "dz"], 4, names).unwrap();
+        assert_eq!(o.params, [DragParam::Dx, DragParam::KH, DragParam::Dz]);
+        assert_eq!((o.max_runs, o.initial_step), (4, IdentOptions::default().initial_step));
+        for (params, runs, want) in [
+            (vec!["dq"], 10, "invalid `--params`: unknown coefficient `dq`"),
+            (vec!["dx", "dx"], 10, "invalid `--params`: `dx` given twice"),
+            (vec![], 10, "invalid `--params`: name at least one"),
+            (vec!["dx", "dy"], 2, "invalid `--max-runs`: needs at least 3 runs"),
+        ] {
+            let e = IdentOptions::from_names(&params, runs, names).unwrap_err();
+            assert!(e.starts_with(want), "{params:?}, {runs}: {e}");
+        }
+        let e = IdentOptions::from_names(&["x"], 5, ("params", "max_runs")).unwrap_err();
+        assert!(e.starts_with("invalid `params`"), "{e}");
+    }
 }
