@@ -24,7 +24,28 @@ pub enum Format {
     CrazyflieCompressed(Tolerance),
 }
 
+/// The flight exports the playground offers (the files panel's buttons and the browser
+/// handle's `request_flight_export`), by name, with their labels: the command line's
+/// formats at its defaults (100 Hz, 1 mm and 0.5° tolerances).
+pub const FLIGHT_FORMATS: [(&str, &str); 4] = [
+    ("crazyflie-poly", "Crazyflie poly…"),
+    ("crazyflie-compressed", "Crazyflie compressed…"),
+    ("setpoints-enu", "Setpoints ENU…"),
+    ("setpoints-ned", "Setpoints NED (PX4)…"),
+];
+
 impl Format {
+    /// The flight export named `name` in [`FLIGHT_FORMATS`], at the command line's defaults.
+    pub fn flight(name: &str) -> Option<Format> {
+        Some(match name {
+            "crazyflie-poly" => Format::CrazyfliePoly(Tolerance::default()),
+            "crazyflie-compressed" => Format::CrazyflieCompressed(Tolerance::default()),
+            "setpoints-enu" => Format::Setpoints { rate: 100.0, frame: Frame::Enu },
+            "setpoints-ned" => Format::Setpoints { rate: 100.0, frame: Frame::Ned },
+            _ => return None,
+        })
+    }
+
     /// The format's name, as `--format` spells it.
     pub fn name(&self) -> &'static str {
         match self {

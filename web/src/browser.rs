@@ -176,15 +176,11 @@ impl WebHandle {
     /// Downloads the reference for a flight stack, as the Files › For flight buttons do:
     /// `crazyflie-poly`, `crazyflie-compressed`, `setpoints-enu` or `setpoints-ned`.
     pub fn request_flight_export(&self, format: &str) -> Result<(), JsValue> {
-        use quadflat::export::Format;
-        use quadflat_engine::export::{Frame, crazyflie::Tolerance};
-        let f = match format {
-            "crazyflie-poly" => Format::CrazyfliePoly(Tolerance::default()),
-            "crazyflie-compressed" => Format::CrazyflieCompressed(Tolerance::default()),
-            "setpoints-enu" => Format::Setpoints { rate: 100.0, frame: Frame::Enu },
-            "setpoints-ned" => Format::Setpoints { rate: 100.0, frame: Frame::Ned },
-            other => return Err(JsValue::from_str(&format!("unknown flight format `{other}`"))),
-        };
+        use quadflat::export::{FLIGHT_FORMATS, Format};
+        let f = Format::flight(format).ok_or_else(|| {
+            let names: Vec<&str> = FLIGHT_FORMATS.iter().map(|f| f.0).collect();
+            JsValue::from_str(&format!("unknown flight format `{format}` (choose from {})", names.join(", ")))
+        })?;
         if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
             app.request_flight_export(f);
         }

@@ -6,26 +6,10 @@ use crate::export::Format;
 use crate::gui::QuadflatApp;
 use crate::gui::files::{FileEvent, FileKind, FileRequest};
 use eframe::egui;
-use quadflat_engine::export::Frame;
-use quadflat_engine::export::crazyflie::Tolerance;
 
-/// The flight exports the panel offers, as the command line's defaults.
-fn flight_formats() -> [Format; 4] {
-    [
-        Format::CrazyfliePoly(Tolerance::default()),
-        Format::CrazyflieCompressed(Tolerance::default()),
-        Format::Setpoints { rate: 100.0, frame: Frame::Enu },
-        Format::Setpoints { rate: 100.0, frame: Frame::Ned },
-    ]
-}
-
-fn flight_label(f: Format) -> &'static str {
-    match f {
-        Format::CrazyfliePoly(_) => "Crazyflie poly…",
-        Format::CrazyflieCompressed(_) => "Crazyflie compressed…",
-        Format::Setpoints { frame: Frame::Enu, .. } => "Setpoints ENU…",
-        Format::Setpoints { frame: Frame::Ned, .. } => "Setpoints NED (PX4)…",
-    }
+/// The flight exports the panel offers, with their labels (`export::FLIGHT_FORMATS`).
+fn flight_formats() -> impl Iterator<Item = (Format, &'static str)> {
+    crate::export::FLIGHT_FORMATS.iter().filter_map(|(name, label)| Some((Format::flight(name)?, *label)))
 }
 
 impl QuadflatApp {
@@ -50,9 +34,9 @@ impl QuadflatApp {
             });
             ui.horizontal_wrapped(|ui| {
                 ui.label("For flight:");
-                for format in flight_formats() {
+                for (format, label) in flight_formats() {
                     let tip = format!("The reference as `quadflat export --format {}` writes it", format.name());
-                    if ui.button(flight_label(format)).on_hover_text(tip).clicked() {
+                    if ui.button(label).on_hover_text(tip).clicked() {
                         self.request_flight_export(format);
                     }
                 }
@@ -163,7 +147,8 @@ mod flight_tests {
         app.edit(Edit::Set { path: "trajectory.path.times".into(), value: r#"{"kind":"free","margin":0.9}"#.into() });
         app.apply_edits();
         assert!(app.playground.plan().is_some_and(|p| p.timing.is_some()));
-        for f in flight_formats() {
+        assert_eq!(flight_formats().count(), crate::export::FLIGHT_FORMATS.len(), "a flight name maps to no format");
+        for (f, _) in flight_formats() {
             app.request_flight_export(f);
             let report = app.file_report.clone().unwrap_or_default();
             assert!(report.starts_with(&format!("{}: {{", f.name())), "{report}");
