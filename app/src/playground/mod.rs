@@ -9,7 +9,7 @@
 //! in [`Playground::advance`] calls, one per frame, with [`Playground::progress`] and
 //! [`Playground::cancel_run`]; the trace keeps a bounded number of samples.
 
-use quadflat_engine::math::{Real, Vec3};
+use quadflat_engine::math::Real;
 use quadflat_engine::scenario::{PathSpec, Scenario, Setup, YawSpec, overrides, presets};
 use quadflat_engine::sim::{DynSimulation, ExitStatus, Metrics, Outcome, Warning};
 use quadflat_engine::traj::planner::Waypoint;
@@ -130,7 +130,12 @@ struct Settled {
     run: RunOutcome,
 }
 
+mod identify;
+mod leg;
 mod times;
+
+pub use identify::Identification;
+
 /// Physics steps flown between two looks at the clock.
 const SLICE_STEPS: u64 = 4096;
 
@@ -441,93 +446,6 @@ impl Playground {
         self.try_scenario(c)
     }
 
-    /// The footholds of a hopping scenario, (x, y) on the ground.
-    pub fn footholds(&self) -> Option<&[[Real; 2]]> {
-        match &self.scenario.leg {
-            Some(quadflat_engine::scenario::leg::LegSpec {
-                task: quadflat_engine::scenario::leg::LegTaskSpec::Hopping { footholds, .. },
-                ..
-            }) => Some(footholds),
-            _ => None,
-        }
-    }
-
-    /// The two ends of a stance scenario's plan, world, m: the body at touchdown and at
-    /// liftoff (foot + r).
-    pub fn stance_ends(&self) -> Option<[[Real; 3]; 2]> {
-        match &self.scenario.leg {
-            Some(quadflat_engine::scenario::leg::LegSpec {
-                task: quadflat_engine::scenario::leg::LegTaskSpec::Stance { foot, touchdown, liftoff, .. },
-                ..
-            }) => {
-                let at = |r: &[Real; 3]| [foot[0] + r[0], foot[1] + r[1], r[2]];
-                Some([at(&touchdown.r), at(&liftoff.r)])
-            }
-            _ => None,
-        }
-    }
-
-    /// Moves the body at the touchdown (`end` 0) or liftoff (`end` 1) of a stance scenario
-    /// towards the world point `p`: the leg keeps its rest length there (|r| = l0, the body
-    /// above the foot; a planar stance stays in the x–z plane), the velocity is kept. The
-    /// stance is replanned and flown; one the planner refuses is not taken, and the message
-    /// says what it violates.
-    pub fn move_stance_end(&mut self, end: usize, p: [Real; 3]) -> Result<(), String> {
-        let mut c = self.scenario.clone();
-        let Some(quadflat_engine::scenario::leg::LegSpec {
-            rest_length,
-            task: quadflat_engine::scenario::leg::LegTaskSpec::Stance { planar, foot, touchdown, liftoff, .. },
-            ..
-        }) = &mut c.leg
-        else {
-            let e = "this scenario is not a single stance".to_string();
-            self.message = Some(e.clone());
-            return Err(e);
-        };
-        let state = match end {
-            0 => touchdown,
-            1 => liftoff,
-            _ => {
-                let e = format!("no stance end {end} (0 touchdown, 1 liftoff)");
-                self.message = Some(e.clone());
-                return Err(e);
-            }
-        };
-        let mut r =
-            Vec3::new(p[0] - foot[0], if *planar { 0.0 } else { p[1] - foot[1] }, p[2].max(1e-3 * *rest_length));
-        let n = r.norm();
-        if !n.is_finite() || n == 0.0 {
-            let e = format!("cannot put the stance's end at {p:?}");
-            self.message = Some(e.clone());
-            return Err(e);
-        }
-        r *= *rest_length / n;
-        state.r = r.into();
-        self.try_scenario(c)
-    }
-
-    /// Moves foothold `i` to `p` (a drag on the ground); the hops are replanned and rerun.
-    pub fn move_foothold(&mut self, i: usize, p: [Real; 2]) -> Result<(), String> {
-        let mut c = self.scenario.clone();
-        let Some(quadflat_engine::scenario::leg::LegSpec {
-            task: quadflat_engine::scenario::leg::LegTaskSpec::Hopping { footholds, .. },
-            ..
-        }) = &mut c.leg
-        else {
-            let e = "this scenario has no footholds".to_string();
-            self.message = Some(e.clone());
-            return Err(e);
-        };
-        let n = footholds.len();
-        let Some(f) = footholds.get_mut(i) else {
-            let e = format!("no foothold {i} (there are {n})");
-            self.message = Some(e.clone());
-            return Err(e);
-        };
-        *f = p;
-        self.try_scenario(c)
-    }
-
     /// Moves waypoint `i` to `p` (a drag).
     pub fn move_waypoint(&mut self, i: usize, p: [Real; 3]) -> Result<(), String> {
         self.edit_waypoints(|w| {
@@ -600,88 +518,5 @@ impl Playground {
     /// Drops the pinned run.
     pub fn clear_compare(&mut self) {
         self.compare = None;
-    }
-}
-
-/// A drag identification (Faessler Sec. VI) the UI advances a few closed-loop runs per
-/// frame, with progress and cancellation. No thread: the same code runs in the browser.
-#[derive(Clone, Debug)]
-pub struct Identification {
-    job: quadflat_engine::ident::DragIdentification,
-}
-
-impl Identification {
-    /// Starts identifying `params` on the playground's scenario (rigid-drag model only), at
-    /// most `max_runs` closed-loop runs, from zero drag.
-    pub fn start(
-        pg: &Playground,
-        params: Vec<quadflat_engine::ident::DragParam>,
-        max_runs: usize,
-    ) -> Result<Self, String> {
-        let setup = pg.scenario.validate().map_err(|e| e.to_string())?.into_rigid().map_err(|e| e.to_string())?;
-        if params.is_empty() || max_runs < params.len() + 1 {
-            return Err(format!("identification needs at least one coefficient and {} runs", params.len() + 1));
-        }
-        let opts = quadflat_engine::ident::IdentOptions { params, max_runs, ..Default::default() };
-        Ok(Self { job: quadflat_engine::ident::DragIdentification::new(&setup, &opts) })
-    }
-
-    /// Flies closed-loop runs until `budget_s` seconds of wall time have passed (at least
-    /// one run), measured by `elapsed_s`; returns the runs flown.
-    pub fn advance(&mut self, budget_s: Real, elapsed_s: impl Fn() -> Real) -> usize {
-        let mut runs = 0;
-        while self.job.step().is_some() {
-            runs += 1;
-            if elapsed_s() >= budget_s {
-                break;
-            }
-        }
-        runs
-    }
-
-    /// (runs done, run budget, best RMSE so far in m).
-    pub fn progress(&self) -> (usize, usize, Real) {
-        let p = self.job.progress();
-        (p.runs, p.max_runs, p.best_rmse_m)
-    }
-
-    /// Stops after the runs flown so far.
-    pub fn cancel(&mut self) {
-        self.job.cancel();
-    }
-
-    /// True once there is nothing left to fly.
-    pub fn is_finished(&self) -> bool {
-        self.job.is_finished()
-    }
-
-    /// Runs to the end and returns the result (the command line's behaviour; tests).
-    pub fn finish(mut self) -> quadflat_engine::ident::IdentResult {
-        while self.job.step().is_some() {}
-        self.job.result()
-    }
-
-    /// The result so far.
-    pub fn result(&self) -> quadflat_engine::ident::IdentResult {
-        self.job.result()
-    }
-}
-
-impl Playground {
-    /// Puts identified coefficients into the controller's drag model and turns drag
-    /// compensation on, then replans and reruns.
-    pub fn apply_identified(&mut self, r: &quadflat_engine::ident::IdentResult) -> Result<(), String> {
-        let mut c = self.scenario.clone();
-        for (p, v) in &r.values {
-            let d = &mut c.controller.drag;
-            match p {
-                quadflat_engine::ident::DragParam::Dx => d.dx = *v,
-                quadflat_engine::ident::DragParam::Dy => d.dy = *v,
-                quadflat_engine::ident::DragParam::Dz => d.dz = *v,
-                quadflat_engine::ident::DragParam::KH => d.k_h = *v,
-            }
-        }
-        c.controller.drag_compensation = true;
-        self.try_scenario(c)
     }
 }

@@ -1,7 +1,7 @@
 //! The spring-leg part of a scenario (`model = "spring_leg"`): the leg, the ground, and
 //! what to fly — one planned stance, or hops along footholds.
 
-use super::validate::{finite, non_negative, positive};
+use super::checks::{finite, non_negative, positive};
 use super::{ScenarioError, invalid};
 use crate::control::hopping::HopControllerParams;
 use crate::math::{Real, Vec3};

@@ -4,6 +4,7 @@
 //! once by [`Scenario::validate`] into typed values ([`Setup`]); every error names the
 //! dotted path of the field at fault (`vehicle.mass`, `sim.physics_dt`, …).
 
+mod checks;
 mod free_times;
 pub mod leg;
 pub mod overrides;

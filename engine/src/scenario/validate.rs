@@ -2,6 +2,7 @@
 //! fault, into the typed [`Setup`] of its model (a section per model: the common vehicle,
 //! controller and timing checks, then the rigid-drag, Euler and spring-leg setups).
 
+use super::checks::{drag_ok, finite, non_negative, positive, vec_finite};
 use super::*;
 use crate::control::nguyen::NguyenController;
 use crate::control::{CascadedController, CascadedGains};
@@ -573,32 +574,4 @@ impl Scenario {
         }
         Ok(())
     }
-}
-
-pub(super) fn finite(field: &str, x: Real) -> Result<(), ScenarioError> {
-    if x.is_finite() { Ok(()) } else { Err(invalid(field, format!("must be a finite number, got {x}"))) }
-}
-
-pub(super) fn positive(field: &str, x: Real) -> Result<(), ScenarioError> {
-    finite(field, x)?;
-    if x > 0.0 { Ok(()) } else { Err(invalid(field, format!("must be positive, got {x}"))) }
-}
-
-pub(super) fn non_negative(field: &str, x: Real) -> Result<(), ScenarioError> {
-    finite(field, x)?;
-    if x >= 0.0 { Ok(()) } else { Err(invalid(field, format!("must not be negative, got {x}"))) }
-}
-
-pub(super) fn vec_finite(field: &str, v: &[Real; 3]) -> Result<(), ScenarioError> {
-    for (i, x) in v.iter().enumerate() {
-        finite(&format!("{field}[{i}]"), *x)?;
-    }
-    Ok(())
-}
-
-pub(super) fn drag_ok(field: &str, d: &DragSpec) -> Result<(), ScenarioError> {
-    non_negative(&format!("{field}.dx"), d.dx)?;
-    non_negative(&format!("{field}.dy"), d.dy)?;
-    non_negative(&format!("{field}.dz"), d.dz)?;
-    non_negative(&format!("{field}.k_h"), d.k_h)
 }

@@ -186,14 +186,15 @@ fn the_checker_finds_a_circle_when_there_is_one() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Every source file of the engine and the app stays below 700 lines: one concern per file.
+/// Every source file of the engine, the app, the web crate and the Python module stays
+/// within 600 lines: one concern per file.
 #[test]
-fn no_source_file_is_above_700_lines() {
+fn no_source_file_is_above_600_lines() {
     let mut checked = 0;
-    for src in ["engine/src", "app/src"] {
+    for src in ["engine/src", "app/src", "web/src", "python/src"] {
         for (m, file) in modules(&root().join(src)) {
             let lines = std::fs::read_to_string(&file).unwrap().lines().count();
-            assert!(lines <= 700, "{} ({}) has {lines} lines", file.display(), m.join("::"));
+            assert!(lines <= 600, "{} ({}) has {lines} lines", file.display(), m.join("::"));
             checked += 1;
         }
     }

@@ -1,0 +1,91 @@
+//! Tests of the 3D viewport: projection and picking, stance-end drags, the scene.
+
+use super::*;
+
+#[test]
+fn camera_projection_and_picking_ray_agree() {
+    let cam = Camera::framing([1.0, 0.5, 5.5], 2.0);
+    let p = [1.4f32, 1.2, 6.5];
+    let ndc = cam.project(1.6, p).unwrap();
+    let (o, d) = cam.ray(1.6, ndc).unwrap();
+    // The ray through the projected point meets the horizontal plane z = 6.5 at p.
+    let s = (p[2] - o.z) / d.z;
+    let q = o + d * s;
+    assert!((q - Vector3::from(p)).norm() < 1e-3, "{q:?}");
+}
+
+#[test]
+fn a_stance_end_drags_on_the_sphere_of_the_rest_length() {
+    let mut app = QuadflatApp::with_preset("leg-stance-3d").unwrap();
+    assert_eq!(app.handles().len(), 2);
+    let l0 = 0.3f64;
+    let lo = app.playground.stance_ends().unwrap()[1];
+    // A point on the sphere a little further along, and where it is on screen.
+    let mut p = [lo[0] + 0.01, lo[1] + 0.005, lo[2]];
+    let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+    p.iter_mut().for_each(|x| *x *= l0 / n);
+    let ndc = app.camera.project(1.6, [p[0] as f32, p[1] as f32, p[2] as f32]).unwrap();
+    app.drag_waypoint(1, ndc, 1.6, false, 0.0);
+    app.apply_edits();
+    let got = app.playground.stance_ends().unwrap()[1];
+    let r = (got[0] * got[0] + got[1] * got[1] + got[2] * got[2]).sqrt();
+    assert!((r - l0).abs() < 1e-9, "|r| = {r}");
+    let back = app.camera.project(1.6, [got[0] as f32, got[1] as f32, got[2] as f32]).unwrap();
+    assert!((back[0] - ndc[0]).abs() < 1e-3 && (back[1] - ndc[1]).abs() < 1e-3, "{back:?} vs {ndc:?}");
+    assert_ne!(got, lo);
+    // Hopping: the footholds are the handles.
+    let hop = QuadflatApp::with_preset("leg-hopping-path").unwrap();
+    assert_eq!(hop.handles().len(), 8);
+}
+
+#[test]
+fn the_scene_holds_grid_reference_waypoints_and_vehicle() {
+    let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+    app.playhead = 5.0;
+    let g = app.build_scene();
+    // 42 grid lines + 3 axes + reference + trail + polygon: well over 100 segments.
+    assert!(g.lines.len() / 2 > 100);
+    // Five waypoint spheres (8 triangles each) and the vehicle's boxes.
+    assert!(g.solid.len() >= 5 * 8 * 3 + 2 * 36);
+    // The ghost at the reference attitude is translucent.
+    assert!(!g.ghost.is_empty() && g.ghost.iter().all(|v| v.color[3] < 1.0));
+    // Selecting a waypoint recolours it.
+    app.selected = Some(2);
+    let h = app.build_scene();
+    assert_ne!(
+        g.solid.iter().map(|v| v.color).collect::<Vec<_>>(),
+        h.solid.iter().map(|v| v.color).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn the_leg_is_drawn_as_a_spring_that_compresses_with_its_length() {
+    let mut app = QuadflatApp::with_preset("leg-stance-3d").unwrap();
+    let tr = app.playground.run().trace.clone();
+    let len = |k: usize| {
+        let (p, f) = (tr.pos(k), tr.foot(k).unwrap());
+        ((p[0] - f[0]).powi(2) + (p[1] - f[1]).powi(2) + (p[2] - f[2]).powi(2)).sqrt()
+    };
+    // (vertices of the coil, their reach from the lowest one, cone vertices) at sample k.
+    let mut look = |k: usize| {
+        app.playhead = tr.t()[k];
+        let g = app.build_scene();
+        let coil: Vec<[f32; 3]> = g.lines.iter().filter(|v| v.color == [0.85, 0.85, 0.9, 1.0]).map(|v| v.pos).collect();
+        let low = coil.iter().copied().fold([0.0f32, 0.0, f32::INFINITY], |a, p| if p[2] < a[2] { p } else { a });
+        let reach = coil
+            .iter()
+            .map(|p| ((p[0] - low[0]).powi(2) + (p[1] - low[1]).powi(2) + (p[2] - low[2]).powi(2)).sqrt())
+            .fold(0.0f32, f32::max);
+        let cone = g.lines.iter().filter(|v| v.color == [0.4, 0.8, 0.5, 0.8]).count();
+        (coil.len(), reach, cone)
+    };
+    let k_mid = (0..tr.len()).min_by(|&a, &b| len(a).total_cmp(&len(b))).unwrap();
+    let k_end = tr.len() - 1;
+    assert!(tr.in_stance(k_mid) && !tr.in_stance(k_end) && len(k_mid) < 0.9 * 0.3, "{}", len(k_mid));
+    let (n_mid, reach_mid, cone_mid) = look(k_mid);
+    let (n_end, reach_end, cone_end) = look(k_end);
+    // The same coils, squeezed into the shorter leg; the friction cone only in stance.
+    assert_eq!(n_mid, n_end);
+    assert!(reach_mid < 0.95 * reach_end, "{reach_mid} vs {reach_end}");
+    assert_eq!((cone_mid, cone_end), (24, 0));
+}
