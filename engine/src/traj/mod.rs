@@ -19,7 +19,9 @@ use crate::math::Real;
 ///
 /// Implemented by the analytic shapes here and by the B-spline planner. Evaluation must
 /// be pure (same `t`, same bits) and finite for every finite `t`; before `0` and after
-/// [`Trajectory::duration`] a trajectory holds its end values.
+/// [`Trajectory::duration`] a trajectory holds its end values (a planned B-spline, whose
+/// run may go on past its last waypoint, holds a hover at its end point: every derivative
+/// zero).
 pub trait Trajectory: Send + Sync + core::fmt::Debug {
     /// Flat outputs at time `t`, s.
     fn eval(&self, t: Real) -> FlatOutput;

@@ -180,12 +180,10 @@ mod tests {
     use egui_kittest::kittest::Queryable;
     use quadflat_engine::scenario::WaypointTimes;
 
-    /// Offscreen, through the side panel: "Fit times" frees the times (the plan gets faster
-    /// and names its binding constraint), a pin keeps a waypoint where the fit put it, and
-    /// "Fix times" keeps the fitted plan bit for bit with the times fixed.
-    #[test]
-    fn fit_times_pin_and_fix_through_the_panel() {
-        let app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+    /// The side panel of preset `name` offscreen, after a click on "Fit times", and the
+    /// plan's length with the given times.
+    fn fitted_through_the_panel(name: &str) -> (Harness<'static, QuadflatApp>, f64) {
+        let app = QuadflatApp::with_preset(name).unwrap();
         let given = app.playground.setup().trajectory().duration();
         let mut harness = Harness::builder().with_size(egui::vec2(420.0, 900.0)).build_ui_state(
             |ui, app: &mut QuadflatApp| {
@@ -197,6 +195,15 @@ mod tests {
         harness.run_steps(2);
         harness.get_by_label("Fit times").click();
         harness.run_steps(3);
+        (harness, given)
+    }
+
+    /// Offscreen, through the side panel: "Fit times" frees the times (the plan gets faster
+    /// and names its binding constraint), a pin keeps a waypoint where the fit put it, and
+    /// "Fix times" keeps the fitted plan bit for bit with the times fixed.
+    #[test]
+    fn fit_times_pin_and_fix_through_the_panel() {
+        let (mut harness, given) = fitted_through_the_panel("nguyen-waypoints");
         let app = harness.state();
         assert!(
             matches!(app.playground.waypoint_times(), Some(WaypointTimes::Free { margin, .. }) if *margin == DEFAULT_MARGIN)
@@ -238,18 +245,7 @@ mod tests {
     #[test]
     fn fit_times_gives_a_completed_run_on_every_waypoint_preset() {
         for name in ["nguyen-waypoints", "nguyen-waypoints-wind", "faessler-waypoints"] {
-            let app = QuadflatApp::with_preset(name).unwrap();
-            let given = app.playground.setup().trajectory().duration();
-            let mut harness = Harness::builder().with_size(egui::vec2(420.0, 900.0)).build_ui_state(
-                |ui, app: &mut QuadflatApp| {
-                    app.apply_edits();
-                    egui::ScrollArea::vertical().show(ui, |ui| app.side_panel(ui));
-                },
-                app,
-            );
-            harness.run_steps(2);
-            harness.get_by_label("Fit times").click();
-            harness.run_steps(3);
+            let (mut harness, given) = fitted_through_the_panel(name);
             harness.get_by_label_contains("flown: max error");
             let app = harness.state_mut();
             app.playground.finish_run();

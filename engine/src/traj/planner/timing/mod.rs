@@ -203,8 +203,7 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
     let n = r.waypoints.len();
     let t0 = r.waypoints[0].t;
     let given: Vec<Real> = r.waypoints.iter().map(|w| w.t).collect();
-    let hover = hover_values(limits, r.waypoints[0].p.into(), r.yaw.first().map_or(0.0, |y| y.1))?;
-    let mut chk = Checker::new(limits, spec.margin, hover);
+    let mut chk = checker(limits, spec, r)?;
     let mut plans = 0;
     let mut d: Vec<Real> = given.windows(2).map(|w| w[1] - w[0]).collect();
     let last_pin = (0..n).rev().find(|&i| pinned[i]).unwrap_or(0);
@@ -278,11 +277,7 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
     let mut rescaled = last_pin != 0;
     for _ in 0..50 {
         let times = times_of(t0, &d);
-        let mut full = r.clone();
-        let moved = retimed(r, &times);
-        full.waypoints = moved.waypoints;
-        full.yaw = moved.yaw;
-        let mut p = plan(&full)?;
+        let (mut p, yaw_times) = plan_at(r, &times)?;
         plans += 1;
         let binding = grid_binding(&mut chk, &p, r, spec, &times);
         if !rescaled && binding.as_ref().is_none_or(|b| b.usage < TIGHT) {
@@ -295,7 +290,7 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
         if let Some(binding) = binding {
             let duration = times[n - 1] - t0;
             p.timing = Some(TimeFit {
-                yaw_times: full.yaw.iter().map(|y| y.0).collect(),
+                yaw_times,
                 times,
                 duration,
                 given_duration: given[n - 1] - t0,
@@ -313,6 +308,24 @@ pub fn fit_times(r: &PlanRequest, spec: &FitSpec, limits: &dyn FlatLimits) -> Re
         }
     }
     Err(PlanError::TimesInfeasible { detail: "the fitted plan does not pass its check on the reference grid".into() })
+}
+
+/// The plan of `r` with its waypoints at `times` (the yaw waypoints moved with them), made
+/// exactly as [`plan`] makes it, so that fixing those times reproduces it; and the yaw
+/// waypoints' times.
+fn plan_at(r: &PlanRequest, times: &[Real]) -> Result<(Plan, Vec<Real>), PlanError> {
+    let mut full = r.clone();
+    let moved = retimed(r, times);
+    full.waypoints = moved.waypoints;
+    full.yaw = moved.yaw;
+    Ok((plan(&full)?, full.yaw.iter().map(|y| y.0).collect()))
+}
+
+/// The fit's checker of `limits` for `r`, its bands measured from a hover at the first
+/// waypoint.
+fn checker<'a>(limits: &'a dyn FlatLimits, spec: &FitSpec, r: &PlanRequest) -> Result<Checker<'a>, PlanError> {
+    let hover = hover_values(limits, r.waypoints[0].p.into(), r.yaw.first().map_or(0.0, |y| y.1))?;
+    Ok(Checker::new(limits, spec.margin, hover))
 }
 
 /// `fitted` (a plan of [`fit_times`] for `r` and `spec`) with the segments after its last
@@ -345,18 +358,13 @@ pub fn lengthened(
         .map(|(i, w)| (w[1] - w[0]) * if i >= last_pin { factor } else { 1.0 })
         .collect();
     let times = times_of(t0, &d);
-    let mut full = r.clone();
-    let moved = retimed(r, &times);
-    full.waypoints = moved.waypoints;
-    full.yaw = moved.yaw;
-    let mut p = plan(&full)?;
-    let hover = hover_values(limits, r.waypoints[0].p.into(), r.yaw.first().map_or(0.0, |y| y.1))?;
-    let mut chk = Checker::new(limits, spec.margin, hover);
+    let (mut p, yaw_times) = plan_at(r, &times)?;
+    let mut chk = checker(limits, spec, r)?;
     let binding = grid_binding(&mut chk, &p, r, spec, &times).ok_or_else(|| PlanError::TimesInfeasible {
         detail: format!("the fitted plan lengthened by {factor:.3} leaves its bands on the reference grid"),
     })?;
     p.timing = Some(TimeFit {
-        yaw_times: full.yaw.iter().map(|y| y.0).collect(),
+        yaw_times,
         duration: times[n - 1] - t0,
         times,
         given_duration: fit.given_duration,
