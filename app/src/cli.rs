@@ -267,9 +267,11 @@ pub fn fly_reporting(setup: Setup, file: Option<&PathBuf>, progress: &mut dyn Fn
 
 /// Writes the reference CSV of `setup` sampled every `dt` (header and rows) into `w`.
 pub fn write_reference(setup: &Setup, dt: f64, w: &mut dyn Write) -> anyhow::Result<()> {
-    let columns = quadflat_engine::reference::columns(setup)?;
+    let columns = quadflat_engine::reference::columns(setup.vehicle())?;
     write_csv_header(w, columns.iter().map(|c| c.name))?;
-    quadflat_engine::reference::sample(setup, dt, &mut |row| write_csv_row(w, row).map_err(|e| e.to_string()))?;
+    quadflat_engine::reference::sample(setup.vehicle(), dt, &mut |row| {
+        write_csv_row(w, row).map_err(|e| e.to_string())
+    })?;
     Ok(())
 }
 
@@ -431,14 +433,17 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 bail!("invalid `--dt`: must be a positive number of seconds, got {dt}");
             }
             let (_, setup) = load(&scenario, &set)?;
-            quadflat_engine::reference::columns(&setup)?;
+            quadflat_engine::reference::columns(setup.vehicle())?;
             write_atomic(&file, |w| write_reference(&setup, dt, w))?;
             Ok(0)
         }
         Command::Columns { scenario, reference, derived, set } => {
             let (_, setup) = load(&scenario, &set)?;
-            let columns =
-                if reference { quadflat_engine::reference::columns(&setup)? } else { setup.simulate().columns() };
+            let columns = if reference {
+                quadflat_engine::reference::columns(setup.vehicle())?
+            } else {
+                setup.simulate().columns()
+            };
             let shown: Vec<&ColumnInfo> =
                 columns.iter().filter(|c| derived || c.destination == Destination::Csv).collect();
             let width = shown.iter().map(|c| c.name.chars().count()).max().unwrap_or(0);
@@ -549,8 +554,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             let opts = IdentOptions::from_names(&params, max_runs, ("--params", "--max-runs"))
                 .map_err(|e| anyhow::anyhow!(e))?;
             let (sc, setup) = load(&scenario, &set)?;
-            let rigid = setup.rigid().context("identify")?;
-            let res = identify_drag(rigid, &opts, |p| {
+            let res = identify_drag(&setup, &opts, |p| {
                 if progress {
                     let _ = writeln!(
                         err,
@@ -559,7 +563,8 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                     );
                 }
                 true
-            });
+            })
+            .context("identify")?;
             let summary = quadflat_engine::ident::summary(&sc, &res);
             writeln!(out, "{}", serde_json::Value::Object(summary))?;
             Ok(0)

@@ -20,7 +20,7 @@ pub fn run_digest(scenario: &Scenario) -> Result<String, String> {
 /// `--dt` 0.01 s); `None` for a hopping scenario, which has no single reference.
 pub fn reference_digest(scenario: &Scenario) -> Result<Option<String>, String> {
     let setup = scenario.validate().map_err(|e| e.to_string())?;
-    if quadflat_engine::reference::columns(&setup).is_err() {
+    if quadflat_engine::reference::columns(setup.vehicle()).is_err() {
         return Ok(None);
     }
     let mut tee = Tee::new(None);

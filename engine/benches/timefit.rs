@@ -46,7 +46,7 @@ fn fifty() -> Scenario {
 /// The reference fit of `s` alone (its vehicle validated once, outside the loop).
 fn reference_fit(s: &Scenario) -> impl Fn() -> bool + '_ {
     let setup = s.validate();
-    let limits = setup.as_ref().ok().and_then(quadflat_engine::scenario::Setup::flat_limits);
+    let limits = setup.as_ref().ok().and_then(|s| s.flat_limits());
     let req = s.plan_request().ok().flatten();
     let spec = FitSpec { margin: 0.8, pinned: Vec::new(), check_dt: 1.0 / s.sim.log_hz };
     move || match (&limits, &req) {

@@ -68,6 +68,8 @@
 //! - `sim/`: the [`sim::Simulation`] interface and its run loop (`mod.rs`), the column
 //!   schema (`column`), metrics (`metrics`), and the runs `rigid`, `euler`, `hybrid`,
 //!   `hopping`, `leg`.
+//! - `vehicle/`: the vehicle interface every model's setup implements (simulation, reference
+//!   and feed-forward, limits, the inspector's stages), one file per model.
 //! - `reference.rs`: a scenario's reference sampled with its flatness map, with its schema.
 //! - `ident/`: drag identification (`nelder_mead`, the closed-loop cost).
 //! - `scenario/`: the serde schema (`mod.rs`), its validation (`validate`), the typed
@@ -87,3 +89,4 @@ pub mod scenario;
 pub mod sim;
 pub mod sweep;
 pub mod traj;
+pub mod vehicle;

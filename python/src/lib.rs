@@ -132,9 +132,9 @@ fn reference<'py>(py: Python<'py>, json: &str, dt: f64) -> PyResult<(Schema, Col
             return Err(value_error(format!("invalid `dt`: must be a positive number of seconds, got {dt}")));
         }
         let (_, setup) = scenario(json, &[])?;
-        let columns = quadflat_engine::reference::columns(&setup).map_err(value_error)?;
+        let columns = quadflat_engine::reference::columns(setup.vehicle()).map_err(value_error)?;
         let mut data: Vec<Vec<f64>> = vec![Vec::new(); columns.len()];
-        quadflat_engine::reference::sample(&setup, dt, &mut |row| {
+        quadflat_engine::reference::sample(setup.vehicle(), dt, &mut |row| {
             for (col, v) in data.iter_mut().zip(row) {
                 col.push(*v);
             }
@@ -166,12 +166,11 @@ fn flat_map<'py>(
     yaw_acc: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<(Schema, Columns<'py>)> {
     use quadflat_engine::flat::FlatOutput;
-    use quadflat_engine::flat::rigid_drag::AxisHint;
     use quadflat_engine::math::Vec3;
-    use quadflat_engine::reference::{ReferenceSample, columns, map_flat};
     guard(|| {
         let (_, setup) = scenario(json, &[])?;
-        let cols = columns(&setup).map_err(value_error)?;
+        let mut reference = setup.reference().map_err(value_error)?;
+        let cols = reference.columns().map_err(value_error)?;
         let t = t.as_slice().map_err(value_error)?;
         let n = t.len();
         let vectors = [("pos", &pos), ("vel", &vel), ("acc", &acc), ("jerk", &jerk), ("snap", &snap)];
@@ -192,7 +191,7 @@ fn flat_map<'py>(
             scalars.push(a);
         }
         let mut data: Vec<Vec<f64>> = vec![Vec::with_capacity(n); cols.len()];
-        let mut hint = AxisHint::default();
+        let mut row = Vec::with_capacity(cols.len());
         for k in 0..n {
             let flat = FlatOutput {
                 pos: v3[0][k],
@@ -204,12 +203,9 @@ fn flat_map<'py>(
                 yaw_rate: scalars[1][k],
                 yaw_acc: scalars[2][k],
             };
-            let s = map_flat(&setup, t[k], &flat, &hint).map_err(value_error)?;
-            if let ReferenceSample::Rigid(r) = &s {
-                hint = AxisHint::from_matrix(&r.map.rot);
-            }
-            for (col, v) in data.iter_mut().zip(s.row()) {
-                col.push(v);
+            reference.row_of(t[k], &flat, &mut row).map_err(value_error)?;
+            for (col, v) in data.iter_mut().zip(&row) {
+                col.push(*v);
             }
         }
         let arrays = data.into_iter().map(|c| PyArray1::from_vec(py, c)).collect();
@@ -292,8 +288,9 @@ fn identify(py: Python<'_>, json: &str, params: Vec<String>, max_runs: usize) ->
     guard(|| {
         let opts = IdentOptions::from_names(&params, max_runs, ("params", "max_runs")).map_err(value_error)?;
         let (sc, setup) = scenario(json, &[])?;
-        let rigid = setup.rigid().map_err(value_error)?.clone();
-        let res = py.detach(move || identify_drag(&rigid, &opts, |_| Python::attach(|py| py.check_signals()).is_ok()));
+        let res = py
+            .detach(move || identify_drag(&setup, &opts, |_| Python::attach(|py| py.check_signals()).is_ok()))
+            .map_err(value_error)?;
         if res.cancelled {
             return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("identification interrupted"));
         }

@@ -19,12 +19,13 @@ impl Identification {
         params: Vec<quadflat_engine::ident::DragParam>,
         max_runs: usize,
     ) -> Result<Self, String> {
-        let setup = pg.scenario.validate().map_err(|e| e.to_string())?.into_rigid().map_err(|e| e.to_string())?;
+        let setup = pg.scenario.validate().map_err(|e| e.to_string())?;
         if params.is_empty() || max_runs < params.len() + 1 {
             return Err(format!("identification needs at least one coefficient and {} runs", params.len() + 1));
         }
         let opts = quadflat_engine::ident::IdentOptions { params, max_runs, ..Default::default() };
-        Ok(Self { job: quadflat_engine::ident::DragIdentification::new(&setup, &opts) })
+        let job = quadflat_engine::ident::DragIdentification::new(&setup, &opts).map_err(|e| e.to_string())?;
+        Ok(Self { job })
     }
 
     /// Flies closed-loop runs until `budget_s` seconds of wall time have passed (at least

@@ -432,9 +432,7 @@ pub fn of_setup(
     tol: Tolerance,
     ms_grid: bool,
 ) -> Result<Pieces, super::ExportError> {
-    if matches!(setup, crate::scenario::Setup::Leg(_)) {
-        return Err(super::ExportError::Model(setup.model_name()));
-    }
+    super::refuse_without_setpoints(setup)?;
     let traj = setup.trajectory();
     let spline = plan.map(|p| &p.trajectory);
     let (t0, t1) = match spline {

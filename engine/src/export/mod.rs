@@ -6,9 +6,8 @@
 
 pub mod crazyflie;
 
-use crate::flat::rigid_drag::AxisHint;
-use crate::math::{Quat, Real};
-use crate::reference::{ReferenceError, ReferenceSample, sample_at};
+use crate::math::Real;
+use crate::reference::ReferenceError;
 use crate::scenario::Setup;
 
 /// The frames of a setpoint table.
@@ -108,6 +107,15 @@ fn qmul(a: [Real; 4], b: [Real; 4]) -> [Real; 4] {
     ]
 }
 
+/// The model's refusal where its reference has no setpoints of a free quadrotor (the
+/// vehicle on its spring leg).
+fn refuse_without_setpoints(setup: &Setup) -> Result<(), ExportError> {
+    match setup.reference()?.feed_forward(0.0) {
+        None => Err(ExportError::Model(setup.model_name())),
+        Some(_) => Ok(()),
+    }
+}
+
 /// Samples the setpoints of `setup` at `rate_hz` from 0 to the reference's end, handing
 /// each row (in [`columns`] order) to `sink`; returns the rows written.
 pub fn setpoints(
@@ -116,39 +124,23 @@ pub fn setpoints(
     frame: Frame,
     sink: &mut dyn FnMut(&[Real]) -> Result<(), String>,
 ) -> Result<usize, ExportError> {
-    let (duration, mass) = match setup {
-        Setup::Rigid(r) => (crate::traj::Trajectory::duration(&*r.trajectory), r.plant.params.mass),
-        Setup::Euler(e) => (crate::traj::Trajectory::duration(&*e.trajectory), e.params.mass),
-        Setup::Leg(_) => return Err(ExportError::Model(setup.model_name())),
-    };
+    refuse_without_setpoints(setup)?;
+    let duration = setup.trajectory().duration();
     if !rate_hz.is_finite() || rate_hz <= 0.0 || duration * rate_hz > 1e8 {
         return Err(ExportError::Rate(rate_hz));
     }
     // The reference CSV's grid: t = k·dt with dt = 1/rate, k = 0 … ⌊duration/dt⌋.
     let dt = 1.0 / rate_hz;
     let n = libm::floor(duration / dt + 1e-9) as u64;
-    let mut hint = AxisHint::default();
+    let mut reference = setup.reference()?;
     let mut row = Vec::with_capacity(23);
     // ENU → NED (a rotation by π about (1, 1, 0)/√2) and FLU → FRD (π about x).
     let h = core::f64::consts::FRAC_1_SQRT_2;
     let (q_ned_enu, q_flu_frd) = ([0.0, h, h, 0.0], [0.0, 1.0, 0.0, 0.0]);
     for k in 0..=n {
         let t = k as Real * dt;
-        let s = sample_at(setup, t, &hint)?;
-        let (flat, q, thrust_n, rates) = match &s {
-            ReferenceSample::Rigid(r) => {
-                hint = AxisHint::from_matrix(&r.map.rot);
-                let a: &Quat = &r.map.att;
-                (r.flat, [a.w, a.i, a.j, a.k], mass * r.map.thrust, r.map.rates)
-            }
-            ReferenceSample::Euler(e) => {
-                // The heading as the map computes it (through z₄), matching its attitude.
-                let mut flat = e.flat;
-                (flat.yaw, flat.yaw_rate) = (e.map.eta.z, e.map.eta_dot.z);
-                (flat, quat_zyx(e.map.eta), e.map.thrust_n, e.map.rates)
-            }
-            ReferenceSample::Leg(_) => return Err(ExportError::Model(setup.model_name())),
-        };
+        let Some(ff) = reference.feed_forward(t) else { return Err(ExportError::Model(setup.model_name())) };
+        let crate::vehicle::FeedForward { flat, attitude: q, thrust_n, rates, .. } = ff?;
         row.clear();
         match frame {
             Frame::Enu => {

@@ -142,8 +142,10 @@ pub struct DragIdentification {
 }
 
 impl DragIdentification {
-    /// Identification of `opts.params` on `setup`, from zero.
-    pub fn new(setup: &RigidSetup, opts: &IdentOptions) -> Self {
+    /// Identification of `opts.params` on `setup`, from zero; an error naming the model when
+    /// the scenario does not fly the rigid body with rotor drag.
+    pub fn new(setup: &crate::scenario::Setup, opts: &IdentOptions) -> Result<Self, crate::scenario::ScenarioError> {
+        let setup = setup.rigid()?;
         let steps: Vec<Real> = opts
             .params
             .iter()
@@ -153,13 +155,13 @@ impl DragIdentification {
             &vec![0.0; opts.params.len()],
             &NelderMeadOptions { initial_step: steps, x_tol: opts.x_tol, max_evals: opts.max_runs },
         );
-        Self {
+        Ok(Self {
             setup: setup.clone(),
             opts: opts.clone(),
             search,
             best: (Real::INFINITY, vec![0.0; opts.params.len()]),
             cancelled: false,
-        }
+        })
     }
 
     /// Flies one closed-loop run and returns the progress after it, or `None` when the
@@ -216,19 +218,20 @@ impl DragIdentification {
 /// Identifies the controller's drag coefficients from zero by Nelder–Mead, each cost
 /// evaluation a whole closed-loop run of `setup` with drag compensation on. Negative
 /// coefficients are evaluated at zero with a quadratic penalty. `progress` is called after
-/// every run; returning `false` cancels.
+/// every run; returning `false` cancels. An error names the model when the scenario does
+/// not fly the rigid body with rotor drag.
 pub fn identify_drag(
-    setup: &RigidSetup,
+    setup: &crate::scenario::Setup,
     opts: &IdentOptions,
     mut progress: impl FnMut(&IdentProgress) -> bool,
-) -> IdentResult {
-    let mut job = DragIdentification::new(setup, opts);
+) -> Result<IdentResult, crate::scenario::ScenarioError> {
+    let mut job = DragIdentification::new(setup, opts)?;
     while let Some(p) = job.step() {
         if !progress(&p) {
             job.cancel();
         }
     }
-    job.result()
+    Ok(job.result())
 }
 
 /// E_a of one closed-loop run with the controller's coefficients set to `x` (clamped at

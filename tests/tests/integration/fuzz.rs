@@ -68,7 +68,7 @@ fn check_runs_finite(mut s: Scenario) -> Result<(), TestCaseError> {
     let Ok(setup) = s.validate() else { return Ok(()) };
     // The reference refuses what it cannot compute (naming it) or writes finite rows: a
     // non-finite row reaching the sink fails the case.
-    let reference = quadflat_engine::reference::sample(&setup, 0.01, &mut |row| {
+    let reference = quadflat_engine::reference::sample(setup.vehicle(), 0.01, &mut |row| {
         if row.iter().all(|x| x.is_finite()) { Ok(()) } else { Err("a non-finite reference row was written".into()) }
     });
     if let Err(quadflat_engine::reference::ReferenceError::Sink(e)) = &reference {

@@ -13,11 +13,12 @@ fn recovers_dx_dy_on_the_circle_from_zero() {
     let s = overrides::apply(&s, "sim.duration", &two_loops.to_string()).unwrap();
     let setup = s.validate().unwrap();
     let mut reports = 0;
-    let res = identify_drag(setup.rigid().unwrap(), &IdentOptions::default(), |p| {
+    let res = identify_drag(&setup, &IdentOptions::default(), |p| {
         reports += 1;
         assert!(p.runs <= 150);
         true
-    });
+    })
+    .unwrap();
     println!("{res:?}");
     assert!(res.runs <= 150 && res.runs == reports);
     assert!(!res.cancelled);
@@ -36,7 +37,7 @@ fn on_the_rotor_drag_plant_the_lemniscate_identifies_lower_coefficients() {
     let identify = |name: &str, two_loops: f64| {
         let s = overrides::apply(&presets::get(name).unwrap(), "sim.duration", &two_loops.to_string()).unwrap();
         let setup = s.validate().unwrap();
-        let res = identify_drag(setup.rigid().unwrap(), &IdentOptions::default(), |_| true);
+        let res = identify_drag(&setup, &IdentOptions::default(), |_| true).unwrap();
         assert!(res.converged, "{name}: {res:?}");
         (res.values[0].1, res.values[1].1)
     };
@@ -52,7 +53,7 @@ fn on_the_rotor_drag_plant_the_lemniscate_identifies_lower_coefficients() {
 fn cancelling_stops_after_the_current_run() {
     let s = overrides::apply(&presets::faessler_circle(), "sim.duration", "3").unwrap();
     let setup = s.validate().unwrap();
-    let res = identify_drag(setup.rigid().unwrap(), &IdentOptions::default(), |p| p.runs < 5);
+    let res = identify_drag(&setup, &IdentOptions::default(), |p| p.runs < 5).unwrap();
     assert!(res.cancelled);
     assert_eq!(res.runs, 5);
 }

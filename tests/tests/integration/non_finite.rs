@@ -40,7 +40,7 @@ fn fly(s: Scenario) -> Case {
     let Ok(setup) = s.validate() else { return Case::Refused };
     let mut reference_bad_rows = 0;
     // The reference refuses a non-finite value or writes only finite rows.
-    let _ = quadflat_engine::reference::sample(&setup, 0.01, &mut |row| {
+    let _ = quadflat_engine::reference::sample(setup.vehicle(), 0.01, &mut |row| {
         reference_bad_rows += usize::from(row.iter().any(|x| !x.is_finite()));
         Ok(())
     });
@@ -109,7 +109,7 @@ fn the_reported_cases_are_refused_or_end_non_finite() {
         match s.validate() {
             Err(e) => assert!(e.to_string().contains(path.split('[').next().unwrap()), "{preset}: {e}"),
             Ok(setup) => {
-                let r = quadflat_engine::reference::sample(&setup, 0.01, &mut |row| {
+                let r = quadflat_engine::reference::sample(setup.vehicle(), 0.01, &mut |row| {
                     assert!(row.iter().all(|x| x.is_finite()));
                     Ok(())
                 });
