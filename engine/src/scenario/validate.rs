@@ -165,7 +165,6 @@ impl Scenario {
             time_constant: r.time_constant,
             rotor_inertia: r.rotor_inertia,
         };
-        let params_for_leg = params.clone();
         let rotor_drag = match v.drag_model {
             DragModelSpec::Constant => None,
             DragModelSpec::PerRotor { hub_height } => {
@@ -238,7 +237,14 @@ impl Scenario {
                 high_level_hz: sim.high_level_hz,
                 actuation: sim.actuation,
             };
-            return self.leg_setup(params_for_leg, loops, &sim);
+            if c.drag_compensation && (c.drag.dx != 0.0 || c.drag.dy != 0.0 || c.drag.dz != 0.0 || c.drag.k_h != 0.0) {
+                return Err(invalid(
+                    "controller.drag",
+                    "the stance's feed-forward moves the leg force into the acceleration, which rotor-drag terms would \
+                     misread: set it to 0 or `controller.drag_compensation` to false",
+                ));
+            }
+            return self.leg_setup(loops, &sim);
         }
         if self.leg.is_some() {
             return Err(invalid("leg", "the leg section belongs to the `spring_leg` model"));
@@ -259,12 +265,7 @@ impl Scenario {
         }))
     }
 
-    fn leg_setup(
-        &self,
-        rigid: RigidDragParams,
-        loops: crate::control::pilot::VehicleLoops,
-        sim: &SimConfig,
-    ) -> Result<Setup, ScenarioError> {
+    fn leg_setup(&self, loops: crate::control::pilot::VehicleLoops, sim: &SimConfig) -> Result<Setup, ScenarioError> {
         let Some(spec) = &self.leg else {
             return Err(invalid("leg", "the `spring_leg` model needs a `leg` section"));
         };
@@ -304,7 +305,7 @@ impl Scenario {
             leg: leg_params,
             friction: spec.friction,
             yaw_inertia: v.inertia[2],
-            rigid,
+            model: loops.controller.model.clone(),
             rotors: (r.thrust_coeff, r.speed_min, r.speed_max),
             vehicle: (spec.body == leg::LegBody::Rigid).then_some(loops),
             dt: self.sim.physics_dt,

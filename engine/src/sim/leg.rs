@@ -45,9 +45,10 @@ pub struct LegSetup {
     pub friction: Real,
     /// Yaw inertia M_zz of (9d), kg·m².
     pub yaw_inertia: Real,
-    /// The quadrotor's rigid-body parameters (attitude, body rates and torques of the
-    /// vehicle on its leg through [`crate::flat::spring_leg::vehicle_map`]).
-    pub rigid: crate::model::RigidDragParams,
+    /// The cascade's model of the quadrotor (no rotor drag): the stance's feed-forward is its
+    /// rigid-body map of the leg-compensated plan ([`crate::flat::spring_leg::leg_compensated`]),
+    /// for the point mass too (the vehicle it stands for).
+    pub model: crate::model::RigidDragParams,
     /// Rotor thrust coefficient (N per (rad/s)²) and speed limits, rad/s.
     pub rotors: (Real, Real, Real),
     /// The full vehicle and its cascade; `None` flies the seed's point mass with the thrust

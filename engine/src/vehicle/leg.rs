@@ -1,15 +1,16 @@
 //! The spring-legged quadrotor (seed 000) as a [`Vehicle`]: a single stance's reference is
 //! its plan (the body relative to the foot), the seed's spherical quantities (9a)–(9d), the
-//! thrust force, and the vehicle's attitude and body rates on its leg. A hopping scenario
+//! thrust force, the vehicle's attitude and body rates on its leg, and the rotor speeds. A hopping scenario
 //! plans each stance at its touchdown, so it has no single reference before the flight.
 
 use super::inspect::{Quantity, Stage, quat, v3};
 use super::{FeedForward, FlatLimits, Inspection, Reference, ReferenceError, Vehicle};
 use crate::flat::FlatOutput;
-use crate::flat::rigid_drag::{AxisHint, RigidFlatState};
-use crate::flat::spring_leg::{StanceState, stance_map, vehicle_map};
+use crate::flat::rigid_drag::{AxisHint, RigidFlatState, flat_map, rotor_inputs};
+use crate::flat::spring_leg::{StanceState, leg_compensated, stance_map};
 use crate::math::{Real, Vec3, Vec4};
 use crate::model::rotors::within_limits;
+use crate::sim::column::flag;
 use crate::sim::leg::{LegSetup, LegTask};
 use crate::sim::{Column, ColumnInfo, DynSimulation};
 use crate::traj::Trajectory;
@@ -25,6 +26,9 @@ struct Sample {
     stance: StanceState,
     /// The vehicle on its leg.
     vehicle: RigidFlatState,
+    /// Rotor speeds the stance needs, rad/s (unlimited).
+    speeds: Vec4,
+    feasible: bool,
 }
 
 /// The stance reference's columns.
@@ -60,6 +64,11 @@ const COLUMNS: &[Column<Sample>] = &[
     Column::csv("wx", "rad/s", "the vehicle's body rate ω_x", |s| s.vehicle.rates.x),
     Column::csv("wy", "rad/s", "body rate ω_y", |s| s.vehicle.rates.y),
     Column::csv("wz", "rad/s", "body rate ω_z", |s| s.vehicle.rates.z),
+    Column::csv("rotor_speed_0", "rad/s", "rotor 0 speed needed (unlimited)", |s| s.speeds[0]),
+    Column::csv("rotor_speed_1", "rad/s", "rotor 1 speed needed", |s| s.speeds[1]),
+    Column::csv("rotor_speed_2", "rad/s", "rotor 2 speed needed", |s| s.speeds[2]),
+    Column::csv("rotor_speed_3", "rad/s", "rotor 3 speed needed", |s| s.speeds[3]),
+    Column::csv("feasible", "1", "1 when every rotor speed is within its limits", |s| flag(s.feasible)),
 ];
 
 impl Vehicle for LegSetup {
@@ -93,16 +102,31 @@ struct LegReference<'a> {
 }
 
 impl LegReference<'_> {
-    fn sample(&self, t: Real) -> Result<Sample, ReferenceError> {
+    /// The one recipe of the stance's feed-forward: the seed's stance map of the plan, and
+    /// the cascade's rigid-body map of the plan with the leg force moved into the
+    /// acceleration (what the cascade applies), then its rotor speeds: the mixer's for the
+    /// vehicle, four equal ones giving the thrust force's size for the point mass. The
+    /// hopping run flies the same recipe at each planned stance.
+    fn sample(&self, t: Real, hint: &AxisHint) -> Result<Sample, ReferenceError> {
         let l = self.setup;
         let LegTask::Stance { plan, foot, planar, .. } = &l.task else {
             return Err(ReferenceError::Hopping);
         };
-        let mut flat = plan.eval(t);
-        flat.yaw = 0.0;
+        let flat = plan.eval(t);
         let stance = stance_map(&l.leg, &flat, l.yaw_inertia, *planar);
-        let vehicle = vehicle_map(&l.rigid, &l.leg, *foot, &flat, &self.hint);
-        Ok(Sample { t, flat, stance, vehicle })
+        let vehicle = flat_map(&l.model, &leg_compensated(&l.leg, *foot, &flat), hint);
+        let (speeds, feasible) = match &l.vehicle {
+            Some(v) => {
+                let (_, w) = rotor_inputs(&vehicle, l.model.mass, &v.mixer);
+                let p = v.mixer.params();
+                (w, within_limits(w.as_slice(), p.speed_min, p.speed_max))
+            }
+            None => {
+                let w = l.rotor_speed_for(stance.thrust_force.norm());
+                (Vec4::repeat(w), within_limits(&[w], l.rotors.1, l.rotors.2))
+            }
+        };
+        Ok(Sample { t, flat, stance, vehicle, speeds, feasible })
     }
 }
 
@@ -124,7 +148,7 @@ impl Reference for LegReference<'_> {
         Ok(n as u64)
     }
     fn row(&mut self, t: Real, out: &mut Vec<Real>) -> Result<(), ReferenceError> {
-        let s = self.sample(t)?;
+        let s = self.sample(t, &self.hint)?;
         self.hint = AxisHint::from_matrix(&s.vehicle.rot);
         out.clear();
         out.extend(COLUMNS.iter().map(|c| (c.read)(&s)));
@@ -138,28 +162,17 @@ impl Reference for LegReference<'_> {
     }
     fn rotor_speeds(&mut self, t: Real) -> Option<(Vec4, bool)> {
         let l = self.setup;
-        match (&l.task, &l.vehicle) {
-            (LegTask::Stance { plan, foot, .. }, Some(v)) => {
-                let f = crate::flat::spring_leg::leg_compensated(&l.leg, *foot, &plan.eval(t));
-                let m = crate::flat::rigid_drag::flat_map(&v.controller.model, &f, &Default::default());
-                let (_, w) = crate::flat::rigid_drag::rotor_inputs(&m, v.controller.model.mass, &v.mixer);
-                let p = v.mixer.params();
-                Some((w, within_limits(w.as_slice(), p.speed_min, p.speed_max)))
-            }
-            (LegTask::Stance { plan, .. }, None) => {
-                let s = stance_map(&l.leg, &plan.eval(t), 0.0, false);
-                let w = l.rotor_speed_for(s.thrust_force.norm());
-                Some((Vec4::repeat(w), within_limits(&[w], l.rotors.1, l.rotors.2)))
-            }
+        match &l.task {
+            LegTask::Stance { .. } => self.sample(t, &AxisHint::default()).ok().map(|s| (s.speeds, s.feasible)),
             // Hopping has no reference beyond its start; the rotors hold the bias thrust.
-            (LegTask::Hopping { params, .. }, _) => {
+            LegTask::Hopping { params, .. } => {
                 let w = l.rotor_speed_for(params.bias_fraction * l.leg.mass * l.leg.gravity);
                 Some((Vec4::repeat(w), within_limits(&[w], l.rotors.1, l.rotors.2)))
             }
         }
     }
     fn inspect(&mut self, t: Real) -> Result<Inspection, ReferenceError> {
-        Ok(inspection(&self.sample(t)?))
+        Ok(inspection(self.setup, &self.sample(t, &AxisHint::default())?))
     }
 }
 
@@ -173,7 +186,7 @@ fn flown_leg(v: &[Real]) -> Option<Vec<Real>> {
     (l > 0.0).then(|| vec![l, libm::acos((r.z / l).clamp(-1.0, 1.0)), libm::atan2(r.y, r.x)])
 }
 
-fn inspection(s: &Sample) -> Inspection {
+fn inspection(l: &LegSetup, s: &Sample) -> Inspection {
     let st = &s.stance;
     let flat = Stage {
         title: "Flat outputs: the body relative to the foot",
@@ -217,6 +230,15 @@ fn inspection(s: &Sample) -> Inspection {
                 .logged(&["qw", "qx", "qy", "qz"]),
             Quantity::new("ω", "(17)–(19)", "rad/s", "its body rates", v3(&s.vehicle.rates))
                 .logged(&["wx", "wy", "wz"]),
+            Quantity::new(
+                "Ω",
+                "mixer",
+                "rad/s",
+                "rotor speeds the stance needs (unlimited)",
+                s.speeds.iter().copied().collect(),
+            )
+            .logged(&super::rigid::ROTOR_SPEEDS)
+            .bounded(l.rotors.1, l.rotors.2),
         ],
     };
     Inspection {

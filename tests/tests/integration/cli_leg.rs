@@ -43,6 +43,11 @@ fn stance_reference_has_the_columns_and_its_spherical_values_agree_with_its_forc
             "wx",
             "wy",
             "wz",
+            "rotor_speed_0",
+            "rotor_speed_1",
+            "rotor_speed_2",
+            "rotor_speed_3",
+            "feasible",
         ] {
             column(&h, c);
         }
@@ -71,6 +76,27 @@ fn stance_reference_has_the_columns_and_its_spherical_values_agree_with_its_forc
             let dot = (zb[0] * r[fx] + zb[1] * r[fy] + zb[2] * r[fz]) / n;
             assert!((dot - 1.0).abs() < 1e-9, "{preset}: z_B · F̂ = {dot}");
         }
+        // The rotor speeds give the thrust force's size, Σ k_f ω² = |F|, and `feasible` says
+        // whether each lies within the rotor limits (at touchdown the plan asks for less
+        // thrust than the slowest rotors give).
+        let rotors = quadflat_engine::scenario::presets::get(preset).unwrap().vehicle.rotors;
+        let k_f = rotors.thrust_coeff;
+        let (mut infeasible, mut checked) = (0, 0);
+        let w = ["rotor_speed_0", "rotor_speed_1", "rotor_speed_2", "rotor_speed_3"].map(|c| column(&h, c));
+        for r in &d {
+            let thrust: f64 = w.iter().map(|&i| k_f * r[i] * r[i]).sum();
+            let n = (r[fx].powi(2) + r[fy].powi(2) + r[fz].powi(2)).sqrt();
+            // (Where the torques ask a negative square of a rotor, the mixer gives it 0.)
+            if w.iter().all(|&i| r[i] > 0.0) {
+                checked += 1;
+                assert!((thrust - n).abs() < 1e-9 * n, "{preset}: Σ k_f ω² = {thrust} N against |F| = {n} N");
+            }
+            let within = w.iter().all(|&i| r[i] >= rotors.speed_min && r[i] <= rotors.speed_max);
+            assert_eq!(r[column(&h, "feasible")], if within { 1.0 } else { 0.0 }, "{preset} t = {}", r[0]);
+            infeasible += usize::from(!within);
+        }
+        assert!(infeasible < d.len(), "{preset}: no feasible sample");
+        assert!(checked > d.len() / 2, "{preset}: Σ k_f ω² checked on {checked} of {} rows", d.len());
     }
     // Hopping has no single reference: refused, and no file.
     let out = dir.join("hop.csv");
@@ -165,6 +191,15 @@ fn bad_leg_settings_name_the_field() {
         assert!(err.contains(needle), "{set}: {err}");
         assert!(!out.exists());
     }
+    // Drag compensation in the cascade on its leg would misread the leg force it moves into
+    // the acceleration: refused, naming the field (without compensation the drag is unused).
+    let sets = ["--set", "controller.drag_compensation=true", "--set", "controller.drag.dx=0.3"];
+    let (code, _, err) = cli(&[&["run", "leg-stance-3d"], &sets[..], &["--out", o]].concat());
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("controller.drag") && err.contains("leg force"), "{err}");
+    let (code, _, err) = cli(&["run", "leg-stance-3d", "--set", "controller.drag.dx=0.3", "--out", o]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::remove_file(&out).unwrap();
     // A stance the rotors cannot fly: named, with the time.
     let (code, _, err) = cli(&["run", "leg-stance-3d", "--set", "leg.max_tilt_deg=0.5", "--out", o]);
     assert_eq!(code, 1);
