@@ -9,28 +9,24 @@ use crate::traj::planner::PlanRequest;
 impl Scenario {
     /// Plans a waypoint path; errors name the waypoint or bound at fault.
     pub fn plan(&self) -> Result<Option<crate::traj::planner::Plan>, ScenarioError> {
-        self.magnitudes_ok()?;
-        let Some(req) = self.plan_request()? else { return Ok(None) };
+        self.validate_and_plan().map(|(_, plan)| plan)
+    }
+
+    /// Plans the waypoint path `req` for `vehicle` (this scenario's, built first): at the
+    /// given times, or with free times fitted against the vehicle's own limits and then
+    /// flown in closed loop.
+    pub(super) fn plan_for(&self, vehicle: &Setup, req: &PlanRequest) -> Result<crate::traj::planner::Plan, ScenarioError> {
         let Some(TrajectorySpec {
             path: PathSpec::Waypoints { times: WaypointTimes::Free { margin, pinned }, .. },
             ..
         }) = &self.trajectory
         else {
-            return crate::traj::planner::plan(&req).map(Some).map_err(|e| invalid("trajectory.path", e.to_string()));
+            return crate::traj::planner::plan(req).map_err(|e| invalid("trajectory.path", e.to_string()));
         };
-        // The map the fit checks against: the scenario's vehicle and controller, validated
-        // with a hover in place of the path (which is what is being planned).
-        let mut bare = self.clone();
-        bare.trajectory = Some(TrajectorySpec {
-            path: PathSpec::Hover { position: req.waypoints[0].p },
-            yaw: YawSpec::Constant { yaw: 0.0 },
-        });
-        // (Its numbers are this scenario's, checked above.)
-        let setup = bare.validate_sized(Some(None))?;
-        let limits = setup.flat_limits().ok_or_else(|| {
+        let limits = vehicle.flat_limits().ok_or_else(|| {
             invalid(
                 "trajectory.path.times",
-                format!("free times need a map with rotor limits; `{}` has none", setup.model_name()),
+                format!("free times need a map with rotor limits; `{}` has none", vehicle.model_name()),
             )
         })?;
         let spec =
@@ -39,8 +35,8 @@ impl Scenario {
             crate::traj::planner::PlanError::TimesInfeasible { .. } => invalid("trajectory.path.times", e.to_string()),
             other => invalid("trajectory.path", other.to_string()),
         };
-        let fitted = crate::traj::planner::fit_times(&req, &spec, &*limits).map_err(fit_error)?;
-        self.flown_check(&req, &spec, &*limits, fitted).map(Some)
+        let fitted = crate::traj::planner::fit_times(req, &spec, &*limits).map_err(fit_error)?;
+        self.flown_check(vehicle, req, &spec, &*limits, fitted)
     }
 
     /// The fit's last check: flies the scenario's closed loop on the fitted plan and
@@ -50,6 +46,7 @@ impl Scenario {
     /// for feedback; this is what the vehicle flies.
     fn flown_check(
         &self,
+        vehicle: &Setup,
         req: &PlanRequest,
         spec: &crate::traj::planner::FitSpec,
         limits: &dyn crate::traj::planner::FlatLimits,
@@ -59,7 +56,7 @@ impl Scenario {
         /// Lengthening steps tried (1.1¹⁵ ≈ 4.2 times the fitted tail).
         const STEPS: usize = 15;
         let fly = |plan: crate::traj::planner::Plan| -> Result<(bool, Real), ScenarioError> {
-            let mut sim = self.validate_sized(Some(Some(plan)))?.simulate();
+            let mut sim = vehicle.with_trajectory(std::sync::Arc::new(plan.trajectory)).simulate();
             sim.run_rows(&mut |_| {});
             let o = sim.outcome();
             Ok((matches!(o.status(), crate::sim::ExitStatus::Completed), o.metrics.max_error_m))

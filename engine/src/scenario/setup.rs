@@ -65,6 +65,18 @@ impl Setup {
         }
     }
 
+    /// This setup's vehicle with `trajectory` as its reference (the spring leg plans its own
+    /// and keeps it).
+    pub fn with_trajectory(&self, trajectory: std::sync::Arc<dyn crate::traj::Trajectory>) -> Setup {
+        let mut s = self.clone();
+        match &mut s {
+            Setup::Rigid(r) => r.trajectory = trajectory,
+            Setup::Euler(e) => e.trajectory = trajectory,
+            Setup::Leg(_) => {}
+        }
+        s
+    }
+
     fn wrong_model(&self, needed: &str) -> ScenarioError {
         super::invalid("model", format!("this needs the `{needed}` model; the scenario flies `{}`", self.model_name()))
     }

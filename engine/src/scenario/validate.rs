@@ -23,28 +23,35 @@ use std::sync::Arc;
 impl Scenario {
     /// Checks every field and builds the typed setup.
     pub fn validate(&self) -> Result<Setup, ScenarioError> {
-        self.validate_using(None)
+        self.validate_and_plan().map(|(setup, _)| setup)
     }
 
     /// [`Self::validate`] and [`Self::plan`] at once, planning a waypoint path only once (the
-    /// playground shows the plan's control polygon beside the run).
+    /// playground shows the plan's control polygon beside the run). The vehicle is built
+    /// first; a waypoint path is then planned, its free times fitted against that vehicle,
+    /// and the plan becomes the vehicle's trajectory: every field is checked once.
     pub fn validate_and_plan(&self) -> Result<(Setup, Option<crate::traj::planner::Plan>), ScenarioError> {
-        let plan = self.plan()?;
-        let setup = self.validate_using(Some(plan.clone()))?;
-        Ok((setup, plan))
-    }
-
-    /// Validation with the waypoint plan already made (`Some`), or to be made (`None`).
-    fn validate_using(&self, planned: Option<Option<crate::traj::planner::Plan>>) -> Result<Setup, ScenarioError> {
         self.magnitudes_ok()?;
-        self.validate_sized(planned)
+        let Some(req) = self.plan_request()? else { return Ok((self.validate_sized(None)?, None)) };
+        // The path is what is being planned: until it is, the vehicle holds a hover at the
+        // first waypoint (never flown, never returned).
+        let start = req.waypoints.first().map_or([0.0; 3], |w| w.p);
+        let held: Arc<dyn Trajectory> = Arc::new(ShapeTrajectory {
+            shape: Shape::Hover(Hover { position: Vec3::from(start) }),
+            phase: PhaseProfile::constant(0.0, 1.0),
+            yaw: YawProfile::Constant(0.0),
+            duration: self.sim.duration,
+        });
+        let vehicle = self.validate_sized(Some(held))?;
+        let plan = self.plan_for(&vehicle, &req)?;
+        let setup = vehicle.with_trajectory(Arc::new(plan.trajectory.clone()));
+        Ok((setup, Some(plan)))
     }
 
-    /// [`Self::validate_using`] once the magnitudes are known to be in range.
-    pub(super) fn validate_sized(
-        &self,
-        planned: Option<Option<crate::traj::planner::Plan>>,
-    ) -> Result<Setup, ScenarioError> {
+    /// [`Self::validate_and_plan`]'s checks once the magnitudes are known to be in range,
+    /// with the trajectory already made (`Some`: a plan, or the hover a plan replaces), or
+    /// made here from an analytic shape (`None`).
+    pub(super) fn validate_sized(&self, trajectory: Option<Arc<dyn Trajectory>>) -> Result<Setup, ScenarioError> {
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
         for (i, j) in v.inertia.iter().enumerate() {
@@ -249,7 +256,10 @@ impl Scenario {
         if self.leg.is_some() {
             return Err(invalid("leg", "the leg section belongs to the `spring_leg` model"));
         }
-        let trajectory = self.trajectory_using(planned)?;
+        let trajectory = match trajectory {
+            Some(t) => t,
+            None => self.trajectory_shape()?,
+        };
         if self.model == ModelKind::EulerQuad {
             return self.euler_setup(trajectory, &sim);
         }
@@ -265,7 +275,11 @@ impl Scenario {
         }))
     }
 
-    fn leg_setup(&self, loops: crate::control::pilot::VehicleLoops, sim: &SimConfig) -> Result<Setup, ScenarioError> {
+    fn leg_setup(
+        &self,
+        loops: crate::control::pilot::VehicleLoops,
+        sim: &SimConfig,
+    ) -> Result<Setup, ScenarioError> {
         let Some(spec) = &self.leg else {
             return Err(invalid("leg", "the `spring_leg` model needs a `leg` section"));
         };
@@ -434,25 +448,19 @@ impl Scenario {
     /// The reference as a typed trajectory, with its fields checked (planned for a
     /// waypoint path; past its last waypoint a plan holds its end values).
     pub fn trajectory_validated(&self) -> Result<Arc<dyn Trajectory>, ScenarioError> {
-        self.trajectory_using(None)
+        match self.plan()? {
+            Some(plan) => Ok(Arc::new(plan.trajectory)),
+            None => self.trajectory_shape(),
+        }
     }
 
-    fn trajectory_using(
-        &self,
-        planned: Option<Option<crate::traj::planner::Plan>>,
-    ) -> Result<Arc<dyn Trajectory>, ScenarioError> {
+    /// The analytic shape of the trajectory section, checked.
+    fn trajectory_shape(&self) -> Result<Arc<dyn Trajectory>, ScenarioError> {
         let Some(tr) = &self.trajectory else {
             return Err(invalid("trajectory", "this model needs a `trajectory` section (a path and a yaw)"));
         };
         let duration = self.sim.duration;
         positive("sim.duration", duration)?;
-        let plan = match planned {
-            Some(p) => p,
-            None => self.plan()?,
-        };
-        if let Some(plan) = plan {
-            return Ok(Arc::new(plan.trajectory));
-        }
         let smooth = |start: Real, ramp: Option<Real>, rate: Real| -> Result<PhaseProfile, ScenarioError> {
             positive("trajectory.path.start_time", start)?;
             Ok(match ramp {
