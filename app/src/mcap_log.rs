@@ -14,7 +14,7 @@
 //! Times are the run's: log time = publish time = t in nanoseconds.
 
 use quadflat_engine::scenario::Setup;
-use quadflat_engine::sim::{ColumnInfo, Destination, Outcome};
+use quadflat_engine::sim::{Destination, Outcome, Role};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::io::{Cursor, Write};
@@ -118,50 +118,36 @@ fn line_entity(t: f64, id: &str, points: &[[f64; 3]], color: [f64; 4]) -> Value 
     })
 }
 
-/// Where the pose is in a row.
-enum Attitude {
-    Quaternion([usize; 4]),
-    Euler([usize; 3]),
-}
-
-fn index(columns: &[ColumnInfo], name: &str) -> Option<usize> {
-    columns.iter().position(|c| c.name == name)
-}
-
 /// Flies `setup`, writing its MCAP log to `w`; `progress` gets each row's time. Returns the
 /// outcome and a report (channels, schemas, messages per topic).
 pub fn fly_mcap(setup: Setup, w: &mut dyn Write, progress: &mut dyn FnMut(f64)) -> anyhow::Result<(Outcome, Value)> {
-    let plan_path = if matches!(setup, Setup::Leg(_)) {
-        None
-    } else {
-        let traj = setup.trajectory().clone();
+    let plan_path = setup.planned_path().map(|traj| {
         let d = traj.duration();
         let n = ((d / 0.02).ceil() as usize).clamp(2, 5000);
-        Some((0..=n).map(|k| traj.eval(d * k as f64 / n as f64).pos.into()).collect::<Vec<[f64; 3]>>())
-    };
+        (0..=n).map(|k| traj.eval(d * k as f64 / n as f64).pos.into()).collect::<Vec<[f64; 3]>>()
+    });
     let mut sim = setup.simulate();
     let columns = sim.columns();
-    let need =
-        |name: &str| index(&columns, name).ok_or_else(|| anyhow::anyhow!("the run schema has no `{name}` column"));
-    let pos = [need("px")?, need("py")?, need("pz")?];
-    let reference = [need("px_ref")?, need("py_ref")?, need("pz_ref")?];
-    let attitude = match (index(&columns, "qw"), index(&columns, "roll")) {
-        (Some(_), _) => Attitude::Quaternion([need("qw")?, need("qx")?, need("qy")?, need("qz")?]),
-        (None, Some(_)) => Attitude::Euler([need("roll")?, need("pitch")?, need("yaw")?]),
-        _ => anyhow::bail!("the run schema has no attitude columns"),
-    };
-    let foot = match index(&columns, "foot_x") {
-        Some(_) => Some([need("foot_x")?, need("foot_y")?, need("foot_z")?]),
+    let find = |role: Role| quadflat_engine::sim::column::find(&columns, role);
+    let need = |role: Role| find(role).ok_or_else(|| anyhow::anyhow!("the run schema has no {role:?} signal"));
+    let pos = [need(Role::Position(0))?, need(Role::Position(1))?, need(Role::Position(2))?];
+    let reference =
+        [need(Role::ReferencePosition(0))?, need(Role::ReferencePosition(1))?, need(Role::ReferencePosition(2))?];
+    let attitude =
+        [need(Role::Attitude(0))?, need(Role::Attitude(1))?, need(Role::Attitude(2))?, need(Role::Attitude(3))?];
+    let foot = match find(Role::Foot(0)) {
+        Some(_) => Some([need(Role::Foot(0))?, need(Role::Foot(1))?, need(Role::Foot(2))?]),
         None => None,
     };
 
     let mut mcap = mcap::WriteOptions::new()
         .library(concat!("quadflat ", env!("CARGO_PKG_VERSION")))
         .create(Cursor::new(Vec::new()))?;
-    let json_schema = |v: Value| serde_json::to_vec(&v).unwrap_or_default();
-    let tf_schema = mcap.add_schema("foxglove.FrameTransforms", "jsonschema", &json_schema(transforms_schema()))?;
-    let scene_schema_id = mcap.add_schema("foxglove.SceneUpdate", "jsonschema", &json_schema(scene_schema()))?;
-    let signal = mcap.add_schema("quadflat.Signal", "jsonschema", &json_schema(signal_schema()))?;
+    let tf_schema =
+        mcap.add_schema("foxglove.FrameTransforms", "jsonschema", &serde_json::to_vec(&transforms_schema())?)?;
+    let scene_schema_id =
+        mcap.add_schema("foxglove.SceneUpdate", "jsonschema", &serde_json::to_vec(&scene_schema())?)?;
+    let signal = mcap.add_schema("quadflat.Signal", "jsonschema", &serde_json::to_vec(&signal_schema())?)?;
     let tf = mcap.add_channel(tf_schema, "/tf", "json", &BTreeMap::new())?;
     let scene = mcap.add_channel(scene_schema_id, "/scene", "json", &BTreeMap::new())?;
     let mut signals = Vec::new();
@@ -226,12 +212,7 @@ pub fn fly_mcap(setup: Setup, w: &mut dyn Write, progress: &mut dyn FnMut(f64)) 
         last_t = t;
         let result = (|| -> anyhow::Result<()> {
             let p = pos.map(|i| row[i]);
-            let q = match &attitude {
-                Attitude::Quaternion(i) => i.map(|k| row[k]),
-                Attitude::Euler([r, pi, y]) => {
-                    quadflat_engine::export::quat_zyx(quadflat_engine::math::Vec3::new(row[*r], row[*pi], row[*y]))
-                }
-            };
+            let q = attitude.map(|k| row[k]);
             let frame = |child: &str, p: [f64; 3], q: [f64; 4]| {
                 json!({
                     "timestamp": stamp(t), "parent_frame_id": "world", "child_frame_id": child,

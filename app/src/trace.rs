@@ -8,11 +8,18 @@
 
 use quadflat_engine::math::Real;
 use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
-use quadflat_engine::sim::{ColumnInfo, Destination};
+use quadflat_engine::sim::{ColumnInfo, Destination, Role};
 
 /// The most samples a trace holds (a power of two). Every preset's run fits whole (the
 /// longest logs 9,635 rows); with its envelope a full trace of 60 signals takes 24 MB.
 pub const MAX_SAMPLES: usize = 1 << 14;
+
+/// The body's position, x y z.
+pub const POSITION: [Role; 3] = [Role::Position(0), Role::Position(1), Role::Position(2)];
+/// The reference position, x y z.
+pub const REFERENCE: [Role; 3] = [Role::ReferencePosition(0), Role::ReferencePosition(1), Role::ReferencePosition(2)];
+/// The spring leg's foot, x y z.
+pub const FOOT: [Role; 3] = [Role::Foot(0), Role::Foot(1), Role::Foot(2)];
 
 /// Rows not yet a sample: the bucket being filled, `stride` rows long when full.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -194,34 +201,44 @@ impl Trace {
         self.columns.iter().find(|c| c.name == name)
     }
 
-    /// Time, s.
-    pub fn t(&self) -> &[Real] {
-        self.column("t").unwrap_or(&[])
+    /// The signal with `role`, or `None` when the model has none.
+    pub fn role(&self, role: Role) -> Option<&[Real]> {
+        quadflat_engine::sim::column::find(&self.columns, role).map(|i| self.data[i].as_slice())
     }
 
-    /// Signals `names` at sample `k`, or `None` when one is missing.
-    pub fn at<const N: usize>(&self, names: [&str; N], k: usize) -> Option<[Real; N]> {
+    /// The description of the signal with `role`.
+    pub fn info_of(&self, role: Role) -> Option<&ColumnInfo> {
+        self.columns.iter().find(|c| c.role == Some(role))
+    }
+
+    /// Time, s.
+    pub fn t(&self) -> &[Real] {
+        self.role(Role::Time).unwrap_or(&[])
+    }
+
+    /// The signals with `roles` at sample `k`, or `None` when one is missing.
+    pub fn at<const N: usize>(&self, roles: [Role; N], k: usize) -> Option<[Real; N]> {
         let mut out = [0.0; N];
-        for (o, n) in out.iter_mut().zip(names) {
-            *o = *self.column(n)?.get(k)?;
+        for (o, r) in out.iter_mut().zip(roles) {
+            *o = *self.role(r)?.get(k)?;
         }
         Some(out)
     }
 
     /// Position at sample `k`, m (zeros past the end).
     pub fn pos(&self, k: usize) -> [Real; 3] {
-        self.at(["px", "py", "pz"], k).unwrap_or_default()
+        self.at(POSITION, k).unwrap_or_default()
     }
 
     /// Reference position at sample `k`, m.
     pub fn pos_ref(&self, k: usize) -> [Real; 3] {
-        self.at(["px_ref", "py_ref", "pz_ref"], k).unwrap_or_default()
+        self.at(REFERENCE, k).unwrap_or_default()
     }
 
-    /// Every position of signals `names` (x, y, z); empty when one is missing. The columns
-    /// are looked up once, not per sample (the viewport calls this every frame).
-    pub fn points(&self, names: [&str; 3]) -> Vec<[Real; 3]> {
-        match (self.column(names[0]), self.column(names[1]), self.column(names[2])) {
+    /// Every point of the signals with `roles` (x, y, z); empty when one is missing. The
+    /// columns are looked up once, not per sample (the viewport calls this every frame).
+    pub fn points(&self, roles: [Role; 3]) -> Vec<[Real; 3]> {
+        match (self.role(roles[0]), self.role(roles[1]), self.role(roles[2])) {
             (Some(x), Some(y), Some(z)) => x.iter().zip(y).zip(z).map(|((x, y), z)| [*x, *y, *z]).collect(),
             _ => Vec::new(),
         }
@@ -230,33 +247,38 @@ impl Trace {
     /// Attitude (w, x, y, z) at sample `k`, body to world (identity where the model has
     /// none).
     pub fn att(&self, k: usize) -> [Real; 4] {
-        self.at(["qw", "qx", "qy", "qz"], k).unwrap_or([1.0, 0.0, 0.0, 0.0])
+        self.at([0, 1, 2, 3].map(Role::Attitude), k).unwrap_or([1.0, 0.0, 0.0, 0.0])
     }
 
     /// The ghost's attitude at sample `k`: the flatness map's, or the one the feed-forward
     /// asks for.
     pub fn att_ff(&self, k: usize) -> [Real; 4] {
-        self.at(["qw_ff", "qx_ff", "qy_ff", "qz_ff"], k).unwrap_or([1.0, 0.0, 0.0, 0.0])
+        self.at([0, 1, 2, 3].map(Role::FeedForwardAttitude), k).unwrap_or([1.0, 0.0, 0.0, 0.0])
     }
 
     /// Rotor speeds at sample `k`, rad/s.
     pub fn rotor_speeds(&self, k: usize) -> [Real; 4] {
-        self.at(["rotor_speed_0", "rotor_speed_1", "rotor_speed_2", "rotor_speed_3"], k).unwrap_or_default()
+        self.at([0, 1, 2, 3].map(Role::RotorSpeed), k).unwrap_or_default()
     }
 
     /// Spring leg: the foot at sample `k`.
     pub fn foot(&self, k: usize) -> Option<[Real; 3]> {
-        self.at(["foot_x", "foot_y", "foot_z"], k)
+        self.at(FOOT, k)
+    }
+
+    /// True when the run has a foot (the spring leg).
+    pub fn has_foot(&self) -> bool {
+        self.role(Role::Foot(0)).is_some()
     }
 
     /// Spring leg: in stance at sample `k`.
     pub fn in_stance(&self, k: usize) -> bool {
-        self.at(["phase"], k).is_some_and(|[p]| p > 0.5)
+        self.at([Role::Stance], k).is_some_and(|[p]| p > 0.5)
     }
 
     /// Spring leg: the ground reaction at sample `k`, N.
     pub fn ground_reaction(&self, k: usize) -> Option<[Real; 3]> {
-        self.at(["grf_x", "grf_y", "grf_z"], k)
+        self.at([0, 1, 2].map(Role::GroundReaction), k)
     }
 
     /// The run CSV, the bytes `quadflat run --out` writes for the same run: its header and
@@ -287,7 +309,8 @@ mod tests {
     fn columns() -> Vec<ColumnInfo> {
         ["t", "x"]
             .into_iter()
-            .map(|name| ColumnInfo { name, unit: "", meaning: "", destination: Destination::Csv })
+            .zip([Some(Role::Time), None])
+            .map(|(name, role)| ColumnInfo { name, unit: "", meaning: "", destination: Destination::Csv, role })
             .collect()
     }
 

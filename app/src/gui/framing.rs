@@ -14,8 +14,8 @@ pub const FIT_FILL: f32 = 0.8;
 pub fn subject_points(pg: &Playground) -> Vec<[f32; 3]> {
     let tr = &pg.run().trace;
     let f = |p: [f64; 3]| [p[0] as f32, p[1] as f32, p[2] as f32];
-    let mut pts: Vec<[f32; 3]> = tr.points(["px_ref", "py_ref", "pz_ref"]).into_iter().map(f).collect();
-    pts.extend(tr.points(["px", "py", "pz"]).into_iter().map(f));
+    let mut pts: Vec<[f32; 3]> = tr.points(crate::trace::REFERENCE).into_iter().map(f).collect();
+    pts.extend(tr.points(crate::trace::POSITION).into_iter().map(f));
     if let Some(w) = pg.waypoints() {
         pts.extend(w.iter().map(|w| f(w.p)));
     }
@@ -25,7 +25,7 @@ pub fn subject_points(pg: &Playground) -> Vec<[f32; 3]> {
     if let Some(ends) = pg.stance_ends() {
         pts.extend(ends.iter().map(|&p| f(p)));
     }
-    pts.extend(tr.points(["foot_x", "foot_y", "foot_z"]).into_iter().map(f));
+    pts.extend(tr.points(crate::trace::FOOT).into_iter().map(f));
     pts.retain(|p| p.iter().all(|x| x.is_finite()));
     pts
 }
@@ -127,10 +127,10 @@ mod tests {
             let cam = fit(&Camera::framing([0.0; 3], 1.0), aspect, &subject_points(&pg));
             let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
             let tr = &pg.run().trace;
-            let mut path: Vec<[f32; 3]> = tr.points(["px_ref", "py_ref", "pz_ref"]).into_iter().map(f).collect();
+            let mut path: Vec<[f32; 3]> = tr.points(crate::trace::REFERENCE).into_iter().map(f).collect();
             // A single stance: the body's path with the leg, down to the foot.
             if pg.stance_ends().is_some() {
-                path.extend(tr.points(["foot_x", "foot_y", "foot_z"]).into_iter().map(f));
+                path.extend(tr.points(crate::trace::FOOT).into_iter().map(f));
             }
             let s = span(&cam, aspect, &path);
             assert!(s[0] >= 1.0 / 3.0 || s[1] >= 1.0 / 3.0, "{}: path spans {s:?}", p.name);

@@ -6,6 +6,7 @@ use super::QuadflatApp;
 use crate::playground::RunOutcome;
 use eframe::egui::{self, Color32};
 use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+use quadflat_engine::sim::Role;
 
 /// Which quantity the plot panel shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -31,7 +32,7 @@ impl QuadflatApp {
         ui.horizontal(|ui| {
             for tab in ALL_TABS {
                 let name = tab_label(tab);
-                if tab == PlotTab::Leg && self.playground.run().trace.column("foot_x").is_none() {
+                if tab == PlotTab::Leg && !self.playground.run().trace.has_foot() {
                     continue;
                 }
                 ui.selectable_value(&mut self.tab, tab, name);
@@ -108,9 +109,8 @@ impl QuadflatApp {
 /// The first plot tab that draws one of `columns` for this run.
 pub(super) fn tab_of(trace: &crate::playground::Trace, columns: &[&str]) -> Option<PlotTab> {
     ALL_TABS.into_iter().find(|&tab| {
-        let (_, sets) = tab_signals(tab);
-        let set = sets.iter().find(|set| set.iter().all(|(n, ..)| trace.column(n).is_some()));
-        set.is_some_and(|set| set.iter().any(|(n, ..)| columns.contains(n)))
+        let (_, signals) = tab_signals(tab);
+        signals.iter().any(|(role, ..)| trace.info_of(*role).is_some_and(|c| columns.contains(&c.name)))
     })
 }
 
@@ -180,80 +180,73 @@ const ALL_TABS: [PlotTab; 7] = [
     PlotTab::Leg,
 ];
 
-/// The signals each plot tab shows, by their schema names (the first set the model has),
-/// each with a scale for display.
-/// A plotted signal: its schema name, a display scale, whether it is drawn dimmed (a
-/// reference beside its actual), and its legend in words (the scale said there).
-type Signal = (&'static str, f64, bool, &'static str);
+/// A plotted signal: its role in the model's schema, a display scale, whether it is drawn
+/// dimmed (a reference beside its actual), and its legend in words (the scale said there).
+type Signal = (Role, f64, bool, &'static str);
 
-fn tab_signals(tab: PlotTab) -> (&'static str, &'static [&'static [Signal]]) {
+/// The signals each plot tab shows (those the model has), each with a scale for display.
+fn tab_signals(tab: PlotTab) -> (&'static str, &'static [Signal]) {
     const DEG: f64 = 180.0 / std::f64::consts::PI;
+    use Role::*;
     match tab {
         PlotTab::Position => (
             "m",
-            &[&[
-                ("px", 1.0, false, "x"),
-                ("py", 1.0, false, "y"),
-                ("pz", 1.0, false, "z"),
-                ("px_ref", 1.0, true, "x reference"),
-                ("py_ref", 1.0, true, "y reference"),
-                ("pz_ref", 1.0, true, "z reference"),
-                ("error_m", 10.0, false, "position error |p − p_ref| ×10"),
-            ]],
+            &[
+                (Position(0), 1.0, false, "x"),
+                (Position(1), 1.0, false, "y"),
+                (Position(2), 1.0, false, "z"),
+                (ReferencePosition(0), 1.0, true, "x reference"),
+                (ReferencePosition(1), 1.0, true, "y reference"),
+                (ReferencePosition(2), 1.0, true, "z reference"),
+                (PositionError, 10.0, false, "position error |p − p_ref| ×10"),
+            ],
         ),
         PlotTab::Attitude => (
             "deg (roll, pitch, yaw)",
-            &[&[
-                ("roll", DEG, false, "roll φ"),
-                ("pitch", DEG, false, "pitch θ"),
-                ("yaw", DEG, false, "yaw ψ"),
-                ("roll_ff", DEG, true, "roll, flatness reference"),
-                ("pitch_ff", DEG, true, "pitch, flatness reference"),
-                ("yaw_ff", DEG, true, "yaw, flatness reference"),
-            ]],
+            &[
+                (Euler(0), DEG, false, "roll φ"),
+                (Euler(1), DEG, false, "pitch θ"),
+                (Euler(2), DEG, false, "yaw ψ"),
+                (FeedForwardEuler(0), DEG, true, "roll, flatness reference"),
+                (FeedForwardEuler(1), DEG, true, "pitch, flatness reference"),
+                (FeedForwardEuler(2), DEG, true, "yaw, flatness reference"),
+            ],
         ),
-        PlotTab::Thrust => ("N", &[&[("thrust_n", 1.0, false, "collective thrust")]]),
+        PlotTab::Thrust => ("N", &[(Thrust, 1.0, false, "collective thrust")]),
         PlotTab::Rates => (
             "rad/s",
-            &[&[
-                ("wx", 1.0, false, "ω_x (roll rate, body)"),
-                ("wy", 1.0, false, "ω_y (pitch rate, body)"),
-                ("wz", 1.0, false, "ω_z (yaw rate, body)"),
-            ]],
+            &[
+                (BodyRate(0), 1.0, false, "ω_x (roll rate, body)"),
+                (BodyRate(1), 1.0, false, "ω_y (pitch rate, body)"),
+                (BodyRate(2), 1.0, false, "ω_z (yaw rate, body)"),
+            ],
         ),
         PlotTab::Torques => (
             "N·m",
             &[
-                &[
-                    ("tau_x", 1.0, false, "τ_x (body)"),
-                    ("tau_y", 1.0, false, "τ_y (body)"),
-                    ("tau_z", 1.0, false, "τ_z (body)"),
-                ],
-                &[
-                    ("tau_roll", 1.0, false, "τ_φ (roll torque)"),
-                    ("tau_pitch", 1.0, false, "τ_θ (pitch torque)"),
-                    ("tau_yaw", 1.0, false, "τ_ψ (yaw torque)"),
-                ],
+                (Torque(0), 1.0, false, "τ_x, roll torque (body)"),
+                (Torque(1), 1.0, false, "τ_y, pitch torque (body)"),
+                (Torque(2), 1.0, false, "τ_z, yaw torque (body)"),
             ],
         ),
         PlotTab::Rotors => (
             "rad/s",
-            &[&[
-                ("rotor_speed_0", 1.0, false, "rotor 0"),
-                ("rotor_speed_1", 1.0, false, "rotor 1"),
-                ("rotor_speed_2", 1.0, false, "rotor 2"),
-                ("rotor_speed_3", 1.0, false, "rotor 3"),
-            ]],
+            &[
+                (RotorSpeed(0), 1.0, false, "rotor 0"),
+                (RotorSpeed(1), 1.0, false, "rotor 1"),
+                (RotorSpeed(2), 1.0, false, "rotor 2"),
+                (RotorSpeed(3), 1.0, false, "rotor 3"),
+            ],
         ),
         PlotTab::Leg => (
             "N (length in cm)",
-            &[&[
-                ("grf_x", 1.0, false, "ground reaction x"),
-                ("grf_y", 1.0, false, "ground reaction y"),
-                ("grf_z", 1.0, false, "ground reaction z"),
-                ("thrust_n", 1.0, false, "collective thrust"),
-                ("leg_length", 100.0, false, "leg length ×100 (cm)"),
-            ]],
+            &[
+                (GroundReaction(0), 1.0, false, "ground reaction x"),
+                (GroundReaction(1), 1.0, false, "ground reaction y"),
+                (GroundReaction(2), 1.0, false, "ground reaction z"),
+                (Thrust, 1.0, false, "collective thrust"),
+                (LegLength, 100.0, false, "leg length ×100 (cm)"),
+            ],
         ),
     }
 }
@@ -270,12 +263,12 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
         Color32::WHITE,
     ];
     let t = tr.t();
-    let (label, sets) = tab_signals(tab);
-    let names = sets.iter().find(|set| set.iter().all(|(n, ..)| tr.column(n).is_some())).copied().unwrap_or(&[]);
-    let mut v: Vec<Series> = names
+    let (label, signals) = tab_signals(tab);
+    let mut v: Vec<Series> = signals
         .iter()
         .enumerate()
-        .filter_map(|(i, &(name, scale, dim, words))| {
+        .filter_map(|(i, &(role, scale, dim, words))| {
+            let name = tr.info_of(role)?.name;
             let (lo, hi) = tr.envelope(name)?;
             let c = if dim { col[i % 3].gamma_multiply(0.5) } else { col[i.min(col.len() - 1)] };
             // The unit is the axis's; a scaled signal says its scale in its words.
@@ -300,13 +293,13 @@ pub(super) fn plot_series(run: &RunOutcome, tab: PlotTab) -> (&'static str, Vec<
             v.push(("lowest rotor speed".into(), vec![[0.0, lo], [t1, lo]], Color32::LIGHT_RED, ""));
         }
         PlotTab::Leg => {
-            if let Some(phase) = tr.column("phase") {
-                let top = tr.column("grf_z").map_or(1.0, |g| g.iter().copied().fold(1.0, f64::max));
+            if let Some(phase) = tr.role(Role::Stance) {
+                let top = tr.role(Role::GroundReaction(2)).map_or(1.0, |g| g.iter().copied().fold(1.0, f64::max));
                 v.push((
                     "in stance".into(),
                     t.iter().zip(phase).map(|(&t, &s)| [t, if s > 0.5 { top } else { 0.0 }]).collect(),
                     Color32::GRAY,
-                    "phase",
+                    tr.info_of(Role::Stance).map_or("", |c| c.name),
                 ));
             }
         }
@@ -376,7 +369,7 @@ mod tests {
                 let (_, series) = plot_series(app.playground.run(), tab);
                 assert!(series.iter().all(|(_, pts, _, _)| pts.len() >= 2), "{} {tab:?}", p.name);
             }
-            let leg = app.playground.run().trace.column("foot_x").is_some();
+            let leg = app.playground.run().trace.has_foot();
             assert_eq!(leg, p.name.starts_with("leg-"), "{}", p.name);
             if leg {
                 let (_, series) = plot_series(app.playground.run(), PlotTab::Leg);

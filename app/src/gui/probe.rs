@@ -72,9 +72,9 @@ impl QuadflatApp {
         let pg = &self.playground;
         let tr = &pg.run().trace;
         let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
-        let mut path: Vec<[f32; 3]> = tr.points(["px_ref", "py_ref", "pz_ref"]).into_iter().map(f).collect();
+        let mut path: Vec<[f32; 3]> = tr.points(crate::trace::REFERENCE).into_iter().map(f).collect();
         if pg.stance_ends().is_some() {
-            path.extend(tr.points(["foot_x", "foot_y", "foot_z"]).into_iter().map(f));
+            path.extend(tr.points(crate::trace::FOOT).into_iter().map(f));
         }
         let handles: Vec<[f32; 3]> = match (pg.waypoints(), pg.footholds()) {
             (Some(w), _) => w.iter().map(|w| f(w.p)).collect(),

@@ -15,7 +15,11 @@ impl Scenario {
     /// Plans the waypoint path `req` for `vehicle` (this scenario's, built first): at the
     /// given times, or with free times fitted against the vehicle's own limits and then
     /// flown in closed loop.
-    pub(super) fn plan_for(&self, vehicle: &Setup, req: &PlanRequest) -> Result<crate::traj::planner::Plan, ScenarioError> {
+    pub(super) fn plan_for(
+        &self,
+        vehicle: &Setup,
+        req: &PlanRequest,
+    ) -> Result<crate::traj::planner::Plan, ScenarioError> {
         let Some(TrajectorySpec {
             path: PathSpec::Waypoints { times: WaypointTimes::Free { margin, pinned }, .. },
             ..

@@ -275,11 +275,7 @@ impl Scenario {
         }))
     }
 
-    fn leg_setup(
-        &self,
-        loops: crate::control::pilot::VehicleLoops,
-        sim: &SimConfig,
-    ) -> Result<Setup, ScenarioError> {
+    fn leg_setup(&self, loops: crate::control::pilot::VehicleLoops, sim: &SimConfig) -> Result<Setup, ScenarioError> {
         let Some(spec) = &self.leg else {
             return Err(invalid("leg", "the `spring_leg` model needs a `leg` section"));
         };

@@ -16,6 +16,50 @@ pub enum Destination {
     Derived,
 }
 
+/// What a signal is, whatever the model names it: the consumers that draw, export or
+/// compare a run (the MCAP writer, the playground's trace, viewport and plots) find their
+/// signals by role. Indices count components: x, y, z (0–2); a quaternion's w, x, y, z (0–3);
+/// roll, pitch, yaw (0–2); rotors 0–3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Role {
+    /// Time, s.
+    Time,
+    /// Body position, world, m.
+    Position(u8),
+    /// Body velocity, world, m/s.
+    Velocity(u8),
+    /// Attitude quaternion, body to world (w, x, y, z).
+    Attitude(u8),
+    /// ZYX Euler angles of the attitude, rad.
+    Euler(u8),
+    /// Body rates, rad/s.
+    BodyRate(u8),
+    /// The reference position the controller tracks, world, m.
+    ReferencePosition(u8),
+    /// The attitude the flatness map (the feed-forward) asks for (w, x, y, z).
+    FeedForwardAttitude(u8),
+    /// ZYX Euler angles of the feed-forward attitude, rad.
+    FeedForwardEuler(u8),
+    /// Distance from the reference position, m.
+    PositionError,
+    /// Collective thrust, N.
+    Thrust,
+    /// Torques, N·m (the model's axes).
+    Torque(u8),
+    /// Rotor speeds, rad/s.
+    RotorSpeed(u8),
+    /// Wind, world, m/s.
+    Wind(u8),
+    /// Spring leg: the foot, world, m.
+    Foot(u8),
+    /// Spring leg: the ground reaction, world, N.
+    GroundReaction(u8),
+    /// Spring leg: 1 in stance, 0 in flight.
+    Stance,
+    /// Spring leg: its length, m.
+    LegLength,
+}
+
 /// One signal of a model's samples `S`.
 #[derive(Debug)]
 pub struct Column<S> {
@@ -29,6 +73,8 @@ pub struct Column<S> {
     pub destination: Destination,
     /// How it is read from a sample.
     pub read: fn(&S) -> Real,
+    /// What it is for the consumers that look signals up by role.
+    pub role: Option<Role>,
 }
 
 impl<S> Clone for Column<S> {
@@ -41,17 +87,23 @@ impl<S> Copy for Column<S> {}
 impl<S> Column<S> {
     /// A CSV column.
     pub const fn csv(name: &'static str, unit: &'static str, meaning: &'static str, read: fn(&S) -> Real) -> Self {
-        Self { name, unit, meaning, destination: Destination::Csv, read }
+        Self { name, unit, meaning, destination: Destination::Csv, read, role: None }
     }
 
     /// A derived signal (plots and arrays only).
     pub const fn derived(name: &'static str, unit: &'static str, meaning: &'static str, read: fn(&S) -> Real) -> Self {
-        Self { name, unit, meaning, destination: Destination::Derived, read }
+        Self { name, unit, meaning, destination: Destination::Derived, read, role: None }
     }
 
     /// The description without the reader.
     pub fn info(&self) -> ColumnInfo {
-        ColumnInfo { name: self.name, unit: self.unit, meaning: self.meaning, destination: self.destination }
+        ColumnInfo {
+            name: self.name,
+            unit: self.unit,
+            meaning: self.meaning,
+            destination: self.destination,
+            role: self.role,
+        }
     }
 }
 
@@ -66,6 +118,21 @@ pub struct ColumnInfo {
     pub meaning: &'static str,
     /// CSV column or derived signal.
     pub destination: Destination,
+    /// What it is for the consumers that look signals up by role.
+    #[serde(skip)]
+    pub role: Option<Role>,
+}
+
+/// `column` with its role (a function rather than a method, so that a table's element type
+/// still infers each reader's sample type).
+pub const fn role<S>(role: Role, mut column: Column<S>) -> Column<S> {
+    column.role = Some(role);
+    column
+}
+
+/// The index of the column with `role` in `columns`.
+pub fn find(columns: &[ColumnInfo], role: Role) -> Option<usize> {
+    columns.iter().position(|c| c.role == Some(role))
 }
 
 /// 1 for true, 0 for false: flags in a numeric table.

@@ -3,7 +3,7 @@
 //! column schema and its summary. [`super::leg::LegSim`] is that run for a validated
 //! spring-leg setup.
 
-use super::column::{Column, flag};
+use super::column::{Column, Role, flag, role};
 pub use super::hybrid::HopSim;
 use super::metrics::TrackingStats;
 use super::{Divergence, ExitStatus, Outcome, Simulation, Warning};
@@ -376,46 +376,78 @@ fn euler_of(q: &Quat) -> Vec3 {
 
 /// The columns of every spring-leg run CSV.
 pub const COMMON_COLUMNS: &[Column<HopSample>] = &[
-    Column::csv("t", "s", "time", |s| s.state.t),
-    Column::csv("px", "m", "body position x, world", |s| s.state.pos.x),
-    Column::csv("py", "m", "body position y, world", |s| s.state.pos.y),
-    Column::csv("pz", "m", "body position z, world (up; the ground is z = 0)", |s| s.state.pos.z),
-    Column::csv("vx", "m/s", "body velocity x", |s| s.state.vel.x),
-    Column::csv("vy", "m/s", "body velocity y", |s| s.state.vel.y),
-    Column::csv("vz", "m/s", "body velocity z", |s| s.state.vel.z),
-    Column::csv("foot_x", "m", "foot x (in flight where the held leg puts it)", |s| s.state.foot.x),
-    Column::csv("foot_y", "m", "foot y", |s| s.state.foot.y),
-    Column::csv("foot_z", "m", "foot z", |s| s.state.foot.z),
-    Column::csv("phase", "1", "0 in flight, 1 in stance", |s| flag(s.state.phase == Phase::Stance)),
-    Column::csv("grf_x", "N", "ground reaction (the leg's force) x; zero in flight", |s| s.ground_reaction.x),
-    Column::csv("grf_y", "N", "ground reaction y", |s| s.ground_reaction.y),
-    Column::csv("grf_z", "N", "ground reaction z", |s| s.ground_reaction.z),
+    role(Role::Time, Column::csv("t", "s", "time", |s| s.state.t)),
+    role(Role::Position(0), Column::csv("px", "m", "body position x, world", |s| s.state.pos.x)),
+    role(Role::Position(1), Column::csv("py", "m", "body position y, world", |s| s.state.pos.y)),
+    role(
+        Role::Position(2),
+        Column::csv("pz", "m", "body position z, world (up; the ground is z = 0)", |s| s.state.pos.z),
+    ),
+    role(Role::Velocity(0), Column::csv("vx", "m/s", "body velocity x", |s| s.state.vel.x)),
+    role(Role::Velocity(1), Column::csv("vy", "m/s", "body velocity y", |s| s.state.vel.y)),
+    role(Role::Velocity(2), Column::csv("vz", "m/s", "body velocity z", |s| s.state.vel.z)),
+    role(
+        Role::Foot(0),
+        Column::csv("foot_x", "m", "foot x (in flight where the held leg puts it)", |s| s.state.foot.x),
+    ),
+    role(Role::Foot(1), Column::csv("foot_y", "m", "foot y", |s| s.state.foot.y)),
+    role(Role::Foot(2), Column::csv("foot_z", "m", "foot z", |s| s.state.foot.z)),
+    role(Role::Stance, Column::csv("phase", "1", "0 in flight, 1 in stance", |s| flag(s.state.phase == Phase::Stance))),
+    role(
+        Role::GroundReaction(0),
+        Column::csv("grf_x", "N", "ground reaction (the leg's force) x; zero in flight", |s| s.ground_reaction.x),
+    ),
+    role(Role::GroundReaction(1), Column::csv("grf_y", "N", "ground reaction y", |s| s.ground_reaction.y)),
+    role(Role::GroundReaction(2), Column::csv("grf_z", "N", "ground reaction z", |s| s.ground_reaction.z)),
     Column::csv("fx", "N", "thrust force over the step x, world", |s| s.thrust.x),
     Column::csv("fy", "N", "thrust force y", |s| s.thrust.y),
     Column::csv("fz", "N", "thrust force z", |s| s.thrust.z),
-    Column::csv("px_ref", "m", "where the controller wants the body: stance plan or flight, x", |s| s.reference.x),
-    Column::csv("py_ref", "m", "reference position y", |s| s.reference.y),
-    Column::csv("pz_ref", "m", "reference position z", |s| s.reference.z),
+    role(
+        Role::ReferencePosition(0),
+        Column::csv("px_ref", "m", "where the controller wants the body: stance plan or flight, x", |s| s.reference.x),
+    ),
+    role(Role::ReferencePosition(1), Column::csv("py_ref", "m", "reference position y", |s| s.reference.y)),
+    role(Role::ReferencePosition(2), Column::csv("pz_ref", "m", "reference position z", |s| s.reference.z)),
 ];
 
 /// Nothing in the CSV for the point mass; its attitude is its thrust's direction.
 const POINT_MASS_COLUMNS: &[Column<HopSample>] = &[
-    Column::derived("qw", "1", "attitude w: the thrust force's direction as z_B, heading 0", |s| att_of(&s.thrust).w),
-    Column::derived("qx", "1", "attitude x", |s| att_of(&s.thrust).i),
-    Column::derived("qy", "1", "attitude y", |s| att_of(&s.thrust).j),
-    Column::derived("qz", "1", "attitude z", |s| att_of(&s.thrust).k),
-    Column::derived("qw_ff", "1", "the feed-forward thrust's direction as an attitude (the ghost), w", |s| {
-        att_of(&s.thrust_ff).w
-    }),
-    Column::derived("qx_ff", "1", "feed-forward attitude x", |s| att_of(&s.thrust_ff).i),
-    Column::derived("qy_ff", "1", "feed-forward attitude y", |s| att_of(&s.thrust_ff).j),
-    Column::derived("qz_ff", "1", "feed-forward attitude z", |s| att_of(&s.thrust_ff).k),
-    Column::derived("rotor_speed_0", "rad/s", "rotor speed for the thrust's magnitude (all four alike)", |s| {
-        s.rotor_speed
-    }),
-    Column::derived("rotor_speed_1", "rad/s", "rotor speed 1", |s| s.rotor_speed),
-    Column::derived("rotor_speed_2", "rad/s", "rotor speed 2", |s| s.rotor_speed),
-    Column::derived("rotor_speed_3", "rad/s", "rotor speed 3", |s| s.rotor_speed),
+    role(
+        Role::Attitude(0),
+        Column::derived("qw", "1", "attitude w: the thrust force's direction as z_B, heading 0", |s| {
+            att_of(&s.thrust).w
+        }),
+    ),
+    role(Role::Attitude(1), Column::derived("qx", "1", "attitude x", |s| att_of(&s.thrust).i)),
+    role(Role::Attitude(2), Column::derived("qy", "1", "attitude y", |s| att_of(&s.thrust).j)),
+    role(Role::Attitude(3), Column::derived("qz", "1", "attitude z", |s| att_of(&s.thrust).k)),
+    role(
+        Role::FeedForwardAttitude(0),
+        Column::derived("qw_ff", "1", "the feed-forward thrust's direction as an attitude (the ghost), w", |s| {
+            att_of(&s.thrust_ff).w
+        }),
+    ),
+    role(
+        Role::FeedForwardAttitude(1),
+        Column::derived("qx_ff", "1", "feed-forward attitude x", |s| att_of(&s.thrust_ff).i),
+    ),
+    role(
+        Role::FeedForwardAttitude(2),
+        Column::derived("qy_ff", "1", "feed-forward attitude y", |s| att_of(&s.thrust_ff).j),
+    ),
+    role(
+        Role::FeedForwardAttitude(3),
+        Column::derived("qz_ff", "1", "feed-forward attitude z", |s| att_of(&s.thrust_ff).k),
+    ),
+    role(
+        Role::RotorSpeed(0),
+        Column::derived("rotor_speed_0", "rad/s", "rotor speed for the thrust's magnitude (all four alike)", |s| {
+            s.rotor_speed
+        }),
+    ),
+    role(Role::RotorSpeed(1), Column::derived("rotor_speed_1", "rad/s", "rotor speed 1", |s| s.rotor_speed)),
+    role(Role::RotorSpeed(2), Column::derived("rotor_speed_2", "rad/s", "rotor speed 2", |s| s.rotor_speed)),
+    role(Role::RotorSpeed(3), Column::derived("rotor_speed_3", "rad/s", "rotor speed 3", |s| s.rotor_speed)),
 ];
 
 fn vehicle(s: &HopSample) -> VehicleSample {
@@ -432,21 +464,21 @@ fn vehicle(s: &HopSample) -> VehicleSample {
 /// The columns the full vehicle adds: attitude, body rates, the attitude the cascade asked
 /// for, rotor speeds and commands, mixer saturation.
 const VEHICLE_COLUMNS: &[Column<HopSample>] = &[
-    Column::csv("qw", "1", "attitude quaternion w, body to world", |s| vehicle(s).att.w),
-    Column::csv("qx", "1", "attitude quaternion x", |s| vehicle(s).att.i),
-    Column::csv("qy", "1", "attitude quaternion y", |s| vehicle(s).att.j),
-    Column::csv("qz", "1", "attitude quaternion z", |s| vehicle(s).att.k),
-    Column::csv("wx", "rad/s", "body rate about x_B", |s| vehicle(s).rates.x),
-    Column::csv("wy", "rad/s", "body rate about y_B", |s| vehicle(s).rates.y),
-    Column::csv("wz", "rad/s", "body rate about z_B", |s| vehicle(s).rates.z),
+    role(Role::Attitude(0), Column::csv("qw", "1", "attitude quaternion w, body to world", |s| vehicle(s).att.w)),
+    role(Role::Attitude(1), Column::csv("qx", "1", "attitude quaternion x", |s| vehicle(s).att.i)),
+    role(Role::Attitude(2), Column::csv("qy", "1", "attitude quaternion y", |s| vehicle(s).att.j)),
+    role(Role::Attitude(3), Column::csv("qz", "1", "attitude quaternion z", |s| vehicle(s).att.k)),
+    role(Role::BodyRate(0), Column::csv("wx", "rad/s", "body rate about x_B", |s| vehicle(s).rates.x)),
+    role(Role::BodyRate(1), Column::csv("wy", "rad/s", "body rate about y_B", |s| vehicle(s).rates.y)),
+    role(Role::BodyRate(2), Column::csv("wz", "rad/s", "body rate about z_B", |s| vehicle(s).rates.z)),
     Column::csv("qw_des", "1", "attitude the cascade asked for, w", |s| vehicle(s).att_des.w),
     Column::csv("qx_des", "1", "desired attitude x", |s| vehicle(s).att_des.i),
     Column::csv("qy_des", "1", "desired attitude y", |s| vehicle(s).att_des.j),
     Column::csv("qz_des", "1", "desired attitude z", |s| vehicle(s).att_des.k),
-    Column::csv("rotor_speed_0", "rad/s", "rotor 0 speed", |s| vehicle(s).rotor_speeds[0]),
-    Column::csv("rotor_speed_1", "rad/s", "rotor 1 speed", |s| vehicle(s).rotor_speeds[1]),
-    Column::csv("rotor_speed_2", "rad/s", "rotor 2 speed", |s| vehicle(s).rotor_speeds[2]),
-    Column::csv("rotor_speed_3", "rad/s", "rotor 3 speed", |s| vehicle(s).rotor_speeds[3]),
+    role(Role::RotorSpeed(0), Column::csv("rotor_speed_0", "rad/s", "rotor 0 speed", |s| vehicle(s).rotor_speeds[0])),
+    role(Role::RotorSpeed(1), Column::csv("rotor_speed_1", "rad/s", "rotor 1 speed", |s| vehicle(s).rotor_speeds[1])),
+    role(Role::RotorSpeed(2), Column::csv("rotor_speed_2", "rad/s", "rotor 2 speed", |s| vehicle(s).rotor_speeds[2])),
+    role(Role::RotorSpeed(3), Column::csv("rotor_speed_3", "rad/s", "rotor 3 speed", |s| vehicle(s).rotor_speeds[3])),
     Column::csv("rotor_cmd_0", "rad/s", "rotor 0 speed command (mixer)", |s| vehicle(s).rotor_cmd[0]),
     Column::csv("rotor_cmd_1", "rad/s", "rotor 1 speed command", |s| vehicle(s).rotor_cmd[1]),
     Column::csv("rotor_cmd_2", "rad/s", "rotor 2 speed command", |s| vehicle(s).rotor_cmd[2]),
@@ -454,25 +486,49 @@ const VEHICLE_COLUMNS: &[Column<HopSample>] = &[
     Column::csv("saturated", "1", "1 when the mixer saturated at the last rate-loop update", |s| {
         flag(vehicle(s).saturated)
     }),
-    Column::derived("qw_ff", "1", "the attitude the cascade asks for (the ghost), w", |s| vehicle(s).att_des.w),
-    Column::derived("qx_ff", "1", "the ghost's attitude x", |s| vehicle(s).att_des.i),
-    Column::derived("qy_ff", "1", "the ghost's attitude y", |s| vehicle(s).att_des.j),
-    Column::derived("qz_ff", "1", "the ghost's attitude z", |s| vehicle(s).att_des.k),
+    role(
+        Role::FeedForwardAttitude(0),
+        Column::derived("qw_ff", "1", "the attitude the cascade asks for (the ghost), w", |s| vehicle(s).att_des.w),
+    ),
+    role(
+        Role::FeedForwardAttitude(1),
+        Column::derived("qx_ff", "1", "the ghost's attitude x", |s| vehicle(s).att_des.i),
+    ),
+    role(
+        Role::FeedForwardAttitude(2),
+        Column::derived("qy_ff", "1", "the ghost's attitude y", |s| vehicle(s).att_des.j),
+    ),
+    role(
+        Role::FeedForwardAttitude(3),
+        Column::derived("qz_ff", "1", "the ghost's attitude z", |s| vehicle(s).att_des.k),
+    ),
 ];
 
 /// Derived signals of both bodies.
 const DERIVED_COLUMNS: &[Column<HopSample>] = &[
-    Column::derived("error_m", "m", "‖p − p_ref‖, the tracking error of the metrics", |s| {
-        (s.state.pos - s.reference).norm()
-    }),
-    Column::derived("thrust_n", "N", "‖F‖, the thrust's magnitude", |s| s.thrust.norm()),
-    Column::derived("leg_length", "m", "‖p − foot‖", |s| s.state.leg_vector().norm()),
-    Column::derived("roll", "rad", "roll φ (ZYX) of the attitude", |s| euler_of(&attitude(s)).x),
-    Column::derived("pitch", "rad", "pitch θ (ZYX)", |s| euler_of(&attitude(s)).y),
-    Column::derived("yaw", "rad", "yaw ψ (ZYX)", |s| euler_of(&attitude(s)).z),
-    Column::derived("roll_ff", "rad", "roll of the ghost's attitude", |s| euler_of(&attitude_ff(s)).x),
-    Column::derived("pitch_ff", "rad", "pitch of the ghost's attitude", |s| euler_of(&attitude_ff(s)).y),
-    Column::derived("yaw_ff", "rad", "yaw of the ghost's attitude", |s| euler_of(&attitude_ff(s)).z),
+    role(
+        Role::PositionError,
+        Column::derived("error_m", "m", "‖p − p_ref‖, the tracking error of the metrics", |s| {
+            (s.state.pos - s.reference).norm()
+        }),
+    ),
+    role(Role::Thrust, Column::derived("thrust_n", "N", "‖F‖, the thrust's magnitude", |s| s.thrust.norm())),
+    role(Role::LegLength, Column::derived("leg_length", "m", "‖p − foot‖", |s| s.state.leg_vector().norm())),
+    role(Role::Euler(0), Column::derived("roll", "rad", "roll φ (ZYX) of the attitude", |s| euler_of(&attitude(s)).x)),
+    role(Role::Euler(1), Column::derived("pitch", "rad", "pitch θ (ZYX)", |s| euler_of(&attitude(s)).y)),
+    role(Role::Euler(2), Column::derived("yaw", "rad", "yaw ψ (ZYX)", |s| euler_of(&attitude(s)).z)),
+    role(
+        Role::FeedForwardEuler(0),
+        Column::derived("roll_ff", "rad", "roll of the ghost's attitude", |s| euler_of(&attitude_ff(s)).x),
+    ),
+    role(
+        Role::FeedForwardEuler(1),
+        Column::derived("pitch_ff", "rad", "pitch of the ghost's attitude", |s| euler_of(&attitude_ff(s)).y),
+    ),
+    role(
+        Role::FeedForwardEuler(2),
+        Column::derived("yaw_ff", "rad", "yaw of the ghost's attitude", |s| euler_of(&attitude_ff(s)).z),
+    ),
 ];
 
 fn attitude(s: &HopSample) -> Quat {

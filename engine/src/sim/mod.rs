@@ -11,7 +11,7 @@ pub mod rigid;
 
 pub use crate::model::ActuationMode;
 pub use crate::noise;
-pub use column::{Column, ColumnInfo, Destination};
+pub use column::{Column, ColumnInfo, Destination, Role};
 pub use euler::{EulerSample, EulerSim};
 pub use metrics::{ErrorStats, Metrics, TrackingStats};
 pub use rigid::{RigidSample, RigidSim};

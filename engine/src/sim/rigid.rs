@@ -1,6 +1,6 @@
 //! Closed-loop simulation of the rigid-drag quadrotor under Faessler's cascade.
 
-use super::column::{Column, flag};
+use super::column::{Column, Role, flag, role};
 use super::metrics::TrackingStats;
 use super::{Divergence, ExitStatus, Metrics, Outcome, SimConfig};
 use crate::control::cascade::{CascadeLoops, CascadeTiming};
@@ -364,28 +364,28 @@ fn euler_of(q: &Quat) -> Vec3 {
 
 /// The rigid-drag run's signals: the run CSV's columns, then the derived ones.
 pub const COLUMNS: &[Column<RigidSample>] = &[
-    Column::csv("t", "s", "time", |s| s.t),
-    Column::csv("px", "m", "position x, world", |s| s.state.pos.x),
-    Column::csv("py", "m", "position y, world", |s| s.state.pos.y),
-    Column::csv("pz", "m", "position z, world (up)", |s| s.state.pos.z),
-    Column::csv("vx", "m/s", "velocity x, world", |s| s.state.vel.x),
-    Column::csv("vy", "m/s", "velocity y, world", |s| s.state.vel.y),
-    Column::csv("vz", "m/s", "velocity z, world", |s| s.state.vel.z),
-    Column::csv("qw", "1", "attitude quaternion w, body to world", |s| s.state.att.w),
-    Column::csv("qx", "1", "attitude quaternion x", |s| s.state.att.i),
-    Column::csv("qy", "1", "attitude quaternion y", |s| s.state.att.j),
-    Column::csv("qz", "1", "attitude quaternion z", |s| s.state.att.k),
-    Column::csv("wx", "rad/s", "body rate about x_B", |s| s.state.rates.x),
-    Column::csv("wy", "rad/s", "body rate about y_B", |s| s.state.rates.y),
-    Column::csv("wz", "rad/s", "body rate about z_B", |s| s.state.rates.z),
-    Column::csv("px_ref", "m", "reference position x", |s| s.reference.pos.x),
-    Column::csv("py_ref", "m", "reference position y", |s| s.reference.pos.y),
-    Column::csv("pz_ref", "m", "reference position z", |s| s.reference.pos.z),
+    role(Role::Time, Column::csv("t", "s", "time", |s| s.t)),
+    role(Role::Position(0), Column::csv("px", "m", "position x, world", |s| s.state.pos.x)),
+    role(Role::Position(1), Column::csv("py", "m", "position y, world", |s| s.state.pos.y)),
+    role(Role::Position(2), Column::csv("pz", "m", "position z, world (up)", |s| s.state.pos.z)),
+    role(Role::Velocity(0), Column::csv("vx", "m/s", "velocity x, world", |s| s.state.vel.x)),
+    role(Role::Velocity(1), Column::csv("vy", "m/s", "velocity y, world", |s| s.state.vel.y)),
+    role(Role::Velocity(2), Column::csv("vz", "m/s", "velocity z, world", |s| s.state.vel.z)),
+    role(Role::Attitude(0), Column::csv("qw", "1", "attitude quaternion w, body to world", |s| s.state.att.w)),
+    role(Role::Attitude(1), Column::csv("qx", "1", "attitude quaternion x", |s| s.state.att.i)),
+    role(Role::Attitude(2), Column::csv("qy", "1", "attitude quaternion y", |s| s.state.att.j)),
+    role(Role::Attitude(3), Column::csv("qz", "1", "attitude quaternion z", |s| s.state.att.k)),
+    role(Role::BodyRate(0), Column::csv("wx", "rad/s", "body rate about x_B", |s| s.state.rates.x)),
+    role(Role::BodyRate(1), Column::csv("wy", "rad/s", "body rate about y_B", |s| s.state.rates.y)),
+    role(Role::BodyRate(2), Column::csv("wz", "rad/s", "body rate about z_B", |s| s.state.rates.z)),
+    role(Role::ReferencePosition(0), Column::csv("px_ref", "m", "reference position x", |s| s.reference.pos.x)),
+    role(Role::ReferencePosition(1), Column::csv("py_ref", "m", "reference position y", |s| s.reference.pos.y)),
+    role(Role::ReferencePosition(2), Column::csv("pz_ref", "m", "reference position z", |s| s.reference.pos.z)),
     Column::csv("vx_ref", "m/s", "reference velocity x", |s| s.reference.vel.x),
     Column::csv("vy_ref", "m/s", "reference velocity y", |s| s.reference.vel.y),
     Column::csv("vz_ref", "m/s", "reference velocity z", |s| s.reference.vel.z),
     Column::csv("yaw_ref", "rad", "reference heading ψ", |s| s.reference.yaw),
-    Column::csv("error_m", "m", "‖p − p_ref‖", |s| (s.state.pos - s.reference.pos).norm()),
+    role(Role::PositionError, Column::csv("error_m", "m", "‖p − p_ref‖", |s| (s.state.pos - s.reference.pos).norm())),
     Column::csv("thrust_cmd", "m/s²", "commanded mass-normalised collective thrust c_cmd (36)", |s| {
         s.command.thrust_cmd
     }),
@@ -399,29 +399,63 @@ pub const COLUMNS: &[Column<RigidSample>] = &[
     Column::csv("wdx_des", "rad/s²", "desired angular acceleration x, ω̇_ref (38)", |s| s.command.rates_dot_des.x),
     Column::csv("wdy_des", "rad/s²", "desired angular acceleration y (38)", |s| s.command.rates_dot_des.y),
     Column::csv("wdz_des", "rad/s²", "desired angular acceleration z (38)", |s| s.command.rates_dot_des.z),
-    Column::csv("tau_x", "N·m", "torque commanded by the body-rate loop, x_B", |s| s.torque_cmd.x),
-    Column::csv("tau_y", "N·m", "torque commanded by the body-rate loop, y_B", |s| s.torque_cmd.y),
-    Column::csv("tau_z", "N·m", "torque commanded by the body-rate loop, z_B", |s| s.torque_cmd.z),
-    Column::csv("rotor_speed_0", "rad/s", "rotor 0 speed", |s| s.state.rotor_speeds[0]),
-    Column::csv("rotor_speed_1", "rad/s", "rotor 1 speed", |s| s.state.rotor_speeds[1]),
-    Column::csv("rotor_speed_2", "rad/s", "rotor 2 speed", |s| s.state.rotor_speeds[2]),
-    Column::csv("rotor_speed_3", "rad/s", "rotor 3 speed", |s| s.state.rotor_speeds[3]),
+    role(
+        Role::Torque(0),
+        Column::csv("tau_x", "N·m", "torque commanded by the body-rate loop, x_B", |s| s.torque_cmd.x),
+    ),
+    role(
+        Role::Torque(1),
+        Column::csv("tau_y", "N·m", "torque commanded by the body-rate loop, y_B", |s| s.torque_cmd.y),
+    ),
+    role(
+        Role::Torque(2),
+        Column::csv("tau_z", "N·m", "torque commanded by the body-rate loop, z_B", |s| s.torque_cmd.z),
+    ),
+    role(Role::RotorSpeed(0), Column::csv("rotor_speed_0", "rad/s", "rotor 0 speed", |s| s.state.rotor_speeds[0])),
+    role(Role::RotorSpeed(1), Column::csv("rotor_speed_1", "rad/s", "rotor 1 speed", |s| s.state.rotor_speeds[1])),
+    role(Role::RotorSpeed(2), Column::csv("rotor_speed_2", "rad/s", "rotor 2 speed", |s| s.state.rotor_speeds[2])),
+    role(Role::RotorSpeed(3), Column::csv("rotor_speed_3", "rad/s", "rotor 3 speed", |s| s.state.rotor_speeds[3])),
     Column::csv("rotor_cmd_0", "rad/s", "rotor 0 speed command (mixer)", |s| s.rotor_cmd[0]),
     Column::csv("rotor_cmd_1", "rad/s", "rotor 1 speed command", |s| s.rotor_cmd[1]),
     Column::csv("rotor_cmd_2", "rad/s", "rotor 2 speed command", |s| s.rotor_cmd[2]),
     Column::csv("rotor_cmd_3", "rad/s", "rotor 3 speed command", |s| s.rotor_cmd[3]),
     Column::csv("saturated", "1", "1 when the mixer saturated at the last rate-loop update", |s| flag(s.saturated)),
-    Column::derived("thrust_n", "N", "commanded collective thrust, m c_cmd", |s| s.thrust_n),
-    Column::derived("roll", "rad", "roll φ (ZYX) of the attitude", |s| euler_of(&s.state.att).x),
-    Column::derived("pitch", "rad", "pitch θ (ZYX)", |s| euler_of(&s.state.att).y),
-    Column::derived("yaw", "rad", "yaw ψ (ZYX)", |s| euler_of(&s.state.att).z),
-    Column::derived("qw_ff", "1", "attitude of the flatness map at the reference (the ghost), w", |s| {
-        s.command.reference.att.w
-    }),
-    Column::derived("qx_ff", "1", "flatness-map attitude x", |s| s.command.reference.att.i),
-    Column::derived("qy_ff", "1", "flatness-map attitude y", |s| s.command.reference.att.j),
-    Column::derived("qz_ff", "1", "flatness-map attitude z", |s| s.command.reference.att.k),
-    Column::derived("roll_ff", "rad", "roll of the flatness-map attitude", |s| euler_of(&s.command.reference.att).x),
-    Column::derived("pitch_ff", "rad", "pitch of the flatness-map attitude", |s| euler_of(&s.command.reference.att).y),
-    Column::derived("yaw_ff", "rad", "yaw of the flatness-map attitude", |s| euler_of(&s.command.reference.att).z),
+    role(Role::Thrust, Column::derived("thrust_n", "N", "commanded collective thrust, m c_cmd", |s| s.thrust_n)),
+    role(Role::Euler(0), Column::derived("roll", "rad", "roll φ (ZYX) of the attitude", |s| euler_of(&s.state.att).x)),
+    role(Role::Euler(1), Column::derived("pitch", "rad", "pitch θ (ZYX)", |s| euler_of(&s.state.att).y)),
+    role(Role::Euler(2), Column::derived("yaw", "rad", "yaw ψ (ZYX)", |s| euler_of(&s.state.att).z)),
+    role(
+        Role::FeedForwardAttitude(0),
+        Column::derived("qw_ff", "1", "attitude of the flatness map at the reference (the ghost), w", |s| {
+            s.command.reference.att.w
+        }),
+    ),
+    role(
+        Role::FeedForwardAttitude(1),
+        Column::derived("qx_ff", "1", "flatness-map attitude x", |s| s.command.reference.att.i),
+    ),
+    role(
+        Role::FeedForwardAttitude(2),
+        Column::derived("qy_ff", "1", "flatness-map attitude y", |s| s.command.reference.att.j),
+    ),
+    role(
+        Role::FeedForwardAttitude(3),
+        Column::derived("qz_ff", "1", "flatness-map attitude z", |s| s.command.reference.att.k),
+    ),
+    role(
+        Role::FeedForwardEuler(0),
+        Column::derived("roll_ff", "rad", "roll of the flatness-map attitude", |s| {
+            euler_of(&s.command.reference.att).x
+        }),
+    ),
+    role(
+        Role::FeedForwardEuler(1),
+        Column::derived("pitch_ff", "rad", "pitch of the flatness-map attitude", |s| {
+            euler_of(&s.command.reference.att).y
+        }),
+    ),
+    role(
+        Role::FeedForwardEuler(2),
+        Column::derived("yaw_ff", "rad", "yaw of the flatness-map attitude", |s| euler_of(&s.command.reference.att).z),
+    ),
 ];

@@ -22,7 +22,7 @@ fn dragging_a_waypoint_replans_and_reruns() {
     let k = tr.t().iter().position(|&t| (t - 5.5).abs() < 1e-9).unwrap();
     assert!(near(tr.pos_ref(k), target), "{:?}", tr.pos_ref(k));
     // And the closed loop was flown again: it now follows the new reference closely.
-    assert_ne!(before.trace.points(["px", "py", "pz"]), tr.points(["px", "py", "pz"]));
+    assert_ne!(before.trace.points(quadflat::trace::POSITION), tr.points(quadflat::trace::POSITION));
     let p = tr.pos(k);
     assert!((0..3).map(|i| (p[i] - target[i]).powi(2)).sum::<f64>().sqrt() < 0.01);
     assert!(pg.plan().unwrap().control_points.len() == 12);

@@ -204,3 +204,41 @@ fn a_run_in_slices_logs_the_rows_of_the_run_whole() {
         assert_eq!(sim.steps_taken(), steps);
     }
 }
+
+/// Every preset's run schema gives the roles its consumers look up (time, position, the
+/// reference, the attitude as a quaternion, rotor speeds; the foot and stance on the leg),
+/// each role on one column only, and the quaternion's role on a unit quaternion in the run.
+#[test]
+fn every_run_schema_names_its_roles_once() {
+    use quadflat_engine::sim::Role;
+    let needed: Vec<Role> = [Role::Time]
+        .into_iter()
+        .chain((0..3).map(Role::Position))
+        .chain((0..3).map(Role::ReferencePosition))
+        .chain((0..4).map(Role::Attitude))
+        .chain((0..4).map(Role::RotorSpeed))
+        .collect();
+    for name in presets::names() {
+        let sim = short(name).validate().unwrap().simulate();
+        let columns = sim.columns();
+        let roles: Vec<Role> = columns.iter().filter_map(|c| c.role).collect();
+        let unique: std::collections::HashSet<_> = roles.iter().collect();
+        assert_eq!(unique.len(), roles.len(), "{name}: a role on two columns");
+        for r in &needed {
+            assert!(roles.contains(r), "{name}: no {r:?}");
+        }
+        let leg = name.starts_with("leg-");
+        assert_eq!(roles.contains(&Role::Foot(0)), leg, "{name}");
+        assert_eq!(roles.contains(&Role::Stance), leg, "{name}");
+        let mut sim = sim;
+        let q: Vec<usize> =
+            (0..4).map(|i| quadflat_engine::sim::column::find(&columns, Role::Attitude(i)).unwrap()).collect();
+        let mut rows = 0;
+        sim.run_rows(&mut |row| {
+            let n: f64 = q.iter().map(|&i| row[i] * row[i]).sum();
+            assert!((n - 1.0).abs() < 1e-9, "{name}: |q|² = {n}");
+            rows += 1;
+        });
+        assert!(rows > 10, "{name}");
+    }
+}

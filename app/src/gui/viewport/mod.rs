@@ -201,7 +201,7 @@ impl QuadflatApp {
     /// The time of the reference sample drawn nearest `pos` on screen, within 14 points.
     fn path_time_near(&self, rect: egui::Rect, aspect: f32, pos: egui::Pos2) -> Option<f64> {
         let tr = &self.playground.run().trace;
-        let pts = tr.points(["px_ref", "py_ref", "pz_ref"]);
+        let pts = tr.points(crate::trace::REFERENCE);
         let mut best = (14.0f32, None);
         for (k, p) in pts.iter().enumerate() {
             if let Some(n) = self.camera.project(aspect, [p[0] as f32, p[1] as f32, p[2] as f32]) {
@@ -359,21 +359,21 @@ impl QuadflatApp {
         g.line([0.0; 3], [0.0, 1.0, 0.0], [0.2, 1.0, 0.2, 1.0]);
         g.line([0.0; 3], [0.0, 0.0, 1.0], [0.3, 0.5, 1.0, 1.0]);
         // Reference curve, red where the rotors would leave their limits.
-        let refs = tr.points(["px_ref", "py_ref", "pz_ref"]);
+        let refs = tr.points(crate::trace::REFERENCE);
         for w in tr.t().windows(2).zip(refs.windows(2)) {
             let (ts, ps) = w;
             let ok = feasible_at(run, ts[0]);
             g.line(f(ps[0]), f(ps[1]), if ok { C_REF } else { C_BAD });
         }
         if let Some((_, c)) = self.playground.compare() {
-            let pts: Vec<[f32; 3]> = c.trace.points(["px", "py", "pz"]).into_iter().map(f).collect();
+            let pts: Vec<[f32; 3]> = c.trace.points(crate::trace::POSITION).into_iter().map(f).collect();
             g.polyline(&pts, C_COMPARE);
         }
         // Depth cues: the path's shadow on the ground.
         let shadow: Vec<[f32; 3]> = refs.iter().map(|p| [p[0] as f32, p[1] as f32, 0.001]).collect();
         g.polyline(&shadow, C_SHADOW);
         let k = self.sample_index();
-        let trail: Vec<[f32; 3]> = tr.points(["px", "py", "pz"]).into_iter().take(k + 1).map(f).collect();
+        let trail: Vec<[f32; 3]> = tr.points(crate::trace::POSITION).into_iter().take(k + 1).map(f).collect();
         g.polyline(&trail, C_TRAIL);
         if let Some(wps) = self.playground.waypoints() {
             for (i, w) in wps.iter().enumerate() {
@@ -436,14 +436,14 @@ impl QuadflatApp {
             let pref = Vector3::new(pr[0] as f32, pr[1] as f32, pr[2] as f32);
             self.vehicle(&mut g, pref, &rot(tr.att_ff(k)), arm, [0.0; 4], 0.0, true);
             // Thrust arrow along z_B, 0.1 m per newton... scaled to the weight.
-            let thrust_n = tr.at(["thrust_n"], k).map_or(0.0, |[f]| f);
+            let thrust_n = tr.at([quadflat_engine::sim::Role::Thrust], k).map_or(0.0, |[f]| f);
             let len = 0.3 * thrust_n as f32 / (9.81 * self.playground.scenario().vehicle.mass as f32);
             let tip = pos + r.column(2) * len;
             g.line([pos.x, pos.y, pos.z], [tip.x, tip.y, tip.z], [1.0, 0.9, 0.3, 1.0]);
             if let Some(foot) = tr.foot(k) {
                 self.leg(&mut g, pos, Vector3::new(foot[0] as f32, foot[1] as f32, foot[2] as f32), tr, k);
             }
-            let w = tr.at(["wind_x", "wind_y", "wind_z"], k).unwrap_or_default();
+            let w = tr.at([0, 1, 2].map(quadflat_engine::sim::Role::Wind), k).unwrap_or_default();
             if w != [0.0; 3] {
                 let base = pos + Vector3::new(0.0, 0.0, 0.6);
                 let tip = base + Vector3::new(w[0] as f32, w[1] as f32, w[2] as f32) * 0.15;
@@ -526,7 +526,7 @@ fn feasible_at(run: &RunOutcome, t: f64) -> bool {
 }
 
 pub(super) fn frame_camera(pg: &Playground) -> Camera {
-    let pts = &pg.run().trace.points(["px_ref", "py_ref", "pz_ref"]);
+    let pts = &pg.run().trace.points(crate::trace::REFERENCE);
     let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
     for p in pts {
         for a in 0..3 {
