@@ -9,7 +9,6 @@ mod editing;
 pub mod files;
 pub mod framing;
 pub mod panels;
-pub mod params;
 mod picture;
 pub mod plots;
 pub mod probe;

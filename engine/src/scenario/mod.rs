@@ -10,6 +10,7 @@ pub mod leg;
 pub mod overrides;
 pub mod presets;
 mod setup;
+pub mod sliders;
 mod validate;
 
 pub use setup::Setup;

@@ -2,7 +2,7 @@
 //! source file names items of which other file (through `crate::` and `super::` paths, in
 //! `use` lines and inline) has no circle. A module and its own ancestors are not counted
 //! (a parent re-exporting its children's items is not a circle). And no source file grows
-//! past 700 lines.
+//! past 600 lines, and nothing outside the engine knows a model by name.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -199,4 +199,63 @@ fn no_source_file_is_above_600_lines() {
         }
     }
     assert!(checked > 40, "only {checked} files found");
+}
+
+/// The names of every signal an engine schema defines: each preset's run columns and
+/// reference columns.
+fn schema_names() -> BTreeSet<&'static str> {
+    let mut names = BTreeSet::new();
+    for name in quadflat_engine::scenario::presets::names() {
+        let setup = quadflat_engine::scenario::presets::get(name).unwrap().validate().unwrap();
+        names.extend(setup.vehicle().simulate().columns().iter().map(|c| c.name));
+        if let Ok(c) = quadflat_engine::reference::columns(setup.vehicle()) {
+            names.extend(c.iter().map(|c| c.name));
+        }
+    }
+    names
+}
+
+/// Outside the engine (the app, the web crate, the Python module) nothing knows the models
+/// by name: no `ModelKind`, no `Setup` or `ReferenceSample` variant, and no column name of
+/// an engine schema as a string literal (a single letter is too common a word to count:
+/// JSON keys `x`, `y`, `z`, `w`). The model-specific parts come through the vehicle
+/// interface, the column roles and the engine's slider table.
+#[test]
+fn nothing_outside_the_engine_knows_a_model_by_name() {
+    let names = schema_names();
+    assert!(names.len() > 80 && names.contains("px_ref") && names.contains("foot_x"), "{} names", names.len());
+    // Words that are an engine column's name and also something else here: a plot tab's
+    // title, and the keyword arguments of Python's `flat_map` (the flat outputs it maps).
+    let not_columns = [
+        ("app/src/gui/plots.rs", "thrust"),
+        ("python/src/lib.rs", "yaw"),
+        ("python/src/lib.rs", "yaw_rate"),
+        ("python/src/lib.rs", "yaw_acc"),
+    ];
+    let forbidden =
+        ["ModelKind", "Setup::Rigid", "Setup::Euler", "Setup::Leg", "ReferenceSample", "into_rigid()", ".rigid()"];
+    let mut found = Vec::new();
+    let mut files = 0;
+    for src in ["app/src", "web/src", "python/src"] {
+        for (_, file) in modules(&root().join(src)) {
+            files += 1;
+            let rel = file.strip_prefix(root()).unwrap().to_string_lossy().into_owned();
+            let text = std::fs::read_to_string(&file).unwrap();
+            for (i, line) in text.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                for f in forbidden {
+                    if code.contains(f) {
+                        found.push(format!("{}:{}: {f}", file.display(), i + 1));
+                    }
+                }
+                for lit in code.split('"').skip(1).step_by(2) {
+                    if lit.chars().count() > 1 && names.contains(lit) && !not_columns.contains(&(rel.as_str(), lit)) {
+                        found.push(format!("{}:{}: \"{lit}\"", file.display(), i + 1));
+                    }
+                }
+            }
+        }
+    }
+    assert!(files > 30, "only {files} files read");
+    assert!(found.is_empty(), "model names outside the engine:\n{}", found.join("\n"));
 }

@@ -2,47 +2,47 @@
 //! strategy and the Table 1 gains with the engine's Proposition 1 check (Euler model).
 
 use super::{Edit, set, slider};
-use crate::gui::params::Param;
-use crate::gui::params::{self, Group};
 use eframe::egui::{self, Color32};
 use quadflat_engine::control::nguyen::{AngleRates, Pid3, Strategy, proposition1};
-use quadflat_engine::scenario::{ModelKind, Scenario};
+use quadflat_engine::scenario::Scenario;
+use quadflat_engine::scenario::sliders::Param;
+use quadflat_engine::scenario::sliders::{self as params, Group};
 
 /// Draws the panel; changes go to `edits`.
 pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {
-    match sc.model {
-        ModelKind::RigidDrag => {
-            let mut comp = sc.controller.drag_compensation;
-            if ui
-                .checkbox(&mut comp, "drag compensation")
-                .on_hover_text("a_rd and the rotor-drag feed-forward, Faessler 2018 (31)–(36)")
-                .changed()
-            {
-                edits.push(set("controller.drag_compensation", comp.to_string()));
-            }
-            let rows = fields.rows(Group::Controller);
-            let (axes, rest): (Vec<_>, Vec<_>) = rows.iter().partition(|(p, _)| p.path.ends_with(']'));
-            gain_grid(ui, "position loop (32)", &["K_pos", "K_vel"], &axes, edits);
-            for (p, v) in rest {
-                slider(ui, edits, p, *v);
-            }
+    let caps = sc.capabilities();
+    if caps.rotor_drag {
+        let mut comp = sc.controller.drag_compensation;
+        if ui
+            .checkbox(&mut comp, "drag compensation")
+            .on_hover_text("a_rd and the rotor-drag feed-forward, Faessler 2018 (31)–(36)")
+            .changed()
+        {
+            edits.push(set("controller.drag_compensation", comp.to_string()));
         }
-        ModelKind::EulerQuad => {
-            let cur = serde_json::to_value(sc.controller.strategy)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default();
-            egui::ComboBox::from_label("strategy").selected_text(cur.clone()).show_ui(ui, |ui| {
-                for s in ["flat_angle", "flat_position", "combined"] {
-                    if ui.selectable_label(cur == s, s).on_hover_text("Nguyen et al. Sec. 4.4 / 4.5 / 4.6").clicked() {
-                        edits.push(set("controller.strategy", format!("\"{s}\"")));
-                    }
+        let rows = fields.rows(Group::Controller);
+        let (axes, rest): (Vec<_>, Vec<_>) = rows.iter().partition(|(p, _)| p.path.ends_with(']'));
+        gain_grid(ui, "position loop (32)", &["K_pos", "K_vel"], &axes, edits);
+        for (p, v) in rest {
+            slider(ui, edits, p, *v);
+        }
+    }
+    if caps.strategies {
+        let cur = serde_json::to_value(sc.controller.strategy)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default();
+        egui::ComboBox::from_label("strategy").selected_text(cur.clone()).show_ui(ui, |ui| {
+            for s in ["flat_angle", "flat_position", "combined"] {
+                if ui.selectable_label(cur == s, s).on_hover_text("Nguyen et al. Sec. 4.4 / 4.5 / 4.6").clicked() {
+                    edits.push(set("controller.strategy", format!("\"{s}\"")));
                 }
-            });
-            if sc.controller.strategy != Strategy::FlatAngle {
-                let exact = sc.controller.angle_rates == AngleRates::Exact;
-                let label = if exact { "exact" } else { "backward difference" };
-                egui::ComboBox::from_label("angle-reference rates").selected_text(label).show_ui(ui, |ui| {
+            }
+        });
+        if sc.controller.strategy != Strategy::FlatAngle {
+            let exact = sc.controller.angle_rates == AngleRates::Exact;
+            let label = if exact { "exact" } else { "backward difference" };
+            egui::ComboBox::from_label("angle-reference rates").selected_text(label).show_ui(ui, |ui| {
                     for (value, name, hover) in [
                         (
                             "exact",
@@ -56,33 +56,29 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
                         }
                     }
                 });
+        }
+        let rows = fields.rows(Group::Controller);
+        for (name, g, paper) in [
+            ("torque", sc.controller.torque_gains, Pid3::table1_torque()),
+            ("attitude", sc.controller.attitude_gains, Pid3::table1_attitude()),
+        ] {
+            let grid: Vec<_> = rows.iter().filter(|(p, _)| p.path.contains(&format!("{name}_gains"))).collect();
+            gain_grid(ui, &format!("{name} gains (Table 1)"), &["K_p", "K_d", "K_i"], &grid, edits);
+            let pid = Pid3 { kp: g.kp.into(), kd: g.kd.into(), ki: g.ki.into() };
+            if pid != paper
+                && ui.button(format!("Reset {name} gains to Table 1")).on_hover_text("Nguyen et al. Table 1").clicked()
+            {
+                let spec = serde_json::json!({"kp": paper.kp.as_slice(), "kd": paper.kd.as_slice(), "ki": paper.ki.as_slice()});
+                edits.push(set(&format!("controller.{name}_gains"), spec.to_string()));
             }
-            let rows = fields.rows(Group::Controller);
-            for (name, g, paper) in [
-                ("torque", sc.controller.torque_gains, Pid3::table1_torque()),
-                ("attitude", sc.controller.attitude_gains, Pid3::table1_attitude()),
-            ] {
-                let grid: Vec<_> = rows.iter().filter(|(p, _)| p.path.contains(&format!("{name}_gains"))).collect();
-                gain_grid(ui, &format!("{name} gains (Table 1)"), &["K_p", "K_d", "K_i"], &grid, edits);
-                let pid = Pid3 { kp: g.kp.into(), kd: g.kd.into(), ki: g.ki.into() };
-                if pid != paper
-                    && ui
-                        .button(format!("Reset {name} gains to Table 1"))
-                        .on_hover_text("Nguyen et al. Table 1")
-                        .clicked()
-                {
-                    let spec = serde_json::json!({"kp": paper.kp.as_slice(), "kd": paper.kd.as_slice(), "ki": paper.ki.as_slice()});
-                    edits.push(set(&format!("controller.{name}_gains"), spec.to_string()));
-                }
-                // The engine's check, the one `quadflat run` warns with.
-                for bad in proposition1(name, &pid).0 {
-                    ui.colored_label(Color32::from_rgb(255, 110, 90), bad);
-                }
+            // The engine's check, the one `quadflat run` warns with.
+            for bad in proposition1(name, &pid).0 {
+                ui.colored_label(Color32::from_rgb(255, 110, 90), bad);
             }
         }
-        ModelKind::SpringLeg => {
-            ui.label("Flight gains K_pos, K_vel and k_tilt come from the scenario's controller; the leg panel holds the stance's.");
-        }
+    }
+    if caps.leg {
+        ui.label("Flight gains K_pos, K_vel and k_tilt come from the scenario's controller; the leg panel holds the stance's.");
     }
 }
 
@@ -139,10 +135,10 @@ fn gain_name(p: &Param) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gui::params::Fields;
     use egui_kittest::Harness;
     use egui_kittest::kittest::Queryable;
     use quadflat_engine::scenario::presets;
+    use quadflat_engine::scenario::sliders::Fields;
 
     /// Offscreen: the Euler gains are two 3 × 3 grids (nine drag values each, with the
     /// axes as columns); the reset button appears once a gain leaves Table 1 and queues
@@ -151,7 +147,7 @@ mod tests {
     fn gains_are_grids_per_axis_with_a_reset_to_table_1() {
         let mut sc = presets::nguyen_waypoints();
         sc.controller.torque_gains.kp[1] = 100.0;
-        let fields = Fields::of(&sc);
+        let fields = Fields::of(&sc).unwrap();
         let edits = std::cell::RefCell::new(Vec::new());
         let mut harness = Harness::builder().with_size(egui::vec2(400.0, 900.0)).build_ui(|ui| {
             ui.set_max_width(400.0);
@@ -180,7 +176,7 @@ mod tests {
         assert_eq!(pg.scenario().controller.torque_gains.kp, [225.0; 3]);
 
         let rigid = presets::faessler_circle();
-        let fields = Fields::of(&rigid);
+        let fields = Fields::of(&rigid).unwrap();
         let mut harness = Harness::builder().with_size(egui::vec2(400.0, 900.0)).build_ui(|ui| {
             super::ui(ui, &rigid, &fields, &mut Vec::new());
         });

@@ -2,10 +2,10 @@
 //! steered or ballistic flights, and the leg's and stance controller's parameters.
 
 use super::{Edit, set};
-use crate::gui::params::{self, Group};
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
 use quadflat_engine::scenario::leg::LegBody;
+use quadflat_engine::scenario::sliders::{self as params, Group};
 
 /// Draws the panel; changes go to `edits`.
 pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {

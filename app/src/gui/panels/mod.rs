@@ -1,7 +1,7 @@
 //! The side panel and the top bar, one file per panel: controller, leg, vehicle, wind,
 //! simulation, waypoints, files, identification and the progress of a long run. A panel
 //! draws the scenario as it is and queues what the person changes as [`Edit`]s;
-//! `App::logic` applies them. Sliders are rows of the parameter table ([`super::params`]).
+//! `App::logic` applies them. Sliders are rows of the parameter table ([`quadflat_engine::scenario::sliders`]).
 
 mod controller;
 mod files;
@@ -16,10 +16,10 @@ pub mod wind;
 
 pub use wind::{DEFAULT_GUSTS_JSON, DEFAULT_WIND_JSON};
 
-use super::params::{self, Group, Param};
 use super::{Edit, QuadflatApp};
 use eframe::egui::{self, Color32};
-use quadflat_engine::scenario::{ModelKind, presets};
+use quadflat_engine::scenario::presets;
+use quadflat_engine::scenario::sliders::{self as params, Group, Param};
 
 impl QuadflatApp {
     pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
@@ -120,14 +120,21 @@ impl QuadflatApp {
             self.files_ui(ui);
             ui.separator();
             let mut edits = Vec::new();
-            let fields = params::Fields::of(&sc);
+            let fields = match params::Fields::of(&sc) {
+                Ok(f) => f,
+                Err(e) => {
+                    ui.colored_label(Color32::from_rgb(255, 110, 90), e);
+                    return;
+                }
+            };
+            let caps = sc.capabilities();
             egui::CollapsingHeader::new("Controller").default_open(true).show(ui, |ui| {
                 controller::ui(ui, &sc, &fields, &mut edits);
-                if sc.model == ModelKind::RigidDrag {
+                if caps.rotor_drag {
                     self.identification_ui(ui);
                 }
             });
-            if sc.model == ModelKind::SpringLeg {
+            if caps.leg {
                 egui::CollapsingHeader::new("Leg")
                     .default_open(true)
                     .show(ui, |ui| leg::ui(ui, &sc, &fields, &mut edits));
@@ -135,7 +142,7 @@ impl QuadflatApp {
             egui::CollapsingHeader::new("Vehicle").show(ui, |ui| vehicle::ui(ui, &sc, &fields, &mut edits));
             // Wind acts on the Euler model (Nguyen et al.); the others have none.
             egui::CollapsingHeader::new("Wind")
-                .enabled(sc.model == ModelKind::EulerQuad)
+                .enabled(caps.wind)
                 .show(ui, |ui| wind::ui(ui, &sc, &fields, &mut edits));
             egui::CollapsingHeader::new("Simulation").show(ui, |ui| simulation::ui(ui, &sc, &fields, &mut edits));
             if let Some(wps) = self.playground.waypoints().map(<[_]>::to_vec) {

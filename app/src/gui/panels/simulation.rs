@@ -1,9 +1,9 @@
 //! Timing and logging: run length, state delay, loop rates, physics step, log rate, seed.
 
 use super::{Edit, set};
-use crate::gui::params::{self, Group};
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
+use quadflat_engine::scenario::sliders::{self as params, Group};
 
 /// Draws the panel; changes go to `edits`.
 pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {

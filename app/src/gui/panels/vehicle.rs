@@ -3,9 +3,9 @@
 //! and the rotor speed limits.
 
 use super::{Edit, set};
-use crate::gui::params::{self, Group};
 use eframe::egui;
-use quadflat_engine::scenario::{DragModelSpec, ModelKind, Scenario};
+use quadflat_engine::scenario::sliders::{self as params, Group};
+use quadflat_engine::scenario::{DragModelSpec, Scenario};
 
 /// The per-rotor model the switch turns on: hubs 2 cm above the centre of mass, as on the
 /// `faessler-*-rotor-drag` presets.
@@ -13,7 +13,7 @@ pub const PER_ROTOR_JSON: &str = r#"{"kind":"per_rotor","hub_height":0.02}"#;
 
 /// Draws the panel; changes go to `edits`.
 pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {
-    if sc.model == ModelKind::RigidDrag {
+    if sc.capabilities().rotor_drag {
         let per_rotor = !sc.vehicle.drag_model.is_constant();
         let label = if per_rotor { "per rotor" } else { "constant D" };
         egui::ComboBox::from_label("plant drag").selected_text(label).show_ui(ui, |ui| {

@@ -2,9 +2,9 @@
 //! gust.
 
 use super::{Edit, set};
-use crate::gui::params::{self, Group};
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
+use quadflat_engine::scenario::sliders::{self as params, Group};
 
 /// The wind the Wind checkbox switches on: 2 m/s from the north-east, no gusts yet, capped
 /// at Nguyen et al.'s 25 km/h.

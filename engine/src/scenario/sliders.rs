@@ -1,9 +1,45 @@
-//! The parameters the panels show as sliders, as one typed table: each row names the
+//! The parameters an interface shows as sliders, as one typed table: each row names the
 //! scenario field it edits (the `--set` path), its label, unit, range and tooltip, the
-//! models it applies to and the panel it belongs to. A panel draws its rows; a test walks
-//! the table and applies every row to every preset it belongs to.
+//! models it applies to and the panel it belongs to; and what each model offers beyond the
+//! common core ([`Capabilities`]), so that the playground shows a model's parts without
+//! knowing the model. A panel draws its rows; a test walks the table and applies every row
+//! to every preset it belongs to.
 
-use quadflat_engine::scenario::{ModelKind, Scenario};
+use super::{ModelKind, Scenario};
+
+/// What a model offers beyond the common core, for the interfaces that show or hide its
+/// parts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Capabilities {
+    /// Rotor drag in the plant and in the controller's model: the plant's drag model, drag
+    /// compensation, and drag identification (Faessler 2018).
+    pub rotor_drag: bool,
+    /// The three tracking strategies with their Table 1 gains (Nguyen et al.).
+    pub strategies: bool,
+    /// Wind acting on the vehicle.
+    pub wind: bool,
+    /// A spring leg, with its stance and hopping settings.
+    pub leg: bool,
+}
+
+impl ModelKind {
+    /// What this model offers.
+    pub fn capabilities(self) -> Capabilities {
+        let none = Capabilities { rotor_drag: false, strategies: false, wind: false, leg: false };
+        match self {
+            ModelKind::RigidDrag => Capabilities { rotor_drag: true, ..none },
+            ModelKind::EulerQuad => Capabilities { strategies: true, wind: true, ..none },
+            ModelKind::SpringLeg => Capabilities { leg: true, ..none },
+        }
+    }
+}
+
+impl Scenario {
+    /// What this scenario's model offers.
+    pub fn capabilities(&self) -> Capabilities {
+        self.model.capabilities()
+    }
+}
 
 /// The panel a parameter sits in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -326,9 +362,11 @@ pub struct Fields {
 }
 
 impl Fields {
-    /// The fields of `scenario`.
-    pub fn of(scenario: &Scenario) -> Self {
-        Self { model: scenario.model, json: serde_json::to_value(scenario).unwrap_or_default() }
+    /// The fields of `scenario`; an error where it cannot be read as JSON (a number serde
+    /// cannot write), rather than sliders that vanish.
+    pub fn of(scenario: &Scenario) -> Result<Self, String> {
+        let json = serde_json::to_value(scenario).map_err(|e| format!("the scenario cannot be shown: {e}"))?;
+        Ok(Self { model: scenario.model, json })
     }
 
     /// The rows of `group` for the scenario's model whose field it has, with its value.
