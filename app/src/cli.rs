@@ -4,12 +4,11 @@
 //! field or argument and what is wrong, exit non-zero and leave no output file.
 
 use crate::csv::write_atomic;
-pub use crate::csv::{csv_width, fly_into, fly_into_reporting};
+pub use crate::csv::{csv_width, fly_into, fly_into_reporting, write_reference};
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 use quadflat_engine::ident::{IdentOptions, identify_drag};
 use quadflat_engine::scenario::{Scenario, Setup, presets};
-use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
 use quadflat_engine::sim::{ColumnInfo, Destination, ExitStatus, Outcome};
 use std::io::Write;
 use std::path::PathBuf;
@@ -238,7 +237,7 @@ fn mcap_run(
     w: &mut dyn Write,
     progress: &mut dyn FnMut(f64),
 ) -> anyhow::Result<(Outcome, serde_json::Value)> {
-    crate::mcap_log::fly_mcap(setup, w, progress)
+    crate::mcap_log::fly_mcap(setup.vehicle(), w, progress)
 }
 
 #[cfg(target_arch = "wasm32")]
@@ -260,19 +259,9 @@ pub fn fly(setup: Setup, file: Option<&PathBuf>) -> anyhow::Result<Outcome> {
 /// [`fly`], calling `progress` with the time of every logged row.
 pub fn fly_reporting(setup: Setup, file: Option<&PathBuf>, progress: &mut dyn FnMut(f64)) -> anyhow::Result<Outcome> {
     match file {
-        None => fly_into_reporting(setup, None, progress),
-        Some(path) => write_atomic(path, |w| fly_into_reporting(setup, Some(w), progress)),
+        None => fly_into_reporting(setup.vehicle(), None, progress),
+        Some(path) => write_atomic(path, |w| fly_into_reporting(setup.vehicle(), Some(w), progress)),
     }
-}
-
-/// Writes the reference CSV of `setup` sampled every `dt` (header and rows) into `w`.
-pub fn write_reference(setup: &Setup, dt: f64, w: &mut dyn Write) -> anyhow::Result<()> {
-    let columns = quadflat_engine::reference::columns(setup.vehicle())?;
-    write_csv_header(w, columns.iter().map(|c| c.name))?;
-    quadflat_engine::reference::sample(setup.vehicle(), dt, &mut |row| {
-        write_csv_row(w, row).map_err(|e| e.to_string())
-    })?;
-    Ok(())
 }
 
 /// The arguments of `quadflat sweep` (see [`Command::Sweep`]).
@@ -434,7 +423,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             }
             let (_, setup) = load(&scenario, &set)?;
             quadflat_engine::reference::columns(setup.vehicle())?;
-            write_atomic(&file, |w| write_reference(&setup, dt, w))?;
+            write_atomic(&file, |w| write_reference(setup.vehicle(), dt, w))?;
             Ok(0)
         }
         Command::Columns { scenario, reference, derived, set } => {
@@ -485,7 +474,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 // The same bytes `--out` writes, hashed on their way (or without a file).
                 let hashed = move |w: Option<&mut dyn Write>, report: &mut dyn FnMut(f64)| {
                     let mut tee = crate::csv::Tee::new(w);
-                    let o = fly_into_reporting(setup, Some(&mut tee), report)?;
+                    let o = fly_into_reporting(setup.vehicle(), Some(&mut tee), report)?;
                     Ok::<_, anyhow::Error>((o, tee.hex()))
                 };
                 let (o, h) = match &file {

@@ -2,9 +2,9 @@
 //! CSV; write to a temporary file beside the target, rename on success. The CSV columns
 //! themselves are the engine's schema ([`quadflat_engine::sim::Column`]).
 
-use quadflat_engine::scenario::Setup;
 use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
 use quadflat_engine::sim::{ColumnInfo, Destination, Outcome};
+use quadflat_engine::vehicle::Vehicle;
 use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -111,19 +111,19 @@ fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
-/// Flies a validated scenario, writing its CSV (the schema's CSV columns: header and rows)
-/// into `out` when given.
-pub fn fly_into(setup: Setup, out: Option<&mut dyn Write>) -> anyhow::Result<Outcome> {
-    fly_into_reporting(setup, out, &mut |_| {})
+/// Flies a vehicle (a validated scenario's, or any [`Vehicle`]), writing its CSV (the
+/// schema's CSV columns: header and rows) into `out` when given.
+pub fn fly_into(vehicle: &dyn Vehicle, out: Option<&mut dyn Write>) -> anyhow::Result<Outcome> {
+    fly_into_reporting(vehicle, out, &mut |_| {})
 }
 
 /// [`fly_into`], calling `progress` with the time of every logged row (the first column).
 pub fn fly_into_reporting(
-    setup: Setup,
+    vehicle: &dyn Vehicle,
     out: Option<&mut dyn Write>,
     progress: &mut dyn FnMut(f64),
 ) -> anyhow::Result<Outcome> {
-    let mut sim = setup.simulate();
+    let mut sim = vehicle.simulate();
     let columns = sim.columns();
     let n_csv = csv_width(&columns);
     match out {
@@ -140,6 +140,14 @@ pub fn fly_into_reporting(
         }
     }
     Ok(sim.outcome())
+}
+
+/// Writes the reference CSV of `vehicle` sampled every `dt` (header and rows) into `w`.
+pub fn write_reference(vehicle: &dyn Vehicle, dt: f64, w: &mut dyn Write) -> anyhow::Result<()> {
+    let columns = quadflat_engine::reference::columns(vehicle)?;
+    write_csv_header(w, columns.iter().map(|c| c.name))?;
+    quadflat_engine::reference::sample(vehicle, dt, &mut |row| write_csv_row(w, row).map_err(|e| e.to_string()))?;
+    Ok(())
 }
 
 /// The number of leading CSV columns (the schema lists them first).

@@ -3,16 +3,15 @@
 //! wasm engine. `tests/digests.json` commits every preset's; `tests/tests/integration/digests.rs` and the
 //! browser test check them.
 
-use crate::cli::write_reference;
 pub use crate::csv::Tee;
-use crate::csv::fly_into;
+use crate::csv::{fly_into, write_reference};
 use quadflat_engine::scenario::Scenario;
 
 /// SHA-256 of the run CSV `quadflat run SCENARIO --out` writes.
 pub fn run_digest(scenario: &Scenario) -> Result<String, String> {
     let setup = scenario.validate().map_err(|e| e.to_string())?;
     let mut tee = Tee::new(None);
-    fly_into(setup, Some(&mut tee)).map_err(|e| e.to_string())?;
+    fly_into(setup.vehicle(), Some(&mut tee)).map_err(|e| e.to_string())?;
     Ok(tee.hex())
 }
 
@@ -24,7 +23,7 @@ pub fn reference_digest(scenario: &Scenario) -> Result<Option<String>, String> {
         return Ok(None);
     }
     let mut tee = Tee::new(None);
-    write_reference(&setup, 0.01, &mut tee).map_err(|e| e.to_string())?;
+    write_reference(setup.vehicle(), 0.01, &mut tee).map_err(|e| e.to_string())?;
     Ok(Some(tee.hex()))
 }
 

@@ -3,6 +3,7 @@
 //! [`quadflat_engine::scenario::Scenario`], asks the engine for references and runs, and
 //! presents them.
 
+#[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 pub mod csv;
 pub mod digest;

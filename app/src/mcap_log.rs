@@ -13,8 +13,8 @@
 //!
 //! Times are the run's: log time = publish time = t in nanoseconds.
 
-use quadflat_engine::scenario::Setup;
 use quadflat_engine::sim::{Destination, Outcome, Role};
+use quadflat_engine::vehicle::Vehicle;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::io::{Cursor, Write};
@@ -120,13 +120,17 @@ fn line_entity(t: f64, id: &str, points: &[[f64; 3]], color: [f64; 4]) -> Value 
 
 /// Flies `setup`, writing its MCAP log to `w`; `progress` gets each row's time. Returns the
 /// outcome and a report (channels, schemas, messages per topic).
-pub fn fly_mcap(setup: Setup, w: &mut dyn Write, progress: &mut dyn FnMut(f64)) -> anyhow::Result<(Outcome, Value)> {
-    let plan_path = setup.planned_path().map(|traj| {
+pub fn fly_mcap(
+    vehicle: &dyn Vehicle,
+    w: &mut dyn Write,
+    progress: &mut dyn FnMut(f64),
+) -> anyhow::Result<(Outcome, Value)> {
+    let plan_path = vehicle.planned_path().map(|traj| {
         let d = traj.duration();
         let n = ((d / 0.02).ceil() as usize).clamp(2, 5000);
         (0..=n).map(|k| traj.eval(d * k as f64 / n as f64).pos.into()).collect::<Vec<[f64; 3]>>()
     });
-    let mut sim = setup.simulate();
+    let mut sim = vehicle.simulate();
     let columns = sim.columns();
     let find = |role: Role| quadflat_engine::sim::column::find(&columns, role);
     let need = |role: Role| find(role).ok_or_else(|| anyhow::anyhow!("the run schema has no {role:?} signal"));

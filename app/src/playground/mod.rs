@@ -342,7 +342,7 @@ impl Playground {
             return Ok(csv);
         }
         let mut out = Vec::new();
-        crate::csv::fly_into(self.setup.clone(), Some(&mut out)).map_err(|e| e.to_string())?;
+        crate::csv::fly_into(self.setup.vehicle(), Some(&mut out)).map_err(|e| e.to_string())?;
         Ok(out)
     }
 

@@ -34,4 +34,5 @@ mod soak;
 mod spring_leg_flatness;
 mod spring_leg_vehicle;
 mod stance_planning;
+mod toy_vehicle;
 mod vehicle_hopping;

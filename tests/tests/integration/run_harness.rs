@@ -157,7 +157,7 @@ fn a_failing_csv_write_ends_the_cli_run_with_its_error() {
     let setup = presets::get("faessler-circle").unwrap().validate().unwrap();
     // The header and 10 rows, then the disk is full.
     let mut w = FailingWriter { rows: 11, lines: 0, after: 0 };
-    let e = quadflat::cli::fly_into(setup, Some(&mut w)).expect_err("the write fails");
+    let e = quadflat::cli::fly_into(setup.vehicle(), Some(&mut w)).expect_err("the write fails");
     assert!(format!("{e:#}").contains("disk full (test)"), "{e:#}");
     assert_eq!(w.lines, 11);
     assert_eq!(w.after, 1, "the run went on writing after its first failed write");
