@@ -14,7 +14,8 @@ pub fn inspect(pg: &Playground, t: Real) -> Result<Inspection, String> {
     let end = times.last().copied().unwrap_or(0.0);
     let t = t.clamp(0.0, end);
     let k = times.partition_point(|&x| x < t - 1e-12).min(times.len().saturating_sub(1));
-    let mut ins = pg.setup().reference().and_then(|mut r| r.inspect(t)).map_err(|e| e.to_string())?;
+    let run = pg.run();
+    let mut ins = pg.setup().reference_flown(&run.planned).and_then(|mut r| r.inspect(t)).map_err(|e| e.to_string())?;
     ins.fill_flown(|name| trace.column(name).and_then(|c| c.get(k).copied()));
     Ok(ins)
 }
@@ -85,8 +86,14 @@ mod tests {
         let ctx = Context::default();
         ctx.begin_pass(Default::default());
         let (prop, mono) = (FontId::proportional(14.0), FontId::monospace(14.0));
-        for preset in ["faessler-circle", "nguyen-waypoints", "leg-stance-3d"] {
-            let ins = inspect(&Playground::from_preset(preset).unwrap(), 0.05).unwrap();
+        for (preset, t) in [
+            ("faessler-circle", 0.05),
+            ("nguyen-waypoints", 0.05),
+            ("leg-stance-3d", 0.05),
+            ("leg-hopping", 0.05),
+            ("leg-hopping", 1.5),
+        ] {
+            let ins = inspect(&Playground::from_preset(preset).unwrap(), t).unwrap();
             let mut texts = vec![(ins.title.to_string(), &prop)];
             for s in &ins.stages {
                 texts.push((s.title.to_string(), &prop));
@@ -106,11 +113,34 @@ mod tests {
         }
     }
 
-    /// A hopping scenario has no single reference: the inspector says so, it does not panic.
+    /// A hopping run has no single reference, but at the playhead the inspector shows the
+    /// stance or the flight the run planned there: in stance the seed's spherical leg and
+    /// the vehicle on it, which the flown leg follows within 2 cm; in flight the ballistic
+    /// flat outputs and the vehicle's map, at the flown position within 5 cm.
     #[test]
-    fn hopping_has_no_single_chain() {
-        let pg = Playground::from_preset("leg-hopping").unwrap();
-        let e = inspect(&pg, 1.0).unwrap_err();
-        assert!(e.contains("hopping"), "{e}");
+    fn hopping_shows_the_stance_or_flight_at_the_playhead() {
+        for preset in ["leg-hopping", "leg-hopping-path"] {
+            let pg = Playground::from_preset(preset).unwrap();
+            let tr = &pg.run().trace;
+            assert!(pg.run().planned.len() >= 4, "{preset}: {} planned", pg.run().planned.len());
+            let n = tr.len();
+            let inside = |k: usize, stance: bool| (k - 3..=k + 3).all(|j| tr.in_stance(j) == stance);
+            let ks = (n / 4..n - 3).find(|&k| inside(k, true)).expect("a stance sample");
+            let kf = (n / 4..n - 3).find(|&k| inside(k, false)).expect("a flight sample");
+            let ins = inspect(&pg, tr.t()[ks]).unwrap();
+            assert!(ins.title.contains("stance"), "{preset}: {}", ins.title);
+            let all: Vec<_> = ins.stages.iter().flat_map(|s| &s.quantities).collect();
+            let leg = all.iter().find(|q| q.symbol == "l, θ, φ").unwrap();
+            let flown = leg.flown.as_ref().expect("the flown leg");
+            assert!((leg.reference[0] - flown[0]).abs() < 0.02, "{preset}: l {} vs {}", leg.reference[0], flown[0]);
+            assert!(all.iter().all(|q| q.columns.is_none()), "{preset}: no reference rows to name");
+            let ins = inspect(&pg, tr.t()[kf]).unwrap();
+            assert!(ins.title.contains("flight"), "{preset}: {}", ins.title);
+            let p = &ins.stages[0].quantities[0];
+            let d: f64 = p.reference.iter().zip(p.flown.as_ref().unwrap()).map(|(a, b)| (a - b).powi(2)).sum();
+            assert!(d.sqrt() < 0.05, "{preset}: flown {:.3} m from the flight", d.sqrt());
+            let all: Vec<_> = ins.stages.iter().flat_map(|s| &s.quantities).collect();
+            assert!(all.iter().all(|q| q.reference.iter().all(|x| x.is_finite())), "{preset}");
+        }
     }
 }

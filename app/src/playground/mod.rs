@@ -28,6 +28,9 @@ pub struct RunOutcome {
     pub rotor_limits: (Real, Real),
     /// Reference samples where the rotors would leave their limits: (t, feasible).
     pub feasibility: Vec<(Real, bool)>,
+    /// What the run planned as it flew (a hopping run's stances and flights), for the
+    /// inspector.
+    pub planned: Vec<quadflat_engine::control::hopping::Planned>,
 }
 
 impl RunOutcome {
@@ -179,7 +182,7 @@ fn prepare(scenario: &Scenario) -> Result<Prepared, String> {
         .collect();
     let sim = setup.clone().simulate();
     let trace = Trace::new(sim.columns());
-    let run = RunOutcome { trace, outcome: sim.outcome(), rotor_limits, feasibility };
+    let run = RunOutcome { trace, outcome: sim.outcome(), rotor_limits, feasibility, planned: Vec::new() };
     Ok(Prepared { setup, plan, run, sim })
 }
 
@@ -199,6 +202,7 @@ fn fly_for(sim: &mut dyn DynSimulation, run: &mut RunOutcome, budget_s: Real, el
         trace.finish();
     }
     run.outcome = sim.outcome();
+    run.planned = sim.planned();
     done
 }
 

@@ -97,6 +97,36 @@ pub struct HopController {
     replan: bool,
     /// Every stance or flight that could not be planned as asked, in order.
     pub failures: Vec<PlanFailure>,
+    /// Every stance and flight planned, in order: the reference from each instant on.
+    planned: Vec<Planned>,
+}
+
+/// A reference the hopping controller planned as it flew, from its start time on (until
+/// the next one): what the inspector shows at an instant of a hopping run.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Planned {
+    /// A stance from its touchdown at `t0` on `foot`; `plan` is `None` where none could be
+    /// made and the stance was flown on the bias thrust alone.
+    Stance {
+        /// Touchdown, s.
+        t0: Real,
+        /// Contact point, world, m.
+        foot: Vec3,
+        /// The plan (r relative to `foot`, time from the touchdown).
+        plan: Option<StancePlan>,
+    },
+    /// A flight (it holds its own start time).
+    Flight(Flight),
+}
+
+impl Planned {
+    /// When it starts, s.
+    pub fn t0(&self) -> Real {
+        match self {
+            Planned::Stance { t0, .. } => *t0,
+            Planned::Flight(f) => f.t0,
+        }
+    }
 }
 
 /// A stance or a flight the controller could not plan as asked.
@@ -145,7 +175,16 @@ pub enum PlanFailureKind {
 impl HopController {
     /// A controller for `leg` with `params`.
     pub fn new(leg: LegParams, params: HopControllerParams) -> Self {
-        Self { params, leg, target: 0, plan: None, flight: None, replan: true, failures: Vec::new() }
+        Self {
+            params,
+            leg,
+            target: 0,
+            plan: None,
+            flight: None,
+            replan: true,
+            failures: Vec::new(),
+            planned: Vec::new(),
+        }
     }
 
     /// A controller that flies the one stance `plan`, whose touchdown is at time `t0`, and
@@ -161,7 +200,15 @@ impl HopController {
 
     /// A flight starts from `s` (the start of a run, or a liftoff).
     pub fn begin_flight(&mut self, s: &HopState) {
-        self.flight = Some(self.flight_from(s.t, s.pos, s.vel, self.target));
+        let f = self.flight_from(s.t, s.pos, s.vel, self.target);
+        self.flight = Some(f);
+        self.planned.push(Planned::Flight(f));
+    }
+
+    /// Every stance and flight planned so far, in order (a single stance given in advance
+    /// is not among them).
+    pub fn planned(&self) -> &[Planned] {
+        &self.planned
     }
 
     /// The flight from `p0`, `v0` at `t0` towards foothold `target`. A travel the rotors
@@ -292,13 +339,17 @@ impl HopController {
                 self.failures.push(PlanFailure { t, foothold: self.target, why });
             }
         }
+        let plan = self.plan.as_ref().map(|(_, p)| p.clone());
+        self.planned.push(Planned::Stance { t0: t, foot: s.foot, plan });
     }
 
     /// Called at liftoff, in state `s`: the next stance uses the next foothold.
     pub fn on_liftoff(&mut self, s: &HopState) {
         // The flight is planned from the state at liftoff, as it is.
         self.plan = None;
-        self.flight = Some(self.flight_from(s.t, s.pos, s.vel, self.target + 1));
+        let f = self.flight_from(s.t, s.pos, s.vel, self.target + 1);
+        self.flight = Some(f);
+        self.planned.push(Planned::Flight(f));
         self.target += 1;
     }
 

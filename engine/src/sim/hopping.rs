@@ -145,6 +145,11 @@ impl<B: HopBody, P: Pilot<B>> HopRun<B, P> {
         &self.out
     }
 
+    /// Every stance and flight the controller planned so far.
+    pub fn planned(&self) -> &[crate::control::hopping::Planned] {
+        self.ctrl.planned()
+    }
+
     /// One physics step: command, integrate with located events, let the controller plan
     /// at each event, and book the step.
     pub fn step(&mut self) -> Option<ExitStatus> {

@@ -208,6 +208,12 @@ impl Simulation for LegSim {
             Self::Vehicle(r) => Simulation::outcome(r.as_ref()),
         }
     }
+    fn planned(&self) -> Vec<crate::control::hopping::Planned> {
+        match self {
+            Self::PointMass(r) => r.planned().to_vec(),
+            Self::Vehicle(r) => r.planned().to_vec(),
+        }
+    }
 }
 
 /// Flies a spring-leg setup, calling `sink` on the log grid of every model (the first

@@ -55,6 +55,11 @@ pub trait Simulation {
     fn time(&self) -> Real {
         self.steps() as Real * self.dt()
     }
+    /// What the run planned as it flew (a hopping run's stances and flights, each from its
+    /// start on), for the inspector; empty where the reference was planned before the run.
+    fn planned(&self) -> Vec<crate::control::hopping::Planned> {
+        Vec::new()
+    }
 }
 
 /// Runs `sim` to its end on the log grid shared by every model: the first sample at t = 0,
@@ -151,6 +156,8 @@ pub trait DynSimulation: core::fmt::Debug {
     fn steps_taken(&self) -> u64;
     /// How the run went (its status `None` while it runs).
     fn outcome(&self) -> Outcome;
+    /// What the run planned as it flew (see [`Simulation::planned`]).
+    fn planned(&self) -> Vec<crate::control::hopping::Planned>;
 }
 
 /// Physics steps between two looks at a sink's error in [`run_into`].
@@ -213,6 +220,10 @@ impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
 
     fn outcome(&self) -> Outcome {
         Simulation::outcome(self)
+    }
+
+    fn planned(&self) -> Vec<crate::control::hopping::Planned> {
+        Simulation::planned(self)
     }
 }
 

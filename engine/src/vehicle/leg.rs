@@ -5,6 +5,7 @@
 
 use super::inspect::{Quantity, Stage, quat, v3};
 use super::{FeedForward, FlatLimits, Inspection, Reference, ReferenceError, Vehicle};
+use crate::control::hopping::Planned;
 use crate::flat::FlatOutput;
 use crate::flat::rigid_drag::{AxisHint, RigidFlatState, flat_map, rotor_inputs};
 use crate::flat::spring_leg::{StanceState, leg_compensated, stance_map};
@@ -14,6 +15,7 @@ use crate::sim::column::flag;
 use crate::sim::leg::{LegSetup, LegTask};
 use crate::sim::{Column, ColumnInfo, DynSimulation};
 use crate::traj::Trajectory;
+use crate::traj::stance::StancePlan;
 use std::sync::Arc;
 
 /// One sample of a spring-leg stance reference.
@@ -90,6 +92,15 @@ impl Vehicle for LegSetup {
     fn reference(&self) -> Result<Box<dyn Reference + '_>, ReferenceError> {
         Ok(Box::new(LegReference { setup: self, hint: AxisHint::default() }))
     }
+    fn reference_flown(&self, planned: &[Planned]) -> Result<Box<dyn Reference + '_>, ReferenceError> {
+        match self.task {
+            LegTask::Hopping { .. } => Ok(Box::new(HopReference {
+                own: LegReference { setup: self, hint: AxisHint::default() },
+                planned: planned.to_vec(),
+            })),
+            LegTask::Stance { .. } => self.reference(),
+        }
+    }
     fn flat_limits(&self) -> Option<Box<dyn FlatLimits>> {
         None
     }
@@ -108,27 +119,39 @@ impl LegReference<'_> {
     /// vehicle, four equal ones giving the thrust force's size for the point mass. The
     /// hopping run flies the same recipe at each planned stance.
     fn sample(&self, t: Real, hint: &AxisHint) -> Result<Sample, ReferenceError> {
-        let l = self.setup;
-        let LegTask::Stance { plan, foot, planar, .. } = &l.task else {
+        let LegTask::Stance { plan, foot, planar, .. } = &self.setup.task else {
             return Err(ReferenceError::Hopping);
         };
-        let flat = plan.eval(t);
-        let stance = stance_map(&l.leg, &flat, l.yaw_inertia, *planar);
-        let vehicle = flat_map(&l.model, &leg_compensated(&l.leg, *foot, &flat), hint);
-        let (speeds, feasible) = match &l.vehicle {
-            Some(v) => {
-                let (_, w) = rotor_inputs(&vehicle, l.model.mass, &v.mixer);
-                let p = v.mixer.params();
-                (w, within_limits(w.as_slice(), p.speed_min, p.speed_max))
-            }
-            None => {
-                let w = l.rotor_speed_for(stance.thrust_force.norm());
-                (Vec4::repeat(w), within_limits(&[w], l.rotors.1, l.rotors.2))
-            }
-        };
-        Ok(Sample { t, flat, stance, vehicle, speeds, feasible })
+        Ok(stance_sample(self.setup, plan, *foot, *planar, t, hint))
     }
 }
+
+/// The stance `plan` on `foot` at `t` after its touchdown, by the one recipe.
+fn stance_sample(l: &LegSetup, plan: &StancePlan, foot: Vec3, planar: bool, t: Real, hint: &AxisHint) -> Sample {
+    let flat = plan.eval(t);
+    let stance = stance_map(&l.leg, &flat, l.yaw_inertia, planar);
+    let vehicle = flat_map(&l.model, &leg_compensated(&l.leg, foot, &flat), hint);
+    let (speeds, feasible) = rotor_speeds(l, &vehicle, stance.thrust_force.norm());
+    Sample { t, flat, stance, vehicle, speeds, feasible }
+}
+
+/// The rotor speeds of the cascade's map `vehicle` (the mixer's), or for the point mass four
+/// equal ones giving `thrust_n`, and whether they are within the limits.
+fn rotor_speeds(l: &LegSetup, vehicle: &RigidFlatState, thrust_n: Real) -> (Vec4, bool) {
+    match &l.vehicle {
+        Some(v) => {
+            let (_, w) = rotor_inputs(vehicle, l.model.mass, &v.mixer);
+            let p = v.mixer.params();
+            (w, within_limits(w.as_slice(), p.speed_min, p.speed_max))
+        }
+        None => {
+            let w = l.rotor_speed_for(thrust_n);
+            (Vec4::repeat(w), within_limits(&[w], l.rotors.1, l.rotors.2))
+        }
+    }
+}
+
+impl LegReference<'_> {}
 
 impl Reference for LegReference<'_> {
     fn columns(&self) -> Result<Vec<ColumnInfo>, ReferenceError> {
@@ -246,4 +269,92 @@ fn inspection(l: &LegSetup, s: &Sample) -> Inspection {
         title: "Seed 000: from the stance's flat outputs to l, θ, φ, f, τ and the vehicle",
         stages: vec![flat, polar, vehicle],
     }
+}
+
+/// A hopping run's reference, from what it planned as it flew: the stance or flight at
+/// each instant. It has no rows (each stance was planned at its touchdown, from the state
+/// the run reached), only the inspector's stages.
+struct HopReference<'a> {
+    own: LegReference<'a>,
+    planned: Vec<Planned>,
+}
+
+impl Reference for HopReference<'_> {
+    fn columns(&self) -> Result<Vec<ColumnInfo>, ReferenceError> {
+        Err(ReferenceError::Hopping)
+    }
+    fn last_row(&self, _dt: Real) -> Result<u64, ReferenceError> {
+        Err(ReferenceError::Hopping)
+    }
+    fn row(&mut self, _t: Real, _out: &mut Vec<Real>) -> Result<(), ReferenceError> {
+        Err(ReferenceError::Hopping)
+    }
+    fn row_of(&mut self, _t: Real, _flat: &FlatOutput, _out: &mut Vec<Real>) -> Result<(), ReferenceError> {
+        Err(ReferenceError::LegFlatOutputs)
+    }
+    fn feed_forward(&mut self, _t: Real) -> Option<Result<FeedForward, ReferenceError>> {
+        None
+    }
+    fn rotor_speeds(&mut self, t: Real) -> Option<(Vec4, bool)> {
+        self.own.rotor_speeds(t)
+    }
+    fn inspect(&mut self, t: Real) -> Result<Inspection, ReferenceError> {
+        let mut ins = self.inspect_planned(t)?;
+        // A hopping run writes no reference rows: no quantity names a reference column.
+        for q in ins.stages.iter_mut().flat_map(|s| &mut s.quantities) {
+            q.columns = None;
+        }
+        Ok(ins)
+    }
+}
+
+impl HopReference<'_> {
+    fn inspect_planned(&self, t: Real) -> Result<Inspection, ReferenceError> {
+        let l = self.own.setup;
+        let at = self.planned.partition_point(|p| p.t0() <= t + 1e-12);
+        let Some(segment) = at.checked_sub(1).map(|i| &self.planned[i]) else {
+            return Err(ReferenceError::NotYetPlanned(t));
+        };
+        match segment {
+            Planned::Stance { t0, foot, plan: Some(plan) } => {
+                let s =
+                    stance_sample(l, plan, *foot, false, (t - t0).clamp(0.0, plan.duration()), &AxisHint::default());
+                let mut ins = inspection(l, &s);
+                ins.t = t;
+                ins.title = "Seed 000, the stance at the playhead: from its plan to l, θ, φ, f, τ and the vehicle";
+                Ok(ins)
+            }
+            Planned::Stance { t0, plan: None, .. } => Err(ReferenceError::Unplanned(*t0)),
+            Planned::Flight(f) => Ok(flight_inspection(l, t, &f.eval(t))),
+        }
+    }
+}
+
+/// The flight at the playhead: its flat outputs (ballistic under the reduced gravity, with
+/// the travel to the next foothold when steering), then the cascade's map of them.
+fn flight_inspection(l: &LegSetup, t: Real, flat: &FlatOutput) -> Inspection {
+    let vehicle = flat_map(&l.model, flat, &AxisHint::default());
+    let thrust = l.leg.mass * (flat.acc + Vec3::new(0.0, 0.0, l.leg.gravity));
+    let (speeds, _) = rotor_speeds(l, &vehicle, thrust.norm());
+    let mut stages = vec![super::inspect::flat_stage(flat)];
+    stages.push(Stage {
+        title: "Thrust and the vehicle in flight (rigid-body map)",
+        quantities: vec![
+            Quantity::new("F", "m (a + g e_z)", "N", "the thrust force, world", v3(&thrust))
+                .flown_in(&["fx", "fy", "fz"]),
+            Quantity::new("q", "R", "1", "the vehicle's attitude (w, x, y, z)", quat(&vehicle.att))
+                .flown_in(&["qw", "qx", "qy", "qz"]),
+            Quantity::new("ω", "(17)–(19)", "rad/s", "its body rates", v3(&vehicle.rates)),
+            Quantity::new(
+                "Ω",
+                "mixer",
+                "rad/s",
+                "rotor speeds the flight needs (unlimited)",
+                speeds.iter().copied().collect(),
+            )
+            .flown_in(&super::rigid::ROTOR_SPEEDS)
+            .bounded(l.rotors.1, l.rotors.2),
+        ],
+    });
+    Inspection { t, title: "Seed 000, the flight at the playhead: ballistic under g', then the vehicle's map", stages }
 }

@@ -64,6 +64,17 @@ pub trait Vehicle: core::fmt::Debug + Send + Sync {
     fn rotor_speed_limits(&self) -> (Real, Real);
     /// The reference and its feed-forward, for sampling on a grid.
     fn reference(&self) -> Result<Box<dyn Reference + '_>, ReferenceError>;
+    /// The reference a run of this vehicle tracked, given what the run planned as it flew
+    /// ([`crate::sim::DynSimulation::planned`]): for a hopping run the stance or flight at
+    /// each instant (the inspector's stages at the playhead); for the others their
+    /// [`Self::reference`].
+    fn reference_flown(
+        &self,
+        planned: &[crate::control::hopping::Planned],
+    ) -> Result<Box<dyn Reference + '_>, ReferenceError> {
+        let _ = planned;
+        self.reference()
+    }
     /// The quantities the free-time fit holds within their limits, through the same
     /// feed-forward recipe as [`Self::reference`]; `None` where the model's paths are not
     /// waypoint plans (the spring leg's flights keep their own planner).
@@ -166,6 +177,12 @@ pub enum ReferenceError {
     /// The Euler model's map is undefined (zero thrust).
     #[error("the flatness map is undefined at t = {0} s (zero thrust)")]
     Undefined(Real),
+    /// A hopping run's stance that was flown on the bias thrust alone, with no plan.
+    #[error("the stance from t = {0} s was flown on the bias thrust alone: it has no plan to show")]
+    Unplanned(Real),
+    /// A hopping run has not planned anything for this instant yet.
+    #[error("the run has planned nothing for t = {0} s yet")]
+    NotYetPlanned(Real),
     /// A hopping scenario plans each stance at its touchdown.
     #[error("a hopping scenario plans each stance at its touchdown and has no single reference: use `quadflat run`")]
     Hopping,
