@@ -8,11 +8,11 @@ use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use quadflat_engine::scenario::{Scenario, Setup, overrides, presets};
-use quadflat_engine::sim::{ColumnInfo, Destination};
+use quadflat_engine::sim::{ColumnInfo, Destination, DynSimulation};
 use rayon::prelude::*;
 
-/// Physics steps between two checks for Ctrl-C.
-const SLICE_STEPS: u64 = 1 << 16;
+/// Logged rows between two checks for Ctrl-C (2.56 s of a 100 Hz log).
+const SIGNAL_ROWS: usize = 256;
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -86,6 +86,46 @@ fn validate(json: &str) -> PyResult<()> {
 
 type Columns<'py> = Vec<Bound<'py, PyArray1<f64>>>;
 
+/// Flies `sim` through the run harness with one array per CSV column as its sink;
+/// `check(rows)` after each row may end the run with its error (the arrays' sink failing).
+fn fly_arrays(
+    sim: &mut dyn DynSimulation,
+    expected_rows: f64,
+    mut check: impl FnMut(usize) -> PyResult<()>,
+) -> PyResult<(Vec<ColumnInfo>, Vec<Vec<f64>>)> {
+    let columns = sim.columns();
+    let n = columns.iter().take_while(|c| c.destination == Destination::Csv).count();
+    // Room for every logged row up front: no reallocation while it flies.
+    let rows = (expected_rows as usize).min(1 << 26);
+    let mut data: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(rows)).collect();
+    let mut seen = 0usize;
+    quadflat_engine::sim::run_into(sim, &mut |row| {
+        for (col, v) in data.iter_mut().zip(row) {
+            col.push(*v);
+        }
+        seen += 1;
+        check(seen)
+    })?;
+    Ok((columns[..n].to_vec(), data))
+}
+
+/// Flies `json` with an arrays sink that fails after `rows` rows: (the error, the rows the
+/// sink received, the physics steps flown). What the test of a failing sink calls.
+#[pyfunction]
+fn _fly_failing_after_for_test(json: &str, rows: usize) -> PyResult<(String, usize, u64)> {
+    guard(|| {
+        let (sc, setup) = scenario(json, &[])?;
+        let mut sim = setup.simulate();
+        let mut seen = 0;
+        let got = fly_arrays(&mut *sim, sc.sim.duration * sc.sim.log_hz + 2.0, |n| {
+            seen = n;
+            if n > rows { Err(pyo3::exceptions::PyOSError::new_err(format!("sink full at row {n}"))) } else { Ok(()) }
+        });
+        let message = got.err().map_or(String::new(), |e| e.to_string());
+        Ok((message, seen, sim.steps_taken()))
+    })
+}
+
 /// Flies a scenario: (summary JSON, schema, one array per CSV column). The GIL is released
 /// while it flies; Ctrl-C interrupts it (`KeyboardInterrupt`).
 #[pyfunction]
@@ -97,23 +137,11 @@ fn run<'py>(py: Python<'py>, json: &str, sets: Vec<(String, String)>) -> PyResul
         let started = std::time::Instant::now();
         let (columns, data, outcome) = py.detach(move || -> PyResult<_> {
             let mut sim = setup.simulate();
-            let columns = sim.columns();
-            let n = columns.iter().take_while(|c| c.destination == Destination::Csv).count();
-            // Room for every logged row up front: no reallocation while it flies.
-            let rows = (expected_rows as usize).min(1 << 26);
-            let mut data: Vec<Vec<f64>> = (0..n).map(|_| Vec::with_capacity(rows)).collect();
-            loop {
-                let end = sim.run_rows_for(SLICE_STEPS, &mut |row| {
-                    for (col, v) in data.iter_mut().zip(row) {
-                        col.push(*v);
-                    }
-                });
-                if end.is_some() {
-                    break;
-                }
-                Python::attach(|py| py.check_signals())?;
-            }
-            Ok((columns[..n].to_vec(), data, sim.outcome()))
+            // Ctrl-C is the sink's error, looked for every `SIGNAL_ROWS` rows.
+            let (columns, data) = fly_arrays(&mut *sim, expected_rows, |rows| {
+                if rows % SIGNAL_ROWS == 0 { Python::attach(|py| py.check_signals()) } else { Ok(()) }
+            })?;
+            Ok((columns, data, sim.outcome()))
         })?;
         let mut summary = outcome.summary();
         summary.insert("scenario".into(), sc.name.clone().into());
@@ -373,6 +401,7 @@ fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify, m)?)?;
     m.add_class::<PlannedPath>()?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
+    m.add_function(wrap_pyfunction!(_fly_failing_after_for_test, m)?)?;
     m.add("ENGINE_VERSION", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

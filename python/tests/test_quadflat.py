@@ -278,3 +278,22 @@ def test_ctrl_c_interrupts_a_long_run():
         if p.poll() is None:
             p.kill()
             p.wait()
+
+
+def test_a_sink_that_fails_after_n_rows_ends_the_python_run_there():
+    # The arrays `run` fills are the run harness's sink; a failing sink (here one that
+    # refuses its 11th row) ends the run at that row with its error, the simulation
+    # stopped within one slice (4,096 steps) instead of flying its hour on.
+    from quadflat import _quadflat
+
+    sc = json.loads(_quadflat.preset_json("faessler-circle"))
+    sc["sim"]["duration"] = 3600.0
+    message, rows, steps = _quadflat._fly_failing_after_for_test(json.dumps(sc), 10)
+    assert "sink full at row 11" in message
+    assert rows == 11
+    every = round(sc["sim"]["log_hz"] and 1.0 / (sc["sim"]["physics_dt"] * sc["sim"]["log_hz"]))
+    assert steps <= 11 * every + 4096, steps
+    # Without a failure the same path flies to the end.
+    sc["sim"]["duration"] = 1.0
+    message, rows, steps = _quadflat._fly_failing_after_for_test(json.dumps(sc), 10**9)
+    assert message == "" and rows == round(sc["sim"]["log_hz"]) + 1
