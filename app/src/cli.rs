@@ -410,7 +410,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
         }
         Command::ExportPreset { name, out: file } => {
             let sc = presets::get(&name)?;
-            let json = sc.to_json();
+            let json = sc.to_json()?;
             match file {
                 Some(path) => write_atomic(&path, |w| Ok(writeln!(w, "{json}")?))?,
                 None => writeln!(out, "{json}")?,

@@ -56,7 +56,7 @@ fn presets_list() -> Vec<String> {
 /// A preset's scenario as JSON text.
 #[pyfunction]
 fn preset_json(name: &str) -> PyResult<String> {
-    guard(|| Ok(presets::get(name).map_err(value_error)?.to_json()))
+    guard(|| presets::get(name).map_err(value_error)?.to_json().map_err(value_error))
 }
 
 /// JSON (or TOML with `toml = True`) text read and checked as a scenario file; its JSON.
@@ -65,7 +65,7 @@ fn preset_json(name: &str) -> PyResult<String> {
 fn parse(text: &str, toml: bool) -> PyResult<String> {
     guard(|| {
         let sc = if toml { Scenario::from_toml(text) } else { Scenario::from_json(text) }.map_err(value_error)?;
-        Ok(sc.to_json())
+        sc.to_json().map_err(value_error)
     })
 }
 
@@ -74,7 +74,7 @@ fn parse(text: &str, toml: bool) -> PyResult<String> {
 fn set_field(json: &str, path: &str, value: &str) -> PyResult<String> {
     guard(|| {
         let sc = Scenario::from_json(json).map_err(value_error)?;
-        Ok(overrides::apply(&sc, path, value).map_err(value_error)?.to_json())
+        overrides::apply(&sc, path, value).map_err(value_error)?.to_json().map_err(value_error)
     })
 }
 

@@ -159,7 +159,7 @@ mod tests {
     use super::*;
 
     fn json(app: &QuadflatApp) -> String {
-        app.playground.scenario().to_json()
+        app.playground.scenario().to_json().unwrap()
     }
 
     /// Random edit sequences through the window's edit queue (window-free): waypoint
@@ -189,7 +189,8 @@ mod tests {
                 for (op, i, a, slices) in ops {
                     app.gesture += 1;
                     let before = json(&app);
-                    let (depth, top) = (app.history_depth(), app.history.undo.last().map(|s| s.scenario.to_json()));
+                    let (depth, top) =
+                        (app.history_depth(), app.history.undo.last().map(|s| s.scenario.to_json().unwrap()));
                     let flying = app.playground.progress().is_some();
                     let n = app.playground.waypoints().map_or(1, <[_]>::len).max(1);
                     let k = i % n;
@@ -217,7 +218,7 @@ mod tests {
                     if !navigation && app.playground.message().is_some() {
                         prop_assert_eq!(&after, &before, "a refused {:?} changed the scenario", edit);
                         prop_assert_eq!(app.history_depth(), depth);
-                        prop_assert_eq!(app.history.undo.last().map(|s| s.scenario.to_json()), top.clone());
+                        prop_assert_eq!(app.history.undo.last().map(|s| s.scenario.to_json().unwrap()), top.clone());
                     }
                     if kind == std::mem::discriminant(&Edit::Undo) && depth.0 > 0 {
                         prop_assert_eq!(Some(&after), top.as_ref(), "undo went elsewhere than its top");

@@ -593,7 +593,7 @@ impl Scenario {
     }
 
     /// Pretty JSON of the scenario.
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).unwrap_or_default()
+    pub fn to_json(&self) -> Result<String, ScenarioError> {
+        serde_json::to_string_pretty(self).map_err(|e| invalid("scenario", format!("cannot be written as JSON: {e}")))
     }
 }

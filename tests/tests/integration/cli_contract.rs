@@ -218,7 +218,7 @@ fn bad_inputs_are_refused_with_the_field_named() {
     let dir = scratch_dir("cli-bad");
     let out = dir.join("out.csv");
     let o = out.to_str().unwrap();
-    let preset = quadflat_engine::scenario::presets::faessler_circle().to_json();
+    let preset = quadflat_engine::scenario::presets::faessler_circle().to_json().unwrap();
     let good: serde_json::Value = serde_json::from_str(&preset).unwrap();
     let with = |path: &[&str], value: serde_json::Value| {
         let mut v = good.clone();
@@ -315,7 +315,7 @@ fn bad_inputs_are_refused_with_the_field_named() {
 #[test]
 fn toml_scenarios_run_like_json() {
     let dir = scratch_dir("cli-toml");
-    let json = quadflat_engine::scenario::presets::faessler_circle().to_json();
+    let json = quadflat_engine::scenario::presets::faessler_circle().to_json().unwrap();
     let f = write(&dir, "circle.toml", &toml_from_json(&json));
     let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
     let (c1, _, e1) = cli(&["run", &f, "--set", "sim.duration=1", "--out", a.to_str().unwrap()]);

@@ -209,7 +209,7 @@ fn bad_leg_settings_name_the_field() {
     assert!(err.contains("planar"), "{err}");
     // A trajectory section on the spring leg is refused (it plans its own).
     let mut sc: serde_json::Value =
-        serde_json::from_str(&quadflat_engine::scenario::presets::leg_hopping().to_json()).unwrap();
+        serde_json::from_str(&quadflat_engine::scenario::presets::leg_hopping().to_json().unwrap()).unwrap();
     sc["trajectory"] = serde_json::json!({"path": {"kind": "hover", "position": [0.0, 0.0, 1.0]}, "yaw": {"kind": "constant", "yaw": 0.0}});
     let file = dir.join("with-trajectory.json");
     std::fs::write(&file, sc.to_string()).unwrap();

@@ -108,7 +108,7 @@ proptest! {
     fn a_cut_or_changed_scenario_file_is_refused_or_runs_finite(
         s in preset(), at in any::<usize>(), byte in any::<u8>(), cut in any::<bool>(),
     ) {
-        let mut text = s.to_json().into_bytes();
+        let mut text = s.to_json().unwrap().into_bytes();
         let i = at % text.len();
         if cut { text.truncate(i) } else { text[i] = byte }
         let Ok(text) = String::from_utf8(text) else { return Ok(()) };
@@ -127,7 +127,7 @@ proptest! {
     ) {
         let mut pg = Playground::from_preset(start).unwrap();
         for (op, i, a, b) in ops {
-            let before = pg.scenario().to_json();
+            let before = pg.scenario().to_json().unwrap();
             let n = pg.waypoints().map_or(0, <[_]>::len).max(1);
             let k = i % n;
             let result = match op {
@@ -150,7 +150,7 @@ proptest! {
             };
             if result.is_err() {
                 // A refused edit leaves the last valid state exactly, and says why.
-                prop_assert_eq!(pg.scenario().to_json(), before);
+                prop_assert_eq!(pg.scenario().to_json().unwrap(), before);
                 prop_assert!(pg.message().is_some() || op == 6);
             }
             let trace = &pg.run().trace;
@@ -170,7 +170,7 @@ proptest! {
         let link = encode(&s);
         // Every preset's link reopens it exactly.
         match decode(&link) {
-            Ok(Fragment::Scenario(back)) => prop_assert_eq!(back.to_json(), s.to_json()),
+            Ok(Fragment::Scenario(back)) => prop_assert_eq!(back.to_json().unwrap(), s.to_json().unwrap()),
             other => prop_assert!(false, "the link did not reopen its scenario: {other:?}"),
         }
         let mut chars: Vec<char> = link.chars().collect();

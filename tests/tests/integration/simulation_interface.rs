@@ -102,7 +102,7 @@ fn the_cli_summary_and_the_playground_show_the_same_metrics() {
     for preset in PRESETS {
         let sc = short(preset);
         let file = dir.join(format!("{preset}.json"));
-        std::fs::write(&file, sc.to_json()).unwrap();
+        std::fs::write(&file, sc.to_json().unwrap()).unwrap();
         let (code, stdout, err) = cli(&["run", file.to_str().unwrap()]);
         assert_eq!(code, 0, "{preset}: {err}");
         let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -138,7 +138,7 @@ fn the_windows_export_is_the_run_it_has_and_equals_quadflat_run() {
     for preset in PRESETS {
         let sc = short(preset);
         let file = dir.join(format!("{preset}.json"));
-        std::fs::write(&file, sc.to_json()).unwrap();
+        std::fs::write(&file, sc.to_json().unwrap()).unwrap();
         let out = dir.join(format!("{preset}.csv"));
         let (code, _, err) = cli(&["run", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
         assert_eq!(code, 0, "{err}");

@@ -23,9 +23,14 @@ impl QuadflatApp {
                     self.request_open();
                 }
                 if ui.button("Save…").on_hover_text("Save this scenario as JSON").clicked() {
-                    let bytes = format!("{}\n", self.playground.scenario().to_json()).into_bytes();
-                    let suggested = format!("{}.json", self.playground.scenario().name);
-                    self.files.request(FileRequest::Save { kind: FileKind::Scenario, suggested, bytes });
+                    match self.playground.scenario().to_json() {
+                        Ok(json) => {
+                            let bytes = format!("{json}\n").into_bytes();
+                            let suggested = format!("{}.json", self.playground.scenario().name);
+                            self.files.request(FileRequest::Save { kind: FileKind::Scenario, suggested, bytes });
+                        }
+                        Err(e) => self.file_report = Some(e.to_string()),
+                    }
                 }
                 if ui.button("Export CSV…").on_hover_text("The run's CSV, as `quadflat run --out` writes it").clicked()
                 {
@@ -117,7 +122,7 @@ mod tests {
     #[test]
     fn files_open_what_save_wrote_and_refuse_bad_text() {
         let mut app = QuadflatApp::with_preset("faessler-circle").unwrap();
-        let json = app.playground.scenario().to_json();
+        let json = app.playground.scenario().to_json().unwrap();
         let mut other = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
         other.open_text("c.json", &json).unwrap();
         assert_eq!(other.playground.scenario(), app.playground.scenario());

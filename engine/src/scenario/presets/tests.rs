@@ -9,7 +9,7 @@ fn every_preset_validates_and_round_trips_through_json() {
         let s = (p.build)();
         assert_eq!(s.name, p.name);
         s.validate().unwrap_or_else(|e| panic!("{}: {e}", p.name));
-        let back = Scenario::from_json(&s.to_json()).unwrap();
+        let back = Scenario::from_json(&s.to_json().unwrap()).unwrap();
         assert_eq!(back, s);
     }
 }
