@@ -234,14 +234,14 @@ pub fn run(args: Vec<String>, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
 #[cfg(not(target_arch = "wasm32"))]
 fn mcap_run(
     setup: Setup,
-    w: &mut dyn Write,
+    path: &std::path::Path,
     progress: &mut dyn FnMut(f64),
 ) -> anyhow::Result<(Outcome, serde_json::Value)> {
-    crate::mcap_log::fly_mcap(setup.vehicle(), w, progress)
+    crate::csv::write_atomic_file(path, |w| crate::mcap_log::fly_mcap(setup.vehicle(), w, progress))
 }
 
 #[cfg(target_arch = "wasm32")]
-fn mcap_run(_: Setup, _: &mut dyn Write, _: &mut dyn FnMut(f64)) -> anyhow::Result<(Outcome, serde_json::Value)> {
+fn mcap_run(_: Setup, _: &std::path::Path, _: &mut dyn FnMut(f64)) -> anyhow::Result<(Outcome, serde_json::Value)> {
     bail!("MCAP logs are written by the native command line")
 }
 
@@ -467,7 +467,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                     bail!("invalid `--digest`: it hashes the run CSV; write a .csv with --out (or none) to hash it");
                 }
                 let path = file.as_ref().context("an --out file")?;
-                let (o, r) = write_atomic(path, |w| mcap_run(setup, w, &mut report))?;
+                let (o, r) = mcap_run(setup, path, &mut report)?;
                 mcap_report = Some(r);
                 (o, None)
             } else if digest {

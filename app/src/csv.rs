@@ -35,6 +35,15 @@ fn pending(tmp: &Path, add: bool) {
 /// Writes a file atomically: `body` writes into a temporary file next to `path`, which
 /// is renamed onto `path` only when `body` succeeds; on failure nothing is left behind.
 pub fn write_atomic<T>(path: &Path, body: impl FnOnce(&mut dyn Write) -> anyhow::Result<T>) -> anyhow::Result<T> {
+    write_atomic_file(path, |w| body(w))
+}
+
+/// [`write_atomic`] into the temporary file itself (buffered, and seekable: an MCAP log
+/// streams into it and seeks back to finish its records).
+pub fn write_atomic_file<T>(
+    path: &Path,
+    body: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),

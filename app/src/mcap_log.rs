@@ -17,12 +17,17 @@ use quadflat_engine::sim::{Destination, Outcome, Role};
 use quadflat_engine::vehicle::Vehicle;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
-use std::io::{Cursor, Write};
+use std::io::{Seek, Write};
+
+/// Where an MCAP log goes: it streams there as it flies (a failed write ends the run), and
+/// the writer seeks back to finish its records, as a file allows.
+pub trait SeekWrite: Write + Seek {}
+impl<T: Write + Seek> SeekWrite for T {}
 
 /// The MCAP writer, into memory (it seeks; the file is then written atomically).
-type Log = mcap::Writer<Cursor<Vec<u8>>>;
+type Log<'w> = mcap::Writer<&'w mut dyn SeekWrite>;
 /// Writes one JSON message on a channel at a time.
-type WriteFn<'a> = dyn FnMut(&mut Log, u16, f64, &Value) -> anyhow::Result<()> + 'a;
+type WriteFn<'a> = dyn FnMut(&mut Log<'_>, u16, f64, &Value) -> anyhow::Result<()> + 'a;
 
 /// Seconds of run per scene segment.
 const SEGMENT_S: f64 = 1.0;
@@ -122,7 +127,7 @@ fn line_entity(t: f64, id: &str, points: &[[f64; 3]], color: [f64; 4]) -> Value 
 /// outcome and a report (channels, schemas, messages per topic).
 pub fn fly_mcap(
     vehicle: &dyn Vehicle,
-    w: &mut dyn Write,
+    w: &mut dyn SeekWrite,
     progress: &mut dyn FnMut(f64),
 ) -> anyhow::Result<(Outcome, Value)> {
     let plan_path = vehicle.planned_path().map(|traj| {
@@ -144,9 +149,8 @@ pub fn fly_mcap(
         None => None,
     };
 
-    let mut mcap = mcap::WriteOptions::new()
-        .library(concat!("quadflat ", env!("CARGO_PKG_VERSION")))
-        .create(Cursor::new(Vec::new()))?;
+    let mut mcap =
+        mcap::WriteOptions::new().library(concat!("quadflat ", env!("CARGO_PKG_VERSION"))).create(&mut *w)?;
     let tf_schema =
         mcap.add_schema("foxglove.FrameTransforms", "jsonschema", &serde_json::to_vec(&transforms_schema())?)?;
     let scene_schema_id =
@@ -166,7 +170,7 @@ pub fn fly_mcap(
     }
     let mut counts: BTreeMap<String, u64> = BTreeMap::new();
     let mut sequence = 0u32;
-    let mut write = |mcap: &mut Log, channel: u16, t: f64, body: &Value| -> anyhow::Result<()> {
+    let mut write = |mcap: &mut Log<'_>, channel: u16, t: f64, body: &Value| -> anyhow::Result<()> {
         let ns = (t * 1e9).round().max(0.0) as u64;
         sequence = sequence.wrapping_add(1);
         let header = mcap::records::MessageHeader { channel_id: channel, sequence, log_time: ns, publish_time: ns };
@@ -186,7 +190,7 @@ pub fn fly_mcap(
     let (mut trail, mut tracked): (Vec<[f64; 3]>, Vec<[f64; 3]>) = (Vec::new(), Vec::new());
     let mut segment = 0usize;
     let mut rows = 0u64;
-    let mut flush_segment = |mcap: &mut Log,
+    let mut flush_segment = |mcap: &mut Log<'_>,
                              write: &mut WriteFn<'_>,
                              t: f64,
                              trail: &mut Vec<[f64; 3]>,
@@ -247,15 +251,14 @@ pub fn fly_mcap(
         scenes += 1;
     }
     mcap.finish()?;
-    let bytes = mcap.into_inner().into_inner();
-    w.write_all(&bytes)?;
+    let bytes = mcap.into_inner().stream_position()?;
     *counts.entry("/scene".into()).or_default() += scenes;
     counts.insert("/tf".into(), rows);
     for c in &columns {
         counts.insert(format!("/run/{}", c.name), rows);
     }
     let report = json!({
-        "bytes": bytes.len(),
+        "bytes": bytes,
         "channels": 2 + columns.len(),
         "schemas": 3,
         "messages": counts.values().sum::<u64>(),

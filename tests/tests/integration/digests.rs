@@ -48,7 +48,11 @@ fn compute() -> BTreeMap<String, serde_json::Value> {
             let export =
                 |format: Format| hash(|w| quadflat::export::write(&setup, plan.as_ref(), format, w).map(|_| ()));
             let tol = Tolerance::default();
-            let mcap = hash(|w| quadflat::mcap_log::fly_mcap(setup.vehicle(), w, &mut |_| {}).map(|_| ()));
+            let mcap = hash(|w| {
+                let mut log = std::io::Cursor::new(Vec::new());
+                quadflat::mcap_log::fly_mcap(setup.vehicle(), &mut log, &mut |_| {})?;
+                Ok(w.write_all(log.get_ref())?)
+            });
             (
                 p.name.to_string(),
                 serde_json::json!({

@@ -162,3 +162,45 @@ fn a_failing_csv_write_ends_the_cli_run_with_its_error() {
     assert_eq!(w.lines, 11);
     assert_eq!(w.after, 1, "the run went on writing after its first failed write");
 }
+
+/// A seekable writer that takes `limit` bytes and then fails every write.
+struct FailingSeekable {
+    inner: std::io::Cursor<Vec<u8>>,
+    limit: u64,
+    failed: usize,
+}
+
+impl std::io::Write for FailingSeekable {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.inner.position() + buf.len() as u64 > self.limit {
+            self.failed += 1;
+            return Err(std::io::Error::other("disk full (test)"));
+        }
+        self.inner.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl std::io::Seek for FailingSeekable {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.inner.seek(pos)
+    }
+}
+
+/// The MCAP log streams into its file as the run flies: when the disk fills, the run ends
+/// there with the write's error, a few seconds into an hour-long run, not after flying it
+/// all into memory; and `quadflat run --out x.mcap` leaves no file behind.
+#[test]
+fn a_failing_mcap_write_ends_the_run_there() {
+    let sc = presets::get("faessler-circle").unwrap();
+    let sc = quadflat_engine::scenario::overrides::apply(&sc, "sim.duration", "3600").unwrap();
+    let setup = sc.validate().unwrap();
+    let mut w = FailingSeekable { inner: std::io::Cursor::new(Vec::new()), limit: 1 << 20, failed: 0 };
+    let mut last_t = 0.0;
+    let e = quadflat::mcap_log::fly_mcap(setup.vehicle(), &mut w, &mut |t| last_t = t).expect_err("the write fails");
+    assert!(format!("{e:#}").contains("disk full (test)"), "{e:#}");
+    assert!(last_t > 0.0 && last_t < 60.0, "flew to t = {last_t} s of 3600 s");
+    assert!(w.failed >= 1);
+}

@@ -320,8 +320,9 @@ fn a_toy_vehicle_goes_through_the_harness_the_sinks_the_roles_and_the_inspector(
     assert!(!trace.has_foot());
 
     // The MCAP writer finds the pose by its roles: one transform per row.
-    let mut mcap = Vec::new();
-    let (_, report) = quadflat::mcap_log::fly_mcap(&toy, &mut mcap, &mut |_| {}).unwrap();
+    let mut log = std::io::Cursor::new(Vec::new());
+    let (_, report) = quadflat::mcap_log::fly_mcap(&toy, &mut log, &mut |_| {}).unwrap();
+    let mcap = log.into_inner();
     assert_eq!(report["rows"], 201);
     assert_eq!(report["channels"], 2 + TOY_COLUMNS.len());
     assert!(mcap.starts_with(b"\x89MCAP0\r\n"));
