@@ -305,13 +305,14 @@ def _variants(grid: Optional[Mapping[str, Iterable[Any]]], variants: Optional[It
         raise ValueError("give either grid={path: [values]} or variants=[{path: value}, ...]")
     if variants is not None:
         return [[(p, _value(v)) for p, v in var.items()] for var in variants]
-    out: List[List[Tuple[str, str]]] = [[]]
+    axes: List[Tuple[str, List[str]]] = []
     for path, values in grid.items():
-        values = list(values)
+        values = [_value(x) for x in values]
         if not values:
             raise ValueError(f"grid axis `{path}` has no values")
-        out = [v + [(path, _value(x))] for v in out for x in values]
-    return out
+        axes.append((path, values))
+    # The engine's product, the one `quadflat sweep --grid` flies.
+    return [list(v) for v in _q.cartesian(axes)]
 
 
 def _sweep_batch(scenario_json: str, first: int, batch: List[List[Tuple[str, str]]]) -> List[str]:

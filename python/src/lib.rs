@@ -344,6 +344,13 @@ fn check_variants(json: &str, variants: Vec<Vec<(String, String)>>) -> PyResult<
     guard(|| prepare_all(json, 0, &variants).map(|_| ()))
 }
 
+/// The Cartesian product of a grid's axes (path, values), the last axis varying fastest:
+/// the engine's, as `quadflat sweep --grid` makes it.
+#[pyfunction]
+fn cartesian(axes: Vec<(String, Vec<String>)>) -> Vec<Vec<(String, String)>> {
+    quadflat_engine::sweep::cartesian(&axes)
+}
+
 /// Flies variants `first ..` of a sweep (the whole sweep, or one Dask task's batch) on
 /// `jobs` threads (0: every core), the GIL released: every variant validated first, then
 /// each one's summary JSON, in variant order, the wall time left out (the table does not
@@ -396,6 +403,7 @@ fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reference, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(check_variants, m)?)?;
+    m.add_function(wrap_pyfunction!(cartesian, m)?)?;
     m.add_function(wrap_pyfunction!(flat_map, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
