@@ -146,7 +146,7 @@ enum Command {
         scenario: String,
         /// Output format.
         #[arg(long, value_enum)]
-        format: ExportFormat,
+        format: crate::export::FormatKind,
         /// Sample rate, Hz.
         #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
         rate: f64,
@@ -183,17 +183,6 @@ enum Command {
         #[arg(long)]
         progress: bool,
     },
-}
-
-/// `quadflat export --format`.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-enum ExportFormat {
-    /// A timed setpoint table (CSV).
-    Setpoints,
-    /// Crazyflie polynomial pieces (CSV: duration, x^0..x^7, y^0..y^7, z^0..z^7, yaw^0..yaw^7).
-    CrazyfliePoly,
-    /// The Crazyflie firmware's compressed trajectory memory (binary).
-    CrazyflieCompressed,
 }
 
 /// `quadflat export --frame`.
@@ -502,18 +491,13 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             Ok(if matches!(outcome.status(), ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })
         }
         Command::Export { scenario, format, rate, frame, tolerance_mm, tolerance_deg, set, out: file } => {
-            use crate::export::Format;
             use quadflat_engine::export::{Frame, crazyflie::Tolerance};
             let frame = match frame {
                 ExportFrame::Enu => Frame::Enu,
                 ExportFrame::Ned => Frame::Ned,
             };
             let tol = Tolerance { position: tolerance_mm * 1e-3, yaw: tolerance_deg.to_radians() };
-            let format = match format {
-                ExportFormat::Setpoints => Format::Setpoints { rate, frame },
-                ExportFormat::CrazyfliePoly => Format::CrazyfliePoly(tol),
-                ExportFormat::CrazyflieCompressed => Format::CrazyflieCompressed(tol),
-            };
+            let format = format.with(rate, frame, tol);
             let sc = load_scenario(&scenario)?.with_assignments(&set)?;
             let (setup, plan) = sc.validate_and_plan().with_context(|| format!("scenario `{scenario}`"))?;
             let report = write_atomic(&file, |w| crate::export::write(&setup, plan.as_ref(), format, w))?;

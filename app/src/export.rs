@@ -24,6 +24,39 @@ pub enum Format {
     CrazyflieCompressed(Tolerance),
 }
 
+/// The kinds of export, as `quadflat export --format` names them (the help text is each
+/// variant's line).
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FormatKind {
+    /// A timed setpoint table (CSV).
+    Setpoints,
+    /// Crazyflie polynomial pieces (CSV: duration, x^0..x^7, y^0..y^7, z^0..z^7, yaw^0..yaw^7).
+    CrazyfliePoly,
+    /// The Crazyflie firmware's compressed trajectory memory (binary).
+    CrazyflieCompressed,
+}
+
+impl FormatKind {
+    /// Its name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            FormatKind::Setpoints => "setpoints",
+            FormatKind::CrazyfliePoly => "crazyflie-poly",
+            FormatKind::CrazyflieCompressed => "crazyflie-compressed",
+        }
+    }
+
+    /// The format of this kind: `rate` and `frame` for setpoints, `tol` for the Crazyflie
+    /// pieces.
+    pub fn with(self, rate: f64, frame: Frame, tol: Tolerance) -> Format {
+        match self {
+            FormatKind::Setpoints => Format::Setpoints { rate, frame },
+            FormatKind::CrazyfliePoly => Format::CrazyfliePoly(tol),
+            FormatKind::CrazyflieCompressed => Format::CrazyflieCompressed(tol),
+        }
+    }
+}
+
 /// The flight exports the playground offers (the files panel's buttons and the browser
 /// handle's `request_flight_export`), by name, with their labels: the command line's
 /// formats at its defaults (100 Hz, 1 mm and 0.5° tolerances).
@@ -48,10 +81,15 @@ impl Format {
 
     /// The format's name, as `--format` spells it.
     pub fn name(&self) -> &'static str {
+        self.kind().name()
+    }
+
+    /// Its kind.
+    pub fn kind(&self) -> FormatKind {
         match self {
-            Format::Setpoints { .. } => "setpoints",
-            Format::CrazyfliePoly(_) => "crazyflie-poly",
-            Format::CrazyflieCompressed(_) => "crazyflie-compressed",
+            Format::Setpoints { .. } => FormatKind::Setpoints,
+            Format::CrazyfliePoly(_) => FormatKind::CrazyfliePoly,
+            Format::CrazyflieCompressed(_) => FormatKind::CrazyflieCompressed,
         }
     }
 
@@ -110,5 +148,23 @@ pub fn write(
             }
             Ok(report)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::ValueEnum;
+
+    /// The command line's names of the formats are the reports' names, one per kind.
+    #[test]
+    fn each_kind_is_named_once_on_the_command_line_and_in_reports() {
+        for kind in FormatKind::value_variants() {
+            let value = kind.to_possible_value().expect("every kind is a value");
+            assert_eq!(value.get_name(), kind.name());
+            let f = kind.with(100.0, Frame::Enu, Tolerance::default());
+            assert_eq!((f.kind(), f.name()), (*kind, kind.name()));
+        }
+        assert_eq!(FormatKind::value_variants().len(), 3);
     }
 }
