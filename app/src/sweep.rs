@@ -4,10 +4,8 @@
 //! bytes; progress and timing go to stderr.
 
 use quadflat_engine::scenario::Scenario;
-use quadflat_engine::sweep::{Variant, fly, prepare};
-use rayon::prelude::*;
+use quadflat_engine::sweep::{Variant, prepare};
 use serde_json::{Map, Value};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Flies every variant of `base` on `jobs` threads; `progress(done, total)` is called on
 /// the calling thread as variants finish (the workers send their counts over a channel), so
@@ -20,32 +18,20 @@ pub fn run_all(
     progress: &mut dyn FnMut(usize, usize),
 ) -> anyhow::Result<Vec<Map<String, Value>>> {
     let prepared = variants.iter().enumerate().map(|(i, v)| prepare(base, i, v)).collect::<Result<Vec<_>, _>>()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| anyhow::anyhow!("cannot start {jobs} worker threads: {e}"))?;
     let n = prepared.len();
     let (tx, rx) = std::sync::mpsc::channel::<usize>();
     std::thread::scope(|scope| {
         let flying = scope.spawn(move || {
-            let done = AtomicUsize::new(0);
-            pool.install(|| {
-                prepared
-                    .into_par_iter()
-                    .map(|(sc, setup)| {
-                        let summary = fly(&sc, setup);
-                        // The receiver lives until every worker is done.
-                        let _ = tx.send(done.fetch_add(1, Ordering::Relaxed) + 1);
-                        summary
-                    })
-                    .collect::<Vec<_>>()
+            // The receiver lives until every worker is done.
+            quadflat_engine::sweep::fly_all(prepared, jobs, &|done| {
+                let _ = tx.send(done);
             })
         });
         // The channel closes when the pool (holding the last sender) is done.
         for done in rx {
             progress(done, n);
         }
-        flying.join().map_err(|_| anyhow::anyhow!("a sweep worker thread panicked"))
+        flying.join().map_err(|_| anyhow::anyhow!("a sweep worker thread panicked"))?.map_err(|e| anyhow::anyhow!(e))
     })
 }
 

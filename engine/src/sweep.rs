@@ -211,6 +211,33 @@ pub fn to_json(variants: &[Variant], summaries: &[Map<String, Value>]) -> Value 
     )
 }
 
+/// Flies every prepared variant on a pool of `jobs` threads (at least one), in variant
+/// order; `done(count)` is called from the workers as each finishes. The one thread pool of
+/// the command line's and Python's sweeps.
+#[cfg(feature = "parallel")]
+pub fn fly_all(
+    prepared: Vec<(Scenario, Setup)>,
+    jobs: usize,
+    done: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<serde_json::Map<String, serde_json::Value>>, String> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
+    let count = std::sync::atomic::AtomicUsize::new(0);
+    Ok(pool.install(|| {
+        prepared
+            .into_par_iter()
+            .map(|(sc, setup)| {
+                let summary = fly(&sc, setup);
+                done(count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+                summary
+            })
+            .collect()
+    }))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

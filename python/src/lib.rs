@@ -9,7 +9,6 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use quadflat_engine::scenario::{Scenario, Setup, overrides, presets};
 use quadflat_engine::sim::{ColumnInfo, Destination, DynSimulation};
-use rayon::prelude::*;
 
 /// Logged rows between two checks for Ctrl-C (2.56 s of a 100 Hz log).
 const SIGNAL_ROWS: usize = 256;
@@ -369,13 +368,8 @@ fn sweep(
         let jobs =
             if jobs == 0 { std::thread::available_parallelism().map_or(1, std::num::NonZero::get) } else { jobs };
         py.detach(move || {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(value_error)?;
-            Ok(pool.install(|| {
-                prepared
-                    .into_par_iter()
-                    .map(|(sc, setup)| serde_json::Value::Object(quadflat_engine::sweep::fly(&sc, setup)).to_string())
-                    .collect()
-            }))
+            let rows = quadflat_engine::sweep::fly_all(prepared, jobs, &|_| {}).map_err(value_error)?;
+            Ok(rows.into_iter().map(|m| serde_json::Value::Object(m).to_string()).collect())
         })
     })
 }
