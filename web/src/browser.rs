@@ -289,7 +289,11 @@ impl FileHost for WebFiles {
     }
 
     fn scenario_changed(&mut self, scenario: &quadflat_engine::scenario::Scenario) {
-        let link = fragment::encode(scenario);
+        // A scenario that cannot be written keeps the previous link, and says why.
+        let link = match fragment::encode(scenario) {
+            Ok(link) => link,
+            Err(e) => return log::warn!("{e}"),
+        };
         if let Some(h) = web_sys::window().and_then(|w| w.history().ok()) {
             let _ = h.replace_state_with_url(&JsValue::NULL, "", Some(&link));
         }

@@ -12,10 +12,11 @@ pub enum Fragment {
     Scenario(Box<Scenario>),
 }
 
-/// The fragment for `scenario`, with the leading `#`.
-pub fn encode(scenario: &Scenario) -> String {
-    let json = serde_json::to_string(scenario).unwrap_or_default();
-    format!("#scenario={}", percent_encode(&json))
+/// The fragment for `scenario`, with the leading `#`; an error where the scenario cannot
+/// be written as JSON (rather than a link to an empty scenario).
+pub fn encode(scenario: &Scenario) -> Result<String, String> {
+    let json = serde_json::to_string(scenario).map_err(|e| format!("the scenario cannot be put in a link: {e}"))?;
+    Ok(format!("#scenario={}", percent_encode(&json)))
 }
 
 /// Reads a fragment (`location.hash`, with or without its `#`); the error names what is wrong.
@@ -82,7 +83,7 @@ mod tests {
         for p in presets::PRESETS {
             let mut sc = presets::get(p.name).unwrap();
             sc.sim.seed = 12345;
-            let link = encode(&sc);
+            let link = encode(&sc).unwrap();
             assert!(link.bytes().all(|c| c.is_ascii_graphic()), "{link}");
             assert_eq!(decode(&link).unwrap(), Fragment::Scenario(Box::new(sc)), "{}", p.name);
         }

@@ -167,7 +167,7 @@ proptest! {
         prefix in prop_oneof![Just(""), Just("#"), Just("#preset="), Just("#scenario=%"), Just("#x=")],
     ) {
         use quadflat_web::fragment::{Fragment, decode, encode};
-        let link = encode(&s);
+        let link = encode(&s).unwrap();
         // Every preset's link reopens it exactly.
         match decode(&link) {
             Ok(Fragment::Scenario(back)) => prop_assert_eq!(back.to_json().unwrap(), s.to_json().unwrap()),
