@@ -174,12 +174,14 @@ fn prepare(scenario: &Scenario) -> Result<Prepared, String> {
     });
     let rotor_limits = setup.rotor_speed_limits();
     let duration = setup.trajectory().duration().min(scenario.sim.duration);
+    let mut reference = setup.reference().ok();
     let feasibility = (0..=200)
         .map(|k| {
             let t = duration * k as Real / 200.0;
-            (t, setup.reference_rotor_speeds(t).is_some_and(|(_, ok)| ok))
+            (t, reference.as_mut().and_then(|r| r.rotor_speeds(t)).is_some_and(|(_, ok)| ok))
         })
         .collect();
+    drop(reference);
     let sim = setup.clone().simulate();
     let trace = Trace::new(sim.columns());
     let run = RunOutcome { trace, outcome: sim.outcome(), rotor_limits, feasibility, planned: Vec::new() };
@@ -202,7 +204,11 @@ fn fly_for(sim: &mut dyn DynSimulation, run: &mut RunOutcome, budget_s: Real, el
         trace.finish();
     }
     run.outcome = sim.outcome();
-    run.planned = sim.planned();
+    // The run's record only grows: take what is new, not a copy of it all per slice.
+    let planned = sim.planned();
+    if let Some(new) = planned.get(run.planned.len()..) {
+        run.planned.extend_from_slice(new);
+    }
     done
 }
 

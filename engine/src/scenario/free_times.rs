@@ -59,14 +59,14 @@ impl Scenario {
         use crate::traj::planner::{FLOWN_TOLERANCE_M, FlownCheck, lengthened};
         /// Lengthening steps tried (1.1¹⁵ ≈ 4.2 times the fitted tail).
         const STEPS: usize = 15;
-        let fly = |plan: crate::traj::planner::Plan| -> Result<(bool, Real), ScenarioError> {
+        let fly = |plan: crate::traj::planner::Plan| -> (bool, Real) {
             let mut sim = vehicle.with_trajectory(std::sync::Arc::new(plan.trajectory)).simulate();
             sim.run_rows(&mut |_| {});
             let o = sim.outcome();
-            Ok((matches!(o.status(), crate::sim::ExitStatus::Completed), o.metrics.max_error_m))
+            (matches!(o.status(), crate::sim::ExitStatus::Completed), o.metrics.max_error_m)
         };
         let given = crate::traj::planner::plan(req).map_err(|e| invalid("trajectory.path", e.to_string()))?;
-        let (given_ok, given_err) = fly(given)?;
+        let (given_ok, given_err) = fly(given);
         let given_max_error_m = given_ok.then_some(given_err);
         let tolerance_m = given_max_error_m.map_or(FLOWN_TOLERANCE_M, |e| FLOWN_TOLERANCE_M.max(2.0 * e));
         let fitted_duration = fitted.timing.as_ref().map_or(0.0, |t| t.duration);
@@ -78,7 +78,7 @@ impl Scenario {
                 lengthened(req, spec, limits, &fitted, factor)
                     .map_err(|e| invalid("trajectory.path.times", e.to_string()))?
             };
-            let (ok, err) = fly(candidate.clone())?;
+            let (ok, err) = fly(candidate.clone());
             runs += 1;
             Ok((candidate, ok && err <= tolerance_m, err))
         };

@@ -3,7 +3,6 @@
 //! model.
 
 use super::ScenarioError;
-use crate::math::Real;
 use crate::sim::euler::EulerSetup;
 use crate::sim::rigid::RigidSetup;
 use crate::vehicle::Vehicle;
@@ -79,13 +78,6 @@ impl Setup {
 
     fn wrong_model(&self, needed: &str) -> ScenarioError {
         super::invalid("model", format!("this needs the `{needed}` model; the scenario flies `{}`", self.model_name()))
-    }
-
-    /// Rotor speeds (rad/s, unlimited) the reference needs at `t` through the flatness map
-    /// with the controller's model, and whether they lie within the rotor limits; `None`
-    /// where the map is undefined (zero thrust for the Euler model).
-    pub fn reference_rotor_speeds(&self, t: Real) -> Option<(crate::math::Vec4, bool)> {
-        self.vehicle().reference().ok()?.rotor_speeds(t)
     }
 }
 

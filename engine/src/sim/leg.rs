@@ -208,10 +208,10 @@ impl Simulation for LegSim {
             Self::Vehicle(r) => Simulation::outcome(r.as_ref()),
         }
     }
-    fn planned(&self) -> Vec<crate::control::hopping::Planned> {
+    fn planned(&self) -> &[crate::control::hopping::Planned] {
         match self {
-            Self::PointMass(r) => r.planned().to_vec(),
-            Self::Vehicle(r) => r.planned().to_vec(),
+            Self::PointMass(r) => r.planned(),
+            Self::Vehicle(r) => r.planned(),
         }
     }
 }

@@ -57,8 +57,8 @@ pub trait Simulation {
     }
     /// What the run planned as it flew (a hopping run's stances and flights, each from its
     /// start on), for the inspector; empty where the reference was planned before the run.
-    fn planned(&self) -> Vec<crate::control::hopping::Planned> {
-        Vec::new()
+    fn planned(&self) -> &[crate::control::hopping::Planned] {
+        &[]
     }
 }
 
@@ -157,7 +157,7 @@ pub trait DynSimulation: core::fmt::Debug {
     /// How the run went (its status `None` while it runs).
     fn outcome(&self) -> Outcome;
     /// What the run planned as it flew (see [`Simulation::planned`]).
-    fn planned(&self) -> Vec<crate::control::hopping::Planned>;
+    fn planned(&self) -> &[crate::control::hopping::Planned];
 }
 
 /// Physics steps between two looks at a sink's error in [`run_into`].
@@ -222,7 +222,7 @@ impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
         Simulation::outcome(self)
     }
 
-    fn planned(&self) -> Vec<crate::control::hopping::Planned> {
+    fn planned(&self) -> &[crate::control::hopping::Planned] {
         Simulation::planned(self)
     }
 }

@@ -57,8 +57,9 @@ fn band_usage(s: &Scenario, extra: &[f64], margin: f64, hover: f64) -> (f64, f64
     let accel_max = s.vehicle.rotors.accel_max;
     let dt = 1.0 / s.sim.log_hz;
     let (down, up) = (margin * (hover - lo), margin * (hi - hover));
+    let reference = std::cell::RefCell::new(setup.reference().expect("a reference"));
     let speeds = |t: f64| {
-        let (w, feasible) = setup.reference_rotor_speeds(t).expect("map defined");
+        let (w, feasible) = reference.borrow_mut().rotor_speeds(t).expect("map defined");
         assert!(feasible, "t = {t}: rotor speeds {w:?} outside [{lo}, {hi}]");
         [w[0], w[1], w[2], w[3]]
     };
