@@ -2,14 +2,12 @@
 //! the region on screen, encoded as PNG and handed to the file host (native: a path;
 //! browser: a download).
 
-use super::QuadflatApp;
-use super::files::{FileKind, FileRequest};
 use eframe::egui;
 use std::sync::{Arc, Mutex};
 
 /// A picture asked for and not yet saved.
 #[derive(Debug)]
-pub(super) struct PictureJob {
+struct PictureJob {
     /// The region, in points.
     region: egui::Rect,
     /// Suggested file name.
@@ -50,11 +48,11 @@ pub fn crop_png(image: &egui::ColorImage, region: egui::Rect, pixels_per_point: 
 }
 
 /// Where a requested window screenshot arrives.
-pub(super) type ImageSlot = Arc<Mutex<Option<Arc<egui::ColorImage>>>>;
+pub type ImageSlot = Arc<Mutex<Option<Arc<egui::ColorImage>>>>;
 
 /// Asks eframe for a screenshot of the window; it arrives in `slot` some frames later (a
 /// repaint is requested then). Used by "Save PNG" and the smoke tests' screenshot switch.
-pub(super) fn request_screenshot_into(ctx: &egui::Context, slot: &ImageSlot) {
+pub fn request_screenshot_into(ctx: &egui::Context, slot: &ImageSlot) {
     let slot = slot.clone();
     let repaint = ctx.clone();
     ctx.request_screenshot(move |img| {
@@ -65,38 +63,46 @@ pub(super) fn request_screenshot_into(ctx: &egui::Context, slot: &ImageSlot) {
     });
 }
 
-impl QuadflatApp {
+/// "Save PNG" in progress: at most one picture at a time.
+#[derive(Debug, Default)]
+pub struct Pictures {
+    job: Option<PictureJob>,
+}
+
+/// A picture ready to save, or why there is none.
+pub type Picture = Result<(String, Vec<u8>), String>;
+
+impl Pictures {
     /// Asks for a PNG of `region` (points) at the next frames, saved as `name`.
-    pub(super) fn save_picture(&mut self, region: egui::Rect, name: String) {
-        self.picture = Some(PictureJob { region, name, requested: false, waited: 0, image: Arc::default() });
+    pub fn save(&mut self, region: egui::Rect, name: String) {
+        self.job = Some(PictureJob { region, name, requested: false, waited: 0, image: Arc::default() });
     }
 
-    /// Drives a picture job: requests the screenshot, then crops, encodes and saves it.
-    pub(super) fn drive_picture(&mut self, ctx: &egui::Context) {
-        let Some(job) = &mut self.picture else { return };
+    /// Drives the picture asked for: requests the screenshot, then crops and encodes it;
+    /// the PNG (with its name) once it is ready, or why it could not be made.
+    pub fn drive(&mut self, ctx: &egui::Context) -> Option<Picture> {
+        let job = self.job.as_mut()?;
         ctx.request_repaint();
         if !job.requested {
             job.requested = true;
             request_screenshot_into(ctx, &job.image);
-            return;
+            return None;
         }
         let img = job.image.lock().ok().and_then(|mut s| s.take());
         match img {
             Some(img) => {
                 let result = crop_png(&img, job.region, ctx.pixels_per_point());
                 let name = job.name.clone();
-                self.picture = None;
-                match result {
-                    Ok(bytes) => self.files.request(FileRequest::Save { kind: FileKind::Png, suggested: name, bytes }),
-                    Err(e) => self.file_report = Some(e),
-                }
+                self.job = None;
+                Some(result.map(|bytes| (name, bytes)))
             }
             None => {
                 job.waited += 1;
                 if job.waited > 120 {
-                    self.picture = None;
-                    self.file_report = Some("this renderer gave no screenshot to save".into());
+                    self.job = None;
+                    return Some(Err("this renderer gave no screenshot to save".into()));
                 }
+                None
             }
         }
     }

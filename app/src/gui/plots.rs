@@ -2,8 +2,7 @@
 //! model's column schema (labels and units from it), the pinned run overlaid in grey and
 //! the playhead as a vertical line.
 
-use super::QuadflatApp;
-use crate::playground::RunOutcome;
+use crate::playground::{Playground, RunOutcome, Trace};
 use eframe::egui::{self, Color32};
 use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
 use quadflat_engine::sim::Role;
@@ -27,28 +26,67 @@ pub enum PlotTab {
     Leg,
 }
 
-impl QuadflatApp {
-    pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
+/// The plot panel's state: the tab shown, the curves highlighted (the inspector's hovered
+/// quantity) and where the plot was drawn at the last frame.
+#[derive(Clone, Debug)]
+pub struct Plots {
+    /// The tab shown.
+    pub tab: PlotTab,
+    /// The run's columns whose curves are drawn highlighted.
+    pub highlight: Vec<&'static str>,
+    /// The plot's rectangle at the last frame, points.
+    rect: Option<egui::Rect>,
+}
+
+impl Default for Plots {
+    fn default() -> Self {
+        Self { tab: PlotTab::Position, highlight: Vec::new(), rect: None }
+    }
+}
+
+/// A picture the plot panel's buttons asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PictureAsked {
+    /// "Save PNG": the plot.
+    Plot,
+    /// "Save view PNG": the 3D view.
+    View,
+}
+
+impl Plots {
+    /// The plot's rectangle at the last frame, points.
+    pub fn rect(&self) -> Option<egui::Rect> {
+        self.rect
+    }
+
+    /// The file name of a picture of the current tab of `scenario`'s plot.
+    pub fn picture_name(&self, scenario: &str) -> String {
+        format!("{scenario}-{}.png", tab_file_name(self.tab))
+    }
+
+    /// The tabs, the picture buttons and the plot of `pg`'s run with the playhead; the
+    /// picture a button asked for.
+    pub fn ui(&mut self, ui: &mut egui::Ui, pg: &Playground, playhead: f64) -> Option<PictureAsked> {
+        let mut asked = None;
         ui.horizontal(|ui| {
             for tab in ALL_TABS {
                 let name = tab_label(tab);
-                if tab == PlotTab::Leg && !self.playground.run().trace.has_foot() {
+                if tab == PlotTab::Leg && !pg.run().trace.has_foot() {
                     continue;
                 }
                 ui.selectable_value(&mut self.tab, tab, name);
             }
             ui.separator();
             if ui.button("Save PNG").on_hover_text("A picture of this plot").clicked() {
-                self.request_plot_png();
+                asked = Some(PictureAsked::Plot);
             }
             if ui.button("Save view PNG").on_hover_text("A picture of the 3D view").clicked() {
-                self.request_view_png();
+                asked = Some(PictureAsked::View);
             }
         });
         let tab = self.tab;
-        let playhead = self.playhead;
-        let (y_label, series) = plot_series(self.playground.run(), tab);
-        let compare = self.playground.compare().map(|(label, c)| (label.clone(), plot_series(c, tab).1));
+        let (y_label, series) = plot_series(pg.run(), tab);
+        let compare = pg.compare().map(|(label, c)| (label.clone(), plot_series(c, tab).1));
         let highlight = self.highlight.clone();
         let before = ui.cursor().min;
         // One time axis for every tab: switching tabs keeps the zoomed span; right-drag
@@ -82,32 +120,16 @@ impl QuadflatApp {
                 }
                 p.vline(VLine::new("playhead", playhead).stroke((1.0, Color32::WHITE)));
             });
-        self.plot_rect = Some(egui::Rect::from_min_max(before, ui.min_rect().max));
+        self.rect = Some(egui::Rect::from_min_max(before, ui.min_rect().max));
+        asked
     }
 }
 
 /// A drawn line: legend, points, colour, and the run's column it shows ("" for a limit).
 type Series = (String, Vec<[f64; 2]>, Color32, &'static str);
 
-impl QuadflatApp {
-    /// Saves a PNG of the current plot (its tab in the name), as "Save PNG" does.
-    pub fn request_plot_png(&mut self) {
-        if let Some(r) = self.plot_rect {
-            let name = format!("{}-{}.png", self.playground.scenario().name, tab_file_name(self.tab));
-            self.save_picture(r, name);
-        }
-    }
-
-    /// Saves a PNG of the 3D view, as "Save view PNG" does.
-    pub fn request_view_png(&mut self) {
-        if let Some((r, _)) = self.view {
-            self.save_picture(r, format!("{}-view.png", self.playground.scenario().name));
-        }
-    }
-}
-
 /// The first plot tab that draws one of `columns` for this run.
-pub(super) fn tab_of(trace: &crate::playground::Trace, columns: &[&str]) -> Option<PlotTab> {
+pub fn tab_of(trace: &Trace, columns: &[&str]) -> Option<PlotTab> {
     ALL_TABS.into_iter().find(|&tab| {
         let (_, signals) = tab_signals(tab);
         signals.iter().any(|(role, ..)| trace.info_of(*role).is_some_and(|c| columns.contains(&c.name)))
@@ -338,9 +360,9 @@ mod tests {
         ctx.begin_pass(Default::default());
         let font = egui::FontId::proportional(14.0);
         for p in ["faessler-circle", "nguyen-waypoints", "leg-hopping"] {
-            let app = QuadflatApp::with_preset(p).unwrap();
+            let app = Playground::from_preset(p).unwrap();
             for tab in ALL_TABS {
-                for (legend, ..) in plot_series(app.playground.run(), tab).1 {
+                for (legend, ..) in plot_series(app.run(), tab).1 {
                     assert!(
                         !legend.contains('_') || legend.contains(' '),
                         "{p} {tab:?}: a bare column name {legend:?}"
@@ -357,7 +379,7 @@ mod tests {
     #[test]
     fn every_plot_tab_has_data_for_every_preset() {
         for p in presets::PRESETS {
-            let app = QuadflatApp::with_preset(p.name).unwrap();
+            let app = Playground::from_preset(p.name).unwrap();
             for tab in [
                 PlotTab::Position,
                 PlotTab::Attitude,
@@ -366,13 +388,13 @@ mod tests {
                 PlotTab::Torques,
                 PlotTab::Rotors,
             ] {
-                let (_, series) = plot_series(app.playground.run(), tab);
+                let (_, series) = plot_series(app.run(), tab);
                 assert!(series.iter().all(|(_, pts, _, _)| pts.len() >= 2), "{} {tab:?}", p.name);
             }
-            let leg = app.playground.run().trace.has_foot();
+            let leg = app.run().trace.has_foot();
             assert_eq!(leg, p.name.starts_with("leg-"), "{}", p.name);
             if leg {
-                let (_, series) = plot_series(app.playground.run(), PlotTab::Leg);
+                let (_, series) = plot_series(app.run(), PlotTab::Leg);
                 assert_eq!(series.len(), 6);
                 assert!(series.iter().all(|(_, pts, _, _)| pts.len() >= 2), "{}", p.name);
             }

@@ -2,149 +2,109 @@
 //! JSON, the replan timing, where the handles are on screen, and the "render a few frames,
 //! save a screenshot, close" switch of the smoke tests.
 
-use super::QuadflatApp;
+use super::picture::{ImageSlot, request_screenshot_into};
+use super::scene::Camera;
+use crate::playground::Playground;
 use eframe::egui;
 use std::sync::Arc;
 
 /// "Render a few frames, save a screenshot, close": the smoke tests' switch.
 #[derive(Debug)]
-pub(super) struct ScreenshotJob {
-    pub(super) path: std::path::PathBuf,
-    pub(super) frames_left: u32,
+pub struct Screenshot {
+    path: std::path::PathBuf,
+    frames_left: u32,
     /// CPU time of each frame's UI pass (panels, plots, scene geometry), s.
-    pub(super) frame_cpu_s: Vec<f64>,
-    pub(super) requested: bool,
-    pub(super) image: super::picture::ImageSlot,
+    frame_cpu_s: Vec<f64>,
+    requested: bool,
+    image: ImageSlot,
 }
 
-impl QuadflatApp {
-    /// What the app shows, as JSON, for tests that cannot read pixels' meaning (the browser
-    /// test reads it through the web handle): waypoints and where they are on screen, the
-    /// plan at the waypoint times, the run's summary, the last replan time, the renderer.
-    pub fn probe_json(&self) -> String {
-        let pg = &self.playground;
-        let run = pg.run();
-        let wps: Vec<[f64; 4]> =
-            pg.waypoints().map(|w| w.iter().map(|w| [w.p[0], w.p[1], w.p[2], w.t]).collect()).unwrap_or_default();
-        serde_json::json!({
-            "frames": self.frames,
-            "preset": self.preset,
-            "scenario": pg.scenario().name,
-            "revision": pg.revision(),
-            "waypoints": wps,
-            "screen": self.waypoint_screen_positions(),
-            "viewport": self.viewport_rect(),
-            "selected": self.selected,
-            "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
-            "time_fit": pg.plan().and_then(|p| p.timing.as_ref()).map(|f| serde_json::json!({
-                "duration": f.duration, "times": f.times, "binds": f.binding.quantity, "usage": f.binding.usage,
-                "flown": f.flown
-            })),
-            "footholds": pg.footholds(),
-            "stance_ends": pg.stance_ends(),
-            "stance_failures": run.plan_failures().count(),
-            "status": if pg.progress().is_some() { "in_flight" } else { run.status().name() },
-            "in_flight": pg.progress().map(|p| serde_json::json!({ "t_s": p.t_s, "duration_s": p.duration_s })),
-            "trace_stride": run.trace.stride(),
-            "rmse_m": run.metrics().rmse_m,
-            "samples": run.trace.len(),
-            "message": pg.message(),
-            "file_report": self.file_report,
-            "last_replan_ms": pg.last_evaluation_s().map(|s| s * 1e3),
-            "gpu": self.gpu_ok,
-            "renderer": self.renderer,
-            "playhead_s": self.playhead,
-            "framing": self.framing_spans(),
-            "camera_distance": self.camera.distance,
-            "presets": quadflat_engine::scenario::presets::names(),
-            "inspector_open": self.inspector_open,
-            "drawer_open": self.drawer_open,
-        })
-        .to_string()
+/// What the playground shows, as JSON fields for the probe: waypoints, the plan at the
+/// waypoint times, the time fit, the handles of the spring leg, the run's summary and the
+/// last replan time.
+pub fn playground_json(pg: &Playground) -> serde_json::Value {
+    let run = pg.run();
+    let wps: Vec<[f64; 4]> =
+        pg.waypoints().map(|w| w.iter().map(|w| [w.p[0], w.p[1], w.p[2], w.t]).collect()).unwrap_or_default();
+    serde_json::json!({
+        "scenario": pg.scenario().name,
+        "revision": pg.revision(),
+        "waypoints": wps,
+        "plan_at_waypoints": pg.plan().map(|p| p.at_waypoints.clone()),
+        "time_fit": pg.plan().and_then(|p| p.timing.as_ref()).map(|f| serde_json::json!({
+            "duration": f.duration, "times": f.times, "binds": f.binding.quantity, "usage": f.binding.usage,
+            "flown": f.flown
+        })),
+        "footholds": pg.footholds(),
+        "stance_ends": pg.stance_ends(),
+        "stance_failures": run.plan_failures().count(),
+        "status": if pg.progress().is_some() { "in_flight" } else { run.status().name() },
+        "in_flight": pg.progress().map(|p| serde_json::json!({ "t_s": p.t_s, "duration_s": p.duration_s })),
+        "trace_stride": run.trace.stride(),
+        "rmse_m": run.metrics().rmse_m,
+        "samples": run.trace.len(),
+        "message": pg.message(),
+        "last_replan_ms": pg.last_evaluation_s().map(|s| s * 1e3),
+        "presets": quadflat_engine::scenario::presets::names(),
+    })
+}
+
+/// The fraction of the view's width and height that the reference path (a stance: the
+/// body's path with the leg) and the waypoints or footholds span in `view` (its rectangle
+/// and camera at the last frame).
+pub fn framing_spans(view: Option<(egui::Rect, Camera)>, pg: &Playground) -> serde_json::Value {
+    use super::framing::span;
+    let Some((rect, cam)) = &view else { return serde_json::Value::Null };
+    let aspect = rect.width() / rect.height().max(1.0);
+    let tr = &pg.run().trace;
+    let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
+    let mut path: Vec<[f32; 3]> = tr.points(crate::trace::REFERENCE).into_iter().map(f).collect();
+    if pg.stance_ends().is_some() {
+        path.extend(tr.points(crate::trace::FOOT).into_iter().map(f));
+    }
+    let handles: Vec<[f32; 3]> = match (pg.waypoints(), pg.footholds()) {
+        (Some(w), _) => w.iter().map(|w| f(w.p)).collect(),
+        (_, Some(fh)) => fh.iter().map(|p| [p[0] as f32, p[1] as f32, 0.0]).collect(),
+        _ => Vec::new(),
+    };
+    serde_json::json!({
+        "path": span(cam, aspect, &path),
+        "handles": span(cam, aspect, &handles),
+        "handle_count": handles.len(),
+    })
+}
+
+/// Replan + rerun timing: moves waypoint 1 by ±1 cm `n` times (restoring it after) and
+/// returns each replan + rerun's wall time, ms.
+pub fn replan_timings_ms(pg: &mut Playground, n: usize) -> Result<Vec<f64>, String> {
+    let Some(w) = pg.waypoints().and_then(|w| w.get(1)).copied() else {
+        return Err("the scenario has no waypoint 1 to move".into());
+    };
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        let dx = if k % 2 == 0 { 0.01 } else { -0.01 };
+        pg.move_waypoint(1, [w.p[0] + dx, w.p[1], w.p[2]])?;
+        out.push(pg.last_evaluation_s().unwrap_or(0.0) * 1e3);
+    }
+    pg.move_waypoint(1, w.p)?;
+    Ok(out)
+}
+
+impl Screenshot {
+    /// After `frames` frames, a PNG screenshot to `path`.
+    pub fn new(path: std::path::PathBuf, frames: u32) -> Self {
+        Self { path, frames_left: frames, frame_cpu_s: Vec::new(), requested: false, image: Arc::default() }
     }
 
-    /// The fraction of the view's width and height that the reference path (a stance: the
-    /// body's path with the leg) and the waypoints or footholds span at the last frame.
-    pub fn framing_spans(&self) -> serde_json::Value {
-        use super::framing::span;
-        let Some((rect, cam)) = &self.view else { return serde_json::Value::Null };
-        let aspect = rect.width() / rect.height().max(1.0);
-        let pg = &self.playground;
-        let tr = &pg.run().trace;
-        let f = |v: [f64; 3]| [v[0] as f32, v[1] as f32, v[2] as f32];
-        let mut path: Vec<[f32; 3]> = tr.points(crate::trace::REFERENCE).into_iter().map(f).collect();
-        if pg.stance_ends().is_some() {
-            path.extend(tr.points(crate::trace::FOOT).into_iter().map(f));
-        }
-        let handles: Vec<[f32; 3]> = match (pg.waypoints(), pg.footholds()) {
-            (Some(w), _) => w.iter().map(|w| f(w.p)).collect(),
-            (_, Some(fh)) => fh.iter().map(|p| [p[0] as f32, p[1] as f32, 0.0]).collect(),
-            _ => Vec::new(),
-        };
-        serde_json::json!({
-            "path": span(cam, aspect, &path),
-            "handles": span(cam, aspect, &handles),
-            "handle_count": handles.len(),
-        })
+    /// Keeps a frame's UI-pass CPU time, s.
+    pub fn record_frame(&mut self, cpu_s: f64) {
+        self.frame_cpu_s.push(cpu_s);
     }
 
-    /// Replan + rerun timing: moves waypoint 1 by ±1 cm `n` times (restoring it after) and
-    /// returns each replan + rerun's wall time, ms.
-    pub fn replan_timings_ms(&mut self, n: usize) -> Result<Vec<f64>, String> {
-        let Some(w) = self.playground.waypoints().and_then(|w| w.get(1)).copied() else {
-            return Err("the scenario has no waypoint 1 to move".into());
-        };
-        let mut out = Vec::with_capacity(n);
-        for k in 0..n {
-            let dx = if k % 2 == 0 { 0.01 } else { -0.01 };
-            self.playground.move_waypoint(1, [w.p[0] + dx, w.p[1], w.p[2]])?;
-            out.push(self.playground.last_evaluation_s().unwrap_or(0.0) * 1e3);
-        }
-        self.playground.move_waypoint(1, w.p)?;
-        Ok(out)
-    }
-
-    /// True when the 3D scene has a GPU renderer.
-    pub fn gpu_ok(&self) -> bool {
-        self.gpu_ok
-    }
-
-    /// Where each waypoint (or, for hopping, each foothold) appears on screen at the last
-    /// frame, in points (CSS pixels in the browser), or `None` when it is behind the camera.
-    pub fn waypoint_screen_positions(&self) -> Vec<Option<[f32; 2]>> {
-        let Some((rect, cam)) = &self.view else { return Vec::new() };
-        let aspect = (rect.width() / rect.height().max(1.0)).max(0.01);
-        self.handles()
-            .iter()
-            .map(|w| {
-                cam.project(aspect, [w[0] as f32, w[1] as f32, w[2] as f32]).map(|n| {
-                    [rect.left() + (n[0] + 1.0) * 0.5 * rect.width(), rect.top() + (1.0 - n[1]) * 0.5 * rect.height()]
-                })
-            })
-            .collect()
-    }
-
-    /// The viewport's rectangle at the last frame: left, top, width, height in points.
-    pub fn viewport_rect(&self) -> Option<[f32; 4]> {
-        self.view.map(|(r, _)| [r.left(), r.top(), r.width(), r.height()])
-    }
-
-    /// After `frames` frames, saves a PNG screenshot to `path` and closes the window.
-    pub fn screenshot_and_exit(mut self, path: std::path::PathBuf, frames: u32) -> Self {
-        self.screenshot = Some(ScreenshotJob {
-            path,
-            frames_left: frames,
-            frame_cpu_s: Vec::new(),
-            requested: false,
-            image: Arc::default(),
-        });
-        self.playing = true;
-        self.playhead = 0.6 * self.duration();
-        self
-    }
-
-    pub(super) fn drive_screenshot(&mut self, ctx: &egui::Context) {
-        let Some(job) = &mut self.screenshot else { return };
+    /// Counts the frames down, asks for the screenshot, saves it, prints the frames' cost
+    /// and closes the window.
+    pub fn drive(&mut self, ctx: &egui::Context) {
+        let job = self;
         ctx.request_repaint();
         if job.frames_left > 0 {
             job.frames_left -= 1;
@@ -152,7 +112,7 @@ impl QuadflatApp {
         }
         if !job.requested {
             job.requested = true;
-            super::picture::request_screenshot_into(ctx, &job.image);
+            request_screenshot_into(ctx, &job.image);
             return;
         }
         let img = job.image.lock().ok().and_then(|mut s| s.take());
@@ -208,12 +168,11 @@ fn save_png(path: &std::path::Path, _w: u32, _h: u32, _rgba: &[u8]) -> anyhow::R
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::playground::Playground;
 
     #[test]
     fn the_probe_reports_waypoints_the_plan_through_them_and_the_replan_time() {
-        let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+        let mut app = crate::gui::QuadflatApp::with_preset("nguyen-waypoints").unwrap();
         let t = app.replan_timings_ms(3).unwrap();
         assert!(t.len() == 3 && t.iter().all(|&x| x > 0.0));
         // Restored after timing.

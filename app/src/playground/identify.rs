@@ -1,8 +1,8 @@
 //! Drag identification in the playground: a few closed-loop runs per frame, and the
 //! coefficients found put into the controller.
 
-use super::Playground;
 use quadflat_engine::math::Real;
+use quadflat_engine::scenario::Scenario;
 
 /// A drag identification (Faessler Sec. VI) the UI advances a few closed-loop runs per
 /// frame, with progress and cancellation. No thread: the same code runs in the browser.
@@ -12,14 +12,14 @@ pub struct Identification {
 }
 
 impl Identification {
-    /// Starts identifying `params` on the playground's scenario (rigid-drag model only), at
-    /// most `max_runs` closed-loop runs, from zero drag.
+    /// Starts identifying `params` on `scenario` (rigid-drag model only), at most
+    /// `max_runs` closed-loop runs, from zero drag.
     pub fn start(
-        pg: &Playground,
+        scenario: &Scenario,
         params: Vec<quadflat_engine::ident::DragParam>,
         max_runs: usize,
     ) -> Result<Self, String> {
-        let setup = pg.scenario.validate().map_err(|e| e.to_string())?;
+        let setup = scenario.validate().map_err(|e| e.to_string())?;
         if params.is_empty() || max_runs < params.len() + 1 {
             return Err(format!("identification needs at least one coefficient and {} runs", params.len() + 1));
         }
@@ -69,21 +69,19 @@ impl Identification {
     }
 }
 
-impl Playground {
-    /// Puts identified coefficients into the controller's drag model and turns drag
-    /// compensation on, then replans and reruns.
-    pub fn apply_identified(&mut self, r: &quadflat_engine::ident::IdentResult) -> Result<(), String> {
-        let mut c = self.scenario.clone();
-        for (p, v) in &r.values {
-            let d = &mut c.controller.drag;
-            match p {
-                quadflat_engine::ident::DragParam::Dx => d.dx = *v,
-                quadflat_engine::ident::DragParam::Dy => d.dy = *v,
-                quadflat_engine::ident::DragParam::Dz => d.dz = *v,
-                quadflat_engine::ident::DragParam::KH => d.k_h = *v,
-            }
+/// `scenario` with identified coefficients in the controller's drag model and drag
+/// compensation on.
+pub fn with_identified(scenario: &Scenario, r: &quadflat_engine::ident::IdentResult) -> Scenario {
+    let mut c = scenario.clone();
+    for (p, v) in &r.values {
+        let d = &mut c.controller.drag;
+        match p {
+            quadflat_engine::ident::DragParam::Dx => d.dx = *v,
+            quadflat_engine::ident::DragParam::Dy => d.dy = *v,
+            quadflat_engine::ident::DragParam::Dz => d.dz = *v,
+            quadflat_engine::ident::DragParam::KH => d.k_h = *v,
         }
-        c.controller.drag_compensation = true;
-        self.try_scenario(c)
     }
+    c.controller.drag_compensation = true;
+    c
 }

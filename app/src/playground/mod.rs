@@ -10,9 +10,9 @@
 //! [`Playground::cancel_run`]; the trace keeps a bounded number of samples.
 
 use quadflat_engine::math::Real;
-use quadflat_engine::scenario::{PathSpec, Scenario, Setup, YawSpec, overrides, presets};
+use quadflat_engine::scenario::{PathSpec, Scenario, Setup, WaypointTimes, overrides, presets};
 use quadflat_engine::sim::{DynSimulation, ExitStatus, Metrics, Outcome, Warning};
-use quadflat_engine::traj::planner::Waypoint;
+use quadflat_engine::traj::planner::{TimeFit, Waypoint};
 
 pub use crate::trace::Trace;
 
@@ -136,11 +136,9 @@ struct Settled {
 mod identify;
 mod leg;
 mod times;
+mod waypoints;
 
 pub use identify::Identification;
-
-/// Physics steps flown between two looks at the clock.
-const SLICE_STEPS: u64 = 4096;
 
 /// A validated and planned scenario: its setup, plan, an empty run (status `None`) and
 /// the simulation that will fill it.
@@ -188,17 +186,19 @@ fn prepare(scenario: &Scenario) -> Result<Prepared, String> {
     Ok(Prepared { setup, plan, run, sim })
 }
 
-/// Flies `sim` into `run` in slices until `elapsed_s()` reaches `budget_s` (at least one
-/// slice) or the run ends; true when it has ended.
+/// Flies `sim` into `run` through the run harness ([`quadflat_engine::sim::run_into_until`]),
+/// slice by slice until `elapsed_s()` reaches `budget_s` (at least one slice) or the run
+/// ends; true when it has ended.
 fn fly_for(sim: &mut dyn DynSimulation, run: &mut RunOutcome, budget_s: Real, elapsed_s: &dyn Fn() -> Real) -> bool {
     let trace = &mut run.trace;
-    let done = loop {
-        if sim.run_rows_for(SLICE_STEPS, &mut |row| trace.push(row)).is_some() {
-            break true;
-        }
-        if elapsed_s() >= budget_s {
-            break false;
-        }
+    // The trace cannot fail: it keeps a bounded number of rows.
+    let mut push = |row: &[Real]| {
+        trace.push(row);
+        Ok::<(), core::convert::Infallible>(())
+    };
+    let done = match quadflat_engine::sim::run_into_until(sim, &mut push, &mut || elapsed_s() >= budget_s) {
+        Ok(status) => status.is_some(),
+        Err(never) => match never {},
     };
     if done {
         trace.finish();
@@ -419,105 +419,105 @@ impl Playground {
         }
     }
 
-    fn edit_waypoints(&mut self, f: impl FnOnce(&mut Vec<Waypoint>) -> Result<(), String>) -> Result<(), String> {
-        let mut c = self.scenario.clone();
-        let Some(tr) = &mut c.trajectory else {
-            let e = "this scenario has no trajectory of its own (the spring leg plans its own)".to_string();
-            self.message = Some(e.clone());
-            return Err(e);
-        };
-        let PathSpec::Waypoints { waypoints, .. } = &mut tr.path else {
-            let e = "this scenario's path is not a waypoint plan".to_string();
-            self.message = Some(e.clone());
-            return Err(e);
-        };
-        let span = |w: &Vec<Waypoint>| w.first().zip(w.last()).map(|(a, b)| (a.t, b.t));
-        let old = span(waypoints);
-        if let Err(e) = f(waypoints) {
-            self.message = Some(e.clone());
-            return Err(e);
-        }
-        // What was pinned to the plan's ends follows them: the run's length and the first
-        // and last heading waypoints.
-        if let (Some((a0, a1)), Some((b0, b1))) = (old, span(waypoints)) {
-            if (c.sim.duration - a1).abs() < 1e-9 {
-                c.sim.duration = b1;
-            }
-            if let YawSpec::Waypoints { waypoints: yaw } = &mut tr.yaw {
-                for y in yaw.iter_mut() {
-                    if (y.t - a0).abs() < 1e-9 {
-                        y.t = b0;
-                    } else if (y.t - a1).abs() < 1e-9 {
-                        y.t = b1;
-                    }
-                }
+    /// Takes `candidate` (an edit's scenario) through [`Playground::try_scenario`]; an edit
+    /// that could not be made keeps the last valid state, and its reason is the message.
+    fn propose(&mut self, candidate: Result<Scenario, String>) -> Result<(), String> {
+        match candidate {
+            Ok(c) => self.try_scenario(c),
+            Err(e) => {
+                self.message = Some(e.clone());
+                Err(e)
             }
         }
-        self.try_scenario(c)
     }
 
     /// Moves waypoint `i` to `p` (a drag).
     pub fn move_waypoint(&mut self, i: usize, p: [Real; 3]) -> Result<(), String> {
-        self.edit_waypoints(|w| {
-            let n = w.len();
-            let wp = w.get_mut(i).ok_or_else(|| format!("no waypoint {i} (there are {n})"))?;
-            wp.p = p;
-            Ok(())
-        })
+        self.propose(waypoints::move_waypoint(&self.scenario, i, p))
     }
 
     /// Sets the time of waypoint `i`, s.
     pub fn set_waypoint_time(&mut self, i: usize, t: Real) -> Result<(), String> {
-        self.edit_waypoints(|w| {
-            let n = w.len();
-            let wp = w.get_mut(i).ok_or_else(|| format!("no waypoint {i} (there are {n})"))?;
-            wp.t = t;
-            Ok(())
-        })
+        self.propose(waypoints::set_time(&self.scenario, i, t))
     }
 
     /// Inserts a waypoint half-way (in time and space) between waypoints `i` and `i + 1`.
     pub fn insert_waypoint_after(&mut self, i: usize) -> Result<(), String> {
-        self.edit_waypoints(|w| {
-            if i + 1 >= w.len() {
-                return Err(format!("a waypoint goes between two others: {i} is the last"));
-            }
-            let (a, b) = (w[i], w[i + 1]);
-            let mid = Waypoint {
-                t: 0.5 * (a.t + b.t),
-                p: [0.5 * (a.p[0] + b.p[0]), 0.5 * (a.p[1] + b.p[1]), 0.5 * (a.p[2] + b.p[2])],
-            };
-            w.insert(i + 1, mid);
-            Ok(())
-        })
+        self.propose(waypoints::insert_after(&self.scenario, i))
     }
 
     /// Inserts a waypoint on the planned path at time `t` (between the two waypoints around
     /// it): where the reference is at `t`, so the path does not move until it is dragged.
     pub fn insert_waypoint_at(&mut self, t: Real) -> Result<(), String> {
         let p: [Real; 3] = self.setup.trajectory().eval(t).pos.into();
-        self.edit_waypoints(|w| {
-            let i = w.partition_point(|wp| wp.t < t);
-            if i == 0 || i >= w.len() {
-                return Err(format!("a waypoint goes between two others: t = {t:.3} s is outside the path"));
-            }
-            if (w[i].t - t).abs() < 1e-3 || (t - w[i - 1].t).abs() < 1e-3 {
-                return Err(format!("a waypoint is already at t = {t:.3} s"));
-            }
-            w.insert(i, Waypoint { t, p });
-            Ok(())
-        })
+        self.propose(waypoints::insert_at(&self.scenario, t, p))
     }
 
     /// Deletes waypoint `i`.
     pub fn delete_waypoint(&mut self, i: usize) -> Result<(), String> {
-        self.edit_waypoints(|w| {
-            if i >= w.len() {
-                return Err(format!("no waypoint {i} (there are {})", w.len()));
-            }
-            w.remove(i);
-            Ok(())
-        })
+        self.propose(waypoints::delete(&self.scenario, i))
+    }
+
+    /// The footholds of a hopping scenario, (x, y) on the ground.
+    pub fn footholds(&self) -> Option<&[[Real; 2]]> {
+        leg::footholds(&self.scenario)
+    }
+
+    /// The two ends of a stance scenario's plan, world, m: the body at touchdown and at
+    /// liftoff (foot + r).
+    pub fn stance_ends(&self) -> Option<[[Real; 3]; 2]> {
+        leg::stance_ends(&self.scenario)
+    }
+
+    /// Moves the body at a stance's touchdown (`end` 0) or liftoff (1) towards the world
+    /// point `p`: the leg keeps its rest length there (the body above the foot; a planar
+    /// stance stays in the x–z plane), the velocity is kept. The stance is replanned and
+    /// flown; one the planner refuses is not taken, and the message says what it violates.
+    pub fn move_stance_end(&mut self, end: usize, p: [Real; 3]) -> Result<(), String> {
+        self.propose(leg::move_stance_end(&self.scenario, end, p))
+    }
+
+    /// Moves foothold `i` to `p` (a drag on the ground); the hops are replanned and rerun.
+    pub fn move_foothold(&mut self, i: usize, p: [Real; 2]) -> Result<(), String> {
+        self.propose(leg::move_foothold(&self.scenario, i, p))
+    }
+
+    /// How the waypoint path's times are chosen; `None` without a waypoint path.
+    pub fn waypoint_times(&self) -> Option<&WaypointTimes> {
+        times::waypoint_times(&self.scenario)
+    }
+
+    /// The times the plan passes the waypoints: fitted with free times, else the given ones.
+    pub fn waypoint_times_planned(&self) -> Option<Vec<Real>> {
+        match self.time_fit() {
+            Some(fit) => Some(fit.times.clone()),
+            None => self.waypoints().map(|w| w.iter().map(|w| w.t).collect()),
+        }
+    }
+
+    fn time_fit(&self) -> Option<&TimeFit> {
+        self.plan.as_ref().and_then(|p| p.timing.as_ref())
+    }
+
+    /// Frees the times (keeping any pins) with `margin` of the rotor range.
+    pub fn fit_times(&mut self, margin: Real) -> Result<(), String> {
+        self.propose(times::fit_times(&self.scenario, self.time_fit(), margin))
+    }
+
+    /// Pins waypoint `i` at the time the fit gave it (`on`), or frees it again.
+    pub fn pin_time(&mut self, i: usize, on: bool) -> Result<(), String> {
+        self.propose(times::pin_time(&self.scenario, self.time_fit(), i, on))
+    }
+
+    /// Fixes the times the fit found.
+    pub fn fix_times(&mut self) -> Result<(), String> {
+        self.propose(times::fix_times(&self.scenario, self.time_fit()))
+    }
+
+    /// Puts identified coefficients into the controller's drag model and turns drag
+    /// compensation on, then replans and reruns.
+    pub fn apply_identified(&mut self, r: &quadflat_engine::ident::IdentResult) -> Result<(), String> {
+        self.propose(Ok(identify::with_identified(&self.scenario, r)))
     }
 
     /// Pins the current run for comparison under `label`.

@@ -172,21 +172,47 @@ pub fn run_into<E>(
     sim: &mut dyn DynSimulation,
     sink: &mut dyn FnMut(&[Real]) -> Result<(), E>,
 ) -> Result<ExitStatus, E> {
-    let mut failed = None;
     loop {
-        let status = sim.run_rows_for(SINK_SLICE, &mut |row| {
-            if failed.is_none()
-                && let Err(e) = sink(row)
-            {
-                failed = Some(e);
-            }
-        });
-        if let Some(e) = failed {
-            return Err(e);
-        }
-        if let Some(s) = status {
+        if let Some(s) = slice_into(sim, sink)? {
             return Ok(s);
         }
+    }
+}
+
+/// [`run_into`] in slices, for a caller that shares its time (the playground flies a run a
+/// frame's budget at a time): after each slice of 4,096 physics steps, `stop()` may end the
+/// call. `Ok(None)` while the run goes on (call again to go on), its status once it has
+/// ended; a sink's error as in [`run_into`]. Sliced or whole, the rows are the same.
+pub fn run_into_until<E>(
+    sim: &mut dyn DynSimulation,
+    sink: &mut dyn FnMut(&[Real]) -> Result<(), E>,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<Option<ExitStatus>, E> {
+    loop {
+        let status = slice_into(sim, sink)?;
+        if status.is_some() || stop() {
+            return Ok(status);
+        }
+    }
+}
+
+/// One slice of the harness: at most 4,096 physics steps into `sink`, stopping at its
+/// first error.
+fn slice_into<E>(
+    sim: &mut dyn DynSimulation,
+    sink: &mut dyn FnMut(&[Real]) -> Result<(), E>,
+) -> Result<Option<ExitStatus>, E> {
+    let mut failed = None;
+    let status = sim.run_rows_for(SINK_SLICE, &mut |row| {
+        if failed.is_none()
+            && let Err(e) = sink(row)
+        {
+            failed = Some(e);
+        }
+    });
+    match failed {
+        Some(e) => Err(e),
+        None => Ok(status),
     }
 }
 

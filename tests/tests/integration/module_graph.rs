@@ -53,6 +53,11 @@ fn paths(text: &str) -> Vec<(bool, Vec<String>)> {
 fn expand(rest: &str, prefix: &[String], out: &mut Vec<(bool, Vec<String>)>, is_super: bool) {
     let mut path = prefix.to_vec();
     let mut s = rest;
+    // A group right after the prefix (`super::{a, b}`).
+    if let Some(r) = s.strip_prefix('{') {
+        group(r, &path, out, is_super);
+        return;
+    }
     loop {
         let end = s.find(|c: char| !(c.is_alphanumeric() || c == '_')).unwrap_or(s.len());
         if end == 0 {
@@ -63,24 +68,7 @@ fn expand(rest: &str, prefix: &[String], out: &mut Vec<(bool, Vec<String>)>, is_
         if let Some(r) = s.strip_prefix("::") {
             s = r;
             if let Some(r) = s.strip_prefix('{') {
-                // A group: split at top-level commas.
-                let mut depth = 0;
-                let mut item_start = 0;
-                for (i, c) in r.char_indices() {
-                    match c {
-                        '{' => depth += 1,
-                        '}' if depth == 0 => {
-                            expand(r[item_start..i].trim(), &path, out, is_super);
-                            return;
-                        }
-                        '}' => depth -= 1,
-                        ',' if depth == 0 => {
-                            expand(r[item_start..i].trim(), &path, out, is_super);
-                            item_start = i + 1;
-                        }
-                        _ => {}
-                    }
-                }
+                group(r, &path, out, is_super);
                 return;
             }
         } else {
@@ -88,6 +76,27 @@ fn expand(rest: &str, prefix: &[String], out: &mut Vec<(bool, Vec<String>)>, is_
         }
     }
     out.push((is_super, path));
+}
+
+/// The items of a `{…}` group (after its brace), split at top-level commas.
+fn group(r: &str, path: &[String], out: &mut Vec<(bool, Vec<String>)>, is_super: bool) {
+    let mut depth = 0;
+    let mut item_start = 0;
+    for (i, c) in r.char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' if depth == 0 => {
+                expand(r[item_start..i].trim(), path, out, is_super);
+                return;
+            }
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                expand(r[item_start..i].trim(), path, out, is_super);
+                item_start = i + 1;
+            }
+            _ => {}
+        }
+    }
 }
 
 /// The longest module in `mods` that `path` (absolute) starts with.
@@ -168,6 +177,85 @@ fn the_engines_module_graph_has_no_circle() {
 #[test]
 fn the_apps_module_graph_has_no_circle() {
     check(&root().join("app/src"), 4);
+}
+
+/// The code of a file without its inline test module (`#[cfg(test)] mod tests`, last by
+/// convention): tests reach into the module they test.
+fn without_tests(text: &str) -> &str {
+    let mut at = 0;
+    while let Some(i) = text[at..].find("#[cfg(test)]") {
+        let start = at + i;
+        if text[start + "#[cfg(test)]".len()..].trim_start().starts_with("mod tests") {
+            return &text[..start];
+        }
+        at = start + 1;
+    }
+    text
+}
+
+/// Every item a module names of one of its own ancestors (`super::X`, `crate::a::X` from
+/// inside `a`): a child that reaches back into its parent. Naming a sibling module through
+/// the parent (`super::scene::Camera`) is not one. Test modules are left out.
+fn upward_imports(src: &Path) -> Vec<String> {
+    let mods = modules(src);
+    let mut found = Vec::new();
+    for (m, file) in &mods {
+        if m.last().is_some_and(|s| s == "tests") {
+            continue;
+        }
+        let text = std::fs::read_to_string(file).unwrap();
+        for (is_super, p) in paths(without_tests(&text)) {
+            let mut abs = Vec::new();
+            if is_super {
+                abs.extend(m[..m.len().saturating_sub(1)].iter().cloned());
+                let mut rest = &p[1..];
+                while rest.first().is_some_and(|s| s == "super") {
+                    abs.pop();
+                    rest = &rest[1..];
+                }
+                abs.extend(rest.iter().cloned());
+            } else {
+                abs = p;
+            }
+            let Some(target) = resolve(&mods, &abs) else { continue };
+            // A strict ancestor of the module, and the path goes on to one of its items.
+            if target.len() < m.len() && m.starts_with(&target) && abs.len() > target.len() && abs[target.len()] != "*"
+            {
+                found.push(format!("{} names {}", file.display(), abs.join("::")));
+            }
+        }
+    }
+    found
+}
+
+/// No module of the app imports its parent: the window's panels and views are structs
+/// that own their state and take what they draw as arguments, and the shell holds them
+/// (the egui demo's layout); the playground's edits are functions of the scenario.
+#[test]
+fn no_module_in_the_app_imports_its_parent() {
+    let found = upward_imports(&root().join("app/src"));
+    assert!(found.is_empty(), "modules that import their parent:\n{}", found.join("\n"));
+}
+
+#[test]
+fn the_checker_finds_a_module_that_imports_its_parent() {
+    let dir = std::env::temp_dir().join(format!("quadflat-upward-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("a")).unwrap();
+    std::fs::write(dir.join("lib.rs"), "pub mod a;\npub mod b;\n").unwrap();
+    std::fs::write(dir.join("a/mod.rs"), "pub mod x;\npub mod y;\npub struct Shell;\n").unwrap();
+    // A sibling through the parent, the crate's other module, and a test: none counts.
+    std::fs::write(
+        dir.join("a/y.rs"),
+        "use super::x::X; use crate::b::B;\n#[cfg(test)]\nmod tests { use super::super::Shell; }\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("a/x.rs"), "use super::{y, Shell};\nfn f() { crate::a::Shell; }\n").unwrap();
+    std::fs::write(dir.join("b.rs"), "pub struct B;\n").unwrap();
+    let found = upward_imports(&dir);
+    assert_eq!(found.len(), 2, "{found:?}");
+    assert!(found.iter().all(|f| f.contains("x.rs names a::Shell")), "{found:?}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

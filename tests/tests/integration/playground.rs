@@ -114,7 +114,7 @@ fn identification_runs_frame_by_frame_reports_progress_and_applies() {
     pg.set("controller.drag", r#"{"dx":0.0,"dy":0.0,"dz":0.0,"k_h":0.009}"#).unwrap();
     let before = pg.run().metrics().rmse_m;
     // As the UI does it: a few runs per "frame" (here a budget of zero: one run per call).
-    let mut job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
+    let mut job = Identification::start(pg.scenario(), vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
     let mut frames = 0;
     while !job.is_finished() {
         assert_eq!(job.advance(0.0, || 1.0), 1);
@@ -123,7 +123,7 @@ fn identification_runs_frame_by_frame_reports_progress_and_applies() {
     }
     let r = job.result();
     // Frame by frame gives exactly what the command line's loop gives.
-    let direct = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap().finish();
+    let direct = Identification::start(pg.scenario(), vec![DragParam::Dx, DragParam::Dy], 150).unwrap().finish();
     assert_eq!(r, direct);
     assert_eq!(r.runs, frames);
     assert!(!r.cancelled && r.converged && r.runs <= 150);
@@ -133,7 +133,7 @@ fn identification_runs_frame_by_frame_reports_progress_and_applies() {
     assert!(pg.run().metrics().rmse_m < 0.5 * before, "{} vs {before}", pg.run().metrics().rmse_m);
 
     // Cancelling after three runs stops it there, with the best of those three.
-    let mut job = Identification::start(&pg, vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
+    let mut job = Identification::start(pg.scenario(), vec![DragParam::Dx, DragParam::Dy], 150).unwrap();
     for _ in 0..3 {
         job.advance(0.0, || 1.0);
     }
@@ -146,7 +146,7 @@ fn identification_runs_frame_by_frame_reports_progress_and_applies() {
 
     // The Euler model has no drag to identify.
     let euler = Playground::from_preset("nguyen-waypoints").unwrap();
-    let e = Identification::start(&euler, vec![DragParam::Dx], 10).unwrap_err();
+    let e = Identification::start(euler.scenario(), vec![DragParam::Dx], 10).unwrap_err();
     assert!(e.contains("rigid_drag"), "{e}");
 }
 

@@ -10,7 +10,7 @@
 
 use quadflat_engine::math::Real;
 use quadflat_engine::scenario::presets;
-use quadflat_engine::sim::{Column, DynSimulation, ExitStatus, Metrics, Outcome, Simulation, run_into};
+use quadflat_engine::sim::{Column, DynSimulation, ExitStatus, Metrics, Outcome, Simulation, run_into, run_into_until};
 
 /// A point mass on a line, x'' = −k x − c x', by explicit Euler steps.
 #[derive(Debug)]
@@ -128,6 +128,57 @@ fn a_sink_that_fails_after_n_rows_ends_the_run_there_with_its_error() {
     assert_eq!(seen, 11, "a row reached the sink after its error");
     // Stopped within one slice of the failure, not flown on to its 2,000,000 steps.
     assert!(sim.steps_taken() < 22 + 4096 + 2, "flew on to step {}", sim.steps_taken());
+}
+
+/// The harness in slices (the playground's form, a frame's budget at a time) hands a sink
+/// the very rows of the whole run: on a real preset, stopped after every slice and called
+/// again until it ends, the rows are bit for bit those of `run_into`; a sink's error ends
+/// the sliced run there too.
+#[test]
+fn the_sliced_harness_gives_the_whole_runs_rows() {
+    let sc = presets::get("faessler-circle").unwrap();
+    let setup = sc.validate().unwrap();
+    let mut whole = Vec::new();
+    let mut sim = setup.vehicle().simulate();
+    let status = run_into(&mut *sim, &mut |row| {
+        whole.push(row.to_vec());
+        Ok::<(), ()>(())
+    })
+    .unwrap();
+    let mut sliced = Vec::new();
+    let mut sim = setup.vehicle().simulate();
+    let mut calls = 0;
+    let end = loop {
+        calls += 1;
+        let got = run_into_until(
+            &mut *sim,
+            &mut |row| {
+                sliced.push(row.to_vec());
+                Ok::<(), ()>(())
+            },
+            &mut || true,
+        )
+        .unwrap();
+        if let Some(s) = got {
+            break s;
+        }
+    };
+    assert_eq!(end, status);
+    assert!(calls > 10, "only {calls} slices");
+    assert_eq!(sliced.len(), whole.len());
+    assert!(sliced.iter().zip(&whole).all(|(a, b)| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())));
+    // A failing sink ends the sliced run with its error.
+    let mut sim: Box<dyn DynSimulation> = Box::new(toy(2_000_000));
+    let mut seen = 0usize;
+    let got = run_into_until(
+        &mut *sim,
+        &mut |_| {
+            seen += 1;
+            if seen > 10 { Err(format!("full at {seen}")) } else { Ok(()) }
+        },
+        &mut || false,
+    );
+    assert_eq!(got, Err("full at 11".to_string()));
 }
 
 /// A writer that takes `rows` lines and then fails every write, counting the writes it

@@ -1,7 +1,8 @@
 //! The controller panel: drag compensation and the cascade's gains (rigid drag), or the
 //! strategy and the Table 1 gains with the engine's Proposition 1 check (Euler model).
 
-use super::{Edit, set, slider};
+use super::widgets::{set, slider};
+use crate::gui::edit::Edit;
 use eframe::egui::{self, Color32};
 use quadflat_engine::control::nguyen::{AngleRates, Pid3, Strategy, proposition1};
 use quadflat_engine::scenario::Scenario;

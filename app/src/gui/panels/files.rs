@@ -3,8 +3,8 @@
 //! browser through upload and download.
 
 use crate::export::Format;
-use crate::gui::QuadflatApp;
-use crate::gui::files::{FileEvent, FileKind, FileRequest};
+use crate::gui::files::{FileEvent, FileHost, FileKind, FileRequest, NoFiles};
+use crate::playground::Playground;
 use eframe::egui;
 
 /// The flight exports the panel offers, with their labels (`export::FLIGHT_FORMATS`).
@@ -12,29 +12,49 @@ fn flight_formats() -> impl Iterator<Item = (Format, &'static str)> {
     crate::export::FLIGHT_FORMATS.iter().filter_map(|(name, label)| Some((Format::flight(name)?, *label)))
 }
 
-impl QuadflatApp {
-    /// Open and save the scenario as JSON (or TOML to open), export the run as CSV — the
-    /// same files and columns as the command line. Natively through a file dialog, in the
-    /// browser through upload and download.
-    pub(super) fn files_ui(&mut self, ui: &mut egui::Ui) {
+/// The files panel's state: the file host (a native dialog, the browser's upload and
+/// download, or none), the last report, and the revision the host last heard of.
+#[derive(Debug)]
+pub struct FilesPanel {
+    host: Box<dyn FileHost>,
+    /// What the last file action did, shown under the run summary.
+    pub report: Option<String>,
+    notified: Option<u64>,
+}
+
+impl Default for FilesPanel {
+    fn default() -> Self {
+        Self { host: Box::new(NoFiles::default()), report: None, notified: None }
+    }
+}
+
+impl FilesPanel {
+    /// The panel on `host`.
+    pub fn new(host: Box<dyn FileHost>) -> Self {
+        Self { host, ..Self::default() }
+    }
+
+    /// Open and save the scenario as JSON (or TOML to open), export the run as CSV and the
+    /// reference for a flight stack — the same files and columns as the command line.
+    pub fn ui(&mut self, ui: &mut egui::Ui, pg: &Playground) {
         egui::CollapsingHeader::new("Files").show(ui, |ui| {
             ui.horizontal(|ui| {
                 if ui.button("Open…").on_hover_text("Open a scenario (.json or .toml)").clicked() {
                     self.request_open();
                 }
                 if ui.button("Save…").on_hover_text("Save this scenario as JSON").clicked() {
-                    match self.playground.scenario().to_json() {
+                    match pg.scenario().to_json() {
                         Ok(json) => {
                             let bytes = format!("{json}\n").into_bytes();
-                            let suggested = format!("{}.json", self.playground.scenario().name);
-                            self.files.request(FileRequest::Save { kind: FileKind::Scenario, suggested, bytes });
+                            let suggested = format!("{}.json", pg.scenario().name);
+                            self.host.request(FileRequest::Save { kind: FileKind::Scenario, suggested, bytes });
                         }
-                        Err(e) => self.file_report = Some(e.to_string()),
+                        Err(e) => self.report = Some(e.to_string()),
                     }
                 }
                 if ui.button("Export CSV…").on_hover_text("The run's CSV, as `quadflat run --out` writes it").clicked()
                 {
-                    self.request_export_csv();
+                    self.request_export_csv(pg);
                 }
             });
             ui.horizontal_wrapped(|ui| {
@@ -42,76 +62,80 @@ impl QuadflatApp {
                 for (format, label) in flight_formats() {
                     let tip = format!("The reference as `quadflat export --format {}` writes it", format.name());
                     if ui.button(label).on_hover_text(tip).clicked() {
-                        self.request_flight_export(format);
+                        self.request_flight_export(pg, format);
                     }
                 }
             });
         });
-        if let Some(r) = &self.file_report {
+        if let Some(r) = &self.report {
             ui.label(r);
         }
     }
 
     /// Asks the file host for a scenario to open (Files › Open…).
     pub fn request_open(&mut self) {
-        self.files.request(FileRequest::Open);
+        self.host.request(FileRequest::Open);
+    }
+
+    /// Hands `bytes` to the file host to save as `suggested`.
+    pub fn save(&mut self, kind: FileKind, suggested: String, bytes: Vec<u8>) {
+        self.host.request(FileRequest::Save { kind, suggested, bytes });
     }
 
     /// Hands the run's CSV to the file host (Files › Export CSV…).
-    pub fn request_export_csv(&mut self) {
-        let bytes = match self.run_csv() {
-            Ok(b) => b,
-            Err(e) => {
-                self.file_report = Some(format!("not exported: {e}"));
-                return;
-            }
-        };
-        let suggested = format!("{}-run.csv", self.playground.scenario().name);
-        self.files.request(FileRequest::Save { kind: FileKind::RunCsv, suggested, bytes });
+    pub fn request_export_csv(&mut self, pg: &Playground) {
+        match pg.run_csv() {
+            Ok(bytes) => self.save(FileKind::RunCsv, format!("{}-run.csv", pg.scenario().name), bytes),
+            Err(e) => self.report = Some(format!("not exported: {e}")),
+        }
     }
 
     /// Hands the reference in a flight stack's `format` to the file host (Files › For
     /// flight), with the export's report under the run summary.
-    pub fn request_flight_export(&mut self, format: Format) {
+    pub fn request_flight_export(&mut self, pg: &Playground, format: Format) {
         let mut bytes = Vec::new();
-        let plan = self.playground.scenario().plan();
-        let report = match plan {
-            Ok(plan) => crate::export::write(self.playground.setup(), plan.as_ref(), format, &mut bytes),
+        let report = match pg.scenario().plan() {
+            Ok(plan) => crate::export::write(pg.setup(), plan.as_ref(), format, &mut bytes),
             Err(e) => Err(anyhow::anyhow!("{e}")),
         };
         match report {
             Ok(r) => {
                 let kind = if format.extension() == "bin" { FileKind::FlightBin } else { FileKind::FlightCsv };
-                let suggested = format!("{}-{}.{}", self.playground.scenario().name, format.name(), format.extension());
-                self.file_report = Some(format!("{}: {r}", format.name()));
-                self.files.request(FileRequest::Save { kind, suggested, bytes });
+                let suggested = format!("{}-{}.{}", pg.scenario().name, format.name(), format.extension());
+                self.report = Some(format!("{}: {r}", format.name()));
+                self.save(kind, suggested, bytes);
             }
-            Err(e) => self.file_report = Some(format!("not exported: {e}")),
+            Err(e) => self.report = Some(format!("not exported: {e}")),
         }
     }
 
-    /// Shows `text` under the run summary (e.g. why a link's scenario was not opened).
-    pub fn notify(&mut self, text: &str) {
-        self.file_report = Some(text.to_string());
+    /// The host's answers: what was picked to open (name and text), for the shell to open;
+    /// what was saved or failed goes into the report.
+    pub fn poll(&mut self) -> Vec<(String, String)> {
+        let mut opened = Vec::new();
+        while let Some(ev) = self.host.poll() {
+            match ev {
+                FileEvent::Opened { name, text } => opened.push((name, text)),
+                FileEvent::Saved { name } => self.report = Some(format!("saved {name}")),
+                FileEvent::Failed(e) => self.report = Some(e),
+            }
+        }
+        opened
     }
 
-    /// Answers from the file host: open what was picked, report what was saved.
-    pub(crate) fn poll_files(&mut self) {
-        while let Some(ev) = self.files.poll() {
-            self.file_report = Some(match ev {
-                FileEvent::Opened { name, text } => match self.open_text(&name, &text) {
-                    Ok(()) => format!("opened {name}"),
-                    Err(e) => e,
-                },
-                FileEvent::Saved { name } => format!("saved {name}"),
-                FileEvent::Failed(e) => e,
-            });
-        }
-        let rev = self.playground.revision();
+    /// Tells the host of a changed scenario (the page keeps it in its address) once per
+    /// revision.
+    pub fn notice(&mut self, pg: &Playground) {
+        let rev = pg.revision();
         if self.notified != Some(rev) {
             self.notified = Some(rev);
-            self.files.scenario_changed(self.playground.scenario());
+            self.host.scenario_changed(pg.scenario());
         }
+    }
+
+    /// The host's own window parts (the native dialog).
+    pub fn host_ui(&mut self, ctx: &egui::Context) {
+        self.host.ui(ctx);
     }
 }
 
@@ -135,7 +159,7 @@ mod tests {
         assert_eq!(csv.lines().count() - 1, app.playground.run().trace.len());
         app.request_export_csv();
         app.poll_files();
-        assert!(app.file_report.as_deref().unwrap_or("").contains("not available"));
+        assert!(app.files.report.as_deref().unwrap_or("").contains("not available"));
     }
 }
 
@@ -155,7 +179,7 @@ mod flight_tests {
         assert_eq!(flight_formats().count(), crate::export::FLIGHT_FORMATS.len(), "a flight name maps to no format");
         for (f, _) in flight_formats() {
             app.request_flight_export(f);
-            let report = app.file_report.clone().unwrap_or_default();
+            let report = app.files.report.clone().unwrap_or_default();
             assert!(report.starts_with(&format!("{}: {{", f.name())), "{report}");
         }
     }

@@ -1,7 +1,8 @@
 //! The spring leg's panel: which body flies (the full vehicle or the seed's point mass),
 //! steered or ballistic flights, and the leg's and stance controller's parameters.
 
-use super::{Edit, set};
+use super::widgets::{set, sliders};
+use crate::gui::edit::Edit;
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
 use quadflat_engine::scenario::leg::LegBody;
@@ -29,5 +30,5 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
     {
         edits.push(set("leg.steer_flight", steer.to_string()));
     }
-    super::sliders(ui, fields, Group::Leg, edits);
+    sliders(ui, fields, Group::Leg, edits);
 }

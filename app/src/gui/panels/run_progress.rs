@@ -2,52 +2,30 @@
 //! `App::logic`, a slice of about 12 ms per frame (no thread, so the browser does the
 //! same); plots and the 3D view show what has been flown so far.
 
-use crate::gui::{Edit, QuadflatApp};
-use crate::playground::Slicing;
+use crate::gui::edit::Edit;
+use crate::playground::RunProgress;
 use eframe::egui;
 
 /// Wall time a frame spends flying the run in flight, s (most of a 60 Hz frame).
-const FRAME_BUDGET_S: f64 = 0.012;
+pub const FRAME_BUDGET_S: f64 = 0.012;
 
-impl QuadflatApp {
-    /// Flies the runs of later edits in slices (the window and the page do; tests of the
-    /// window-free model keep whole runs unless they ask).
-    pub fn sliced(mut self) -> Self {
-        self.playground.set_slicing(Some(Slicing::default()));
-        self
-    }
-
-    /// The progress bar and the cancel button while a run is in flight.
-    pub(super) fn run_in_flight_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(p) = self.playground.progress() else { return };
-        ui.horizontal(|ui| {
-            ui.add(
-                egui::ProgressBar::new(p.fraction() as f32)
-                    .desired_width(ui.available_width() - 70.0)
-                    .text(format!("flying: t = {:.1} of {:.1} s", p.t_s, p.duration_s)),
-            );
-            if ui
-                .button("Cancel")
-                .on_hover_text("Stop this run and bring the last complete run back (the edit is withdrawn)")
-                .clicked()
-            {
-                self.edit(Edit::CancelRun);
-            }
-        });
-    }
-
-    /// Flies the run in flight on for one frame's budget; keeps frames coming while it
-    /// flies.
-    pub(crate) fn advance_run(&mut self, ctx: &egui::Context) {
-        if self.playground.progress().is_none() {
-            return;
+/// The progress bar and the cancel button while a run is in flight.
+pub fn ui(ui: &mut egui::Ui, progress: Option<RunProgress>, edits: &mut Vec<Edit>) {
+    let Some(p) = progress else { return };
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::ProgressBar::new(p.fraction() as f32)
+                .desired_width(ui.available_width() - 70.0)
+                .text(format!("flying: t = {:.1} of {:.1} s", p.t_s, p.duration_s)),
+        );
+        if ui
+            .button("Cancel")
+            .on_hover_text("Stop this run and bring the last complete run back (the edit is withdrawn)")
+            .clicked()
+        {
+            edits.push(Edit::CancelRun);
         }
-        let started = web_time::Instant::now();
-        if self.playground.advance(FRAME_BUDGET_S, || started.elapsed().as_secs_f64()) {
-            self.flight_start = None;
-        }
-        ctx.request_repaint();
-    }
+    });
 }
 
 #[cfg(test)]
@@ -74,7 +52,9 @@ mod tests {
             |ui, app: &mut QuadflatApp| {
                 app.apply_edits();
                 app.advance_run(ui.ctx());
-                app.run_in_flight_ui(ui);
+                let mut edits = Vec::new();
+                super::ui(ui, app.playground.progress(), &mut edits);
+                edits.into_iter().for_each(|e| app.edit(e));
             },
             app,
         );

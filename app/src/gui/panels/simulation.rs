@@ -1,13 +1,14 @@
 //! Timing and logging: run length, state delay, loop rates, physics step, log rate, seed.
 
-use super::{Edit, set};
+use super::widgets::{set, sliders};
+use crate::gui::edit::Edit;
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
 use quadflat_engine::scenario::sliders::{self as params, Group};
 
 /// Draws the panel; changes go to `edits`.
 pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edits: &mut Vec<Edit>) {
-    super::sliders(ui, fields, Group::Simulation, edits);
+    sliders(ui, fields, Group::Simulation, edits);
     ui.horizontal(|ui| {
         let mut seed = sc.sim.seed;
         if ui

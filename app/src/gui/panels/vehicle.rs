@@ -2,7 +2,8 @@
 //! model (the constant D of Faessler's eq. 2, or per rotor, growing with the rotor speeds)
 //! and the rotor speed limits.
 
-use super::{Edit, set};
+use super::widgets::{set, sliders};
+use crate::gui::edit::Edit;
 use eframe::egui;
 use quadflat_engine::scenario::sliders::{self as params, Group};
 use quadflat_engine::scenario::{DragModelSpec, Scenario};
@@ -47,7 +48,7 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
             ));
         }
     }
-    super::sliders(ui, fields, Group::Vehicle, edits);
+    sliders(ui, fields, Group::Vehicle, edits);
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 //! shown, and "Fix times" keeps what the fit found. The constraint that binds is named
 //! here and marked on the curve in the 3D view.
 
-use super::Edit;
+use crate::gui::edit::Edit;
 use eframe::egui;
 use quadflat_engine::scenario::WaypointTimes;
 use quadflat_engine::traj::planner::{TimeFit, Waypoint};

@@ -1,7 +1,8 @@
 //! The wind of the Euler model: on or off, its mean, direction and turbulence, and the first
 //! gust.
 
-use super::{Edit, set};
+use super::widgets::{set, sliders};
+use crate::gui::edit::Edit;
 use eframe::egui;
 use quadflat_engine::scenario::Scenario;
 use quadflat_engine::scenario::sliders::{self as params, Group};
@@ -24,7 +25,7 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
         edits.push(set("wind", if on { DEFAULT_WIND_JSON } else { "null" }));
     }
     let Some(w) = &sc.wind else { return };
-    super::sliders(ui, fields, Group::Wind, edits);
+    sliders(ui, fields, Group::Wind, edits);
     if w.gusts.is_empty() && ui.button("Add a gust").clicked() {
         edits.push(set("wind.gusts", DEFAULT_GUSTS_JSON));
     }

@@ -1,6 +1,7 @@
 //! Tests of the 3D viewport: projection and picking, stance-end drags, the scene.
 
 use super::*;
+use crate::gui::QuadflatApp;
 
 #[test]
 fn camera_projection_and_picking_ray_agree() {
@@ -17,32 +18,34 @@ fn camera_projection_and_picking_ray_agree() {
 #[test]
 fn a_stance_end_drags_on_the_sphere_of_the_rest_length() {
     let mut app = QuadflatApp::with_preset("leg-stance-3d").unwrap();
-    assert_eq!(app.handles().len(), 2);
+    assert_eq!(handles(&app.playground).len(), 2);
     let l0 = 0.3f64;
     let lo = app.playground.stance_ends().unwrap()[1];
     // A point on the sphere a little further along, and where it is on screen.
     let mut p = [lo[0] + 0.01, lo[1] + 0.005, lo[2]];
     let n = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
     p.iter_mut().for_each(|x| *x *= l0 / n);
-    let ndc = app.camera.project(1.6, [p[0] as f32, p[1] as f32, p[2] as f32]).unwrap();
-    app.drag_waypoint(1, ndc, 1.6, false, 0.0);
+    let ndc = app.viewport.camera.project(1.6, [p[0] as f32, p[1] as f32, p[2] as f32]).unwrap();
+    let edit = app.viewport.drag(&app.playground, 1, ndc, 1.6).expect("the drag moves the end");
+    app.edit(edit);
     app.apply_edits();
     let got = app.playground.stance_ends().unwrap()[1];
     let r = (got[0] * got[0] + got[1] * got[1] + got[2] * got[2]).sqrt();
     assert!((r - l0).abs() < 1e-9, "|r| = {r}");
-    let back = app.camera.project(1.6, [got[0] as f32, got[1] as f32, got[2] as f32]).unwrap();
+    let back = app.viewport.camera.project(1.6, [got[0] as f32, got[1] as f32, got[2] as f32]).unwrap();
     assert!((back[0] - ndc[0]).abs() < 1e-3 && (back[1] - ndc[1]).abs() < 1e-3, "{back:?} vs {ndc:?}");
     assert_ne!(got, lo);
     // Hopping: the footholds are the handles.
     let hop = QuadflatApp::with_preset("leg-hopping-path").unwrap();
-    assert_eq!(hop.handles().len(), 8);
+    assert_eq!(handles(&hop.playground).len(), 8);
 }
 
 #[test]
 fn the_scene_holds_grid_reference_waypoints_and_vehicle() {
     let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
-    app.playhead = 5.0;
-    let g = app.build_scene();
+    app.playback.playhead = 5.0;
+    let scene = |app: &QuadflatApp, selected| app.viewport.scene(&app.playground, app.sample_index(), selected);
+    let g = scene(&app, None);
     // 42 grid lines + 3 axes + reference + trail + polygon: well over 100 segments.
     assert!(g.lines.len() / 2 > 100);
     // Five waypoint spheres (8 triangles each) and the vehicle's boxes.
@@ -50,8 +53,7 @@ fn the_scene_holds_grid_reference_waypoints_and_vehicle() {
     // The ghost at the reference attitude is translucent.
     assert!(!g.ghost.is_empty() && g.ghost.iter().all(|v| v.color[3] < 1.0));
     // Selecting a waypoint recolours it.
-    app.selected = Some(2);
-    let h = app.build_scene();
+    let h = scene(&app, Some(2));
     assert_ne!(
         g.solid.iter().map(|v| v.color).collect::<Vec<_>>(),
         h.solid.iter().map(|v| v.color).collect::<Vec<_>>()
@@ -68,8 +70,8 @@ fn the_leg_is_drawn_as_a_spring_that_compresses_with_its_length() {
     };
     // (vertices of the coil, their reach from the lowest one, cone vertices) at sample k.
     let mut look = |k: usize| {
-        app.playhead = tr.t()[k];
-        let g = app.build_scene();
+        app.playback.playhead = tr.t()[k];
+        let g = app.viewport.scene(&app.playground, app.sample_index(), None);
         let coil: Vec<[f32; 3]> = g.lines.iter().filter(|v| v.color == [0.85, 0.85, 0.9, 1.0]).map(|v| v.pos).collect();
         let low = coil.iter().copied().fold([0.0f32, 0.0, f32::INFINITY], |a, p| if p[2] < a[2] { p } else { a });
         let reach = coil

@@ -1,0 +1,278 @@
+//! Tests of the app shell: edits through the queue, undo and redo, the playhead, the 3D
+//! view's follow mode and touch drags.
+
+use super::*;
+
+/// "Follow" keeps the vehicle at the centre of the view over a played run: drawn through
+/// the viewport offscreen, its projection stays within the central quarter (|NDC| ≤ 0.5)
+/// at every playhead; without it, the fitted view keeps the whole run in sight.
+#[test]
+fn follow_keeps_the_vehicle_in_the_central_quarter() {
+    use egui_kittest::Harness;
+    for preset in ["faessler-circle", "nguyen-waypoints-wind", "leg-hopping-path"] {
+        let mut app = QuadflatApp::with_preset(preset).unwrap();
+        app.viewport.follow = true;
+        app.playback.playing = false;
+        let end = app.duration();
+        let mut harness = Harness::builder()
+            .with_size(egui::vec2(600.0, 480.0))
+            .build_ui_state(|ui, app: &mut QuadflatApp| app.viewport_ui(ui), app);
+        for k in 0..=40 {
+            harness.state_mut().playback.playhead = end * f64::from(k) / 40.0;
+            harness.run();
+            let app = harness.state();
+            let (rect, cam) = app.viewport.last().unwrap();
+            let p = app.vehicle_position().unwrap();
+            let n = cam.project(rect.width() / rect.height(), p).unwrap();
+            assert!(n[0].abs() <= 0.5 && n[1].abs() <= 0.5, "{preset} at {}: {n:?}", app.playback.playhead);
+        }
+    }
+}
+
+/// A double-click's insert puts a waypoint on the planned path without moving it, and
+/// the keyboard's Delete removes the selected one.
+#[test]
+fn a_waypoint_inserted_on_the_path_leaves_the_path_in_place() {
+    let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+    let n = app.playground.waypoints().unwrap().len();
+    let before = app.playground.setup().trajectory().eval(4.2).pos;
+    app.edit(Edit::InsertWaypointAt(4.2));
+    app.apply_edits();
+    let w = app.playground.waypoints().unwrap();
+    assert_eq!(w.len(), n + 1);
+    let new = w.iter().find(|w| (w.t - 4.2).abs() < 1e-12).unwrap();
+    assert!((quadflat_engine::math::Vec3::from(new.p) - before).norm() < 1e-9);
+    let after = app.playground.setup().trajectory().eval(4.2).pos;
+    assert!((after - before).norm() < 1e-6, "the path moved by {} m", (after - before).norm());
+    // Outside the path: refused with the reason.
+    app.edit(Edit::InsertWaypointAt(-1.0));
+    app.apply_edits();
+    assert!(app.playground.message().unwrap().contains("outside the path"));
+}
+
+#[test]
+fn edits_wait_for_logic_and_a_refused_one_keeps_the_last_state() {
+    let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+    let rev = app.playground.revision();
+    app.edit(Edit::Set { path: "sim.duration".into(), value: "6.0".into() });
+    // Nothing is flown while the window draws: the edit waits for `App::logic`.
+    assert_eq!((app.playground.revision(), app.playground.scenario().sim.duration), (rev, 10.0));
+    app.apply_edits();
+    assert_eq!(app.playground.scenario().sim.duration, 6.0);
+    // A refused edit ends the queue; the last valid state stays and says why.
+    app.edit(Edit::Set { path: "sim.high_level_hz".into(), value: "333.3".into() });
+    app.edit(Edit::Set { path: "sim.duration".into(), value: "7.0".into() });
+    app.apply_edits();
+    assert_eq!(app.playground.scenario().sim.duration, 6.0);
+    assert!(app.playground.message().unwrap().contains("high_level_hz"), "{:?}", app.playground.message());
+    // The table's time edit goes through the playground's own: the run follows the last
+    // waypoint.
+    let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+    let last = app.playground.waypoints().unwrap().len() - 1;
+    app.edit(Edit::WaypointTime(last, 11.0));
+    app.apply_edits();
+    assert_eq!(app.playground.scenario().sim.duration, 11.0);
+    assert!((app.playground.run().trace.t().last().unwrap() - 11.0).abs() < 1e-9);
+    // Deleting the selected waypoint clears the selection; an unknown preset is reported.
+    app.selected = Some(2);
+    app.edit(Edit::DeleteWaypoint(2));
+    app.edit(Edit::Preset("no-such-preset".into()));
+    app.apply_edits();
+    assert_eq!((app.selected, app.playground.waypoints().unwrap().len()), (None, last));
+    assert!(app.files.report.as_deref().unwrap_or("").contains("no-such-preset"));
+}
+
+fn json(app: &QuadflatApp) -> String {
+    app.playground.scenario().to_json().unwrap()
+}
+
+/// Random edit sequences through the window's edit queue (window-free): waypoint
+/// moves, inserts, deletes, time edits, gain and mass edits (some refused), long runs
+/// left in flight, cancels, undo and redo, with the runs advanced a random number of
+/// slices between edits. Invariants: a refused edit leaves the scenario, the undo stack
+/// and its top as they were; undo goes to the undo stack's top; a cancel goes back to
+/// the state before the flight began; undo, redo and cancel only ever reach states
+/// that were current before; every run, flown or in flight, is finite. Fixed seed;
+/// `PROPTEST_CASES` sets the budget (64).
+#[test]
+fn random_edits_with_undo_and_cancel_keep_valid_states() {
+    use crate::playground::Slicing;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed, TestRunner};
+    let cases = std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(64);
+    let config =
+        Config { cases, rng_seed: RngSeed::Fixed(0x5eed_2026), failure_persistence: None, ..Config::default() };
+    let ops = proptest::collection::vec((0u8..10, any::<usize>(), -3.0f64..3.0, 0usize..4), 1..10);
+    TestRunner::new(config)
+        .run(&ops, |ops| {
+            let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+            // Every run goes in flight: one slice at once, one per advance.
+            app.playground.set_slicing(Some(Slicing { first_s: 0.0, busy_s: 0.0 }));
+            let mut seen = vec![json(&app)];
+            let mut flight_from: Option<String> = None;
+            for (op, i, a, slices) in ops {
+                app.history.new_gesture();
+                let before = json(&app);
+                let (depth, top) = (app.history_depth(), app.history.top().map(|s| s.scenario.to_json().unwrap()));
+                let flying = app.playground.progress().is_some();
+                let n = app.playground.waypoints().map_or(1, <[_]>::len).max(1);
+                let k = i % n;
+                let w = app.playground.waypoints().and_then(|w| w.get(k)).copied();
+                let set = |path: &str, value: String| Edit::Set { path: path.into(), value };
+                let edit = match op {
+                    0 => w.map_or(Edit::Undo, |w| Edit::MoveWaypoint(k, [w.p[0] + a, w.p[1] - a, w.p[2] + 0.3 * a])),
+                    1 => Edit::InsertWaypointAfter(k),
+                    2 => Edit::DeleteWaypoint(k),
+                    3 => w.map_or(Edit::Undo, |w| Edit::WaypointTime(k, w.t + a)),
+                    4 => set("controller.kp[0]", format!("{}", 10.0 * a)),
+                    5 => set("vehicle.mass", format!("{}", 0.5 * a)),
+                    6 => set("sim.duration", "60".into()),
+                    7 => Edit::CancelRun,
+                    8 => Edit::Undo,
+                    _ => Edit::Redo,
+                };
+                let kind = std::mem::discriminant(&edit);
+                let navigation = matches!(edit, Edit::Undo | Edit::Redo | Edit::CancelRun);
+                app.edit(edit.clone());
+                app.apply_edits();
+                let after = json(&app);
+                if !navigation && app.playground.message().is_some() {
+                    prop_assert_eq!(&after, &before, "a refused {:?} changed the scenario", edit);
+                    prop_assert_eq!(app.history_depth(), depth);
+                    prop_assert_eq!(app.history.top().map(|s| s.scenario.to_json().unwrap()), top.clone());
+                }
+                if kind == std::mem::discriminant(&Edit::Undo) && depth.0 > 0 {
+                    prop_assert_eq!(Some(&after), top.as_ref(), "undo went elsewhere than its top");
+                }
+                if matches!(edit, Edit::CancelRun) {
+                    let want = if flying { flight_from.clone().unwrap() } else { before.clone() };
+                    prop_assert_eq!(&after, &want, "cancel went elsewhere than the state before the flight");
+                    prop_assert!(app.playground.progress().is_none());
+                }
+                if navigation {
+                    prop_assert!(seen.contains(&after), "{:?} reached a state that was never current", edit);
+                } else {
+                    seen.push(after.clone());
+                }
+                match (flying, app.playground.progress().is_some()) {
+                    (false, true) => flight_from = Some(before),
+                    (_, false) => flight_from = None,
+                    (true, true) => {}
+                }
+                for _ in 0..slices {
+                    if app.playground.advance(0.0, || 1.0) {
+                        flight_from = None;
+                    }
+                }
+                let trace = &app.playground.run().trace;
+                for c in trace.columns() {
+                    let col = trace.column(c.name).unwrap();
+                    prop_assert!(col.iter().all(|x| x.is_finite()), "{} not finite after {:?}", c.name, edit);
+                }
+            }
+            app.playground.finish_run();
+            let trace = &app.playground.run().trace;
+            prop_assert!(trace.columns().iter().all(|c| trace.column(c.name).unwrap().iter().all(|x| x.is_finite())));
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// Undo after a drag (many moves in one gesture), a field edit and a preset switch
+/// restores each previous scenario exactly; redo reapplies them; a new edit clears redo.
+#[test]
+fn undo_and_redo_restore_the_exact_scenarios() {
+    let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+    let s0 = json(&app);
+    app.history.new_gesture();
+    let p = app.playground.waypoints().unwrap()[1].p;
+    for k in 1..=5 {
+        app.edit(Edit::MoveWaypoint(1, [p[0] + 0.05 * f64::from(k), p[1], p[2]]));
+        app.apply_edits();
+    }
+    let s1 = json(&app);
+    app.history.new_gesture();
+    app.edit(Edit::Set { path: "sim.duration".into(), value: "8.0".into() });
+    app.apply_edits();
+    let s2 = json(&app);
+    app.history.new_gesture();
+    app.edit(Edit::Preset("faessler-circle".into()));
+    app.apply_edits();
+    let s3 = json(&app);
+    assert_ne!(s2, s3);
+    assert_eq!(app.history_depth(), (3, 0), "the drag is one step");
+    for (expected, preset) in [(&s2, "nguyen-waypoints"), (&s1, "nguyen-waypoints"), (&s0, "nguyen-waypoints")] {
+        app.edit(Edit::Undo);
+        app.apply_edits();
+        assert_eq!(&json(&app), expected);
+        assert_eq!(app.preset, preset);
+    }
+    // Nothing more to undo: a no-op.
+    app.edit(Edit::Undo);
+    app.apply_edits();
+    assert_eq!(json(&app), s0);
+    for expected in [&s1, &s2, &s3] {
+        app.edit(Edit::Redo);
+        app.apply_edits();
+        assert_eq!(&json(&app), expected);
+    }
+    assert_eq!(app.preset, "faessler-circle");
+    // Undo twice, then a new edit: redo has nothing left.
+    app.edit(Edit::Undo);
+    app.edit(Edit::Undo);
+    app.apply_edits();
+    assert_eq!(json(&app), s1);
+    app.history.new_gesture();
+    app.edit(Edit::Set { path: "sim.duration".into(), value: "9.0".into() });
+    app.apply_edits();
+    assert_eq!(app.history_depth().1, 0);
+    // A refused edit records nothing.
+    let depth = app.history_depth();
+    app.edit(Edit::Set { path: "sim.high_level_hz".into(), value: "333.3".into() });
+    app.apply_edits();
+    assert_eq!(app.history_depth(), depth);
+}
+
+/// One finger on a waypoint drags it, from the touch events alone (as a phone sends
+/// them, with no pointer emulation); a finger that lands off every handle moves none.
+#[test]
+fn a_one_finger_touch_drags_a_waypoint() {
+    use egui_kittest::Harness;
+    let app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+    let mut harness = Harness::builder().with_size(egui::vec2(800.0, 600.0)).build_ui_state(
+        |ui, app: &mut QuadflatApp| {
+            app.apply_edits();
+            app.viewport_ui(ui);
+        },
+        app,
+    );
+    harness.run_steps(3);
+    let before = harness.state().playground.waypoints().unwrap()[2].p;
+    let at = harness.state().waypoint_screen_positions()[2].expect("on screen");
+    let touch = |h: &mut Harness<'_, QuadflatApp>, phase, x: f32, y: f32| {
+        h.event(egui::Event::Touch {
+            device_id: egui::TouchDeviceId(1),
+            id: egui::TouchId(7),
+            phase,
+            pos: egui::pos2(x, y),
+            force: None,
+        });
+        h.run_steps(1);
+    };
+    // Off every handle: nothing moves.
+    touch(&mut harness, egui::TouchPhase::Start, 5.0, 5.0);
+    touch(&mut harness, egui::TouchPhase::Move, 40.0, 20.0);
+    touch(&mut harness, egui::TouchPhase::End, 40.0, 20.0);
+    assert_eq!(harness.state().playground.waypoints().unwrap()[2].p, before);
+    touch(&mut harness, egui::TouchPhase::Start, at[0] + 3.0, at[1] - 2.0);
+    for k in 1..=5 {
+        touch(&mut harness, egui::TouchPhase::Move, at[0] + 14.0 * k as f32, at[1] + 5.0 * k as f32);
+    }
+    touch(&mut harness, egui::TouchPhase::End, at[0] + 70.0, at[1] + 25.0);
+    harness.run_steps(2);
+    let after = harness.state().playground.waypoints().unwrap()[2].p;
+    let moved = ((after[0] - before[0]).powi(2) + (after[1] - before[1]).powi(2)).sqrt();
+    assert!(moved > 0.05, "a touch drag moved waypoint 2 only {moved} m");
+    assert_eq!(harness.state().selected, Some(2));
+    assert!(!harness.state().viewport.touch_dragging(), "the finger lifted");
+}
