@@ -166,10 +166,25 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Identify the drag coefficients by Nelder–Mead over closed-loop runs, from zero.
+    /// Identify the drag coefficients: by Nelder–Mead over closed-loop runs of a scenario,
+    /// from zero; or from real flight logs (--log), by least squares through (2) and (5).
     Identify {
-        /// Preset name or .json/.toml scenario file.
-        scenario: String,
+        /// Preset name or .json/.toml scenario file (not with --log).
+        #[arg(required_unless_present = "log", conflicts_with_all = ["log", "holdout", "format", "vehicle_out"])]
+        scenario: Option<String>,
+        /// A flight log to fit (repeatable): NanoBench CSV (plain or gzip) or a quadflat
+        /// run CSV.
+        #[arg(long, value_name = "FILE")]
+        log: Vec<PathBuf>,
+        /// A flight log to score the fit on, not fitted (repeatable).
+        #[arg(long, value_name = "FILE", requires = "log")]
+        holdout: Vec<PathBuf>,
+        /// The logs' format (otherwise told from their content).
+        #[arg(long, value_enum)]
+        format: Option<LogFormatArg>,
+        /// Write the identified drag block (the value of `vehicle.drag`) to this JSON file.
+        #[arg(long, value_name = "FILE.json", requires = "log")]
+        vehicle_out: Option<PathBuf>,
         /// Override a scenario field: --set PATH=VALUE (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
@@ -183,6 +198,24 @@ enum Command {
         #[arg(long)]
         progress: bool,
     },
+}
+
+/// `quadflat identify --format`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum LogFormatArg {
+    /// NanoBench's Crazyflie CSV.
+    Nanobench,
+    /// quadflat's run CSV.
+    Quadflat,
+}
+
+impl From<LogFormatArg> for quadflat_engine::flightlog::LogFormat {
+    fn from(f: LogFormatArg) -> Self {
+        match f {
+            LogFormatArg::Nanobench => Self::Nanobench,
+            LogFormatArg::Quadflat => Self::Quadflat,
+        }
+    }
 }
 
 /// `quadflat export --frame`.
@@ -523,7 +556,16 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             write_atomic(&file, |w| Ok(writeln!(w, "{text}")?))?;
             Ok(0)
         }
-        Command::Identify { scenario, set, params, max_runs, progress } => {
+        Command::Identify { scenario: None, log, holdout, format, vehicle_out, .. } => {
+            let json = crate::flight_logs::identify(&log, &holdout, format.map(Into::into))?;
+            if let Some(path) = vehicle_out {
+                let block = serde_json::to_string_pretty(&crate::flight_logs::drag_block(&json))?;
+                write_atomic(&path, |w| Ok(writeln!(w, "{block}")?))?;
+            }
+            writeln!(out, "{json}")?;
+            Ok(0)
+        }
+        Command::Identify { scenario: Some(scenario), set, params, max_runs, progress, .. } => {
             let opts = IdentOptions::from_names(&params, max_runs, ("--params", "--max-runs"))
                 .map_err(|e| anyhow::anyhow!(e))?;
             let (sc, setup) = load(&scenario, &set)?;

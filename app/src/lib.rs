@@ -8,6 +8,8 @@ pub mod cli;
 pub mod csv;
 pub mod digest;
 pub mod export;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod flight_logs;
 pub mod gui;
 pub mod inspector;
 #[cfg(not(target_arch = "wasm32"))]

@@ -79,6 +79,7 @@
 pub mod control;
 pub mod export;
 pub mod flat;
+pub mod flightlog;
 pub mod ident;
 pub mod math;
 pub mod model;

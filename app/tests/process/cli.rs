@@ -293,6 +293,44 @@ fn identify_reports_progress_and_one_json_line() {
     assert!(r.stderr.contains("unknown coefficient `dq`"), "{}", r.stderr);
 }
 
+/// `identify --log` on two shipped Crazyflie flights with a third held out: one JSON line
+/// with the drag and its error bars, the rows used and rejected, the hold-out's specific
+/// force explained, and the drag block written for a scenario; a flight that does not
+/// move, a missing file and a scenario with --log are refused with why.
+#[test]
+fn identify_from_logs_prints_the_drag_and_writes_the_drag_block() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/nanobench");
+    let flight = |n: &str| data.join(format!("{n}.csv.gz")).to_string_lossy().into_owned();
+    let (a, b, c) = (flight("B2_circle_fast_rep2"), flight("B3_figure8_fast_rep2"), flight("B7_oval_fast_rep2"));
+    let block = scratch("identify-log").join("drag.json");
+    let r = quadflat_within(
+        &["identify", "--log", &a, "--log", &b, "--holdout", &c, "--vehicle-out", s(&block)],
+        Duration::from_secs(60),
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert_eq!(r.stdout.lines().count(), 1, "{}", r.stdout);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+    let dx = &v["drag"]["dx"];
+    assert!(dx["value"].as_f64().is_some_and(|d| d > 0.2 && d < 0.7), "{v}");
+    assert!(dx["std_err"].as_f64().is_some_and(|e| e > 0.0 && e < 0.05), "{v}");
+    assert!(v["samples_used"].as_u64() < v["samples_total"].as_u64(), "{v}");
+    assert!(v["rejected"].as_array().is_some_and(|r| r.iter().any(|s| s["why"] == "on the ground or motors off")));
+    let held = &v["holdout"][0]["specific_force_rms_m_s2"];
+    assert!(held["with_drag"].as_f64() < held["without_drag"].as_f64(), "{v}");
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&block).expect("written")).expect("JSON");
+    assert_eq!(written["dx"], v["drag"]["dx"]["value"]);
+    let ramp = flight("B6_linear_ramp_rep1");
+    let r = quadflat(&["identify", "--log", &ramp]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stderr.contains("largest horizontal speed is 0.1"), "{}", r.stderr);
+    let r = quadflat(&["identify", "--log", "no-such-log.csv"]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stderr.contains("cannot read the log `no-such-log.csv`"), "{}", r.stderr);
+    let r = quadflat(&["identify", "faessler-circle", "--log", &a]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+}
+
 /// Ctrl-C during a long run that writes a CSV: the process exits 130 and leaves neither
 /// the output nor its temporary file.
 #[cfg(unix)]

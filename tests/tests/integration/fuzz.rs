@@ -8,7 +8,10 @@
 //!   link reopens it exactly;
 //! - random edit sequences on the window-free playground: waypoint moves, inserts,
 //!   deletes, time edits, gain and parameter edits, preset switches; a refused edit leaves
-//!   the last valid state exactly, and every accepted state's run is finite.
+//!   the last valid state exactly, and every accepted state's run is finite;
+//! - flight logs: a shipped NanoBench flight (its first 600 rows, as gzip and as text) cut
+//!   short or with bytes changed; read or refused with a message, and what is read either
+//!   identified to finite numbers or refused with a message.
 //!
 //! A long run: `PROPTEST_CASES=20000 cargo test --release -p quadflat-tests --test integration fuzz::`.
 
@@ -186,4 +189,48 @@ proptest! {
             }
         }
     }
+
+    #[test]
+    fn a_cut_or_changed_flight_log_is_read_or_refused_never_a_panic(
+        at in any::<usize>(), bytes in proptest::collection::vec(any::<u8>(), 1..4), cut in any::<bool>(), gz in any::<bool>(),
+    ) {
+        use quadflat_engine::flightlog::FlightLog;
+        use quadflat_engine::ident::from_log::{LogFitOptions, fit};
+        let (text, zipped) = log_fixture();
+        let mut data = if gz { zipped.clone() } else { text.clone() };
+        let i = at % data.len();
+        if cut {
+            data.truncate(i);
+        } else {
+            for (k, b) in bytes.iter().enumerate() {
+                let j = (i + 7 * k) % data.len();
+                data[j] = *b;
+            }
+        }
+        match FlightLog::read("fuzzed.csv", &data, None) {
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+            Ok(log) => {
+                let opts = LogFitOptions { resamples: 5, min_speed_m_s: 0.0, ..LogFitOptions::default() };
+                match fit(&[log], &[], &opts) {
+                    Err(e) => prop_assert!(!e.to_string().is_empty()),
+                    Ok(r) => prop_assert!(r.constant.dx.value.is_finite() || r.logs[0].samples_used < 2, "{r:?}"),
+                }
+            }
+        }
+    }
+}
+
+/// The first 600 rows of a shipped NanoBench flight, as text and gzipped.
+fn log_fixture() -> &'static (Vec<u8>, Vec<u8>) {
+    use std::io::{Read, Write};
+    static FIXTURE: std::sync::OnceLock<(Vec<u8>, Vec<u8>)> = std::sync::OnceLock::new();
+    FIXTURE.get_or_init(|| {
+        let gz = std::fs::read(crate::flight_logs::data("B2_circle_fast_rep2")).unwrap();
+        let mut text = String::new();
+        flate2::read::GzDecoder::new(&gz[..]).read_to_string(&mut text).unwrap();
+        let head: String = text.lines().take(601).map(|l| format!("{l}\n")).collect();
+        let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        e.write_all(head.as_bytes()).unwrap();
+        (head.into_bytes(), e.finish().unwrap())
+    })
 }

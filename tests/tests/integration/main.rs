@@ -14,6 +14,7 @@ mod export_setpoints;
 mod flatness_derivatives;
 mod flatness_roundtrip;
 mod flatness_special_cases;
+mod flight_logs;
 mod free_times;
 mod fuzz;
 mod hopping_control;
