@@ -205,6 +205,8 @@ enum Command {
 enum LogFormatArg {
     /// NanoBench's Crazyflie CSV.
     Nanobench,
+    /// PX4's ULog.
+    Ulog,
     /// quadflat's run CSV.
     Quadflat,
 }
@@ -213,6 +215,7 @@ impl From<LogFormatArg> for quadflat_engine::flightlog::LogFormat {
     fn from(f: LogFormatArg) -> Self {
         match f {
             LogFormatArg::Nanobench => Self::Nanobench,
+            LogFormatArg::Ulog => Self::Ulog,
             LogFormatArg::Quadflat => Self::Quadflat,
         }
     }
@@ -557,9 +560,10 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             Ok(0)
         }
         Command::Identify { scenario: None, log, holdout, format, vehicle_out, .. } => {
-            let json = crate::flight_logs::identify(&log, &holdout, format.map(Into::into))?;
+            let fit = crate::flight_logs::identify(&log, &holdout, format.map(Into::into))?;
+            let json = fit.report();
             if let Some(path) = vehicle_out {
-                let block = serde_json::to_string_pretty(&crate::flight_logs::drag_block(&json))?;
+                let block = serde_json::to_string_pretty(&fit.drag_block())?;
                 write_atomic(&path, |w| Ok(writeln!(w, "{block}")?))?;
             }
             writeln!(out, "{json}")?;

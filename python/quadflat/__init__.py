@@ -23,6 +23,7 @@ from . import _quadflat as _q
 
 __all__ = [
     "Column",
+    "Log",
     "Reference",
     "Run",
     "Plan",
@@ -194,6 +195,47 @@ class Run(_Table):
 
     def __repr__(self) -> str:
         return f"Run({self.summary.get('scenario')!r}, status={self.status!r}, samples={len(self)})"
+
+
+class Log(_Table):
+    """A flight log in the engine's units and frames (world ENU, body FLU, s, m, m/s,
+    rad, specific force in m/s², motor commands as a fraction of full scale): a NanoBench
+    Crazyflie CSV (plain or gzip), a PX4 ULog or a quadflat run CSV. ``columns`` holds
+    one NumPy array per signal, ``schema`` its unit and frame (in ``meaning``),
+    ``time_base`` the log's clock (rows, median step, gaps, repeated and backward
+    samples), ``topics`` a ULog's topics with their sample counts."""
+
+    def __init__(self, name: str, data: bytes, format: Optional[str] = None) -> None:
+        fmt, cols, time_base, topics = _q.log_read(name, data, format)
+        super().__init__([(n, u, f) for n, u, f, _ in cols], [a for _, _, _, a in cols])
+        self.name = name
+        self.format: str = fmt
+        self.time_base: Dict[str, Any] = _json.loads(time_base)
+        self.topics: List[Dict[str, Any]] = [
+            {"name": n, "multi_id": m, "samples": c} for n, m, c in topics
+        ]
+        self._data = data
+
+    @classmethod
+    def read(cls, path: Union[str, "_os.PathLike[str]"], format: Optional[str] = None) -> "Log":
+        """Reads the log at ``path`` (``format``: ``nanobench``, ``ulog`` or
+        ``quadflat``; by default the one its content shows). Raises ``ValueError`` naming
+        what is wrong with the file."""
+        with open(path, "rb") as f:
+            data = f.read()
+        return cls(_os.path.basename(_os.fspath(path)), data, format)
+
+    def identify_drag(self, holdout: Iterable[Union["Log", str, "_os.PathLike[str]"]] = ()) -> Dict[str, Any]:
+        """Rotor drag from this flight by the least squares of Faessler et al.'s (2) and
+        (5), the ``holdout`` flights (logs or paths) scored, not fitted: the JSON of
+        ``quadflat identify --log`` as a dict. Raises ``ValueError`` when the flight
+        cannot be used (e.g. it barely moves sideways, naming its largest speed)."""
+        held = [h if isinstance(h, Log) else Log.read(h) for h in holdout]
+        out = _q.log_identify([(self.name, self._data)], [(h.name, h._data) for h in held], None)
+        return _json.loads(out)
+
+    def __repr__(self) -> str:
+        return f"Log({self.name!r}, format={self.format!r}, rows={len(self)})"
 
 
 class Reference(_Table):

@@ -4,6 +4,8 @@
 //! a panic is caught here and raised as `RuntimeError`, never crossing into Python as a
 //! `PanicException`. Long calls release the GIL and check for Ctrl-C between slices.
 
+mod logs;
+
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -401,6 +403,8 @@ fn _quadflat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(flat_map, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(identify, m)?)?;
+    m.add_function(wrap_pyfunction!(logs::log_read, m)?)?;
+    m.add_function(wrap_pyfunction!(logs::log_identify, m)?)?;
     m.add_class::<PlannedPath>()?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(_fly_failing_after_for_test, m)?)?;

@@ -329,6 +329,15 @@ fn identify_from_logs_prints_the_drag_and_writes_the_drag_block() {
     assert!(r.stderr.contains("cannot read the log `no-such-log.csv`"), "{}", r.stderr);
     let r = quadflat(&["identify", "faessler-circle", "--log", &a]);
     assert_eq!(r.code, Some(2), "{}", r.stderr);
+    // A PX4 ULog (the SITL take-off and landing) is read, and refused for its speed.
+    let ulg = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data/ulog/sample_px4_events.ulg");
+    let r = quadflat(&["identify", "--log", s(&ulg), "--format", "ulog"]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stderr.contains("sample_px4_events.ulg: the log does not excite"), "{}", r.stderr);
+    assert!(r.stderr.contains("largest horizontal speed is 0.0"), "{}", r.stderr);
+    let r = quadflat(&["identify", "--log", &a, "--format", "ulog"]);
+    assert_eq!(r.code, Some(1));
+    assert!(r.stderr.contains("not a ULog"), "{}", r.stderr);
 }
 
 /// Ctrl-C during a long run that writes a CSV: the process exits 130 and leaves neither

@@ -1,6 +1,6 @@
 //! Real flights in: a flight log as one typed table with its units and frames stated,
 //! read from bytes (the app reads the files; the browser hands the bytes over) —
-//! NanoBench's Crazyflie CSV (plain or gzip) and quadflat's own run CSV.
+//! NanoBench's Crazyflie CSV (plain or gzip), PX4's ULog and quadflat's own run CSV.
 //!
 //! Conventions, whatever the source: time in s from the log's first row; world ENU (x, y
 //! horizontal, z up), m; the attitude as the unit quaternion (w, x, y, z) from body FLU
@@ -10,6 +10,7 @@
 
 pub mod nanobench;
 pub mod quadflat_csv;
+pub mod ulog;
 
 use crate::math::Real;
 
@@ -19,6 +20,8 @@ use crate::math::Real;
 pub enum LogFormat {
     /// NanoBench's Crazyflie 2.1 CSV (Ullah and Baca 2026), plain or gzip.
     Nanobench,
+    /// PX4's ULog (`.ulg`).
+    Ulog,
     /// quadflat's own run CSV (`quadflat run --out X.csv`).
     Quadflat,
 }
@@ -28,12 +31,13 @@ impl LogFormat {
     pub fn name(self) -> &'static str {
         match self {
             Self::Nanobench => "nanobench",
+            Self::Ulog => "ulog",
             Self::Quadflat => "quadflat",
         }
     }
 
     /// Every format, in the order the command line lists them.
-    pub const ALL: [LogFormat; 2] = [Self::Nanobench, Self::Quadflat];
+    pub const ALL: [LogFormat; 3] = [Self::Nanobench, Self::Ulog, Self::Quadflat];
 }
 
 /// Why a log cannot be read.
@@ -127,6 +131,17 @@ impl TimeBase {
     }
 }
 
+/// A topic of a ULog and how many samples it holds.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Topic {
+    /// The topic's name.
+    pub name: String,
+    /// Its instance.
+    pub multi_id: u8,
+    /// Samples in the log.
+    pub samples: usize,
+}
+
 /// A flight log, in the engine's units and frames (see the module's conventions). The
 /// signals a log does not carry are `None`.
 #[derive(Clone, Debug, PartialEq)]
@@ -157,6 +172,8 @@ pub struct FlightLog {
     pub setpoint: Option<Vec<[Real; 4]>>,
     /// The log's clock.
     pub time_base: TimeBase,
+    /// A ULog's topics, each instance with its sample count (empty for a CSV).
+    pub topics: Vec<Topic>,
 }
 
 /// One signal of a log for a table: name, unit, frame and its values per row (vectors
@@ -175,19 +192,26 @@ impl FlightLog {
     /// Reads `bytes` (a file named `name`) in `format`, or in the format its content shows
     /// when `None` (a gzip or a header names it).
     pub fn read(name: &str, bytes: &[u8], format: Option<LogFormat>) -> Result<Self, LogError> {
-        let text = decompress(bytes)?;
+        let raw = gunzip(bytes)?;
         let format = match format {
             Some(f) => f,
-            None => sniff(&text).ok_or_else(|| {
+            None if raw.starts_with(ulog::MAGIC) => LogFormat::Ulog,
+            None => sniff(&raw).ok_or_else(|| {
                 LogError::Format(format!(
-                    "{name}: not a log this reader knows (a NanoBench CSV or a quadflat run CSV; {})",
+                    "{name}: not a log this reader knows (a NanoBench CSV, a PX4 ULog or a quadflat run CSV; {})",
                     "give --format to say which"
                 ))
             })?,
         };
         let log = match format {
-            LogFormat::Nanobench => nanobench::parse(name, &text)?,
-            LogFormat::Quadflat => quadflat_csv::parse(name, &text)?,
+            LogFormat::Ulog if !raw.starts_with(ulog::MAGIC) => {
+                return Err(LogError::Format(format!(
+                    "{name}: not a ULog (it does not start with ULog's magic bytes)"
+                )));
+            }
+            LogFormat::Ulog => ulog::parse(name, &raw)?,
+            LogFormat::Nanobench => nanobench::parse(name, text(&raw)?)?,
+            LogFormat::Quadflat => quadflat_csv::parse(name, text(&raw)?)?,
         };
         if log.t.len() < 10 {
             return Err(LogError::TooShort(log.t.len()));
@@ -257,24 +281,28 @@ fn push3(
     }
 }
 
-/// The text of `bytes`, gunzipped when they are a gzip stream.
-fn decompress(bytes: &[u8]) -> Result<String, LogError> {
-    let raw = if bytes.starts_with(&[0x1f, 0x8b]) {
-        use std::io::Read;
-        let mut out = Vec::new();
-        flate2::read::MultiGzDecoder::new(bytes)
-            .read_to_end(&mut out)
-            .map_err(|e| LogError::Format(format!("a gzip stream that cannot be read: {e}")))?;
-        out
-    } else {
-        bytes.to_vec()
-    };
-    String::from_utf8(raw).map_err(|e| LogError::Format(format!("not text at byte {}", e.utf8_error().valid_up_to())))
+/// `bytes`, gunzipped when they are a gzip stream.
+fn gunzip(bytes: &[u8]) -> Result<std::borrow::Cow<'_, [u8]>, LogError> {
+    if !bytes.starts_with(&[0x1f, 0x8b]) {
+        return Ok(std::borrow::Cow::Borrowed(bytes));
+    }
+    use std::io::Read;
+    let mut out = Vec::new();
+    flate2::read::MultiGzDecoder::new(bytes)
+        .read_to_end(&mut out)
+        .map_err(|e| LogError::Format(format!("a gzip stream that cannot be read: {e}")))?;
+    Ok(std::borrow::Cow::Owned(out))
 }
 
-/// The format a log's text shows by its header.
-fn sniff(text: &str) -> Option<LogFormat> {
-    let header = text.lines().next()?;
+/// `raw` as text.
+fn text(raw: &[u8]) -> Result<&str, LogError> {
+    std::str::from_utf8(raw).map_err(|e| LogError::Format(format!("not text at byte {}", e.valid_up_to())))
+}
+
+/// The format a CSV log's header shows.
+fn sniff(raw: &[u8]) -> Option<LogFormat> {
+    let line = raw.split(|b| *b == b'\n').next()?;
+    let header = std::str::from_utf8(line).ok()?;
     let has = |c: &str| header.split(',').any(|h| h.trim() == c);
     if has("imu_acc_x") && has("motor_motor_m1") {
         Some(LogFormat::Nanobench)

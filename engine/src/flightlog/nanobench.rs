@@ -67,5 +67,6 @@ pub fn parse(name: &str, text: &str) -> Result<FlightLog, LogError> {
         rotor_speeds: None,
         battery_v: tab.find("pwr_pm_vbat").map(|i| tab.column(i)),
         setpoint,
+        topics: Vec::new(),
     })
 }

@@ -49,5 +49,6 @@ pub fn parse(name: &str, text: &str) -> Result<FlightLog, LogError> {
         rotor_speeds,
         battery_v: None,
         setpoint,
+        topics: Vec::new(),
     })
 }

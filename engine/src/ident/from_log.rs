@@ -107,7 +107,7 @@ pub enum LogFitError {
     NoAccelerometer(String),
     /// Too little motion.
     #[error(
-        "{name}: the log does not excite the body velocities enough: its largest horizontal speed is {speed:.3} m/s, and drag needs at least {min:.2} m/s"
+        "{name}: the log does not excite the body velocities enough: its largest horizontal speed is {speed:.3} m/s over its {used} usable rows of {total}{note}, and drag needs at least {min:.2} m/s"
     )]
     NotExcited {
         /// The log.
@@ -116,6 +116,12 @@ pub enum LogFitError {
         speed: Real,
         /// What is needed, m/s.
         min: Real,
+        /// Usable rows.
+        used: usize,
+        /// Rows.
+        total: usize,
+        /// Why most of the others were rejected (empty when none were).
+        note: String,
     },
     /// Nothing to fit.
     #[error("no log to fit")]
@@ -421,10 +427,22 @@ pub fn fit(logs: &[FlightLog], holdout: &[FlightLog], opts: &LogFitOptions) -> R
     let fitted: Vec<Samples> = logs.iter().map(|l| samples(l, opts)).collect::<Result<_, _>>()?;
     for s in &fitted {
         if s.max_speed_m_s.is_nan() || s.max_speed_m_s < opts.min_speed_m_s {
+            let mut why: Vec<(&str, usize)> = Vec::new();
+            for r in &s.rejected {
+                match why.iter_mut().find(|(w, _)| *w == r.why) {
+                    Some((_, n)) => *n += r.rows,
+                    None => why.push((r.why, r.rows)),
+                }
+            }
+            let note =
+                why.iter().max_by_key(|(_, n)| *n).map(|(w, n)| format!(" ({n} rejected as {w})")).unwrap_or_default();
             return Err(LogFitError::NotExcited {
                 name: s.name.clone(),
                 speed: s.max_speed_m_s,
                 min: opts.min_speed_m_s,
+                used: s.t.len(),
+                total: s.total,
+                note,
             });
         }
     }
@@ -456,5 +474,63 @@ impl Rejected {
     /// The stretch as a time span.
     pub fn span(&self) -> Span {
         Span { from_s: self.from_s, to_s: self.to_s }
+    }
+}
+
+impl LogFit {
+    /// The fit as `quadflat identify --log` prints it (and Python's `identify_drag` returns).
+    pub fn report(&self) -> serde_json::Value {
+        let r = self;
+        let rejected: Vec<serde_json::Value> = r
+            .logs
+            .iter()
+            .chain(&r.holdout)
+            .flat_map(|l| {
+                l.rejected.iter().map(move |s| {
+                    serde_json::json!({"log": l.name, "from_s": s.from_s, "to_s": s.to_s, "rows": s.rows, "why": s.why})
+                })
+            })
+            .collect();
+        let per_log = |ls: &[LogReport]| -> Vec<serde_json::Value> {
+            ls.iter()
+                .map(|l| {
+                    serde_json::json!({
+                        "log": l.name,
+                        "samples_used": l.samples_used,
+                        "samples_total": l.samples_total,
+                        "max_body_speed_m_s": l.max_body_speed_m_s,
+                        "specific_force_rms_m_s2": l.specific_force_rms_m_s2,
+                    })
+                })
+                .collect()
+        };
+        let c = &r.constant;
+        serde_json::json!({
+            "source": "logs",
+            "drag": {"dx": c.dx, "dy": c.dy, "model": "constant", "unit": "1/s"},
+            "samples_used": r.logs.iter().map(|l| l.samples_used).sum::<usize>(),
+            "samples_total": r.logs.iter().map(|l| l.samples_total).sum::<usize>(),
+            "rejected": rejected,
+            "specific_force_rms_m_s2": {
+                "fitted": c.fitted_rms_m_s2,
+                "holdout": c.holdout_rms_m_s2,
+            },
+            "max_body_speed_m_s": r.logs.iter().map(|l| l.max_body_speed_m_s).fold(0.0, f64::max),
+            "logs": per_log(&r.logs),
+            "holdout": per_log(&r.holdout),
+            "models": {"constant": r.constant, "per_rotor": r.per_rotor, "better": r.better},
+        })
+    }
+
+    /// The vehicle's drag block for a scenario (the value of `vehicle.drag` or
+    /// `controller.drag`).
+    pub fn drag_block(&self) -> serde_json::Value {
+        let c = &self.constant;
+        serde_json::json!({
+            "dx": c.dx.value,
+            "dy": c.dy.value,
+            "dz": 0.0,
+            "k_h": 0.0,
+        })
     }
 }

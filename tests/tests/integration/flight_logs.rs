@@ -17,6 +17,11 @@ pub fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/nanobench").join(format!("{name}.csv.gz"))
 }
 
+/// A shipped PX4 ULog (tests/data/ulog, pyulog's samples, BSD-3-Clause).
+pub fn ulog(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/ulog").join(format!("{name}.ulg"))
+}
+
 pub fn read(name: &str) -> FlightLog {
     let bytes = std::fs::read(data(name)).unwrap();
     FlightLog::read(name, &bytes, None).unwrap()
@@ -177,6 +182,50 @@ fn cut_and_changed_logs_give_clear_errors() {
     let renamed = format!("{}{}", text[..header_end].replacen(",px,", ",p_x,", 1), &text[header_end..]);
     let e = FlightLog::read("renamed.csv", renamed.as_bytes(), Some(LogFormat::Nanobench)).unwrap_err();
     assert_eq!(e.to_string(), "the log has no `px` column (the Vicon position)");
+}
+
+#[test]
+fn both_ulogs_read_and_neither_moves_enough_to_fit_drag() {
+    for (name, rows) in [("sample_log_small", 636), ("sample_px4_events", 313)] {
+        let log = FlightLog::read(name, &std::fs::read(ulog(name)).unwrap(), None).unwrap();
+        assert_eq!(log.format, LogFormat::Ulog);
+        // On the local position's time base (pyulog counts the same samples: the Python tests).
+        assert_eq!(log.len(), rows, "{name}");
+        let lp = log.topics.iter().find(|t| t.name == "vehicle_local_position" && t.multi_id == 0).unwrap();
+        assert_eq!(lp.samples, rows);
+        assert!(log.specific_force.is_some() && log.motors.is_some(), "{name}");
+        let e = fit(&[log], &[], &LogFitOptions::default()).unwrap_err();
+        match &e {
+            LogFitError::NotExcited { speed, .. } => assert!(*speed < 0.1, "{e}"),
+            other => panic!("{other}"),
+        }
+        assert!(e.to_string().contains("largest horizontal speed is 0.0"), "{e}");
+    }
+    // Named as a ULog, a CSV is refused as one.
+    let csv = std::fs::read(data("B2_circle_fast_rep2")).unwrap();
+    let e = FlightLog::read("circle.csv.gz", &csv, Some(LogFormat::Ulog)).unwrap_err();
+    assert!(e.to_string().contains("not a ULog"), "{e}");
+}
+
+#[test]
+fn px4s_attitude_turns_into_the_engines_frames() {
+    use quadflat_engine::flightlog::ulog::frd_ned_to_flu_enu;
+    // R_ENU←FLU = T R_NED←FRD S, with T swapping x, y and flipping z (NED to ENU) and S
+    // flipping y and z (FLU to FRD): matrices, not the quaternion products the reader uses.
+    let t = nalgebra::Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
+    let s = nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0));
+    for (roll, pitch, yaw) in [(0.0, 0.0, 0.0), (0.3, -0.2, 1.0), (-1.0, 0.7, -2.5), (2.0, 0.1, 3.0)] {
+        let q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
+        let w = q.quaternion();
+        let got = frd_ned_to_flu_enu([w.w, w.i, w.j, w.k]);
+        let got = UnitQuaternion::from_quaternion(Quaternion::new(got[0], got[1], got[2], got[3]));
+        let want = t * q.to_rotation_matrix().matrix() * s;
+        assert!((got.to_rotation_matrix().matrix() - want).norm() < 1e-12, "{roll} {pitch} {yaw}");
+        // Heading from north, clockwise, becomes heading from east, anticlockwise.
+        if roll == 0.0 && pitch == 0.0 {
+            assert!((got.euler_angles().2 - (std::f64::consts::FRAC_PI_2 - yaw)).abs() < 1e-12);
+        }
+    }
 }
 
 fn read_gz(bytes: &[u8]) -> Vec<u8> {

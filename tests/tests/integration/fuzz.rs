@@ -192,12 +192,16 @@ proptest! {
 
     #[test]
     fn a_cut_or_changed_flight_log_is_read_or_refused_never_a_panic(
-        at in any::<usize>(), bytes in proptest::collection::vec(any::<u8>(), 1..4), cut in any::<bool>(), gz in any::<bool>(),
+        at in any::<usize>(), bytes in proptest::collection::vec(any::<u8>(), 1..4), cut in any::<bool>(), which in 0..3usize,
     ) {
         use quadflat_engine::flightlog::FlightLog;
         use quadflat_engine::ident::from_log::{LogFitOptions, fit};
         let (text, zipped) = log_fixture();
-        let mut data = if gz { zipped.clone() } else { text.clone() };
+        let mut data = match which {
+            0 => text.clone(),
+            1 => zipped.clone(),
+            _ => ulog_fixture().clone(),
+        };
         let i = at % data.len();
         if cut {
             data.truncate(i);
@@ -218,6 +222,12 @@ proptest! {
             }
         }
     }
+}
+
+/// A shipped PX4 ULog (pyulog's real-vehicle sample).
+fn ulog_fixture() -> &'static Vec<u8> {
+    static FIXTURE: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+    FIXTURE.get_or_init(|| std::fs::read(crate::flight_logs::ulog("sample_log_small")).unwrap())
 }
 
 /// The first 600 rows of a shipped NanoBench flight, as text and gzipped.
