@@ -92,6 +92,26 @@ impl Gaussian {
     }
 }
 
+/// Three independent N(0, 1) samples that depend only on (`seed`, `stream`, `index`): no
+/// state is carried from one draw to the next, so a sample can be drawn at any instant
+/// from a shared reference (a logged accelerometer, drawn when the row is sampled). Box–
+/// Muller on four 53-bit uniforms, the eight ChaCha8 words from position 8·`index` of
+/// stream `stream` of `seed`, through libm.
+pub fn indexed_normal3(seed: u64, stream: u64, index: u64) -> Vec3 {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(stream);
+    rng.set_word_pos(u128::from(index) * 8);
+    let mut uniform = || ((rng.next_u64() >> 11) as Real + 1.0) * (1.0 / (1u64 << 53) as Real);
+    let (u1, u2, u3, u4) = (uniform(), uniform(), uniform(), uniform());
+    let tau = 2.0 * core::f64::consts::PI;
+    let (r1, r2) = (libm::sqrt(-2.0 * libm::log(u1)), libm::sqrt(-2.0 * libm::log(u3)));
+    let (s1, c1) = libm::sincos(tau * u2);
+    Vec3::new(r1 * c1, r1 * s1, r2 * libm::cos(tau * u4))
+}
+
+/// The stream of [`indexed_normal3`] the logged accelerometer draws from.
+pub const ACCELEROMETER_STREAM: u64 = 0xacce1;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -115,5 +135,24 @@ mod tests {
         assert_eq!(h.sample().to_bits(), xs[0].to_bits());
         let mut other = Gaussian::new(8);
         assert_ne!(other.sample().to_bits(), xs[0].to_bits());
+    }
+
+    #[test]
+    fn indexed_draws_are_normal_independent_and_repeatable() {
+        let n = 60_000u64;
+        let xs: Vec<Vec3> = (0..n).map(|i| indexed_normal3(3, ACCELEROMETER_STREAM, i)).collect();
+        for k in 0..3 {
+            let mean = xs.iter().map(|v| v[k]).sum::<Real>() / n as Real;
+            let var = xs.iter().map(|v| (v[k] - mean).powi(2)).sum::<Real>() / n as Real;
+            assert!(mean.abs() < 0.02 && (var - 1.0).abs() < 0.03, "{k}: {mean} {var}");
+        }
+        // Components and neighbouring indices uncorrelated.
+        let corr = |a: &dyn Fn(usize) -> Real, b: &dyn Fn(usize) -> Real| {
+            (0..n as usize - 1).map(|i| a(i) * b(i)).sum::<Real>() / (n - 1) as Real
+        };
+        assert!(corr(&|i| xs[i].x, &|i| xs[i].y).abs() < 0.02);
+        assert!(corr(&|i| xs[i].z, &|i| xs[i + 1].z).abs() < 0.02);
+        assert_eq!(indexed_normal3(3, ACCELEROMETER_STREAM, 77), xs[77]);
+        assert_ne!(indexed_normal3(4, ACCELEROMETER_STREAM, 77), xs[77]);
     }
 }

@@ -368,3 +368,27 @@ fn an_interrupted_run_leaves_no_partial_or_temporary_file() {
     assert!(left.is_empty(), "left behind: {left:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The round trip of real flights: a run's CSV carries what an accelerometer measures, and
+/// `identify --log` on it recovers the run's D within 2 %, within 5 % with accelerometer
+/// noise (`sim.noise.accelerometer`), by the paper's least squares rather than by flying.
+#[test]
+fn identify_from_a_runs_own_csv_recovers_its_drag() {
+    let sc = quadflat_engine::scenario::presets::get("faessler-circle").expect("preset");
+    let truth = [sc.vehicle.drag.dx, sc.vehicle.drag.dy];
+    let dir = scratch("identify-roundtrip");
+    for (noise, tol) in [(0.0, 0.02), (0.3, 0.05)] {
+        let csv = dir.join(format!("circle-{noise}.csv"));
+        let set = format!("sim.noise.accelerometer={noise}");
+        let r = quadflat_within(&["run", "faessler-circle", "--set", &set, "--out", s(&csv)], Duration::from_secs(60));
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let r = quadflat_within(&["identify", "--log", s(&csv)], Duration::from_secs(60));
+        assert_eq!(r.code, Some(0), "{}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+        for (axis, want) in ["dx", "dy"].into_iter().zip(truth) {
+            let got = v["drag"][axis]["value"].as_f64().expect("a number");
+            assert!((got - want).abs() <= tol * want, "{axis} = {got}, the run's {want}, noise {noise}: {v}");
+        }
+        assert_eq!(v["samples_used"], v["samples_total"], "a run in the air has nothing to reject: {v}");
+    }
+}

@@ -154,6 +154,14 @@ impl RigidDragPlant {
         self.deriv_with(x, u, self.contact.as_ref())
     }
 
+    /// What an accelerometer at the centre of mass measures at `x` under `u`: the specific
+    /// force R^T(v̇ + g e_z), body frame, m/s², from the plant's own v̇ (so thrust, the k_h
+    /// term, drag and the leg's force, and not gravity).
+    pub fn specific_force(&self, x: &RigidState, u: &Actuation, contact: Option<&LegContact>) -> Vec3 {
+        let d = self.deriv_with(x, u, contact);
+        matrix_from_quat(&x.att).tr_mul(&(d.vel + Vec3::new(0.0, 0.0, self.params.gravity)))
+    }
+
     /// The time derivative of `x` under `u` with the leg `contact` (in place of the plant's
     /// own): the hybrid hopping simulation pins and frees the foot without copying the plant.
     pub fn deriv_with(&self, x: &RigidState, u: &Actuation, contact: Option<&LegContact>) -> RigidDeriv {

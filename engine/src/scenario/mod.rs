@@ -7,12 +7,14 @@
 mod checks;
 mod free_times;
 pub mod leg;
+mod noise;
 pub mod overrides;
 pub mod presets;
 mod setup;
 pub mod sliders;
 mod validate;
 
+pub use noise::NoiseSpec;
 pub use setup::Setup;
 
 use crate::control::nguyen::{AngleRates, Pid3, Strategy};
@@ -489,20 +491,6 @@ pub struct ControllerSpec {
     /// `backward_difference` over the control period (the former way, for comparison).
     #[serde(default)]
     pub angle_rates: AngleRates,
-}
-
-/// Sensor noise (standard deviations).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NoiseSpec {
-    /// m.
-    pub position: Real,
-    /// m/s.
-    pub velocity: Real,
-    /// rad.
-    pub attitude: Real,
-    /// rad/s.
-    pub gyro: Real,
 }
 
 /// Divergence limits.

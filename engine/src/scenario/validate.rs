@@ -146,6 +146,7 @@ impl Scenario {
             ("sim.noise.velocity", s.noise.velocity),
             ("sim.noise.attitude", s.noise.attitude),
             ("sim.noise.gyro", s.noise.gyro),
+            ("sim.noise.accelerometer", s.noise.accelerometer),
         ] {
             non_negative(name, x)?;
         }
@@ -219,6 +220,7 @@ impl Scenario {
                 velocity: s.noise.velocity,
                 attitude: s.noise.attitude,
                 gyro: s.noise.gyro,
+                accelerometer: s.noise.accelerometer,
             },
             seed: s.seed,
             actuation: match s.actuation {
@@ -401,6 +403,8 @@ impl Scenario {
                 limits: sim.limits,
                 actuation: sim.actuation,
                 metrics_from: sim.metrics_from,
+                accelerometer_noise: sim.noise.accelerometer,
+                seed: sim.seed,
             },
         }))
     }

@@ -32,6 +32,10 @@ pub struct EulerSimConfig {
     pub actuation: ActuationMode,
     /// The tracking metrics count from this time, s.
     pub metrics_from: Real,
+    /// The logged accelerometer's noise, m/s².
+    pub accelerometer_noise: Real,
+    /// The run's seed (the accelerometer's draws).
+    pub seed: u64,
 }
 
 /// Everything an Euler run needs, validated.
@@ -66,6 +70,9 @@ pub struct EulerSample {
     pub rotor_speeds: Vec4,
     /// Wind, m/s.
     pub wind: Vec3,
+    /// What the accelerometer reads: the specific force, body frame, m/s², with
+    /// `sim.noise.accelerometer`.
+    pub specific_force: Vec3,
 }
 
 /// A stepping Euler run.
@@ -158,7 +165,21 @@ impl EulerSim {
             command: self.command,
             rotor_speeds: self.rotors,
             wind: self.setup.wind.at(t),
+            specific_force: self.accelerometer(),
         }
+    }
+
+    /// The logged accelerometer now: R^T(v̇ + g e_z) from the acceleration the controller
+    /// would measure, plus a draw that depends only on the seed and the step.
+    fn accelerometer(&self) -> Vec3 {
+        let m = self.measure(self.setup.sim.actuation);
+        let r = rotation(&self.state.eta);
+        let f = r.tr_mul(&(m.acc + Vec3::new(0.0, 0.0, self.setup.params.gravity)));
+        let sigma = self.setup.sim.accelerometer_noise;
+        if sigma == 0.0 {
+            return f;
+        }
+        f + sigma * crate::noise::indexed_normal3(self.setup.sim.seed, crate::noise::ACCELEROMETER_STREAM, self.step)
     }
 
     /// What the controller measures: the state, its Euler rates, and the acceleration and
@@ -321,6 +342,9 @@ pub const COLUMNS: &[Column<EulerSample>] = &[
     role(Role::BodyRate(0), Column::csv("wx", "rad/s", "body rate about x_B", |s| s.state.rates.x)),
     role(Role::BodyRate(1), Column::csv("wy", "rad/s", "body rate about y_B", |s| s.state.rates.y)),
     role(Role::BodyRate(2), Column::csv("wz", "rad/s", "body rate about z_B", |s| s.state.rates.z)),
+    Column::csv("acc_x", "m/s²", "accelerometer: specific force R^T(v̇ + g e_z), x_B", |s| s.specific_force.x),
+    Column::csv("acc_y", "m/s²", "accelerometer: specific force, y_B", |s| s.specific_force.y),
+    Column::csv("acc_z", "m/s²", "accelerometer: specific force, z_B", |s| s.specific_force.z),
     role(Role::ReferencePosition(0), Column::csv("px_ref", "m", "reference position x", |s| s.reference.pos.x)),
     role(Role::ReferencePosition(1), Column::csv("py_ref", "m", "reference position y", |s| s.reference.pos.y)),
     role(Role::ReferencePosition(2), Column::csv("pz_ref", "m", "reference position z", |s| s.reference.pos.z)),

@@ -446,6 +446,8 @@ pub struct NoiseLevels {
     pub attitude: Real,
     /// Gyro, seen by the body-rate loop, rad/s.
     pub gyro: Real,
+    /// The logged accelerometer, m/s² (no controller reads it).
+    pub accelerometer: Real,
 }
 
 /// Timing and bookkeeping of a run.

@@ -10,7 +10,7 @@ use crate::flat::rigid_drag::{AxisHint, flat_map, rotor_inputs};
 use crate::math::{Quat, Real, Vec3, Vec4, matrix_from_quat, normalize_quat, quat_from_rotation_vector};
 use crate::model::Mixer;
 use crate::model::rigid_drag::{RigidDragPlant, RigidState, rk4_step};
-use crate::noise::Gaussian;
+use crate::noise::{ACCELEROMETER_STREAM, Gaussian, indexed_normal3};
 use crate::traj::Trajectory;
 use nalgebra::Quaternion;
 use std::collections::VecDeque;
@@ -50,6 +50,9 @@ pub struct RigidSample {
     pub saturated: bool,
     /// Commanded collective thrust, N.
     pub thrust_n: Real,
+    /// What the accelerometer reads: the specific force, body frame, m/s², with
+    /// `sim.noise.accelerometer`.
+    pub specific_force: Vec3,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -173,7 +176,20 @@ impl RigidSim {
             rotor_cmd: self.loops.rotor_cmd,
             saturated: self.loops.saturated,
             thrust_n: self.setup.plant.params.mass * self.loops.command.thrust_cmd,
+            specific_force: self.accelerometer(),
         }
+    }
+
+    /// The logged accelerometer now: the plant's specific force under the actuation the
+    /// next step applies, plus a draw that depends only on the seed and the step.
+    fn accelerometer(&self) -> Vec3 {
+        let u = self.loops.actuation(self.setup.plant.params.mass);
+        let f = self.setup.plant.specific_force(&self.state, &u, None);
+        let sigma = self.setup.sim.noise.accelerometer;
+        if sigma == 0.0 {
+            return f;
+        }
+        f + sigma * indexed_normal3(self.setup.sim.seed, ACCELEROMETER_STREAM, self.step)
     }
 
     fn estimate(&mut self) -> RigidState {
@@ -378,6 +394,9 @@ pub const COLUMNS: &[Column<RigidSample>] = &[
     role(Role::BodyRate(0), Column::csv("wx", "rad/s", "body rate about x_B", |s| s.state.rates.x)),
     role(Role::BodyRate(1), Column::csv("wy", "rad/s", "body rate about y_B", |s| s.state.rates.y)),
     role(Role::BodyRate(2), Column::csv("wz", "rad/s", "body rate about z_B", |s| s.state.rates.z)),
+    Column::csv("acc_x", "m/s²", "accelerometer: specific force R^T(v̇ + g e_z), x_B", |s| s.specific_force.x),
+    Column::csv("acc_y", "m/s²", "accelerometer: specific force, y_B", |s| s.specific_force.y),
+    Column::csv("acc_z", "m/s²", "accelerometer: specific force, z_B", |s| s.specific_force.z),
     role(Role::ReferencePosition(0), Column::csv("px_ref", "m", "reference position x", |s| s.reference.pos.x)),
     role(Role::ReferencePosition(1), Column::csv("py_ref", "m", "reference position y", |s| s.reference.pos.y)),
     role(Role::ReferencePosition(2), Column::csv("pz_ref", "m", "reference position z", |s| s.reference.pos.z)),

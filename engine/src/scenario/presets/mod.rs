@@ -187,7 +187,7 @@ fn faessler_sim(duration: Real) -> SimSpec {
         state_delay: 0.032,
         log_hz: 100.0,
         seed: 1,
-        noise: NoiseSpec { position: 5e-4, velocity: 5e-3, attitude: 1e-3, gyro: 5e-3 },
+        noise: NoiseSpec { position: 5e-4, velocity: 5e-3, attitude: 1e-3, gyro: 5e-3, accelerometer: 0.0 },
         limits: LimitSpec::default(),
         actuation: ActuationSpec::Rotors,
         metrics_from: 0.0,
