@@ -13,6 +13,7 @@
 //! acceleration the ground truth implies, R^T(v̇ + g e_z), over half a second. A log whose
 //! body velocities are not excited enough is refused, naming its largest horizontal speed.
 
+use super::predict::{self, rotation};
 use crate::flightlog::{FlightLog, Span};
 use crate::math::{GRAVITY, Real};
 use rand_chacha::ChaCha8Rng;
@@ -85,6 +86,8 @@ pub struct Samples {
     pub total: usize,
     /// Times of the rows used, s.
     pub t: Vec<Real>,
+    /// The log's row of each row used.
+    pub rows: Vec<usize>,
     /// Body velocity, m/s.
     pub v: Vec<[Real; 3]>,
     /// Body specific force, m/s².
@@ -130,14 +133,7 @@ pub enum LogFitError {
 
 /// The body-frame rotation of `v` by the attitude `q` (w, x, y, z): R^T v.
 fn to_body(q: &[Real; 4], v: &[Real; 3]) -> [Real; 3] {
-    let [w, x, y, z] = *q;
-    let n = libm::sqrt(w * w + x * x + y * y + z * z);
-    let (w, x, y, z) = (w / n, x / n, y / n, z / n);
-    let r = [
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
-    ];
+    let r = rotation(q);
     [0, 1, 2].map(|i| r[0][i] * v[0] + r[1][i] * v[1] + r[2][i] * v[2])
 }
 
@@ -212,6 +208,7 @@ pub fn samples(log: &FlightLog, opts: &LogFitOptions) -> Result<Samples, LogFitE
         name: log.name.clone(),
         total: n,
         t: Vec::new(),
+        rows: Vec::new(),
         v: Vec::new(),
         f: Vec::new(),
         rotor: Vec::new(),
@@ -223,6 +220,7 @@ pub fn samples(log: &FlightLog, opts: &LogFitOptions) -> Result<Samples, LogFitE
         match why[i] {
             None => {
                 s.t.push(t[i]);
+                s.rows.push(i);
                 s.v.push(to_body(&log.attitude[i], &log.velocity[i]));
                 s.f.push(f[i]);
                 s.rotor.push(rotor[i]);
@@ -405,6 +403,11 @@ pub struct LogFit {
     pub logs: Vec<LogReport>,
     /// Each held-out log, likewise.
     pub holdout: Vec<LogReport>,
+    /// The thrust map of the motor commands, fitted to the fitted logs (where they carry
+    /// commands).
+    pub thrust_map: Option<predict::ThrustMap>,
+    /// The model's prediction errors on each log (fitted, then held out).
+    pub prediction: Vec<predict::Prediction>,
 }
 
 /// What one log gave.
@@ -466,9 +469,24 @@ pub fn fit(logs: &[FlightLog], holdout: &[FlightLog], opts: &LogFitOptions) -> R
         max_body_speed_m_s: s.max_speed_m_s,
         specific_force_rms_m_s2: rms(std::slice::from_ref(s), [constant.dx.value, constant.dy.value], None),
     };
+    let rows_of = |s: &[Samples]| s.iter().map(|s| s.rows.clone()).collect::<Vec<_>>();
+    let thrust_map = predict::fit_thrust_map(logs, &rows_of(&fitted));
+    let d = [constant.dx.value, constant.dy.value];
+    let prediction = match &thrust_map {
+        Some(map) => logs
+            .iter()
+            .zip(&fitted)
+            .map(|(l, s)| (l, s, false))
+            .chain(holdout.iter().zip(&held).map(|(l, s)| (l, s, true)))
+            .filter_map(|(l, s, h)| predict::predict(l, &s.rows, s.dt_s, map, d, h))
+            .collect(),
+        None => Vec::new(),
+    };
     Ok(LogFit {
         logs: fitted.iter().map(report).collect(),
         holdout: held.iter().map(report).collect(),
+        thrust_map,
+        prediction,
         constant,
         per_rotor,
         better,
@@ -524,6 +542,8 @@ impl LogFit {
             "logs": per_log(&r.logs),
             "holdout": per_log(&r.holdout),
             "models": {"constant": r.constant, "per_rotor": r.per_rotor, "better": r.better},
+            "thrust_map": r.thrust_map,
+            "prediction": r.prediction,
         })
     }
 

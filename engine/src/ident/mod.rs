@@ -3,6 +3,7 @@
 
 pub mod from_log;
 pub mod nelder_mead;
+pub mod predict;
 
 pub use nelder_mead::{NelderMead, NelderMeadOptions, NelderMeadResult, nelder_mead};
 

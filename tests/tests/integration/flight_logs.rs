@@ -228,6 +228,47 @@ fn px4s_attitude_turns_into_the_engines_frames() {
     }
 }
 
+/// Item 10's must-show: the translational model, integrated from each logged state with
+/// the logged attitude and the thrust of the logged motor commands, predicts each held-out
+/// flight's velocity 0.5 s ahead better with the drag fitted on the other flights than
+/// without drag.
+#[test]
+fn the_drag_improves_the_half_second_velocity_prediction_of_held_out_flights() {
+    for held in USABLE {
+        let others: Vec<FlightLog> = USABLE.iter().filter(|n| **n != held).map(|n| read(n)).collect();
+        let r = fit(&others, &[read(held)], &LogFitOptions::default()).unwrap();
+        let map = r.thrust_map.as_ref().expect("the flights carry motor commands");
+        assert!(map.rms_m_s2 < 0.3, "{map:?}");
+        let p = r.prediction.iter().find(|p| p.holdout).expect("a prediction of the held-out flight");
+        assert_eq!(p.horizons_s, [0.2, 0.5, 1.0]);
+        assert!(p.starts > 2000, "{p:?}");
+        let (with, without) = (p.velocity_rms_m_s.with_drag[1], p.velocity_rms_m_s.without_drag[1]);
+        assert!(with < 0.9 * without, "{held}: 0.5 s velocity error {with} with drag, {without} without");
+        // The errors grow with the horizon.
+        assert!(p.velocity_rms_m_s.with_drag.windows(2).all(|w| w[0] < w[1]), "{p:?}");
+        assert!(p.position_rms_m.with_drag[2] < p.position_rms_m.without_drag[2], "{p:?}");
+    }
+}
+
+/// On a run's own log, where the plant is the model and the drag is known, the same
+/// prediction is close: what is left is the thrust map's (mean rotor speed in place of
+/// the four), so the integrator and its frames are checked against the simulator's RK4.
+#[test]
+fn the_prediction_of_a_simulated_flight_with_its_own_drag_is_close() {
+    let sc = quadflat_engine::scenario::presets::get("faessler-circle").unwrap();
+    let setup = sc.validate().unwrap();
+    let mut csv = Vec::new();
+    quadflat::csv::fly_into(setup.vehicle(), Some(&mut csv)).unwrap();
+    let log = FlightLog::read("circle.csv", &csv, None).unwrap();
+    assert_eq!(log.format, LogFormat::Quadflat);
+    let r = fit(&[log], &[], &LogFitOptions::default()).unwrap();
+    assert!((r.constant.dx.value - sc.vehicle.drag.dx).abs() < 1e-9, "{:?}", r.constant);
+    let p = &r.prediction[0];
+    assert!(p.velocity_rms_m_s.with_drag[1] < 0.1, "{p:?}");
+    assert!(p.velocity_rms_m_s.with_drag[1] < 0.1 * p.velocity_rms_m_s.without_drag[1], "{p:?}");
+    assert!(p.position_rms_m.with_drag[0] < 0.005, "{p:?}");
+}
+
 fn read_gz(bytes: &[u8]) -> Vec<u8> {
     use std::io::Read;
     let mut out = Vec::new();
