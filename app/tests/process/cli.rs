@@ -390,5 +390,10 @@ fn identify_from_a_runs_own_csv_recovers_its_drag() {
             assert!((got - want).abs() <= tol * want, "{axis} = {got}, the run's {want}, noise {noise}: {v}");
         }
         assert_eq!(v["samples_used"], v["samples_total"], "a run in the air has nothing to reject: {v}");
+        // k_h of (2) from the body-z specific force, fitted with the thrust map of the rotor
+        // speeds; d_z (0 in the preset) is not determined by a level circle and stays 0.
+        let k_h = v["drag"]["k_h"]["value"].as_f64().expect("k_h");
+        assert!((k_h - sc.vehicle.drag.k_h).abs() <= 0.15 * sc.vehicle.drag.k_h, "k_h = {k_h}: {v}");
+        assert_eq!(v["thrust_map"]["dz_used"], 0.0, "{v}");
     }
 }

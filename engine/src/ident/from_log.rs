@@ -13,11 +13,13 @@
 //! acceleration the ground truth implies, R^T(v̇ + g e_z), over half a second. A log whose
 //! body velocities are not excited enough is refused, naming its largest horizontal speed.
 
+use super::bootstrap;
+pub use super::bootstrap::Estimate;
 use super::predict::{self, rotation};
 use crate::flightlog::{FlightLog, Span};
 use crate::math::{GRAVITY, Real};
 use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::rand_core::SeedableRng;
 
 /// How samples are chosen and the error bars made.
 #[derive(Clone, Debug, PartialEq)]
@@ -255,15 +257,6 @@ fn moving_mean(x: &[Real], half: usize) -> Vec<Real> {
         .collect()
 }
 
-/// A coefficient with its bootstrap standard error.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Estimate {
-    /// The least-squares value.
-    pub value: Real,
-    /// The block-bootstrap standard error.
-    pub std_err: Real,
-}
-
 /// The in-plane specific force's RMS over a log's rows, m/s²: with each log's offset only,
 /// and with the drag too.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -357,28 +350,13 @@ fn fit_model(
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let mut draws: [Vec<Real>; 2] = [Vec::new(), Vec::new()];
     for _ in 0..opts.resamples {
-        let rows: Vec<Vec<usize>> = logs
-            .iter()
-            .map(|s| {
-                let n = s.t.len();
-                let b = if s.dt_s > 0.0 { ((opts.block_s / s.dt_s).round() as usize).clamp(1, n.max(1)) } else { 1 };
-                let mut idx = Vec::with_capacity(n);
-                while idx.len() < n {
-                    let start = (rng.next_u64() % (n - b + 1) as u64) as usize;
-                    idx.extend((start..start + b).take(n - idx.len()));
-                }
-                idx
-            })
-            .collect();
+        let rows: Vec<Vec<usize>> =
+            logs.iter().map(|s| bootstrap::resample(&mut rng, s.t.len(), opts.block_s, s.dt_s)).collect();
         for (k, draw) in draws.iter_mut().enumerate() {
             draw.push(fit_axis(logs, &rows, k, rotor_scale));
         }
     }
-    let se = |x: &[Real]| {
-        let m = x.len().max(2) as Real;
-        let mean = x.iter().sum::<Real>() / m;
-        libm::sqrt(x.iter().map(|v| (v - mean) * (v - mean)).sum::<Real>() / (m - 1.0))
-    };
+    let se = bootstrap::std_err;
     ModelFit {
         model,
         dx: Estimate { value: d[0], std_err: se(&draws[0]) },
@@ -470,7 +448,8 @@ pub fn fit(logs: &[FlightLog], holdout: &[FlightLog], opts: &LogFitOptions) -> R
         specific_force_rms_m_s2: rms(std::slice::from_ref(s), [constant.dx.value, constant.dy.value], None),
     };
     let rows_of = |s: &[Samples]| s.iter().map(|s| s.rows.clone()).collect::<Vec<_>>();
-    let thrust_map = predict::fit_thrust_map(logs, &rows_of(&fitted));
+    let boot = predict::Bootstrap { resamples: opts.resamples, block_s: opts.block_s, seed: opts.seed };
+    let thrust_map = predict::fit_thrust_map(logs, &rows_of(&fitted), boot);
     let d = [constant.dx.value, constant.dy.value];
     let prediction = match &thrust_map {
         Some(map) => logs
@@ -528,9 +507,15 @@ impl LogFit {
                 .collect()
         };
         let c = &r.constant;
+        let mut drag = serde_json::json!({"dx": c.dx, "dy": c.dy, "model": "constant", "unit": "1/s"});
+        if let Some(m) = &r.thrust_map {
+            drag["dz"] = serde_json::json!(m.dz);
+            drag["k_h"] = serde_json::json!(m.k_h);
+            drag["k_h_unit"] = "1/m".into();
+        }
         serde_json::json!({
             "source": "logs",
-            "drag": {"dx": c.dx, "dy": c.dy, "model": "constant", "unit": "1/s"},
+            "drag": drag,
             "samples_used": r.logs.iter().map(|l| l.samples_used).sum::<usize>(),
             "samples_total": r.logs.iter().map(|l| l.samples_total).sum::<usize>(),
             "rejected": rejected,
@@ -547,15 +532,16 @@ impl LogFit {
         })
     }
 
-    /// The vehicle's drag block for a scenario (the value of `vehicle.drag` or
+    /// The vehicle's drag block for a scenario (d_z and k_h where the thrust map determined
+    /// them, else 0; the value of `vehicle.drag` or
     /// `controller.drag`).
     pub fn drag_block(&self) -> serde_json::Value {
         let c = &self.constant;
         serde_json::json!({
             "dx": c.dx.value,
             "dy": c.dy.value,
-            "dz": 0.0,
-            "k_h": 0.0,
+            "dz": self.thrust_map.as_ref().map_or(0.0, |m| m.dz_used),
+            "k_h": self.thrust_map.as_ref().map_or(0.0, |m| m.k_h_used),
         })
     }
 }

@@ -1,6 +1,7 @@
 //! Parameter identification (Faessler 2018, Sec. VI): Nelder–Mead over drag coefficients,
 //! with the tracking RMSE E_a of repeated closed-loop runs as cost.
 
+pub mod bootstrap;
 pub mod from_log;
 pub mod nelder_mead;
 pub mod predict;

@@ -4,10 +4,14 @@
 //! over fixed horizons, and its velocity and position are compared with the log's; with
 //! the identified drag and without any. The thrust comes from a map of the motor
 //! commands fitted to the same logs' accelerometer (body-z specific force on 1, u and u²
-//! of the mean command u, or of u times the battery voltage where that fits better).
+//! of the mean command u, or of u times the battery voltage where that fits better),
+//! jointly with (2)'s d_z and k_h: f_z = c(u) − d_z v_z + k_h (v_x + v_y)², body frame.
 
+use super::bootstrap::{self, Estimate};
 use crate::flightlog::FlightLog;
 use crate::math::{GRAVITY, Real};
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
 
 /// Horizons the prediction is scored at, s.
 pub const HORIZONS_S: [Real; 3] = [0.2, 0.5, 1.0];
@@ -23,6 +27,15 @@ pub struct ThrustMap {
     pub scale: Real,
     /// True when x is the command times the battery voltage.
     pub with_battery: bool,
+    /// d_z of (2), 1/s: fitted with the map, f_z = c − d_z v_z + k_h (v_x + v_y)².
+    pub dz: Estimate,
+    /// k_h of (2), 1/m.
+    pub k_h: Estimate,
+    /// d_z as the map and the prediction use it: the fit where it is determined (over two
+    /// standard errors, and positive), else 0.
+    pub dz_used: Real,
+    /// k_h likewise.
+    pub k_h_used: Real,
     /// RMS of the body-z specific force about the map over the fitted rows, m/s².
     pub rms_m_s2: Real,
     /// The same for the map without the voltage (equal to `rms_m_s2` when it is that one).
@@ -48,56 +61,159 @@ fn volts(log: &FlightLog, i: usize) -> Real {
     log.battery_v.as_ref().and_then(|v| v.get(i).copied()).unwrap_or(Real::NAN)
 }
 
-/// The least squares of `y` on (1, x, x²), with its RMS; `None` when singular.
-fn quadratic(xs: &[Real], ys: &[Real]) -> Option<([Real; 3], Real)> {
-    let mut a = nalgebra::Matrix3::<Real>::zeros();
-    let mut b = nalgebra::Vector3::<Real>::zeros();
-    for (&x, &y) in xs.iter().zip(ys) {
-        let r = nalgebra::Vector3::new(1.0, x, x * x);
-        a += r * r.transpose();
-        b += r * y;
+/// Regressors of one row for the body-z specific force: 1, x, x² of the scaled command
+/// x, then −v_z and (v_x + v_y)² of the body velocity (for d_z and k_h of (2)).
+type Row = [Real; 5];
+
+/// The least squares of `y` on the columns of the rows that `used` keeps (the others'
+/// coefficients are 0), with its RMS; `None` when singular or empty. The rows are given
+/// twice (the normal equations, then the residuals) by `rows`.
+fn least_squares<'a, I>(rows: impl Fn() -> I, used: [bool; 5]) -> Option<([Real; 5], Real)>
+where
+    I: Iterator<Item = (&'a Row, Real)>,
+{
+    let mut ata = [[0.0; 5]; 5];
+    let mut aty = [0.0; 5];
+    let mut n = 0usize;
+    for (r, y) in rows() {
+        n += 1;
+        for i in 0..5 {
+            aty[i] += r[i] * y;
+            for j in i..5 {
+                ata[i][j] += r[i] * r[j];
+            }
+        }
     }
-    let k = a.lu().solve(&b)?;
-    let k = [k[0], k[1], k[2]];
-    if !k.iter().all(|c| c.is_finite()) || xs.is_empty() {
+    let cols: Vec<usize> = (0..5).filter(|&c| used[c]).collect();
+    let m = cols.len();
+    let a = nalgebra::DMatrix::<Real>::from_fn(m, m, |i, j| {
+        let (p, q) = (cols[i.min(j)], cols[i.max(j)]);
+        ata[p][q]
+    });
+    let b = nalgebra::DVector::<Real>::from_fn(m, |i, _| aty[cols[i]]);
+    let sol = a.lu().solve(&b)?;
+    let mut k = [0.0; 5];
+    for (i, &c) in cols.iter().enumerate() {
+        k[c] = sol[i];
+    }
+    if !k.iter().all(|c| c.is_finite()) || n == 0 {
         return None;
     }
-    let ss: Real = xs.iter().zip(ys).map(|(&x, &y)| (y - (k[0] + x * (k[1] + x * k[2]))).powi(2)).sum();
-    Some((k, libm::sqrt(ss / xs.len() as Real)))
+    let ss: Real = rows().map(|(r, y)| (y - r.iter().zip(&k).map(|(a, b)| a * b).sum::<Real>()).powi(2)).sum();
+    Some((k, libm::sqrt(ss / n as Real)))
+}
+
+/// How the thrust map's fit is bootstrapped (the drag fit's settings).
+#[derive(Clone, Copy, Debug)]
+pub struct Bootstrap {
+    /// Resamples.
+    pub resamples: usize,
+    /// Block length, s.
+    pub block_s: Real,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// One log's rows for the map: the command, the command times the voltage, the body
+/// velocity and the body-z specific force; with the clock's step.
+struct MapRows {
+    u: Vec<Real>,
+    uv: Vec<Real>,
+    vb: Vec<[Real; 3]>,
+    fz: Vec<Real>,
+    dt: Real,
 }
 
 /// Fits the thrust map to the rows `rows[l]` of each log `logs[l]` (those the drag fit
-/// used); `None` where the logs carry no motor commands or accelerometer, or the commands
-/// do not vary.
-pub fn fit_thrust_map(logs: &[FlightLog], rows: &[Vec<usize>]) -> Option<ThrustMap> {
-    let (mut u, mut uv, mut fz) = (Vec::new(), Vec::new(), Vec::new());
+/// used), jointly with d_z and k_h; `None` where the logs carry no motor commands or
+/// accelerometer, or the commands do not vary.
+pub fn fit_thrust_map(logs: &[FlightLog], rows: &[Vec<usize>], boot: Bootstrap) -> Option<ThrustMap> {
+    let mut per_log = Vec::new();
     for (log, rows) in logs.iter().zip(rows) {
         let f = log.specific_force.as_ref()?;
+        let mut m =
+            MapRows { u: Vec::new(), uv: Vec::new(), vb: Vec::new(), fz: Vec::new(), dt: log.time_base.median_dt_s };
         for &i in rows {
-            u.push(command(log, i)?);
-            uv.push(command(log, i)? * volts(log, i));
-            fz.push(f.get(i)?[2]);
+            m.u.push(command(log, i)?);
+            m.uv.push(command(log, i)? * volts(log, i));
+            let r = rotation(log.attitude.get(i)?);
+            let v = log.velocity.get(i)?;
+            m.vb.push([0, 1, 2].map(|k| r[0][k] * v[0] + r[1][k] * v[1] + r[2][k] * v[2]));
+            m.fz.push(f.get(i)?[2]);
         }
+        per_log.push(m);
     }
+    let all =
+        |g: &dyn Fn(&MapRows) -> &Vec<Real>| per_log.iter().flat_map(|m| g(m).iter().copied()).collect::<Vec<_>>();
     let mean = |x: &[Real]| x.iter().sum::<Real>() / x.len().max(1) as Real;
-    let (su, suv) = (mean(&u), mean(&uv));
+    let (su, suv) = (mean(&all(&|m| &m.u)), mean(&all(&|m| &m.uv)));
     if su.is_nan() || su <= 0.0 {
         return None;
     }
-    let scaled = |x: &[Real], s: Real| x.iter().map(|v| v / s).collect::<Vec<_>>();
-    let (k, rms) = quadratic(&scaled(&u, su), &fz)?;
-    let plain =
-        ThrustMap { coefficients: k, scale: su, with_battery: false, rms_m_s2: rms, rms_without_battery_m_s2: rms };
-    match (suv.is_finite() && suv > 0.0).then(|| quadratic(&scaled(&uv, suv), &fz)).flatten() {
-        Some((kb, rb)) if rb < rms => Some(ThrustMap {
-            coefficients: kb,
-            scale: suv,
-            with_battery: true,
-            rms_m_s2: rb,
-            rms_without_battery_m_s2: rms,
-        }),
-        _ => Some(plain),
+    // The rows `pick[l]` of each log, with x the command (or command × voltage) over `scale`.
+    // Each log's regressor rows, x the command (or command × voltage) over its mean.
+    let regressors = |battery: bool, scale: Real| -> Vec<Vec<Row>> {
+        per_log
+            .iter()
+            .map(|m| {
+                (0..m.fz.len())
+                    .map(|i| {
+                        let x = if battery { m.uv[i] } else { m.u[i] } / scale;
+                        let v = m.vb[i];
+                        [1.0, x, x * x, -v[2], (v[0] + v[1]) * (v[0] + v[1])]
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let plain_rows = regressors(false, su);
+    let battery_rows = (suv.is_finite() && suv > 0.0).then(|| regressors(true, suv));
+    // The fit on the rows `pick[l]` of each log.
+    let design = |rows: &[Vec<Row>], pick: &[Vec<usize>], used: [bool; 5]| {
+        least_squares(
+            || rows.iter().zip(&per_log).zip(pick).flat_map(|((r, m), idx)| idx.iter().map(move |&i| (&r[i], m.fz[i]))),
+            used,
+        )
+    };
+    const ALL: [bool; 5] = [true; 5];
+    let every: Vec<Vec<usize>> = per_log.iter().map(|m| (0..m.fz.len()).collect()).collect();
+    let (k, _) = design(&plain_rows, &every, ALL)?;
+    // Moving-block bootstrap within each log for d_z and k_h.
+    let mut rng = ChaCha8Rng::seed_from_u64(boot.seed ^ 0x0074_7275_7374);
+    let mut draws: [Vec<Real>; 2] = [Vec::new(), Vec::new()];
+    for _ in 0..boot.resamples {
+        let pick: Vec<Vec<usize>> =
+            per_log.iter().map(|m| bootstrap::resample(&mut rng, m.fz.len(), boot.block_s, m.dt)).collect();
+        if let Some((kb, _)) = design(&plain_rows, &pick, ALL) {
+            draws[0].push(kb[3]);
+            draws[1].push(kb[4]);
+        }
     }
+    let se = bootstrap::std_err;
+    let (dz, k_h) =
+        (Estimate { value: k[3], std_err: se(&draws[0]) }, Estimate { value: k[4], std_err: se(&draws[1]) });
+    // A coefficient the logs do not determine (within two standard errors of zero, or
+    // negative: not a drag) stays 0, and the map is fitted again without it.
+    let determined = |e: &Estimate| e.value > 2.0 * e.std_err;
+    let used = [true, true, true, determined(&dz), determined(&k_h)];
+    // Then the command alone or times the voltage, whichever fits better.
+    let (k, rms) = design(&plain_rows, &every, used)?;
+    let battery = battery_rows.as_ref().and_then(|rows| design(rows, &every, used));
+    let (with_battery, scale, k, best) = match battery {
+        Some((kb, rb)) if rb < rms => (true, suv, kb, rb),
+        _ => (false, su, k, rms),
+    };
+    Some(ThrustMap {
+        coefficients: [k[0], k[1], k[2]],
+        scale,
+        with_battery,
+        dz,
+        k_h,
+        dz_used: k[3],
+        k_h_used: k[4],
+        rms_m_s2: best,
+        rms_without_battery_m_s2: rms,
+    })
 }
 
 /// Prediction errors at each of [`HORIZONS_S`], RMS over the starting rows, without and
@@ -106,7 +222,7 @@ pub fn fit_thrust_map(logs: &[FlightLog], rows: &[Vec<usize>]) -> Option<ThrustM
 pub struct PredictionErrors {
     /// No drag (D = 0).
     pub without_drag: Vec<Real>,
-    /// The identified (d_x, d_y).
+    /// The identified d_x, d_y, and the map's d_z, k_h.
     pub with_drag: Vec<Real>,
 }
 
@@ -158,19 +274,22 @@ pub fn predict(
     let zeros = || [vec![0.0; steps.len()], vec![0.0; steps.len()]];
     let (mut ev, mut ep) = (zeros(), zeros());
     let mut starts = 0usize;
+    // Each row's rotation and thrust, formed once.
+    let rot: Vec<[[Real; 3]; 3]> = log.attitude.iter().map(rotation).collect();
+    let thrust: Vec<Real> = (0..n).map(|j| map.thrust(command(log, j).unwrap_or(Real::NAN), volts(log, j))).collect();
     for (i, &usable_after) in run.iter().enumerate().take(n) {
         if usable_after <= longest {
             continue;
         }
         starts += 1;
-        for (m, drag) in [[0.0, 0.0], d].into_iter().enumerate() {
+        let with = [d[0], d[1], map.dz_used, map.k_h_used];
+        for (m, drag) in [[0.0; 4], with].into_iter().enumerate() {
             let (mut p, mut v) = (log.position[i], log.velocity[i]);
             let mut h = 0;
             for j in i..i + longest {
-                let c = map.thrust(command(log, j).unwrap_or(Real::NAN), volts(log, j));
-                let r = rotation(&log.attitude[j]);
+                let (c, r) = (thrust[j], &rot[j]);
                 let vb = [0, 1, 2].map(|k| r[0][k] * v[0] + r[1][k] * v[1] + r[2][k] * v[2]);
-                let fb = [-drag[0] * vb[0], -drag[1] * vb[1], c];
+                let fb = [-drag[0] * vb[0], -drag[1] * vb[1], c - drag[2] * vb[2] + drag[3] * (vb[0] + vb[1]).powi(2)];
                 let mut a = [0, 1, 2].map(|k| r[k][0] * fb[0] + r[k][1] * fb[1] + r[k][2] * fb[2]);
                 a[2] -= GRAVITY;
                 let step = log.t[j + 1] - log.t[j];
