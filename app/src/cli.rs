@@ -75,8 +75,8 @@ enum Command {
         /// Override a scenario field: --set PATH=VALUE (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
-        /// Output file: the run CSV (sampled at sim.log_hz), or with a `.mcap` name an MCAP
-        /// log for Foxglove and PlotJuggler (transforms, scene, every column as a topic).
+        /// Output file: the run CSV (sampled at sim.log_hz); with a `.mcap` name an MCAP log
+        /// for Foxglove and PlotJuggler; with a `.ulg` name a PX4 ULog (Flight Review, pyulog).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Add `csv_sha256`, the SHA-256 of the exact CSV bytes `--out` writes, to the
@@ -485,15 +485,20 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                     }
                 }
             };
-            let is_mcap = file.as_ref().is_some_and(|f| f.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap")));
-            let mut mcap_report = None;
-            let (outcome, sha) = if is_mcap {
+            let ext = |x: &str| file.as_ref().is_some_and(|f| f.extension().is_some_and(|e| e.eq_ignore_ascii_case(x)));
+            let (is_mcap, is_ulog) = (ext("mcap"), ext("ulg"));
+            let mut log_report = None;
+            let (outcome, sha) = if is_mcap || is_ulog {
                 if digest {
                     bail!("invalid `--digest`: it hashes the run CSV; write a .csv with --out (or none) to hash it");
                 }
                 let path = file.as_ref().context("an --out file")?;
-                let (o, r) = mcap_run(setup, path, &mut report)?;
-                mcap_report = Some(r);
+                let (o, r) = if is_mcap {
+                    mcap_run(setup, path, &mut report)?
+                } else {
+                    write_atomic(path, |w| crate::ulog_log::fly_ulog(setup.vehicle(), w, &mut report))?
+                };
+                log_report = Some((if is_mcap { "mcap" } else { "ulog" }, r));
                 (o, None)
             } else if digest {
                 // The same bytes `--out` writes, hashed on their way (or without a file).
@@ -520,8 +525,8 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             if let Some(h) = sha {
                 summary.insert("csv_sha256".into(), h.into());
             }
-            if let Some(r) = mcap_report {
-                summary.insert("mcap".into(), r);
+            if let Some((key, r)) = log_report {
+                summary.insert(key.into(), r);
             }
             writeln!(out, "{}", serde_json::Value::Object(summary))?;
             Ok(if matches!(outcome.status(), ExitStatus::Completed) { 0 } else { EXIT_DIVERGED })

@@ -18,3 +18,5 @@ pub mod playground;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod sweep;
 pub mod trace;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod ulog_log;

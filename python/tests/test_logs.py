@@ -91,3 +91,32 @@ def test_a_bad_log_raises_naming_the_file(tmp_path):
         quadflat.Log.read(bad)
     with pytest.raises(ValueError, match="unknown log format `px5`"):
         quadflat.Log.read(CIRCLE, format="px5")
+
+
+def test_pyulog_reads_a_runs_ulog_as_the_run(tmp_path):
+    out = tmp_path / "circle.ulg"
+    p = cli("run", "faessler-circle", "--set", "sim.duration=4", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    run = quadflat.run("faessler-circle", set={"sim.duration": 4.0}).columns
+    u = ULog(str(out))
+    names = sorted(d.name for d in u.data_list)
+    assert names == sorted(
+        ["vehicle_local_position", "vehicle_attitude", "sensor_combined", "trajectory_setpoint", "actuator_motors"]
+    )
+    lp = u.get_dataset("vehicle_local_position").data
+    assert len(lp["timestamp"]) == len(run["t"])
+    np.testing.assert_allclose(lp["timestamp"] * 1e-6, run["t"], atol=1e-6)
+    # NED: x north = ENU y, y east = ENU x, z down; floats as PX4 logs them.
+    np.testing.assert_allclose(lp["x"], run["py"], atol=1e-5)
+    np.testing.assert_allclose(lp["y"], run["px"], atol=1e-5)
+    np.testing.assert_allclose(lp["z"], -run["pz"], atol=1e-5)
+    sc = u.get_dataset("sensor_combined").data
+    # Body FRD: y and z of the FLU accelerometer flipped.
+    np.testing.assert_allclose(sc["accelerometer_m_s2[2]"], -run["acc_z"], rtol=1e-6)
+    sp = u.get_dataset("trajectory_setpoint").data
+    np.testing.assert_allclose(sp["position[2]"], -run["pz_ref"], atol=1e-5)
+    assert np.all(np.isnan(sp["velocity[0]"]))
+    # Read back through quadflat's own reader: the same table as the CSV.
+    log = quadflat.Log.read(out)
+    np.testing.assert_allclose(log.columns["px"], run["px"], atol=1e-5)
+    np.testing.assert_allclose(log.columns["qw"], run["qw"], atol=1e-6)

@@ -369,25 +369,32 @@ fn an_interrupted_run_leaves_no_partial_or_temporary_file() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The round trip of real flights: a run's CSV carries what an accelerometer measures, and
-/// `identify --log` on it recovers the run's D within 2 %, within 5 % with accelerometer
-/// noise (`sim.noise.accelerometer`), by the paper's least squares rather than by flying.
+/// The round trip of real flights: a run's CSV and its ULog carry what an accelerometer
+/// measures, and `identify --log` on each recovers the run's D within 2 %, within 5 % with
+/// accelerometer noise (`sim.noise.accelerometer`), by the paper's least squares rather
+/// than by flying.
 #[test]
-fn identify_from_a_runs_own_csv_recovers_its_drag() {
+fn identify_from_a_runs_own_csv_and_ulog_recovers_its_drag() {
     let sc = quadflat_engine::scenario::presets::get("faessler-circle").expect("preset");
     let truth = [sc.vehicle.drag.dx, sc.vehicle.drag.dy];
     let dir = scratch("identify-roundtrip");
-    for (noise, tol) in [(0.0, 0.02), (0.3, 0.05)] {
-        let csv = dir.join(format!("circle-{noise}.csv"));
+    for (noise, tol, ext) in [(0.0, 0.02, "csv"), (0.3, 0.05, "csv"), (0.0, 0.02, "ulg"), (0.3, 0.05, "ulg")] {
+        let csv = dir.join(format!("circle-{noise}.{ext}"));
         let set = format!("sim.noise.accelerometer={noise}");
         let r = quadflat_within(&["run", "faessler-circle", "--set", &set, "--out", s(&csv)], Duration::from_secs(60));
         assert_eq!(r.code, Some(0), "{}", r.stderr);
+        if ext == "ulg" {
+            let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
+            assert_eq!(v["ulog"]["samples_per_topic"], 3029, "{v}");
+            let bytes = std::fs::metadata(&csv).expect("written").len();
+            assert_eq!(v["ulog"]["bytes"], bytes, "{v}");
+        }
         let r = quadflat_within(&["identify", "--log", s(&csv)], Duration::from_secs(60));
         assert_eq!(r.code, Some(0), "{}", r.stderr);
         let v: serde_json::Value = serde_json::from_str(&r.stdout).expect("JSON");
         for (axis, want) in ["dx", "dy"].into_iter().zip(truth) {
             let got = v["drag"][axis]["value"].as_f64().expect("a number");
-            assert!((got - want).abs() <= tol * want, "{axis} = {got}, the run's {want}, noise {noise}: {v}");
+            assert!((got - want).abs() <= tol * want, "{axis} = {got}, the run's {want}, noise {noise}, {ext}: {v}");
         }
         assert_eq!(v["samples_used"], v["samples_total"], "a run in the air has nothing to reject: {v}");
         // k_h of (2) from the body-z specific force, fitted with the thrust map of the rotor

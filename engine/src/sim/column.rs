@@ -34,6 +34,8 @@ pub enum Role {
     Euler(u8),
     /// Body rates, rad/s.
     BodyRate(u8),
+    /// What the accelerometer reads: specific force, body frame, m/s².
+    SpecificForce(u8),
     /// The reference position the controller tracks, world, m.
     ReferencePosition(u8),
     /// The attitude the flatness map (the feed-forward) asks for (w, x, y, z).

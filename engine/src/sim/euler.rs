@@ -342,9 +342,18 @@ pub const COLUMNS: &[Column<EulerSample>] = &[
     role(Role::BodyRate(0), Column::csv("wx", "rad/s", "body rate about x_B", |s| s.state.rates.x)),
     role(Role::BodyRate(1), Column::csv("wy", "rad/s", "body rate about y_B", |s| s.state.rates.y)),
     role(Role::BodyRate(2), Column::csv("wz", "rad/s", "body rate about z_B", |s| s.state.rates.z)),
-    Column::csv("acc_x", "m/s²", "accelerometer: specific force R^T(v̇ + g e_z), x_B", |s| s.specific_force.x),
-    Column::csv("acc_y", "m/s²", "accelerometer: specific force, y_B", |s| s.specific_force.y),
-    Column::csv("acc_z", "m/s²", "accelerometer: specific force, z_B", |s| s.specific_force.z),
+    role(
+        Role::SpecificForce(0),
+        Column::csv("acc_x", "m/s²", "accelerometer: specific force R^T(v̇ + g e_z), x_B", |s| s.specific_force.x),
+    ),
+    role(
+        Role::SpecificForce(1),
+        Column::csv("acc_y", "m/s²", "accelerometer: specific force, y_B", |s| s.specific_force.y),
+    ),
+    role(
+        Role::SpecificForce(2),
+        Column::csv("acc_z", "m/s²", "accelerometer: specific force, z_B", |s| s.specific_force.z),
+    ),
     role(Role::ReferencePosition(0), Column::csv("px_ref", "m", "reference position x", |s| s.reference.pos.x)),
     role(Role::ReferencePosition(1), Column::csv("py_ref", "m", "reference position y", |s| s.reference.pos.y)),
     role(Role::ReferencePosition(2), Column::csv("pz_ref", "m", "reference position z", |s| s.reference.pos.z)),
