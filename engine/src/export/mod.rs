@@ -67,7 +67,8 @@ pub fn columns(frame: Frame) -> Vec<(&'static str, &'static str)> {
             ("q_d[1]", "1"),
             ("q_d[2]", "1"),
             ("q_d[3]", "1"),
-            ("thrust_body[2]", "N"),
+            ("thrust_body[2]", "1"),
+            ("thrust_n", "N"),
             ("rates_sp.roll", "rad/s"),
             ("rates_sp.pitch", "rad/s"),
             ("rates_sp.yaw", "rad/s"),
@@ -133,7 +134,8 @@ pub fn setpoints(
     let dt = 1.0 / rate_hz;
     let n = libm::floor(duration / dt + 1e-9) as u64;
     let mut reference = setup.reference()?;
-    let mut row = Vec::with_capacity(23);
+    let max_thrust = setup.max_thrust_n();
+    let mut row = Vec::with_capacity(24);
     // ENU → NED (a rotation by π about (1, 1, 0)/√2) and FLU → FRD (π about x).
     let h = core::f64::consts::FRAC_1_SQRT_2;
     let (q_ned_enu, q_flu_frd) = ([0.0, h, h, 0.0], [0.0, 1.0, 0.0, 0.0]);
@@ -164,7 +166,8 @@ pub fn setpoints(
                     qn = qn.map(|x| -x);
                 }
                 row.extend(qn);
-                row.push(-thrust_n);
+                // PX4's thrust_body: z up is negative, normalised by the maximum thrust.
+                row.extend([-thrust_n / max_thrust, thrust_n]);
                 row.extend([rates.x, -rates.y, -rates.z]);
             }
         }

@@ -97,6 +97,9 @@ impl Vehicle for EulerSetup {
     fn rotor_speed_limits(&self) -> (Real, Real) {
         (0.0, self.params.speed_max)
     }
+    fn max_thrust_n(&self) -> Real {
+        4.0 * self.params.k_t * self.params.speed_max * self.params.speed_max
+    }
     fn reference(&self) -> Result<Box<dyn Reference + '_>, ReferenceError> {
         Ok(Box::new(EulerReference { setup: self, columns: columns() }))
     }

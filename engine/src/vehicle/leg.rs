@@ -89,6 +89,15 @@ impl Vehicle for LegSetup {
     fn rotor_speed_limits(&self) -> (Real, Real) {
         (self.rotors.1, self.rotors.2)
     }
+    fn max_thrust_n(&self) -> Real {
+        match &self.vehicle {
+            Some(v) => {
+                let p = v.mixer.params();
+                4.0 * p.thrust_coeff * p.speed_max * p.speed_max
+            }
+            None => 4.0 * self.rotors.0 * self.rotors.2 * self.rotors.2,
+        }
+    }
     fn reference(&self) -> Result<Box<dyn Reference + '_>, ReferenceError> {
         Ok(Box::new(LegReference { setup: self, hint: AxisHint::default() }))
     }

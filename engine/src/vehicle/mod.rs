@@ -62,6 +62,9 @@ pub trait Vehicle: core::fmt::Debug + Send + Sync {
     }
     /// The rotors' speed limits (min, max), rad/s.
     fn rotor_speed_limits(&self) -> (Real, Real);
+    /// The largest collective thrust the rotors give (the controller's rotor model, all
+    /// four at the top speed), N: what PX4 normalises thrust setpoints by.
+    fn max_thrust_n(&self) -> Real;
     /// The reference and its feed-forward, for sampling on a grid.
     fn reference(&self) -> Result<Box<dyn Reference + '_>, ReferenceError>;
     /// The reference a run of this vehicle tracked, given what the run planned as it flew

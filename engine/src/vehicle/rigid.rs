@@ -112,6 +112,10 @@ impl Vehicle for RigidSetup {
     fn rotor_speed_limits(&self) -> (Real, Real) {
         (self.mixer.params().speed_min, self.mixer.params().speed_max)
     }
+    fn max_thrust_n(&self) -> Real {
+        let p = self.mixer.params();
+        4.0 * p.thrust_coeff * p.speed_max * p.speed_max
+    }
     fn reference(&self) -> Result<Box<dyn Reference + '_>, ReferenceError> {
         Ok(Box::new(RigidReference { setup: self, columns: columns(), hint: AxisHint::default() }))
     }

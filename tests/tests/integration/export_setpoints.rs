@@ -66,6 +66,7 @@ fn setpoints_in_enu_and_ned_round_trip_to_the_reference() {
         let ec = |row: &Vec<f64>, name: &str| row[column(&eh, name)];
         let nc = |row: &Vec<f64>, name: &str| row[column(&nh, name)];
         let rigid = preset.starts_with("faessler");
+        let speed_max = quadflat_engine::scenario::presets::get(preset).unwrap().vehicle.rotors.speed_max;
         for ((r, e), n) in r.iter().zip(&e).zip(&n) {
             // ENU: the reference's own numbers.
             for (a, b) in
@@ -111,7 +112,13 @@ fn setpoints_in_enu_and_ned_round_trip_to_the_reference() {
                 [nc(n, "rates_sp.roll"), -nc(n, "rates_sp.pitch"), -nc(n, "rates_sp.yaw")],
                 [ec(e, "wx"), ec(e, "wy"), ec(e, "wz")]
             );
-            assert_eq!(-nc(n, "thrust_body[2]"), ec(e, "thrust_n"));
+            // thrust_body[2] as PX4 defines it: −T / T_max, T_max = 4 k_T ω_max², so that
+            // −thrust_body = Σ ω² / (4 ω_max²) of the reference's rotor speeds; newtons apart.
+            assert_eq!(nc(n, "thrust_n"), ec(e, "thrust_n"));
+            let w2: f64 = (0..4).map(|i| rc(r, &format!("rotor_speed_{i}")).powi(2)).sum();
+            let want = w2 / (4.0 * speed_max * speed_max);
+            let got = -nc(n, "thrust_body[2]");
+            assert!((got - want).abs() < 1e-9 * want && got > 0.0 && got < 1.0, "{preset}: {got} against {want}");
         }
     }
 }

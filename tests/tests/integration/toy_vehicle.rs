@@ -73,6 +73,9 @@ impl Vehicle for Toy {
     fn rotor_speed_limits(&self) -> (Real, Real) {
         (0.0, SPEED_MAX)
     }
+    fn max_thrust_n(&self) -> Real {
+        4.0 * K_F * SPEED_MAX * SPEED_MAX
+    }
     fn reference(&self) -> Result<Box<dyn Reference + '_>, ReferenceError> {
         Ok(Box::new(ToyReference { trajectory: &*self.trajectory }))
     }
