@@ -56,7 +56,7 @@ else
 fi
 echo "== browser version (web/build.sh) and the browser tests in headless Chromium"
 if bash web/build.sh 2>&1 | tee -a "$log" && (cd tests/browser && npm ci --no-audit --no-fund --loglevel=error); then
-    node tests/browser/run.mjs dist target/browser 2>&1 | tee -a "$log"
+    QUADFLAT_BIN="$target_dir/release/quadflat" node tests/browser/run.mjs dist target/browser 2>&1 | tee -a "$log"
     [ "${PIPESTATUS[0]}" = 0 ] || status=1
 else
     echo "test result: FAILED. 0 passed; 1 failed; (the browser build or its npm install failed)" | tee -a "$log"

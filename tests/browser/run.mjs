@@ -11,6 +11,8 @@
 // usage: node tests/browser/run.mjs [dist dir] [output dir for screenshots]
 
 import { chromium } from 'playwright-core';
+import { execFileSync } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
 import http from 'node:http';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -497,6 +499,37 @@ await test('every_presets_digests_match_the_committed_ones_in_the_wasm_engine', 
   }
   measures.digests_checked = names.length * 2;
   check(differ.length === 0, `wasm digests differ from the native ones:\n${differ.join('\n')}`);
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
+await test('the_wasm_engine_identifies_drag_from_a_flight_log_as_the_cli_does', async () => {
+  // A shipped NanoBench flight's bytes handed to the page's engine, against the native
+  // command on the same file (QUADFLAT_BIN, set by tests/run.sh).
+  const file = fileURLToPath(new URL('../data/nanobench/B2_circle_fast_rep2.csv.gz', import.meta.url));
+  const bin = process.env.QUADFLAT_BIN;
+  check(bin && fs.existsSync(bin), `QUADFLAT_BIN (${bin}) is not the built command`);
+  const native = JSON.parse(execFileSync(bin, ['identify', '--log', file], { encoding: 'utf8', timeout: 60_000 }));
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const { page, problems } = await open(context, '?backend=webgl');
+  const bytes = Array.from(fs.readFileSync(file));
+  const got = await page.evaluate((b) => {
+    const data = new Uint8Array(b);
+    const times = [];
+    let json = null;
+    for (let i = 0; i < 3; i++) {
+      const t0 = performance.now();
+      json = window.quadflat.handle.identify_log('B2_circle_fast_rep2.csv.gz', data);
+      times.push(performance.now() - t0);
+    }
+    return { json: JSON.parse(json), ms: Math.min(...times) };
+  }, bytes);
+  measures.browser_identify_log_ms = Math.round(got.ms * 10) / 10;
+  check(JSON.stringify(got.json.drag) === JSON.stringify(native.drag),
+    `wasm drag ${JSON.stringify(got.json.drag)} vs the CLI's ${JSON.stringify(native.drag)}`);
+  check(got.json.samples_used === native.samples_used, `samples used ${got.json.samples_used} vs ${native.samples_used}`);
+  check(JSON.stringify(got.json.prediction) === JSON.stringify(native.prediction), 'the prediction differs from the CLI');
   check(problems.length === 0, problems.join('\n'));
   await context.close();
 });

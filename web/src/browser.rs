@@ -159,6 +159,17 @@ impl WebHandle {
         quadflat::digest::reference_digest(&s).map_err(|e| JsValue::from_str(&e))
     }
 
+    /// Rotor drag from a flight log's bytes (NanoBench CSV, plain or gzip, PX4 ULog or a
+    /// quadflat run CSV), fitted by the wasm engine: the JSON `quadflat identify --log`
+    /// prints; the browser test holds it against the native command and times it.
+    pub fn identify_log(&self, name: &str, bytes: &[u8]) -> Result<String, JsValue> {
+        use quadflat_engine::ident::from_log::{LogFitOptions, fit};
+        let log = quadflat_engine::flightlog::FlightLog::read(name, bytes, None)
+            .map_err(|e| JsValue::from_str(&format!("{name}: {e}")))?;
+        let r = fit(&[log], &[], &LogFitOptions::default()).map_err(|e| JsValue::from_str(&e.to_string()))?;
+        Ok(r.report().to_string())
+    }
+
     /// Downloads a PNG of the current plot, as its "Save PNG" button does.
     pub fn request_plot_png(&self) {
         if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
