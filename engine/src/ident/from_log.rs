@@ -386,6 +386,9 @@ pub struct LogFit {
     pub thrust_map: Option<predict::ThrustMap>,
     /// The model's prediction errors on each log (fitted, then held out).
     pub prediction: Vec<predict::Prediction>,
+    /// How the real vehicle tracked its logged setpoint, per log with one (fitted, then
+    /// held out).
+    pub tracking: Vec<crate::flightlog::tracking::Tracking>,
 }
 
 /// What one log gave.
@@ -461,7 +464,9 @@ pub fn fit(logs: &[FlightLog], holdout: &[FlightLog], opts: &LogFitOptions) -> R
             .collect(),
         None => Vec::new(),
     };
+    let tracking = logs.iter().chain(holdout).filter_map(crate::flightlog::tracking::tracking).collect();
     Ok(LogFit {
+        tracking,
         logs: fitted.iter().map(report).collect(),
         holdout: held.iter().map(report).collect(),
         thrust_map,
@@ -529,6 +534,7 @@ impl LogFit {
             "models": {"constant": r.constant, "per_rotor": r.per_rotor, "better": r.better},
             "thrust_map": r.thrust_map,
             "prediction": r.prediction,
+            "tracking": r.tracking,
         })
     }
 

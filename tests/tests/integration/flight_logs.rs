@@ -269,6 +269,36 @@ fn the_prediction_of_a_simulated_flight_with_its_own_drag_is_close() {
     assert!(p.position_rms_m.with_drag[0] < 0.005, "{p:?}");
 }
 
+/// The real vehicle against its setpoint (item 5's real half): the circle's setpoint leads
+/// the Vicon position by about 0.55 s, and removing that lead explains most of the raw
+/// error; a setpoint made of the log's own positions 30 rows ahead gives exactly that lag
+/// and no error.
+#[test]
+fn the_setpoints_lead_is_found_and_removed() {
+    use quadflat_engine::flightlog::tracking::tracking;
+    let circle = read("B2_circle_fast_rep2");
+    let t = tracking(&circle).expect("the circle logs its setpoint");
+    assert!((0.45..=0.65).contains(&t.lag_s), "{t:?}");
+    assert!(t.lag_removed_rms_m < 0.3 * t.raw_rms_m, "{t:?}");
+    let mut shifted = circle.clone();
+    let n = shifted.len();
+    shifted.setpoint = Some(
+        (0..n)
+            .map(|i| match shifted.position.get(i + 30) {
+                Some(p) => [p[0], p[1], p[2], 0.0],
+                None => [f64::NAN; 4],
+            })
+            .collect(),
+    );
+    let s = tracking(&shifted).unwrap();
+    assert_eq!(s.lag_s, 30.0 * shifted.time_base.median_dt_s, "{s:?}");
+    assert!(s.lag_removed_rms_m < 1e-12 && s.raw_rms_m > 0.1, "{s:?}");
+    // A log without a setpoint has no tracking to report.
+    let mut none = circle;
+    none.setpoint = None;
+    assert!(tracking(&none).is_none());
+}
+
 fn read_gz(bytes: &[u8]) -> Vec<u8> {
     use std::io::Read;
     let mut out = Vec::new();
