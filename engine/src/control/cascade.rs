@@ -44,13 +44,24 @@ pub struct CascadeLoops {
     pub saturated: bool,
     /// Rate-loop updates at which the mixer saturated.
     pub saturated_updates: u64,
+    /// The gyro at the last rate-loop update (the PD form's backward difference).
+    last_gyro: Option<Vec3>,
 }
 
 impl CascadeLoops {
     /// Loops on `timing` whose outputs start at `command`, `torque_cmd` and `rotor_cmd`; the
     /// first high-level tick is due at step 0.
     pub fn new(timing: CascadeTiming, command: HighLevelCommand, torque_cmd: Vec3, rotor_cmd: Vec4) -> Self {
-        Self { timing, next_high_level: 0, command, torque_cmd, rotor_cmd, saturated: false, saturated_updates: 0 }
+        Self {
+            timing,
+            next_high_level: 0,
+            command,
+            torque_cmd,
+            rotor_cmd,
+            saturated: false,
+            saturated_updates: 0,
+            last_gyro: None,
+        }
     }
 
     /// True when the high-level loop ticks at physics step `step`.
@@ -72,7 +83,15 @@ impl CascadeLoops {
     /// One body-rate loop and mixer update from the measured body rates `gyro`; `mass`
     /// turns the mass-normalised thrust command into newtons.
     pub fn rate_loop(&mut self, controller: &CascadedController, mixer: &Mixer, mass: Real, gyro: &Vec3) {
-        self.torque_cmd = controller.rate_loop(gyro, &self.command);
+        self.torque_cmd = if controller.rate_loop_is_pd() {
+            // ω̇ by a backward difference over the loop's period (zero at the first update).
+            let period = self.timing.rate_loop_every.max(1) as Real * self.timing.physics_dt;
+            let rates_dot = self.last_gyro.map_or(Vec3::zeros(), |g| (gyro - g) / period);
+            self.last_gyro = Some(*gyro);
+            controller.rate_loop_pd(gyro, &rates_dot, &self.command)
+        } else {
+            controller.rate_loop(gyro, &self.command)
+        };
         let mix = mixer.mix(mass * self.command.thrust_cmd, &self.torque_cmd);
         self.rotor_cmd = mix.speeds;
         self.saturated = mix.saturated;

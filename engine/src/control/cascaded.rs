@@ -26,6 +26,8 @@ pub struct CascadedGains {
     pub k_yaw: Real,
     /// Body-rate loop gains K_ω, 1/s.
     pub k_rate: Vec3,
+    /// Body-rate loop derivative gains (on ω̇_ref − ω̇); zero: P plus feed-forward.
+    pub k_rate_d: Vec3,
 }
 
 impl Default for CascadedGains {
@@ -36,6 +38,7 @@ impl Default for CascadedGains {
             k_tilt: 12.0,
             k_yaw: 5.0,
             k_rate: Vec3::new(30.0, 30.0, 12.0),
+            k_rate_d: Vec3::zeros(),
         }
     }
 }
@@ -149,6 +152,25 @@ impl CascadedController {
         let j = &self.model.inertia;
         let e = cmd.rates_des - rates;
         j * (self.gains.k_rate.component_mul(&e) + cmd.rates_dot_des) + rates.cross(&(j * rates))
+    }
+
+    /// The body-rate loop in its PD form, with the measured angular acceleration
+    /// `rates_dot` (rad/s²): the P loop's torque plus J K_d (ω̇_ref − ω̇). With K_d = 0 it is
+    /// [`Self::rate_loop`] to the bit.
+    #[inline]
+    pub fn rate_loop_pd(&self, rates: &Vec3, rates_dot: &Vec3, cmd: &HighLevelCommand) -> Vec3 {
+        let j = &self.model.inertia;
+        let e = cmd.rates_des - rates;
+        let mut acc = self.gains.k_rate.component_mul(&e) + cmd.rates_dot_des;
+        if self.gains.k_rate_d != Vec3::zeros() {
+            acc += self.gains.k_rate_d.component_mul(&(cmd.rates_dot_des - rates_dot));
+        }
+        j * acc + rates.cross(&(j * rates))
+    }
+
+    /// True when the rate loop has a derivative part.
+    pub fn rate_loop_is_pd(&self) -> bool {
+        self.gains.k_rate_d != Vec3::zeros()
     }
 }
 

@@ -476,6 +476,12 @@ pub struct ControllerSpec {
     pub k_yaw: Real,
     /// Body-rate gains, 1/s.
     pub k_rate: [Real; 3],
+    /// Body-rate loop derivative gains (dimensionless): the PD form "tracked by a PD
+    /// controller" of Faessler et al. Sec. VII-B, on the angular acceleration error
+    /// ω̇_ref − ω̇ (ω̇ from the gyro by a backward difference over the loop's period).
+    /// Default 0: P plus feed-forward.
+    #[serde(default)]
+    pub k_rate_d: [Real; 3],
     /// Predict the delayed state forward with the issued commands.
     pub latency_compensation: bool,
     /// Euler model: `flat_angle`, `flat_position` or `combined` (Nguyen Sec. 4.4–4.6).

@@ -111,6 +111,9 @@ impl Scenario {
                 positive(&format!("{name}[{i}]"), *x)?;
             }
         }
+        for (i, x) in c.k_rate_d.iter().enumerate() {
+            non_negative(&format!("controller.k_rate_d[{i}]"), *x)?;
+        }
         positive("controller.k_tilt", c.k_tilt)?;
         positive("controller.k_yaw", c.k_yaw)?;
 
@@ -201,6 +204,7 @@ impl Scenario {
             k_tilt: c.k_tilt,
             k_yaw: c.k_yaw,
             k_rate: Vec3::from(c.k_rate),
+            k_rate_d: Vec3::from(c.k_rate_d),
         };
         let sim = SimConfig {
             duration: s.duration,

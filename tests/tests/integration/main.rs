@@ -27,6 +27,7 @@ mod paper_table1;
 mod paper_table2;
 mod planner;
 mod playground;
+mod rate_loop;
 mod run_harness;
 mod run_mcap;
 mod seed000_errata;

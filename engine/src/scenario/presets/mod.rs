@@ -170,6 +170,7 @@ fn faessler_controller() -> ControllerSpec {
         k_tilt: 12.0,
         k_yaw: 5.0,
         k_rate: [30.0, 30.0, 12.0],
+        k_rate_d: [0.0; 3],
         latency_compensation: true,
         strategy: Strategy::Combined,
         torque_gains: PidSpec::from_pid(&Pid3::table1_torque()),
