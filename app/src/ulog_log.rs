@@ -85,11 +85,6 @@ fn info(w: &mut dyn Write, key: &str, value: &str) -> std::io::Result<()> {
     message(w, b'I', &p)
 }
 
-/// The ENU/FLU ↔ NED/FRD turn of a quaternion (w, x, y, z): its own inverse.
-fn turn(q: [f64; 4]) -> [f64; 4] {
-    quadflat_engine::flightlog::ulog::frd_ned_to_flu_enu(q)
-}
-
 /// Flies `vehicle` and streams its run into `w` as a ULog; the outcome and a report (bytes,
 /// topics, samples per topic).
 pub fn fly_ulog(
@@ -141,7 +136,7 @@ pub fn fly_ulog(
         let ned = |i: [usize; 3]| [row[i[1]], row[i[0]], -row[i[2]]];
         let frd = |i: [usize; 3]| [row[i[0]], -row[i[1]], -row[i[2]]];
         let q_enu = att.map(|i| row[i]);
-        let q = turn(q_enu);
+        let q = quadflat_engine::math::enu_ned_turn(q_enu);
         let heading = {
             let [w, x, y, z] = q;
             libm::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

@@ -150,6 +150,26 @@ pub fn euler_from_quat(q: &Quat) -> Vec3 {
     )
 }
 
+/// The quaternion product a ⊗ b of (w, x, y, z) arrays.
+pub fn quat_mul(a: [Real; 4], b: [Real; 4]) -> [Real; 4] {
+    [
+        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+    ]
+}
+
+/// An attitude (w, x, y, z) between this project's frames (body FLU to world ENU) and
+/// PX4's (body FRD to world NED), either way (the turn is its own inverse):
+/// q_NED←ENU ⊗ q ⊗ q_FLU←FRD, the half turns about (1, 1, 0)/√2 and about x, with a
+/// non-negative scalar part. The setpoint export, the ULog reader and the ULog writer.
+pub fn enu_ned_turn(q: [Real; 4]) -> [Real; 4] {
+    let h = core::f64::consts::FRAC_1_SQRT_2;
+    let r = quat_mul(quat_mul([0.0, h, h, 0.0], q), [0.0, 1.0, 0.0, 0.0]);
+    if r[0] < 0.0 { r.map(|x| -x) } else { r }
+}
+
 /// The ZYX Euler angles η = (φ, θ, ψ) as a unit quaternion (w, x, y, z), body → world, by
 /// the half-angle products: the one formula for every quaternion of Euler angles (the Euler
 /// run's `qw…` signals, the setpoint export, the MCAP pose).

@@ -98,16 +98,6 @@ pub enum ExportError {
 
 pub use crate::math::quat_zyx;
 
-/// A quaternion product (w, x, y, z).
-fn qmul(a: [Real; 4], b: [Real; 4]) -> [Real; 4] {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-
 /// The model's refusal where its reference has no setpoints of a free quadrotor (the
 /// vehicle on its spring leg).
 fn refuse_without_setpoints(setup: &Setup) -> Result<(), ExportError> {
@@ -136,9 +126,6 @@ pub fn setpoints(
     let mut reference = setup.reference()?;
     let max_thrust = setup.max_thrust_n();
     let mut row = Vec::with_capacity(24);
-    // ENU → NED (a rotation by π about (1, 1, 0)/√2) and FLU → FRD (π about x).
-    let h = core::f64::consts::FRAC_1_SQRT_2;
-    let (q_ned_enu, q_flu_frd) = ([0.0, h, h, 0.0], [0.0, 1.0, 0.0, 0.0]);
     for k in 0..=n {
         let t = k as Real * dt;
         let Some(ff) = reference.feed_forward(t) else { return Err(ExportError::Model(setup.model_name())) };
@@ -161,11 +148,8 @@ pub fn setpoints(
                     row.extend([v.y, v.x, -v.z]);
                 }
                 row.extend([crate::math::wrap_pi(core::f64::consts::FRAC_PI_2 - flat.yaw), -flat.yaw_rate]);
-                let mut qn = qmul(qmul(q_ned_enu, q), q_flu_frd);
-                if qn[0] < 0.0 {
-                    qn = qn.map(|x| -x);
-                }
-                row.extend(qn);
+                // ENU → NED and FLU → FRD.
+                row.extend(crate::math::enu_ned_turn(q));
                 // PX4's thrust_body: z up is negative, normalised by the maximum thrust.
                 row.extend([-thrust_n / max_thrust, thrust_n]);
                 row.extend([rates.x, -rates.y, -rates.z]);

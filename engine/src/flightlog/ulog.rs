@@ -97,7 +97,7 @@ pub fn parse(name: &str, bytes: &[u8]) -> Result<FlightLog, LogError> {
     let position = lp.rows.iter().map(|r| ned_to_enu(r, 0)).collect();
     let velocity = lp.rows.iter().map(|r| ned_to_enu(r, 3)).collect();
     let attitude =
-        resample(&att, &at, true).into_iter().map(|q| frd_ned_to_flu_enu([q[0], q[1], q[2], q[3]])).collect();
+        resample(&att, &at, true).into_iter().map(|q| crate::math::enu_ned_turn([q[0], q[1], q[2], q[3]])).collect();
     let imu = series.get("sensor_combined").map(|s| resample(s, &at, false));
     let frd_to_flu = |r: &[Real], i: usize| [r[i], -r[i + 1], -r[i + 2]];
     let specific_force = imu.as_ref().map(|rows| rows.iter().map(|r| frd_to_flu(r, 0)).collect());
@@ -198,22 +198,4 @@ fn resample(s: &Series, at: &[u64], quaternion: bool) -> Vec<Vec<Real>> {
             r
         })
         .collect()
-}
-
-/// A body-FRD-to-world-NED quaternion (w, x, y, z) as body FLU to world ENU:
-/// q_ENU←NED ⊗ q ⊗ q_FRD←FLU, where q_ENU←NED is the half turn about (1, 1, 0)/√2 and
-/// q_FRD←FLU the half turn about x.
-pub fn frd_ned_to_flu_enu(q: [Real; 4]) -> [Real; 4] {
-    let h = core::f64::consts::FRAC_1_SQRT_2;
-    let mul = |a: [Real; 4], b: [Real; 4]| {
-        [
-            a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-            a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-            a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-            a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-        ]
-    };
-    let r = mul(mul([0.0, h, h, 0.0], q), [0.0, 1.0, 0.0, 0.0]);
-    // The same rotation with a non-negative scalar part.
-    if r[0] < 0.0 { r.map(|x| -x) } else { r }
 }

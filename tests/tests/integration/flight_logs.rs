@@ -209,7 +209,7 @@ fn both_ulogs_read_and_neither_moves_enough_to_fit_drag() {
 
 #[test]
 fn px4s_attitude_turns_into_the_engines_frames() {
-    use quadflat_engine::flightlog::ulog::frd_ned_to_flu_enu;
+    use quadflat_engine::math::enu_ned_turn;
     // R_ENU←FLU = T R_NED←FRD S, with T swapping x, y and flipping z (NED to ENU) and S
     // flipping y and z (FLU to FRD): matrices, not the quaternion products the reader uses.
     let t = nalgebra::Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
@@ -217,7 +217,12 @@ fn px4s_attitude_turns_into_the_engines_frames() {
     for (roll, pitch, yaw) in [(0.0, 0.0, 0.0), (0.3, -0.2, 1.0), (-1.0, 0.7, -2.5), (2.0, 0.1, 3.0)] {
         let q = UnitQuaternion::from_euler_angles(roll, pitch, yaw);
         let w = q.quaternion();
-        let got = frd_ned_to_flu_enu([w.w, w.i, w.j, w.k]);
+        let got = enu_ned_turn([w.w, w.i, w.j, w.k]);
+        // Its own inverse (the ULog writer turns back with it), up to the quaternion's sign.
+        let back = enu_ned_turn(got);
+        let sign = if w.w < 0.0 { -1.0 } else { 1.0 };
+        let q0 = [w.w, w.i, w.j, w.k];
+        assert!((0..4).all(|k| (back[k] - sign * q0[k]).abs() < 1e-12), "{back:?} against {q0:?}");
         let got = UnitQuaternion::from_quaternion(Quaternion::new(got[0], got[1], got[2], got[3]));
         let want = t * q.to_rotation_matrix().matrix() * s;
         assert!((got.to_rotation_matrix().matrix() - want).norm() < 1e-12, "{roll} {pitch} {yaw}");
