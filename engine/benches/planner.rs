@@ -22,6 +22,7 @@ fn paper() -> PlanRequest {
             rest_end: false,
             bounds: PlanBounds::default(),
             yaw: Vec::new(),
+            corridor: None,
         },
     }
 }

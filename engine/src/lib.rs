@@ -84,6 +84,7 @@ pub mod ident;
 pub mod math;
 pub mod model;
 pub mod noise;
+pub mod obstacle;
 pub mod ode;
 pub mod reference;
 pub mod scenario;

@@ -297,3 +297,32 @@ def test_a_sink_that_fails_after_n_rows_ends_the_python_run_there():
     sc["sim"]["duration"] = 1.0
     message, rows, steps = _quadflat._fly_failing_after_for_test(json.dumps(sc), 10**9)
     assert message == "" and rows == round(sc["sim"]["log_hz"]) + 1
+
+
+def test_obstacles_through_set_clearance_columns_and_the_collision_outcome():
+    # Obstacles are scenario fields like any other: a whole list, or one of them moved.
+    s = quadflat.Scenario.preset("nguyen-forest")
+    with pytest.raises(ValueError) as e:
+        s.with_set({"obstacles[1].center": [0.4, 0.9]}).validate()
+    assert "waypoints[1]" in str(e.value) and "`oak`" in str(e.value), str(e.value)
+    r = quadflat.run(s)
+    radius = r.summary["vehicle_radius_m"]
+    assert r.status == "completed"
+    assert "clearance_m" in r.columns
+    assert r.columns["clearance_m"].min() >= radius
+    assert r.summary["min_clearance_m"] >= radius and r.summary["plan_min_clearance_m"] >= radius
+    # Table 2's full wind blows it into a tree: the run ends there, typed.
+    wind = {
+        "wind.speed": 12 / 3.6,
+        "wind.turbulence": 1.0,
+        "wind.max_speed": 25 / 3.6,
+        "wind.gusts[0].speed": 13 / 3.6,
+        "wind.gusts[1].speed": 10 / 3.6,
+    }
+    hit = quadflat.run(s, set=wind)
+    assert hit.status == "collided"
+    assert "(a cylinder)" in hit.summary["obstacle"] and hit.summary["penetration_m"] > 0
+    assert hit.columns["t"][-1] <= hit.summary["collided_at_s"]
+    # Without obstacles the columns are as before.
+    free = quadflat.run(s, set={"obstacles": []})
+    assert "clearance_m" not in free.columns

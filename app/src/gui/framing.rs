@@ -141,7 +141,10 @@ mod tests {
             };
             if handles.len() > 2 {
                 let s = span(&cam, aspect, &handles);
-                assert!(s[0] >= 1.0 / 3.0 || s[1] >= 1.0 / 3.0, "{}: handles span {s:?}", p.name);
+                // Around obstacles the corridor's detours widen the path beyond the
+                // waypoints: they fill a quarter then.
+                let least = if pg.scenario().obstacles.is_empty() { 1.0 / 3.0 } else { 0.25 };
+                assert!(s[0] >= least || s[1] >= least, "{}: handles span {s:?}", p.name);
             }
             // Nothing is cut off.
             assert!(ndc_extent(&cam, aspect, &subject_points(&pg)) <= FIT_FILL + 1e-3, "{}", p.name);

@@ -260,7 +260,7 @@ pub fn evaluate(setup: &RigidSetup, params: &[DragParam], x: &[Real]) -> (Real, 
     let rmse = sim.metrics().rmse_m;
     match status {
         ExitStatus::Completed => (rmse, penalty),
-        ExitStatus::Diverged { .. } => (DIVERGED_COST + rmse, penalty),
+        ExitStatus::Diverged { .. } | ExitStatus::Collided { .. } => (DIVERGED_COST + rmse, penalty),
     }
 }
 

@@ -2,11 +2,51 @@
 //! the vehicle can fly (`traj::planner::fit_times`), then flown in closed loop and
 //! lengthened until the scenario's own controller tracks it.
 
+use super::checks::finite;
 use super::*;
 use crate::math::Real;
 use crate::traj::planner::PlanRequest;
 
 impl Scenario {
+    /// The planning problem of a waypoint path, or `None` for analytic shapes.
+    pub fn plan_request(&self) -> Result<Option<PlanRequest>, ScenarioError> {
+        let Some(tr) = &self.trajectory else { return Ok(None) };
+        let PathSpec::Waypoints { waypoints, control_points, degree, cost, rest_start, rest_end, bounds, .. } =
+            &tr.path
+        else {
+            return Ok(None);
+        };
+        let yaw = match &tr.yaw {
+            YawSpec::Constant { yaw } => {
+                finite("trajectory.yaw.yaw", *yaw)?;
+                match (waypoints.first(), waypoints.last()) {
+                    (Some(a), Some(b)) if *yaw != 0.0 => vec![(a.t, *yaw), (b.t, *yaw)],
+                    _ => Vec::new(),
+                }
+            }
+            YawSpec::Waypoints { waypoints } => waypoints.iter().map(|w| (w.t, w.yaw)).collect(),
+            _ => {
+                return Err(invalid(
+                    "trajectory.yaw",
+                    "a waypoint path takes a `constant` or `waypoints` yaw (the z₄ = tan(ψ/2) curve)",
+                ));
+            }
+        };
+        Ok(Some(PlanRequest {
+            waypoints: waypoints.clone(),
+            control_points: *control_points,
+            degree: *degree,
+            cost: *cost,
+            rest_start: *rest_start,
+            rest_end: *rest_end,
+            bounds: *bounds,
+            yaw,
+            corridor: (!self.obstacles.is_empty()).then(|| {
+                crate::traj::planner::CorridorSpec::new(self.obstacles.clone(), super::obstacles::vehicle_radius(self))
+            }),
+        }))
+    }
+
     /// Plans a waypoint path; errors name the waypoint or bound at fault.
     pub fn plan(&self) -> Result<Option<crate::traj::planner::Plan>, ScenarioError> {
         self.validate_and_plan().map(|(_, plan)| plan)

@@ -16,7 +16,6 @@ use crate::model::{Mixer, RigidDragParams, RotorParams};
 use crate::sim::euler::{EulerSetup, EulerSimConfig};
 use crate::sim::rigid::RigidSetup;
 use crate::sim::{ActuationMode, Limits, NoiseLevels, SimConfig};
-use crate::traj::planner::PlanRequest;
 use crate::traj::{Circle, Hover, Lemniscate, PhaseProfile, Shape, ShapeTrajectory, Trajectory, YawProfile};
 use std::sync::Arc;
 
@@ -233,6 +232,7 @@ impl Scenario {
                 ActuationSpec::Ideal => ActuationMode::Ideal,
             },
             metrics_from: s.metrics_from,
+            obstacles: super::obstacles::for_run(self),
         };
         if self.model == ModelKind::SpringLeg {
             let stance_gains = self.leg.as_ref().map_or(gains.clone(), |l| CascadedGains {
@@ -410,43 +410,8 @@ impl Scenario {
                 metrics_from: sim.metrics_from,
                 accelerometer_noise: sim.noise.accelerometer,
                 seed: sim.seed,
+                obstacles: sim.obstacles.clone(),
             },
-        }))
-    }
-
-    /// The planning problem of a waypoint path, or `None` for analytic shapes.
-    pub fn plan_request(&self) -> Result<Option<PlanRequest>, ScenarioError> {
-        let Some(tr) = &self.trajectory else { return Ok(None) };
-        let PathSpec::Waypoints { waypoints, control_points, degree, cost, rest_start, rest_end, bounds, .. } =
-            &tr.path
-        else {
-            return Ok(None);
-        };
-        let yaw = match &tr.yaw {
-            YawSpec::Constant { yaw } => {
-                finite("trajectory.yaw.yaw", *yaw)?;
-                match (waypoints.first(), waypoints.last()) {
-                    (Some(a), Some(b)) if *yaw != 0.0 => vec![(a.t, *yaw), (b.t, *yaw)],
-                    _ => Vec::new(),
-                }
-            }
-            YawSpec::Waypoints { waypoints } => waypoints.iter().map(|w| (w.t, w.yaw)).collect(),
-            _ => {
-                return Err(invalid(
-                    "trajectory.yaw",
-                    "a waypoint path takes a `constant` or `waypoints` yaw (the z₄ = tan(ψ/2) curve)",
-                ));
-            }
-        };
-        Ok(Some(PlanRequest {
-            waypoints: waypoints.clone(),
-            control_points: *control_points,
-            degree: *degree,
-            cost: *cost,
-            rest_start: *rest_start,
-            rest_end: *rest_end,
-            bounds: *bounds,
-            yaw,
         }))
     }
 

@@ -36,6 +36,8 @@ pub struct EulerSimConfig {
     pub accelerometer_noise: Real,
     /// The run's seed (the accelerometer's draws).
     pub seed: u64,
+    /// Obstacles the flown path is checked against (`None`: none).
+    pub obstacles: Option<std::sync::Arc<super::collision::Obstacles>>,
 }
 
 /// Everything an Euler run needs, validated.
@@ -73,6 +75,8 @@ pub struct EulerSample {
     /// What the accelerometer reads: the specific force, body frame, m/s², with
     /// `sim.noise.accelerometer`.
     pub specific_force: Vec3,
+    /// Distance from the body's centre to the nearest obstacle, m (∞ without obstacles).
+    pub clearance: Real,
 }
 
 /// A stepping Euler run.
@@ -88,6 +92,7 @@ pub struct EulerSim {
     total: u64,
     errors: TrackingStats,
     status: Option<ExitStatus>,
+    obstacles: Option<super::collision::RunObstacles>,
 }
 
 /// η̇ = W(η)⁻¹ ω.
@@ -120,6 +125,12 @@ impl EulerSim {
             total,
             errors: TrackingStats::starting_at(setup.sim.metrics_from),
             status: None,
+            obstacles: super::collision::RunObstacles::start(
+                &setup.sim.obstacles,
+                &*setup.trajectory,
+                setup.sim.duration,
+                setup.sim.physics_dt * setup.sim.log_every as Real,
+            ),
             setup,
         }
     }
@@ -166,6 +177,7 @@ impl EulerSim {
             rotor_speeds: self.rotors,
             wind: self.setup.wind.at(t),
             specific_force: self.accelerometer(),
+            clearance: self.obstacles.as_ref().map_or(Real::INFINITY, |o| o.clearance(self.state.pos)),
         }
     }
 
@@ -258,8 +270,13 @@ impl EulerSim {
         } else {
             None
         };
+        let t = self.time();
         if let Some(cause) = cause {
-            self.status = Some(ExitStatus::Diverged { t: self.time(), cause });
+            self.status = Some(ExitStatus::Diverged { t, cause });
+        } else if let Some(hit) =
+            self.obstacles.as_mut().and_then(|o| o.step(self.step, t, dt, lim.max_speed, self.state.pos))
+        {
+            self.status = Some(hit);
         } else if self.step >= self.total {
             self.status = Some(ExitStatus::Completed);
         }
@@ -290,7 +307,10 @@ impl super::Simulation for EulerSim {
         EulerSim::sample(self)
     }
     fn columns(&self) -> Vec<Column<EulerSample>> {
-        COLUMNS.to_vec()
+        match self.obstacles {
+            Some(_) => super::collision::with_clearance(COLUMNS, |s| s.clearance),
+            None => COLUMNS.to_vec(),
+        }
     }
     fn abort(&mut self, status: ExitStatus) {
         self.status = Some(status);
@@ -309,6 +329,9 @@ impl super::Simulation for EulerSim {
         details.insert("proposition1_notes".into(), notes.into());
         let mut warnings: Vec<Warning> = violations.into_iter().map(Warning::Proposition1).collect();
         let metrics = super::tracking(&self.errors, self.time(), &mut details, &mut warnings);
+        if let Some(o) = &self.obstacles {
+            o.details(self.status, &mut details);
+        }
         Outcome { status: self.status, steps: self.step, sim_time_s: self.time(), metrics, details, warnings }
     }
 }

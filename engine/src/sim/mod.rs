@@ -1,6 +1,7 @@
 //! Fixed-step simulation with multi-rate scheduling, divergence detection, streaming
 //! samples and metrics.
 
+pub mod collision;
 pub mod column;
 pub mod euler;
 pub mod hopping;
@@ -347,6 +348,11 @@ impl Outcome {
             j.insert("diverged_at_s".into(), t.into());
             j.insert("cause".into(), serde_json::to_value(cause).unwrap_or_default());
         }
+        if let ExitStatus::Collided { t, obstacle, penetration_m } = self.status() {
+            j.insert("collided_at_s".into(), t.into());
+            j.insert("obstacle_index".into(), obstacle.into());
+            j.insert("penetration_m".into(), penetration_m.into());
+        }
         j
     }
 }
@@ -404,6 +410,15 @@ pub enum ExitStatus {
         /// What exceeded its limit.
         cause: Divergence,
     },
+    /// Stopped at time `t` because the body came within the vehicle radius of an obstacle.
+    Collided {
+        /// Time of the physics step, s.
+        t: Real,
+        /// Index of the obstacle in `scenario.obstacles`.
+        obstacle: usize,
+        /// Vehicle radius minus the centre's signed distance from the obstacle, m.
+        penetration_m: Real,
+    },
 }
 
 impl ExitStatus {
@@ -420,6 +435,7 @@ impl ExitStatus {
             Self::Diverged { cause: Divergence::EulerSingularity { .. }, .. } => "diverged_euler_singularity",
             Self::Diverged { cause: Divergence::FootSlip { .. }, .. } => "diverged_foot_slip",
             Self::Diverged { cause: Divergence::BodyContact, .. } => "diverged_body_contact",
+            Self::Collided { .. } => "collided",
         }
     }
 }
@@ -477,6 +493,8 @@ pub struct SimConfig {
     pub actuation: ActuationMode,
     /// The tracking metrics count from this time, s.
     pub metrics_from: Real,
+    /// Obstacles the flown path is checked against (`None`: none).
+    pub obstacles: Option<std::sync::Arc<collision::Obstacles>>,
 }
 
 impl SimConfig {

@@ -53,6 +53,8 @@ pub struct RigidSample {
     /// What the accelerometer reads: the specific force, body frame, m/s², with
     /// `sim.noise.accelerometer`.
     pub specific_force: Vec3,
+    /// Distance from the body's centre to the nearest obstacle, m (∞ without obstacles).
+    pub clearance: Real,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -75,6 +77,7 @@ pub struct RigidSim {
     noise: Gaussian,
     errors: TrackingStats,
     status: Option<ExitStatus>,
+    obstacles: Option<super::collision::RunObstacles>,
     last_ref_pos: Vec3,
 }
 
@@ -108,6 +111,12 @@ impl RigidSim {
             noise,
             errors: TrackingStats::starting_at(setup.sim.metrics_from),
             status: None,
+            obstacles: super::collision::RunObstacles::start(
+                &setup.sim.obstacles,
+                &*setup.trajectory,
+                setup.sim.duration,
+                setup.sim.physics_dt * setup.sim.log_every as Real,
+            ),
             last_ref_pos: r0.pos,
             setup,
         };
@@ -177,6 +186,7 @@ impl RigidSim {
             saturated: self.loops.saturated,
             thrust_n: self.setup.plant.params.mass * self.loops.command.thrust_cmd,
             specific_force: self.accelerometer(),
+            clearance: self.obstacles.as_ref().map_or(Real::INFINITY, |o| o.clearance(self.state.pos)),
         }
     }
 
@@ -299,6 +309,10 @@ impl RigidSim {
 
         if let Some(cause) = self.check_divergence() {
             self.status = Some(ExitStatus::Diverged { t: self.time(), cause });
+        } else if let Some(hit) = self.obstacles.as_mut().and_then(|o| {
+            o.step(self.step, self.step as Real * dt, dt, self.setup.sim.limits.max_speed, self.state.pos)
+        }) {
+            self.status = Some(hit);
         } else if self.step >= self.total_steps {
             self.status = Some(ExitStatus::Completed);
         }
@@ -353,7 +367,10 @@ impl super::Simulation for RigidSim {
         RigidSim::sample(self)
     }
     fn columns(&self) -> Vec<Column<RigidSample>> {
-        COLUMNS.to_vec()
+        match self.obstacles {
+            Some(_) => super::collision::with_clearance(COLUMNS, |s| s.clearance),
+            None => COLUMNS.to_vec(),
+        }
     }
     fn abort(&mut self, status: ExitStatus) {
         self.status = Some(status);
@@ -370,6 +387,9 @@ impl super::Simulation for RigidSim {
         }
         let mut warnings = Vec::new();
         let metrics = super::tracking(&self.errors, self.time(), &mut details, &mut warnings);
+        if let Some(o) = &self.obstacles {
+            o.details(self.status, &mut details);
+        }
         Outcome { status: self.status, steps: self.step, sim_time_s: self.time(), metrics, details, warnings }
     }
 }

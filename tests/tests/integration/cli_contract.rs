@@ -24,7 +24,7 @@ fn presets_lists_every_preset_once_with_its_summary() {
     let listed: Vec<&str> = out.lines().filter_map(|l| l.split_whitespace().next()).collect();
     let names: Vec<&str> = quadflat_engine::scenario::presets::PRESETS.iter().map(|p| p.name).collect();
     assert_eq!(listed, names, "the listing is not the presets in order");
-    assert_eq!(names.len(), 15, "presets added or removed: update this count and the README");
+    assert_eq!(names.len(), 18, "presets added or removed: update this count and the README");
     for p in quadflat_engine::scenario::presets::PRESETS {
         assert!(out.lines().any(|l| l.starts_with(p.name) && l.contains(p.summary)), "{} has no summary", p.name);
     }
@@ -357,7 +357,7 @@ fn toml_from_json(json: &str) -> String {
 
 /// An obstacle set on the command line is read and checked: a waypoint inside one (after
 /// inflation by the vehicle radius) is refused naming both, with no output file; moved
-/// clear of the path, the run flies as before (obstacles do not change the plan yet).
+/// clear of the path, the run flies as before (the plan of free space already clears it).
 #[test]
 fn a_waypoint_inside_an_obstacle_set_from_the_command_line_is_refused() {
     let dir = scratch_dir("cli-obstacle");
@@ -372,10 +372,28 @@ fn a_waypoint_inside_an_obstacle_set_from_the_command_line_is_refused() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("trajectory.path.waypoints[1]") && err.contains("`tree` (a cylinder)"), "{err}");
     assert!(!out.exists(), "a refused run wrote {}", out.display());
+    // Far from the path, the plan of free space already clears it: the same plan (no
+    // corridor), flown as before, now with its clearance.
     let clear = tree(5.0, 5.0);
-    let (code, with, err) = cli(&["run", "nguyen-waypoints", "--set", &clear, "--digest"]);
+    let (code, with, err) = cli(&["run", "nguyen-waypoints", "--set", &clear]);
     assert_eq!(code, 0, "{err}");
-    let (_, plain, _) = cli(&["run", "nguyen-waypoints", "--digest"]);
-    let digest = |s: &str| serde_json::from_str::<serde_json::Value>(s).unwrap()["csv_sha256"].clone();
-    assert_eq!(digest(&with), digest(&plain));
+    let with: serde_json::Value = serde_json::from_str(&with).unwrap();
+    assert!(with["min_clearance_m"].as_f64().unwrap() > 4.0, "{with}");
+    let (_, plain, _) = cli(&["run", "nguyen-waypoints"]);
+    let plain: serde_json::Value = serde_json::from_str(&plain).unwrap();
+    assert_eq!(with["rmse_m"], plain["rmse_m"]);
+    assert_eq!(with["max_error_m"], plain["max_error_m"]);
+    let plans = dir.join("plan.json");
+    let p = plans.to_str().unwrap();
+    let plan = |set: &[&str]| {
+        let mut args = vec!["plan", "nguyen-waypoints", "--out", p];
+        for s in set {
+            args.extend(["--set", s]);
+        }
+        assert_eq!(cli(&args).0, 0);
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (a, b) = (plan(&[&clear]), plan(&[]));
+    assert_eq!(a["control_points"], b["control_points"]);
+    assert!(a.get("corridor").is_none() && a["min_clearance_m"].as_f64().unwrap() > 4.0);
 }

@@ -28,6 +28,7 @@ fn paper_plan() -> quadflat_engine::traj::bspline::BSplineTrajectory {
         rest_end: true,
         bounds: PlanBounds::default(),
         yaw: vec![(0.0, 0.0), (10.0, 10f64.to_radians())],
+        corridor: None,
     })
     .unwrap()
     .trajectory

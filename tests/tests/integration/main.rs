@@ -24,6 +24,7 @@ mod identification;
 mod long_run;
 mod module_graph;
 mod non_finite;
+mod obstacles;
 mod paper_table1;
 mod paper_table2;
 mod planner;

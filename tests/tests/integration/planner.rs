@@ -28,6 +28,7 @@ fn paper_request(cost: PlanCost) -> PlanRequest {
         rest_end: true,
         bounds: PlanBounds::default(),
         yaw: vec![(0.0, 0.0), (10.0, 10f64.to_radians())],
+        corridor: None,
     }
 }
 
@@ -247,6 +248,7 @@ fn long_request(count: usize) -> PlanRequest {
         waypoints,
         control_points: count + 4,
         yaw: vec![(0.0, 0.0), (0.5 * end, 0.5), (end, 0.1)],
+        corridor: None,
         ..paper_request(PlanCost::Length)
     }
 }

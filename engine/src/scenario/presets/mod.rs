@@ -21,8 +21,10 @@ use core::f64::consts::{PI, SQRT_2};
 
 pub mod crazyflie;
 mod leg;
+mod obstacles;
 
 pub use leg::{leg_hopping, leg_hopping_path, leg_stance_2d, leg_stance_3d};
+pub use obstacles::{crazyflie_gates, faessler_window, nguyen_forest};
 
 /// One preset: name, one-line summary, constructor.
 pub struct Preset {
@@ -96,6 +98,21 @@ pub const PRESETS: &[Preset] = &[
         name: "nguyen-waypoints-wind",
         summary: "Nguyen et al. Table 2: the same plan with gusty wind up to 25 km/h from the north-east",
         build: nguyen_waypoints_wind,
+    },
+    Preset {
+        name: "nguyen-forest",
+        summary: "Nguyen et al.'s waypoints, rotor bounds and wind, planned through a safe corridor among 12 trees",
+        build: nguyen_forest,
+    },
+    Preset {
+        name: "faessler-window",
+        summary: "The racing quadrotor with drag compensation through a 1 × 1 m window, a minimum-snap safe corridor",
+        build: faessler_window,
+    },
+    Preset {
+        name: "crazyflie-gates",
+        summary: "A Crazyflie 2.1 racing through three 0.5 m gates and around a pole, a minimum-snap safe corridor",
+        build: crazyflie_gates,
     },
     Preset {
         name: "leg-stance-2d",

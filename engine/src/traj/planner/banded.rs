@@ -266,6 +266,7 @@ mod tests {
             rest_end: rest,
             bounds: PlanBounds::default(),
             yaw: vec![(0.0, 0.0), (0.5 * end, 0.7), (end, -0.3)],
+            corridor: None,
         }
     }
 

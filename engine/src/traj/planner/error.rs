@@ -3,7 +3,7 @@
 use crate::math::Real;
 
 /// Why a plan could not be made; each names the waypoint, bound or size at fault.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Clone, Debug, thiserror::Error, PartialEq)]
 pub enum PlanError {
     /// Fewer than two waypoints.
     #[error("a plan needs at least 2 waypoints, got {count}")]
@@ -122,6 +122,21 @@ pub enum PlanError {
         detail: String,
     },
     /// The cost leaves the curve undetermined, or the solver failed.
+    /// No collision-free path between two consecutive waypoints.
+    #[error(
+        "no collision-free path from waypoint {from} to waypoint {to} with the vehicle radius {radius:.3} m: \
+         {obstacle} is in the way"
+    )]
+    Blocked {
+        /// First waypoint.
+        from: usize,
+        /// Second waypoint.
+        to: usize,
+        /// The obstacle nearest the straight segment between them.
+        obstacle: String,
+        /// Vehicle radius, m.
+        radius: Real,
+    },
     #[error("ill-posed plan on axis {axis}: {detail}")]
     IllPosed {
         /// Axis 0..2 (3: yaw).

@@ -11,11 +11,13 @@
 //! axis is a QP for Clarabel.
 
 mod banded;
+pub mod corridor;
 mod error;
 mod output;
 mod solve;
 mod timing;
 
+pub use corridor::{Corridor, CorridorSpec, Polytope};
 pub use error::PlanError;
 pub use output::summary;
 pub use timing::{
@@ -89,6 +91,9 @@ pub struct PlanRequest {
     /// Heading waypoints (t, ψ rad) for the z₄ = tan(ψ/2) curve, planned for minimum jerk
     /// with rest at both ends; empty for ψ ≡ 0.
     pub yaw: Vec<(Real, Real)>,
+    /// Obstacles to plan around (through a safe flight corridor, [`corridor`]); `None` or
+    /// none listed: free space.
+    pub corridor: Option<CorridorSpec>,
 }
 
 /// How the plan was solved.
@@ -119,6 +124,8 @@ pub struct Plan {
     pub max_waypoint_error: Real,
     /// With free times: the times found and the constraint that binds.
     pub timing: Option<TimeFit>,
+    /// With obstacles: the corridor the plan lies in.
+    pub corridor: Option<Corridor>,
 }
 
 /// Reweighting stops when an iteration changes the length by less than this fraction
@@ -269,7 +276,23 @@ fn plan_with(r: &PlanRequest, long: bool) -> Result<Plan, PlanError> {
 fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan, PlanError> {
     check_request(r)?;
     let (t0, t1) = (r.waypoints[0].t, r.waypoints[r.waypoints.len() - 1].t);
-    let basis = Basis::new(r.degree, r.control_points, t0, t1);
+    let corridor = match &r.corridor {
+        Some(spec) if !spec.obstacles.is_empty() => {
+            // The plan of free space, where it already clears every obstacle: a corridor
+            // changes the knots, and nothing needs changing.
+            let free = plan_with_rtol(&PlanRequest { corridor: None, ..r.clone() }, long, length_rtol)?;
+            if corridor::clear(&free.trajectory.position, spec) {
+                return Ok(free);
+            }
+            let span = (t1 - t0) / (r.control_points - r.degree) as Real;
+            Some(corridor::layout(&r.waypoints, spec, &r.bounds, r.degree, span)?)
+        }
+        _ => None,
+    };
+    let basis = match &corridor {
+        Some((_, knots)) => Basis::with_knots(r.degree, knots.clone()),
+        None => Basis::new(r.degree, r.control_points, t0, t1),
+    };
 
     // Equality constraints (shared matrix, per-axis right-hand sides): (t, derivative,
     // value per axis).
@@ -285,8 +308,15 @@ fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan
         || r.bounds.acceleration.is_some()
         || r.bounds.box_min.is_some()
         || r.bounds.box_max.is_some();
-    let solve_once: SolveOnce<'_> =
-        if long { long_solver(r, &basis, &conds, bounded)? } else { dense_solver(r, &basis, &conds, bounded)? };
+    let solve_once: SolveOnce<'_> = match &corridor {
+        Some((c, _)) => {
+            let qp = corridor::qp::CorridorQp::new(&basis, &conds, &r.bounds, c);
+            let basis = &basis;
+            Box::new(move |weights| Ok((qp.solve(basis, cost_order(r.cost), weights)?, PlanSolver::Clarabel)))
+        }
+        None if long => long_solver(r, &basis, &conds, bounded)?,
+        None => dense_solver(r, &basis, &conds, bounded)?,
+    };
     let iterations = if r.cost == PlanCost::Length { LENGTH_MAX_ITERATIONS } else { 1 };
     let mut weights: Option<Vec<Real>> = None;
     let mut cps;
@@ -323,9 +353,10 @@ fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan
         last_cost = length;
     }
 
+    drop(solve_once);
     let position = BSpline::new(r.degree, basis.knots.clone(), cps)
         .ok_or_else(|| PlanError::IllPosed { axis: 0, detail: "inconsistent sizes".into() })?;
-    let z4 = plan_z4(r, &basis, t0, t1, long)?;
+    let z4 = plan_z4(r, &basis, t0, t1, long || basis.n > DENSE_MAX_CONTROL_POINTS)?;
     let trajectory = BSplineTrajectory { position, z4 };
     // Report the cost of the final curve and the waypoint fit.
     let cost = curve_cost(&trajectory.position, r.cost, &basis);
@@ -337,7 +368,15 @@ fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan
             ((p[0] - w.p[0]).powi(2) + (p[1] - w.p[1]).powi(2) + (p[2] - w.p[2]).powi(2)).sqrt()
         })
         .fold(0.0, Real::max);
-    Ok(Plan { trajectory, cost, solver, iterations: used, max_waypoint_error, timing: None })
+    Ok(Plan {
+        trajectory,
+        cost,
+        solver,
+        iterations: used,
+        max_waypoint_error,
+        timing: None,
+        corridor: corridor.map(|(c, _)| c),
+    })
 }
 
 /// Control points up to which a plan is solved densely: the equalities eliminated exactly

@@ -6,8 +6,10 @@ use crate::math::Real;
 
 /// The JSON of `plan` for `request` of scenario `name`, solved in `solve_time_s`: degree,
 /// knots, control points, waypoints, cost, solver, iterations, waypoint error and the z₄
-/// curve (and with free times, `timing`: the times found and the binding constraint). An error naming the quantity when the plan holds a NaN or an infinity (the
-/// waypoints' numbers were too large to plan with).
+/// curve (and with free times, `timing`: the times found and the binding constraint; with
+/// obstacles, `corridor`: the front end's paths, the polytopes, each span's polytope, and
+/// the plan's least clearance). An error naming the quantity when the plan holds a NaN or
+/// an infinity (the waypoints' numbers were too large to plan with).
 pub fn summary(
     name: &str,
     request: &PlanRequest,
@@ -49,5 +51,28 @@ pub fn summary(
     if let Some(fit) = &plan.timing {
         out["timing"] = serde_json::to_value(fit).map_err(|e| e.to_string())?;
     }
+    if let Some(spec) = request.corridor.as_ref().filter(|c| !c.obstacles.is_empty()) {
+        // Without `corridor`: the plan of free space already cleared every obstacle.
+        if let Some(corridor) = &plan.corridor {
+            out["corridor"] = serde_json::to_value(corridor).map_err(|e| e.to_string())?;
+        }
+        out["vehicle_radius_m"] = spec.radius.into();
+        out["min_clearance_m"] = min_clearance(plan, &spec.obstacles).into();
+    }
     Ok(out)
+}
+
+/// Samples of the plan [`summary`] measures its clearance at.
+pub const CLEARANCE_SAMPLES: usize = 10_000;
+
+/// The plan's least distance from the obstacles, at [`CLEARANCE_SAMPLES`] + 1 instants.
+fn min_clearance(plan: &Plan, obstacles: &[crate::obstacle::ObstacleSpec]) -> Real {
+    let c = &plan.trajectory.position;
+    let (t0, t1) = (c.knots[0], c.knots[c.knots.len() - 1]);
+    (0..=CLEARANCE_SAMPLES)
+        .map(|i| {
+            let p = c.eval_derivs::<1>(t0 + (t1 - t0) * i as Real / CLEARANCE_SAMPLES as Real)[0];
+            obstacles.iter().map(|o| o.distance(crate::math::Vec3::from(p))).fold(Real::INFINITY, Real::min)
+        })
+        .fold(Real::INFINITY, Real::min)
 }

@@ -54,7 +54,12 @@ pub(super) struct Basis {
 
 impl Basis {
     pub(super) fn new(degree: usize, n: usize, t0: Real, t1: Real) -> Self {
-        let knots = clamped_uniform_knots(degree, n, t0, t1);
+        Self::with_knots(degree, clamped_uniform_knots(degree, n, t0, t1))
+    }
+
+    /// The basis on clamped `knots` of any spacing (a corridor's spans follow its polytopes).
+    pub(super) fn with_knots(degree: usize, knots: Vec<Real>) -> Self {
+        let n = knots.len() - degree - 1;
         let mut quad = Vec::new();
         let mut scratch = BasisScratch::default();
         for s in degree..n {
@@ -268,7 +273,7 @@ pub(super) fn solve_axis_sparse(
 
 /// Minimise ½xᵀPx s.t. the first `m` rows of A x = rhs and the rest A x ≤ rhs, with
 /// Clarabel.
-fn solve_qp(
+pub(super) fn solve_qp(
     axis: usize,
     p_csc: &CscMatrix<Real>,
     a_csc: &CscMatrix<Real>,
@@ -277,7 +282,10 @@ fn solve_qp(
 ) -> Result<(DVector<Real>, PlanSolver), PlanError> {
     let n = p_csc.n;
     let q = vec![0.0; n];
-    let cones = [SupportedConeT::ZeroConeT(m), SupportedConeT::NonnegativeConeT(a_csc.m - m)];
+    let mut cones = vec![SupportedConeT::ZeroConeT(m)];
+    if a_csc.m > m {
+        cones.push(SupportedConeT::NonnegativeConeT(a_csc.m - m));
+    }
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .build()
