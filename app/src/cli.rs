@@ -244,18 +244,18 @@ pub fn run(args: Vec<String>, out: &mut dyn Write, err: &mut dyn Write) -> i32 {
     }
 }
 
+/// What `quadflat run --out FILE.mcap` returns: the outcome and the log's report.
+type McapRun = anyhow::Result<(Outcome, serde_json::Value)>;
+
 /// `quadflat run --out FILE.mcap` (native builds: the `mcap` crate).
 #[cfg(not(target_arch = "wasm32"))]
-fn mcap_run(
-    setup: Setup,
-    path: &std::path::Path,
-    progress: &mut dyn FnMut(f64),
-) -> anyhow::Result<(Outcome, serde_json::Value)> {
-    crate::csv::write_atomic_file(path, |w| crate::mcap_log::fly_mcap(setup.vehicle(), w, progress))
+fn mcap_run((sc, setup): (&Scenario, Setup), path: &std::path::Path, progress: &mut dyn FnMut(f64)) -> McapRun {
+    let entities = crate::mcap_log::obstacle_entities(sc);
+    crate::csv::write_atomic_file(path, |w| crate::mcap_log::fly_mcap(setup.vehicle(), entities, w, progress))
 }
 
 #[cfg(target_arch = "wasm32")]
-fn mcap_run(_: Setup, _: &std::path::Path, _: &mut dyn FnMut(f64)) -> anyhow::Result<(Outcome, serde_json::Value)> {
+fn mcap_run(_: (&Scenario, Setup), _: &std::path::Path, _: &mut dyn FnMut(f64)) -> McapRun {
     bail!("MCAP logs are written by the native command line")
 }
 
@@ -483,7 +483,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 }
                 let path = file.as_ref().context("an --out file")?;
                 let (o, r) = if is_mcap {
-                    mcap_run(setup, path, &mut report)?
+                    mcap_run((&sc, setup), path, &mut report)?
                 } else {
                     write_atomic(path, |w| crate::ulog_log::fly_ulog(setup.vehicle(), w, &mut report))?
                 };

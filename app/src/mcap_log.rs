@@ -5,7 +5,8 @@
 //!   vehicle's position and attitude; the Euler model's ZYX angles as a quaternion), and for
 //!   the spring leg world → foot.
 //! - `/scene` (`foxglove.SceneUpdate`): at the start the planned path (entity `plan`, for
-//!   models with a reference), then every second of the run a segment of the flown trail
+//!   models with a reference), the obstacles (`obstacle/i`, each convex piece's edges) and
+//!   the safe corridor (`corridor/j`, each polytope's edges), then every second of the run a segment of the flown trail
 //!   (`trail/k`) and of the reference the controller tracked (`reference/k`), each a line
 //!   strip beginning where the last ended.
 //! - `/run/<column>` (`quadflat.Signal`: `{"value": …}`), one channel per column of the run
@@ -123,10 +124,78 @@ fn line_entity(t: f64, id: &str, points: &[[f64; 3]], color: [f64; 4]) -> Value 
     })
 }
 
-/// Flies `setup`, writing its MCAP log to `w`; `progress` gets each row's time. Returns the
-/// outcome and a report (channels, schemas, messages per topic).
+/// A line-list scene entity (pairs of points).
+fn segments_entity(id: &str, segments: &[[[f64; 3]; 2]], color: [f64; 4]) -> Value {
+    let mut e = line_entity(0.0, id, &segments.iter().flatten().copied().collect::<Vec<_>>(), color);
+    e["lines"][0]["type"] = 2.into();
+    e
+}
+
+/// The scene entities of a scenario's obstacles (their pieces' edges: a box's twelve, a
+/// cylinder's rims and four sides) and of its plan's corridor (each polytope's edges).
+pub fn obstacle_entities(sc: &quadflat_engine::scenario::Scenario) -> Vec<Value> {
+    use quadflat_engine::obstacle::Piece;
+    let mut out = Vec::new();
+    for (i, o) in sc.obstacles.iter().enumerate() {
+        let mut segs: Vec<[[f64; 3]; 2]> = Vec::new();
+        for piece in o.pieces() {
+            match piece {
+                Piece::Cuboid { center, half, heading: [c, s] } => {
+                    let corner = |k: usize| {
+                        let (x, y, z) = [half.x, half.y, half.z].map(|h| h).into();
+                        let (sx, sy, sz) = (
+                            if k & 1 == 0 { -x } else { x },
+                            if k & 2 == 0 { -y } else { y },
+                            if k & 4 == 0 { -z } else { z },
+                        );
+                        [center.x + c * sx - s * sy, center.y + s * sx + c * sy, center.z + sz]
+                    };
+                    for a in 0..8usize {
+                        for bit in [1, 2, 4] {
+                            if a & bit == 0 {
+                                segs.push([corner(a), corner(a | bit)]);
+                            }
+                        }
+                    }
+                }
+                Piece::Cylinder { center, radius, z_min, z_max } => {
+                    let at = |k: usize, z: f64| {
+                        let a = k as f64 / 24.0 * std::f64::consts::TAU;
+                        [center[0] + radius * libm::cos(a), center[1] + radius * libm::sin(a), z]
+                    };
+                    for k in 0..24 {
+                        segs.push([at(k, z_min), at(k + 1, z_min)]);
+                        segs.push([at(k, z_max), at(k + 1, z_max)]);
+                        if k % 6 == 0 {
+                            segs.push([at(k, z_min), at(k, z_max)]);
+                        }
+                    }
+                }
+                Piece::Below { .. } => {}
+            }
+        }
+        if !segs.is_empty() {
+            out.push(segments_entity(&format!("obstacle/{i}"), &segs, [0.6, 0.45, 0.3, 1.0]));
+        }
+    }
+    if let Ok(Some(plan)) = sc.plan()
+        && let Some(c) = &plan.corridor
+    {
+        for (j, p) in c.polytopes.iter().enumerate() {
+            let segs: Vec<[[f64; 3]; 2]> =
+                p.faces().iter().flat_map(|f| (0..f.len()).map(move |k| [f[k], f[(k + 1) % f.len()]])).collect();
+            out.push(segments_entity(&format!("corridor/{j}"), &segs, [0.3, 0.8, 0.6, 0.5]));
+        }
+    }
+    out
+}
+
+/// Flies `setup`, writing its MCAP log to `w` with the scene entities `entities` at the
+/// start (obstacles, corridor); `progress` gets each row's time. Returns the outcome and a
+/// report (channels, schemas, messages per topic).
 pub fn fly_mcap(
     vehicle: &dyn Vehicle,
+    entities: Vec<Value>,
     w: &mut dyn SeekWrite,
     progress: &mut dyn FnMut(f64),
 ) -> anyhow::Result<(Outcome, Value)> {
@@ -184,6 +253,10 @@ pub fn fly_mcap(
             0.0,
             &json!({ "deletions": [], "entities": [line_entity(0.0, "plan", path, [0.3, 0.5, 1.0, 0.8])] }),
         )?;
+        *counts.entry("/scene".into()).or_default() += 1;
+    }
+    if !entities.is_empty() {
+        write(&mut mcap, scene, 0.0, &json!({ "deletions": [], "entities": entities }))?;
         *counts.entry("/scene".into()).or_default() += 1;
     }
 

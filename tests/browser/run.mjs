@@ -387,6 +387,48 @@ await test('a_stance_preset_drags_its_liftoff_on_the_rest_length_sphere', async 
   await context.close();
 });
 
+await test('a_cylinder_dragged_across_the_forest_path_replans_around_it', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const { page, problems } = await open(context, '?backend=webgl', '#preset=nguyen-forest');
+  const s0 = await state(page);
+  check(s0.scenario === 'nguyen-forest' && s0.status === 'completed', `${s0.scenario} ${s0.status}`);
+  check(s0.obstacles.length === 13 && s0.corridor_polytopes > 0, 'no obstacles or corridor in the state');
+  const radius = s0.clearance.vehicle_radius_m;
+  check(s0.clearance.plan_min_clearance_m >= radius, `the plan comes within ${s0.clearance.plan_min_clearance_m} m`);
+  // Handles: the five waypoints, then every obstacle but the ground (obstacles[7] is `fir`,
+  // east of the path); drag it most of the way to the middle of waypoints 3 and 4.
+  const wp = s0.waypoints.length;
+  const h = wp + 7 - 1;
+  check(s0.screen.length === wp + 12, `${s0.screen.length} handles on screen`);
+  const canvas = await page.locator('canvas#quadflat-canvas').boundingBox();
+  const [fx, fy] = s0.screen[h];
+  const mid = [(s0.screen[3][0] + s0.screen[4][0]) / 2, (s0.screen[3][1] + s0.screen[4][1]) / 2];
+  const steps = 6;
+  await drag(page, [canvas.x + fx, canvas.y + fy], steps, 0.6 * (mid[0] - fx) / steps, 0.6 * (mid[1] - fy) / steps);
+  const s1 = await until(page, (s) => s.revision > s0.revision && s.status !== 'in_flight', 'the replan after the drag');
+  const [a, b] = [s0.obstacles[7].center, s1.obstacles[7].center];
+  const moved = Math.hypot(b[0] - a[0], b[1] - a[1]);
+  check(s1.selected === h, `the tree's handle is not selected (selected ${s1.selected})`);
+  check(moved > 0.2, `the tree moved only ${moved} m`);
+  check(s1.message === null, `refused: ${s1.message}`);
+  check(s1.plan_cost !== s0.plan_cost, 'the plan did not change');
+  check(s1.clearance.plan_min_clearance_m >= radius, `the new plan comes within ${s1.clearance.plan_min_clearance_m} m`);
+  // The flight is what it is (a tree moved close to the path in wind may be hit: that is
+  // the collision check's work); the plan must clear it.
+  measures.forest_status_after_drag = s1.status;
+  measures.forest_tree_moved_m = +moved.toFixed(3);
+  measures.forest_plan_min_clearance_m = +s1.clearance.plan_min_clearance_m.toFixed(4);
+  // The page stays responsive: ten more frames come.
+  await frames(page, 10);
+  const t = Array.from(await page.evaluate(() => window.quadflat.handle.obstacle_replan_timings_ms(7, 21)))
+    .sort((x, y) => x - y);
+  measures.forest_obstacle_replan_ms = { median: +t[10].toFixed(2), max: +t[20].toFixed(2) };
+  await page.screenshot({ path: path.join(outDir, 'nguyen-forest-after-drag.png') });
+  check(problems.length === 0, problems.join('\n'));
+  await context.close();
+});
+
 await test('every_preset_is_framed_on_load', async () => {
   const browser = await browserFor('webgl');
   const context = await browser.newContext();

@@ -24,6 +24,11 @@ pub struct Screenshot {
 /// last replan time.
 pub fn playground_json(pg: &Playground) -> serde_json::Value {
     let run = pg.run();
+    let clearance: serde_json::Map<String, serde_json::Value> =
+        ["vehicle_radius_m", "min_clearance_m", "plan_min_clearance_m"]
+            .iter()
+            .map(|k| (k.to_string(), run.outcome.details.get(*k).cloned().unwrap_or_default()))
+            .collect();
     let wps: Vec<[f64; 4]> =
         pg.waypoints().map(|w| w.iter().map(|w| [w.p[0], w.p[1], w.p[2], w.t]).collect()).unwrap_or_default();
     serde_json::json!({
@@ -46,7 +51,35 @@ pub fn playground_json(pg: &Playground) -> serde_json::Value {
         "message": pg.message(),
         "last_replan_ms": pg.last_evaluation_s().map(|s| s * 1e3),
         "presets": quadflat_engine::scenario::presets::names(),
+        "obstacles": pg.scenario().obstacles,
+        "clearance": clearance,
+        "corridor_polytopes": pg.plan().map_or(0, |p| p.corridor.len()),
+        "plan_cost": pg.plan().map(|p| p.cost),
     })
+}
+
+/// Replan + rerun timing of an obstacle drag: moves obstacle `i`'s centre by ±1 cm in x `n`
+/// times (restoring it after) and returns each replan + rerun's wall time, ms.
+pub fn obstacle_replan_timings_ms(pg: &mut Playground, i: usize, n: usize) -> Result<Vec<f64>, String> {
+    let Some(o) = pg.scenario().obstacles.get(i) else {
+        return Err(format!("the scenario has no obstacles[{i}]"));
+    };
+    let center: Vec<f64> = match o {
+        quadflat_engine::obstacle::ObstacleSpec::Box { center, .. }
+        | quadflat_engine::obstacle::ObstacleSpec::Gate { center, .. } => center.to_vec(),
+        quadflat_engine::obstacle::ObstacleSpec::Cylinder { center, .. } => center.to_vec(),
+        quadflat_engine::obstacle::ObstacleSpec::Ground { .. } => return Err(format!("obstacles[{i}] is the ground")),
+    };
+    let path = format!("obstacles[{i}].center");
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        let mut c = center.clone();
+        c[0] += if k % 2 == 0 { 0.01 } else { -0.01 };
+        pg.set(&path, &serde_json::to_string(&c).map_err(|e| e.to_string())?)?;
+        out.push(pg.last_evaluation_s().unwrap_or(0.0) * 1e3);
+    }
+    pg.set(&path, &serde_json::to_string(&center).map_err(|e| e.to_string())?)?;
+    Ok(out)
 }
 
 /// The fraction of the view's width and height that the reference path (a stance: the

@@ -64,6 +64,8 @@ pub struct PlanView {
     pub at_waypoints: Vec<[Real; 3]>,
     /// With free times: the times found and the constraint that binds.
     pub timing: Option<quadflat_engine::traj::planner::TimeFit>,
+    /// With obstacles: the corridor's polytopes, each as its faces' vertices in order, m.
+    pub corridor: Vec<Vec<Vec<[Real; 3]>>>,
 }
 
 /// The playground's state.
@@ -169,6 +171,7 @@ fn prepare(scenario: &Scenario) -> Result<Prepared, String> {
         cost: p.cost,
         at_waypoints,
         timing,
+        corridor: p.corridor.as_ref().map_or_else(Vec::new, |c| c.polytopes.iter().map(|q| q.faces()).collect()),
     });
     let rotor_limits = setup.rotor_speed_limits();
     let duration = setup.trajectory().duration().min(scenario.sim.duration);

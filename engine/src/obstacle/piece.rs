@@ -159,6 +159,53 @@ impl Piece {
     }
 }
 
+impl Piece {
+    /// Whether the segment `a`–`b` keeps at least `need` from the piece: the golden-section
+    /// search of [`Piece::closest_to_segment`], stopped as soon as a probe comes closer
+    /// (not clear) or the probes prove it clear (the distance is convex along the segment
+    /// and changes by at most the segment's length times the change of the parameter, so
+    /// no point of the bracket left can be closer than the best probe less that).
+    pub fn segment_clears(&self, a: Vec3, b: Vec3, need: Real) -> bool {
+        if self.distance_bound(a, b) >= need {
+            return true;
+        }
+        let len = (b - a).norm();
+        let at = |s: Real| a + (b - a) * s;
+        let f = |s: Real| self.distance(at(s));
+        let (fa, fb) = (f(0.0), f(1.0));
+        if fa < need || fb < need {
+            return false;
+        }
+        let g = 0.5 * (Real::sqrt(5.0) - 1.0);
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        for _ in 0..GOLDEN_STEPS {
+            let best = f1.min(f2);
+            if best < need {
+                return false;
+            }
+            // The minimum lies in [lo, hi]; from the nearest probe it is at most the
+            // bracket away.
+            if best - len * (hi - lo) >= need {
+                return true;
+            }
+            if f1 <= f2 {
+                hi = x2;
+                (x2, f2) = (x1, f1);
+                x1 = hi - g * (hi - lo);
+                f1 = f(x1);
+            } else {
+                lo = x1;
+                (x1, f1) = (x2, f2);
+                x2 = lo + g * (hi - lo);
+                f2 = f(x2);
+            }
+        }
+        f1.min(f2) >= need
+    }
+}
+
 /// Distance from `c` to the segment `a`–`b`.
 pub fn segment_point_distance(a: Vec3, b: Vec3, c: Vec3) -> Real {
     let d = b - a;

@@ -43,6 +43,7 @@ impl Scenario {
             yaw,
             corridor: (!self.obstacles.is_empty()).then(|| {
                 crate::traj::planner::CorridorSpec::new(self.obstacles.clone(), super::obstacles::vehicle_radius(self))
+                    .with_margin(super::obstacles::clearance_margin(self))
             }),
         }))
     }

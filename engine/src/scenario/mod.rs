@@ -113,6 +113,11 @@ pub struct Scenario {
     /// Boxes, cylinders, the ground and gates ([`obstacles`]); none by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<obstacles::ObstacleSpec>,
+    /// Clearance the planner keeps beyond the vehicle radius where the corridor has room,
+    /// for the tracking error, m (absent: none). Collisions and the refusals count the
+    /// radius alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance_margin: Option<Real>,
     /// Timing, delay, noise and limits.
     pub sim: SimSpec,
 }

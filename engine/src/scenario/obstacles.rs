@@ -62,6 +62,11 @@ pub fn vehicle_radius(s: &Scenario) -> Real {
     s.vehicle.radius.unwrap_or(1.5 * s.vehicle.rotors.arm_length)
 }
 
+/// The clearance the planner keeps beyond the radius, m: `clearance_margin`, or none.
+pub fn clearance_margin(s: &Scenario) -> Real {
+    s.clearance_margin.unwrap_or(0.0)
+}
+
 /// The obstacles a run checks its flown path against (`None` without obstacles).
 pub(super) fn for_run(s: &Scenario) -> Option<std::sync::Arc<crate::sim::collision::Obstacles>> {
     (!s.obstacles.is_empty())
@@ -77,6 +82,11 @@ pub(super) fn check(s: &Scenario) -> Result<(), ScenarioError> {
     }
     for (i, o) in s.obstacles.iter().enumerate() {
         o.check(i)?;
+    }
+    if let Some(m) = s.clearance_margin
+        && !(m.is_finite() && m >= 0.0)
+    {
+        return Err(invalid("clearance_margin", format!("must be 0 or more, got {m} m")));
     }
     if !s.obstacles.is_empty() && s.model == super::ModelKind::SpringLeg {
         return Err(invalid(

@@ -50,7 +50,12 @@ fn compute() -> BTreeMap<String, serde_json::Value> {
             let tol = Tolerance::default();
             let mcap = hash(|w| {
                 let mut log = std::io::Cursor::new(Vec::new());
-                quadflat::mcap_log::fly_mcap(setup.vehicle(), &mut log, &mut |_| {})?;
+                quadflat::mcap_log::fly_mcap(
+                    setup.vehicle(),
+                    quadflat::mcap_log::obstacle_entities(&s),
+                    &mut log,
+                    &mut |_| {},
+                )?;
                 Ok(w.write_all(log.get_ref())?)
             });
             (

@@ -162,6 +162,24 @@ fn every_obstacle_preset_plans_clear_of_its_obstacles_where_the_free_plan_hits_o
     }
 }
 
+/// A clearance margin keeps the plan that much further from the obstacles where there is
+/// room (the window is 1 m wide: it has); a negative one is refused.
+#[test]
+fn a_clearance_margin_keeps_the_plan_further_from_the_obstacles() {
+    let s = scenario("faessler-window");
+    let obstacles = s["obstacles"].as_array().unwrap().clone();
+    let plain = least_clearance(&plan("faessler-window", &[]), &obstacles);
+    let kept = least_clearance(&plan("faessler-window", &["clearance_margin=0.06"]), &obstacles);
+    let radius = 0.1875;
+    assert!(kept >= radius + 0.06 - 1e-9, "{kept} m with a 0.06 m margin");
+    assert!(kept > plain, "{kept} vs {plain}");
+    let never = scratch_dir("obstacles-margin").join("never.json");
+    let (code, _, err) =
+        cli(&["plan", "faessler-window", "--set", "clearance_margin=-1", "--out", never.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    assert!(err.contains("clearance_margin") && !never.exists(), "{err}");
+}
+
 #[test]
 fn a_tree_moved_onto_a_waypoint_and_a_closed_window_are_refused_naming_what_is_at_fault() {
     let dir = scratch_dir("obstacles-refused");

@@ -250,7 +250,8 @@ fn a_failing_mcap_write_ends_the_run_there() {
     let setup = sc.validate().unwrap();
     let mut w = FailingSeekable { inner: std::io::Cursor::new(Vec::new()), limit: 1 << 20, failed: 0 };
     let mut last_t = 0.0;
-    let e = quadflat::mcap_log::fly_mcap(setup.vehicle(), &mut w, &mut |t| last_t = t).expect_err("the write fails");
+    let e = quadflat::mcap_log::fly_mcap(setup.vehicle(), Vec::new(), &mut w, &mut |t| last_t = t)
+        .expect_err("the write fails");
     assert!(format!("{e:#}").contains("disk full (test)"), "{e:#}");
     assert!(last_t > 0.0 && last_t < 60.0, "flew to t = {last_t} s of 3600 s");
     assert!(w.failed >= 1);

@@ -115,9 +115,11 @@ fn the_mcap_log_holds_every_channel_and_its_poses_equal_the_run_csv() {
                     let ids: Vec<&str> =
                         body["entities"].as_array().unwrap().iter().map(|e| e["id"].as_str().unwrap()).collect();
                     saw_plan |= ids.contains(&"plan");
-                    assert!(
-                        ids.iter().all(|id| *id == "plan" || id.starts_with("trail/") || id.starts_with("reference/"))
-                    );
+                    assert!(ids.iter().all(|id| *id == "plan"
+                        || id.starts_with("trail/")
+                        || id.starts_with("reference/")
+                        || id.starts_with("obstacle/")
+                        || id.starts_with("corridor/")));
                 }
                 topic => {
                     let name = topic.strip_prefix("/run/").unwrap();
@@ -142,4 +144,40 @@ fn an_mcap_run_with_digest_is_refused_with_no_file() {
     assert_ne!(code, 0);
     assert!(err.contains("--digest"), "{err}");
     assert!(!log.exists());
+}
+
+/// With obstacles, the MCAP scene holds each obstacle but the ground (its edges, a line
+/// list with an even number of points) and each corridor polytope, at the start.
+#[test]
+fn an_mcap_log_with_obstacles_holds_them_and_the_corridor() {
+    let dir = quadflat_tests::scratch_dir("mcap-obstacles");
+    let out = dir.join("window.mcap");
+    let (code, _, err) = quadflat_tests::cli(&["run", "faessler-window", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::read(&out).unwrap();
+    let plan_file = dir.join("plan.json");
+    let (code, _, err) = quadflat_tests::cli(&["plan", "faessler-window", "--out", plan_file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let plan: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&plan_file).unwrap()).unwrap();
+    let polytopes = plan["corridor"]["polytopes"].as_array().unwrap().len();
+    let mut ids = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == "/scene" && m.log_time == 0 {
+            let body: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            for e in body["entities"].as_array().unwrap() {
+                let id = e["id"].as_str().unwrap().to_string();
+                if id.starts_with("obstacle/") || id.starts_with("corridor/") {
+                    let line = &e["lines"][0];
+                    assert_eq!(line["type"], 2, "{id}: a line list");
+                    let n = line["points"].as_array().unwrap().len();
+                    assert!(n >= 8 && n % 2 == 0, "{id}: {n} points");
+                }
+                ids.push(id);
+            }
+        }
+    }
+    assert!(ids.contains(&"obstacle/1".to_string()), "{ids:?}");
+    assert!(!ids.contains(&"obstacle/0".to_string()), "the ground is the grid, not an entity");
+    assert_eq!(ids.iter().filter(|i| i.starts_with("corridor/")).count(), polytopes, "{ids:?}");
 }

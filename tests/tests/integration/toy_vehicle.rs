@@ -324,7 +324,7 @@ fn a_toy_vehicle_goes_through_the_harness_the_sinks_the_roles_and_the_inspector(
 
     // The MCAP writer finds the pose by its roles: one transform per row.
     let mut log = std::io::Cursor::new(Vec::new());
-    let (_, report) = quadflat::mcap_log::fly_mcap(&toy, &mut log, &mut |_| {}).unwrap();
+    let (_, report) = quadflat::mcap_log::fly_mcap(&toy, Vec::new(), &mut log, &mut |_| {}).unwrap();
     let mcap = log.into_inner();
     assert_eq!(report["rows"], 201);
     assert_eq!(report["channels"], 2 + TOY_COLUMNS.len());

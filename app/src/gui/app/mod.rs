@@ -13,7 +13,7 @@ use super::plots::{PictureAsked, Plots};
 use super::probe::{self, Screenshot};
 use super::scene::SceneResources;
 use super::shortcuts;
-use super::viewport::{Subject, Viewport};
+use super::viewport::{Subject, Viewport, handles};
 use crate::playground::{Playground, Slicing};
 use eframe::egui;
 use quadflat_engine::scenario::{Scenario, presets};
@@ -322,9 +322,9 @@ impl QuadflatApp {
             self.playback.step(self.playground.run().trace.t(), keys.step);
         }
         if keys.delete
-            && let Some(i) = self.selected
+            && let Some(e) = self.selected.and_then(|i| handles::delete_edit(&self.playground, i))
         {
-            self.edit(Edit::DeleteWaypoint(i));
+            self.edit(e);
         }
     }
 

@@ -306,3 +306,70 @@ fn a_flight_log_is_drawn_and_its_drag_applied_as_one_undo_step() {
     app.apply_edits();
     assert_eq!(app.playground.scenario().vehicle.drag, before);
 }
+
+/// The least clearance of the playground's reference from its obstacles, at 2,000 instants.
+fn reference_clearance(pg: &crate::playground::Playground) -> f64 {
+    let traj = pg.setup().trajectory();
+    let end = traj.duration();
+    (0..=2000)
+        .map(|k| {
+            let p = traj.eval(end * f64::from(k) / 2000.0).pos;
+            pg.scenario().obstacles.iter().map(|o| o.distance(p)).fold(f64::INFINITY, f64::min)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A tree dragged in the 3D view across the path of `nguyen-forest` moves as one undo step,
+/// the plan replanning around it at every move (its clearance never below the radius); the
+/// scene shows the obstacles and the corridor; Delete removes the selected tree and the
+/// panel's "add" places a new obstacle the plan clears.
+#[test]
+fn a_tree_dragged_across_the_path_replans_around_it_and_undoes_in_one_step() {
+    use crate::gui::viewport::handles::{delete_edit, obstacle_handles, obstacle_of};
+    let mut app = QuadflatApp::with_preset("nguyen-forest").unwrap();
+    let radius = quadflat_engine::scenario::obstacles::vehicle_radius(app.playground.scenario());
+    let before = app.playground.scenario().clone();
+    let plan0 = app.playground.plan().unwrap().control_points.clone();
+    let base = app.playground.waypoints().unwrap().len();
+    // `fir` (obstacles[7]) stands clear east of the path; its handle follows the waypoints'.
+    let (k, (o, at)) = obstacle_handles(&app.playground).into_iter().enumerate().find(|(_, (o, _))| *o == 7).unwrap();
+    let handle = base + k;
+    assert_eq!(obstacle_of(&app.playground, handle), Some(o));
+    app.viewport.drag_plane_z_for_tests(at[2] as f32);
+    app.history.new_gesture();
+    for step in 1..=6 {
+        // Westwards across the path in the handle's plane.
+        let target = [at[0] - 0.15 * f64::from(step), at[1], at[2]];
+        let ndc = app.viewport.camera.project(1.6, target.map(|x| x as f32)).unwrap();
+        let edit = app.viewport.drag(&app.playground, handle, ndc, 1.6).expect("the drag moves the tree");
+        app.edit(edit);
+        app.apply_edits();
+        assert!(app.playground.message().is_none(), "{:?}", app.playground.message());
+        let c = reference_clearance(&app.playground);
+        assert!(c >= radius, "step {step}: clearance {c} m below the radius {radius} m");
+    }
+    let moved = &app.playground.scenario().obstacles[o];
+    let quadflat_engine::obstacle::ObstacleSpec::Cylinder { center, .. } = moved else { panic!("a cylinder") };
+    assert!((center[0] - (at[0] - 0.9)).abs() < 0.01, "{center:?}");
+    assert_ne!(app.playground.plan().unwrap().control_points, plan0, "the plan moved around the tree");
+    // The scene draws the obstacles and the translucent corridor.
+    let scene = app.viewport.scene(&app.playground, 0, Some(handle), [&[], &[]]);
+    assert!(!scene.ghost.is_empty() && !app.playground.plan().unwrap().corridor.is_empty());
+    // One gesture, one undo step.
+    app.edit(Edit::Undo);
+    app.apply_edits();
+    assert_eq!(app.playground.scenario(), &before);
+    // Delete removes the selected obstacle; "add" puts one beside the path.
+    let e = delete_edit(&app.playground, handle).unwrap();
+    app.edit(e);
+    app.apply_edits();
+    assert_eq!(app.playground.scenario().obstacles.len(), before.obstacles.len() - 1);
+    let mid = app.playground.run().trace.pos_ref(app.playground.run().trace.len() / 2);
+    let mut more = app.playground.scenario().obstacles.clone();
+    more.push(crate::gui::panels::obstacles::new_obstacle("box", mid, 3.0 * radius));
+    app.edit(Edit::Set { path: "obstacles".into(), value: serde_json::to_string(&more).unwrap() });
+    app.apply_edits();
+    assert!(app.playground.message().is_none(), "{:?}", app.playground.message());
+    assert_eq!(app.playground.scenario().obstacles.len(), before.obstacles.len());
+    assert!(reference_clearance(&app.playground) >= radius);
+}

@@ -1,5 +1,5 @@
 //! The side panel, one file per panel: controller, leg, vehicle, wind,
-//! simulation, waypoints, files, identification and the progress of a long run. A panel
+//! simulation, obstacles, waypoints, files, identification and the progress of a long run. A panel
 //! draws the scenario as it is and queues what the person changes as [`Edit`]s;
 //! `App::logic` applies them. Sliders are rows of the parameter table ([`quadflat_engine::scenario::sliders`]).
 
@@ -8,6 +8,7 @@ mod files;
 mod identification;
 pub mod inspector;
 mod leg;
+pub mod obstacles;
 pub mod run_progress;
 mod simulation;
 mod vehicle;
@@ -92,6 +93,12 @@ pub fn side(ui: &mut egui::Ui, s: Side<'_>) {
         // Wind acts on the Euler model (Nguyen et al.); the others have none.
         egui::CollapsingHeader::new("Wind").enabled(caps.wind).show(ui, |ui| wind::ui(ui, sc, &fields, edits));
         egui::CollapsingHeader::new("Simulation").show(ui, |ui| simulation::ui(ui, sc, &fields, edits));
+        // Obstacles belong to the rigid-drag and Euler models (the hopper refuses them).
+        if !caps.leg {
+            egui::CollapsingHeader::new(format!("Obstacles ({})", sc.obstacles.len()))
+                .default_open(!sc.obstacles.is_empty())
+                .show(ui, |ui| obstacles::ui(ui, pg, edits));
+        }
         if let Some(wps) = pg.waypoints() {
             let timing = waypoints::Timing {
                 times: pg.waypoint_times().cloned().unwrap_or_default(),

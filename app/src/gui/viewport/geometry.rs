@@ -1,7 +1,8 @@
 //! The scene at the playhead, as line and triangle lists for [`crate::gui::scene`]: the
 //! ground grid, the reference (red where the rotors would leave their limits), the pinned
-//! run, the trail, the handles, the control polygon, the vehicle and its ghost at the
-//! reference attitude, the thrust and the wind, and the spring leg.
+//! run, the trail, the handles, the control polygon, the obstacles and the corridor, the
+//! vehicle and its ghost at the reference attitude, the thrust and the wind, and the
+//! spring leg.
 
 use crate::gui::scene::{Camera, SceneGeometry};
 use crate::playground::{Playground, RunOutcome, Trace};
@@ -119,6 +120,8 @@ pub fn build_scene(pg: &Playground, k: usize, look: &Look<'_>) -> SceneGeometry 
         let pts: Vec<[f32; 3]> = plan.control_points.iter().map(|&p| f(p)).collect();
         g.polyline(&pts, [0.6, 0.6, 0.6, 0.6]);
     }
+    let selected_obstacle = look.selected.and_then(|i| super::handles::obstacle_of(pg, i));
+    super::obstacles::draw(&mut g, pg, selected_obstacle, look.show_polygon);
     // Free times: where the binding constraint binds, on the curve.
     if let Some(b) = pg.plan().and_then(|p| p.timing.as_ref()).map(|f| &f.binding) {
         let c = Vector3::new(b.position[0] as f32, b.position[1] as f32, b.position[2] as f32);

@@ -8,8 +8,55 @@ use crate::playground::Playground;
 use eframe::egui;
 use quadflat_engine::math::nalgebra::Vector3;
 
-/// The handles of the scenario, world, m.
+/// The handles of the scenario, world, m: its waypoints, footholds or stance ends, then
+/// one per obstacle ([`obstacle_handles`]).
 pub fn handles(pg: &Playground) -> Vec<[f64; 3]> {
+    let mut out = path_handles(pg);
+    out.extend(obstacle_handles(pg).into_iter().map(|(_, p)| p));
+    out
+}
+
+/// The obstacles that have a handle (all but the ground), by their index in
+/// `scenario.obstacles`, with the handle's point: a box's or a gate's centre, a point on a
+/// cylinder's axis at the path's mean height.
+pub fn obstacle_handles(pg: &Playground) -> Vec<(usize, [f64; 3])> {
+    use quadflat_engine::obstacle::ObstacleSpec;
+    let heights: Vec<f64> = pg.waypoints().map(|w| w.iter().map(|w| w.p[2]).collect()).unwrap_or_default();
+    let height = if heights.is_empty() { 1.0 } else { heights.iter().sum::<f64>() / heights.len() as f64 };
+    pg.scenario()
+        .obstacles
+        .iter()
+        .enumerate()
+        .filter_map(|(i, o)| match o {
+            ObstacleSpec::Box { center, .. } | ObstacleSpec::Gate { center, .. } => Some((i, *center)),
+            ObstacleSpec::Cylinder { center, z_min, z_max, .. } => {
+                Some((i, [center[0], center[1], height.clamp(*z_min, *z_max)]))
+            }
+            ObstacleSpec::Ground { .. } => None,
+        })
+        .collect()
+}
+
+/// The obstacle handle `i` of [`handles`] is (its index in `scenario.obstacles`), if it is one.
+pub fn obstacle_of(pg: &Playground, i: usize) -> Option<usize> {
+    let base = path_handles(pg).len();
+    i.checked_sub(base).and_then(|k| obstacle_handles(pg).get(k).map(|(o, _)| *o))
+}
+
+/// The edit that deletes handle `i`: a waypoint, or an obstacle (the list without it).
+pub fn delete_edit(pg: &Playground, i: usize) -> Option<Edit> {
+    match obstacle_of(pg, i) {
+        Some(o) => {
+            let mut list = pg.scenario().obstacles.clone();
+            list.remove(o);
+            Some(Edit::Set { path: "obstacles".into(), value: serde_json::to_string(&list).ok()? })
+        }
+        None => pg.waypoints().is_some_and(|w| i < w.len()).then_some(Edit::DeleteWaypoint(i)),
+    }
+}
+
+/// The path's handles: waypoints, footholds or a stance's ends.
+fn path_handles(pg: &Playground) -> Vec<[f64; 3]> {
     if let Some(w) = pg.waypoints() {
         w.iter().map(|w| w.p).collect()
     } else if let Some(f) = pg.footholds() {
@@ -93,6 +140,9 @@ pub struct Drag<'a> {
 /// `None` when nothing moves.
 pub fn drag_edit(pg: &Playground, i: usize, drag: &Drag<'_>) -> Option<Edit> {
     let Drag { camera, aspect, ndc, vertical, dy, plane_z } = *drag;
+    if let Some(o) = obstacle_of(pg, i) {
+        return obstacle_drag(pg, i, o, drag);
+    }
     if let Some(f) = pg.footholds().and_then(|f| f.get(i)).copied() {
         // Footholds stay on the ground: the drag moves them in z = 0.
         let (o, d) = camera.ray(aspect, ndc)?;
@@ -137,4 +187,51 @@ pub fn drag_edit(pg: &Playground, i: usize, drag: &Drag<'_>) -> Option<Edit> {
         }
     }
     (p != w.p).then_some(Edit::MoveWaypoint(i, p))
+}
+
+/// The edit that drags obstacle `o` (handle `i`): its centre in the horizontal plane of its
+/// handle, or with Shift its size, scaled by the pointer's vertical motion (up grows it).
+fn obstacle_drag(pg: &Playground, i: usize, o: usize, drag: &Drag<'_>) -> Option<Edit> {
+    use quadflat_engine::obstacle::ObstacleSpec;
+    let obstacle = pg.scenario().obstacles.get(o)?;
+    let at = handles(pg).get(i).copied()?;
+    let set = |field: &str, v: Vec<f64>| {
+        let v: Vec<f64> = v.iter().map(|x| (x * 1e4).round() / 1e4).collect();
+        Some(Edit::Set { path: format!("obstacles[{o}].{field}"), value: serde_json::to_string(&v).ok()? })
+    };
+    if drag.vertical {
+        if drag.dy == 0.0 {
+            return None;
+        }
+        let k = libm::exp(-0.01 * f64::from(drag.dy));
+        return match obstacle {
+            ObstacleSpec::Box { size, .. } | ObstacleSpec::Gate { size, .. } => {
+                set("size", size.iter().map(|x| x * k).collect())
+            }
+            ObstacleSpec::Cylinder { radius, .. } => Some(Edit::Set {
+                path: format!("obstacles[{o}].radius"),
+                value: format!("{:?}", ((radius * k) * 1e4).round().max(1.0) / 1e4),
+            }),
+            ObstacleSpec::Ground { .. } => None,
+        };
+    }
+    let (orig, d) = drag.camera.ray(drag.aspect, drag.ndc)?;
+    let z = drag.plane_z.unwrap_or(at[2] as f32);
+    if d.z.abs() <= 1e-4 {
+        return None;
+    }
+    let s = (z - orig.z) / d.z;
+    if s <= 0.0 {
+        return None;
+    }
+    let q = orig + d * s;
+    let (x, y) = (f64::from(q.x), f64::from(q.y));
+    if (x - at[0]).abs() + (y - at[1]).abs() < 1e-6 {
+        return None;
+    }
+    match obstacle {
+        ObstacleSpec::Box { center, .. } | ObstacleSpec::Gate { center, .. } => set("center", vec![x, y, center[2]]),
+        ObstacleSpec::Cylinder { .. } => set("center", vec![x, y]),
+        ObstacleSpec::Ground { .. } => None,
+    }
 }

@@ -5,6 +5,7 @@
 
 pub mod geometry;
 pub mod handles;
+mod obstacles;
 pub mod touch;
 
 use crate::gui::edit::Edit;
@@ -141,7 +142,14 @@ impl Viewport {
         ui.checkbox(&mut self.follow, "follow").on_hover_text("Keep the vehicle at the centre of the view");
         ui.checkbox(&mut self.true_size, "true size")
             .on_hover_text("Draw the vehicle at its true size; otherwise it is enlarged to stay readable, and the view says by how much");
-        ui.checkbox(&mut self.show_polygon, "control polygon");
+        ui.checkbox(&mut self.show_polygon, "control polygon")
+            .on_hover_text("The B-spline's control polygon and, around obstacles, the safe corridor it lies in");
+    }
+
+    /// Sets the plane a drag moves in, as a press on a handle does (for tests of the drags).
+    #[cfg(test)]
+    pub fn drag_plane_z_for_tests(&mut self, z: f32) {
+        self.drag_plane_z = Some(z);
     }
 
     /// The edit that drags handle `i` to the screen point `ndc` (for tests of the drags).

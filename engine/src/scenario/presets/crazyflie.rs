@@ -133,6 +133,7 @@ fn scenario(name: &str, description: &str, path: PathSpec) -> Scenario {
         wind: None,
         leg: None,
         obstacles: Vec::new(),
+        clearance_margin: None,
         sim: SimSpec {
             duration: START + SHAPE_S,
             physics_dt: 1.0 / 2000.0,

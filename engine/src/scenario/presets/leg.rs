@@ -39,6 +39,7 @@ fn leg_scenario(name: &str, description: &str, task: crate::scenario::leg::LegTa
             task,
         }),
         obstacles: Vec::new(),
+        clearance_margin: None,
         sim: SimSpec {
             duration,
             physics_dt: 1e-4,

@@ -248,6 +248,7 @@ fn scenario(name: &str, description: &str, path: PathSpec, duration: Real) -> Sc
         wind: None,
         leg: None,
         obstacles: Vec::new(),
+        clearance_margin: None,
         sim: faessler_sim(duration),
     }
 }
@@ -461,6 +462,7 @@ pub fn nguyen_waypoints() -> Scenario {
         wind: None,
         leg: None,
         obstacles: Vec::new(),
+        clearance_margin: None,
         sim: SimSpec {
             duration: 10.0,
             physics_dt: 1e-3,

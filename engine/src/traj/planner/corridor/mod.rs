@@ -33,8 +33,12 @@ use std::sync::{Arc, Mutex};
 pub struct CorridorSpec {
     /// The obstacles.
     pub obstacles: Vec<ObstacleSpec>,
-    /// Vehicle radius they are inflated by, m.
+    /// Vehicle radius they are inflated by, m: the plan clears every obstacle by it.
     pub radius: Real,
+    /// Clearance kept beyond the radius where there is room (for the tracking error), m:
+    /// the front end searches with it and the planes are placed with it, short of where a
+    /// segment of the path passes closer (near a waypoint close to an obstacle: half way).
+    pub margin: Real,
     /// The geometry last built (it does not depend on the waypoints' times, which the free
     /// times search changes): the waypoints' positions it was built for, and what it gave.
     cache: Arc<Mutex<Option<Cached>>>,
@@ -45,14 +49,19 @@ type Cached = (Vec<[Real; 3]>, Result<Geometry, PlanError>);
 
 impl PartialEq for CorridorSpec {
     fn eq(&self, other: &Self) -> bool {
-        self.obstacles == other.obstacles && self.radius == other.radius
+        self.obstacles == other.obstacles && self.radius == other.radius && self.margin == other.margin
     }
 }
 
 impl CorridorSpec {
     /// The obstacles and the radius.
     pub fn new(obstacles: Vec<ObstacleSpec>, radius: Real) -> Self {
-        Self { obstacles, radius, cache: Arc::default() }
+        Self { obstacles, radius, margin: 0.0, cache: Arc::default() }
+    }
+
+    /// With a clearance `margin` beyond the radius, m.
+    pub fn with_margin(self, margin: Real) -> Self {
+        Self { margin, cache: Arc::default(), ..self }
     }
 }
 
@@ -152,10 +161,13 @@ impl Pieces {
     }
 }
 
-/// Whether the curve clears every obstacle by the radius, exactly: sampled so densely that
-/// between samples it cannot move more than the slack the samples leave (its speed is
-/// bounded by its velocity curve's largest control point, by the convex hull property).
+/// Whether the curve clears every obstacle by the radius and the margin, exactly: sampled
+/// so densely that between samples it cannot move more than a tenth of the radius (its speed
+/// is bounded by its velocity curve's largest control point, by the convex hull property),
+/// and each sample asked for that much more.
 pub(super) fn clear(curve: &crate::traj::bspline::BSpline<3>, spec: &CorridorSpec) -> bool {
+    /// Samples checked at most; a plan that needs more to be sure goes to the corridor.
+    const MAX_SAMPLES: usize = 20_000;
     let pieces = Pieces::new(&spec.obstacles);
     let (t0, t1) = (curve.knots[0], curve.knots[curve.knots.len() - 1]);
     let p = curve.degree;
@@ -169,13 +181,13 @@ pub(super) fn clear(curve: &crate::traj::bspline::BSpline<3>, spec: &CorridorSpe
             (b - a).norm() * p as Real / den
         })
         .fold(0.0, Real::max);
-    /// Samples checked at most; a plan that needs more to be sure goes to the corridor.
-    const SAMPLES: usize = 20_000;
-    let dt = (t1 - t0) / SAMPLES as Real;
+    let step = 0.2 * spec.radius.max(1e-3);
+    let samples = libm::ceil((t1 - t0) * speed / step).clamp(1.0, MAX_SAMPLES as Real) as usize;
+    let dt = (t1 - t0) / samples as Real;
     let slack = 0.5 * speed * dt;
-    (0..=SAMPLES).all(|i| {
+    (0..=samples).all(|i| {
         let x = Vec3::from(curve.eval_derivs::<1>(t0 + dt * i as Real)[0]);
-        pieces.clearance(x) >= spec.radius + slack
+        pieces.clearance(x) >= spec.radius + spec.margin + slack
     })
 }
 
@@ -185,7 +197,7 @@ const LOCAL_RANGE: Real = 1.0;
 
 /// The polytope of the segment `a`–`b`: a box around it, cut by a tangent plane per piece
 /// near enough to matter and not yet excluded.
-fn polytope(pieces: &Pieces, radius: Real, a: Vec3, b: Vec3) -> Polytope {
+fn polytope(pieces: &Pieces, radius: Real, margin: Real, a: Vec3, b: Vec3) -> Polytope {
     let mut out = Polytope { a: Vec::new(), b: Vec::new() };
     let d = b - a;
     let len = d.norm();
@@ -219,8 +231,11 @@ fn polytope(pieces: &Pieces, radius: Real, a: Vec3, b: Vec3) -> Polytope {
             continue;
         }
         let n = (p - q) / dist;
-        // Free side n·x ≥ n·q + r, written as (−n)·x ≤ −(n·q + r).
-        out.push(-n, -(n.dot(&q) + radius));
+        // Free side n·x ≥ n·q + ρ, written as (−n)·x ≤ −(n·q + ρ): ρ the radius and the
+        // margin, less where the segment itself passes closer: then half the way from the
+        // radius to the segment, so that the polytope keeps room around it.
+        let rho = (radius + margin).min(radius + 0.5 * (dist - radius).max(0.0));
+        out.push(-n, -(n.dot(&q) + rho));
     }
     out
 }
@@ -230,7 +245,7 @@ fn geometry(waypoints: &[Waypoint], spec: &CorridorSpec, bounds: &PlanBounds) ->
     let pieces = Pieces::new(&spec.obstacles);
     let lo = bounds.box_min.map_or(Vec3::repeat(Real::NEG_INFINITY), Vec3::from);
     let hi = bounds.box_max.map_or(Vec3::repeat(Real::INFINITY), Vec3::from);
-    let search = search::Search { pieces: &pieces, radius: spec.radius, lo, hi };
+    let search = search::Search { pieces: &pieces, radius: spec.radius, margin: spec.margin, lo, hi };
     let mut paths = Vec::new();
     let mut polytopes = Vec::new();
     let mut cell: Real = 0.0;
@@ -244,7 +259,7 @@ fn geometry(waypoints: &[Waypoint], spec: &CorridorSpec, bounds: &PlanBounds) ->
         };
         cell = cell.max(found.cell);
         for s in found.vertices.windows(2) {
-            polytopes.push(polytope(&pieces, spec.radius, s[0], s[1]));
+            polytopes.push(polytope(&pieces, spec.radius, spec.margin, s[0], s[1]));
         }
         paths.push(found.vertices);
     }

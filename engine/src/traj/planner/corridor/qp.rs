@@ -168,7 +168,17 @@ impl CorridorQp {
         }
         let a_csc = CscMatrix::new(chosen.len(), 3 * self.n, colptr, rowval, nzval);
         let rhs: Vec<Real> = chosen.iter().map(|&r| self.rhs[r]).collect();
-        let (x, _) = solve_qp(0, p_csc, &a_csc, &rhs, self.equalities)?;
+        let (x, _) = solve_qp(0, p_csc, &a_csc, &rhs, self.equalities).map_err(|e| match e {
+            PlanError::Infeasible { axis, .. } => PlanError::Infeasible {
+                axis,
+                detail: format!(
+                    "the corridor's polytopes and the bounds cannot all hold through the waypoints with {} control \
+                     points; loosen the bounds or the clearance margin, or move the waypoints apart in time",
+                    self.n
+                ),
+            },
+            other => other,
+        })?;
         Ok(x.iter().copied().collect())
     }
 }

@@ -16,11 +16,17 @@ const MAX_CELLS: usize = 1 << 20;
 const LEVELS: usize = 4;
 /// The coarsest cell: this fraction of the domain's largest extent.
 const COARSE_FRACTION: Real = 1.0 / 24.0;
+/// The heuristic's weight: 1, plain A*. A weight of 2 expands fewer cells (a path at most
+/// twice the shortest), but its shortened paths gave `nguyen-forest` a plan its vehicle
+/// could not fly in the wind.
+const WEIGHT: Real = 1.0;
 
 /// What a search needs: the pieces, the vehicle radius, and the clearance each end has.
 pub(super) struct Search<'a> {
     pub(super) pieces: &'a Pieces,
     pub(super) radius: Real,
+    /// Clearance beyond the radius sought where there is room, m.
+    pub(super) margin: Real,
     /// The box the path must stay in (the plan's position bounds), if any.
     pub(super) lo: Vec3,
     pub(super) hi: Vec3,
@@ -34,10 +40,11 @@ pub(super) struct Found {
 }
 
 impl Search<'_> {
-    /// The clearance each segment of a path must keep: the radius and a margin, less near a
-    /// waypoint that is itself closer than that (half its own spare clearance).
+    /// The clearance each segment of a path must keep: the radius, the clearance margin and
+    /// the grid's margin `margin`, less near a waypoint that is itself closer than that (half
+    /// its own spare clearance beyond the radius).
     fn required(&self, margin: Real, end_clearance: Real) -> Real {
-        self.radius + margin.min(0.5 * (end_clearance - self.radius).max(0.0))
+        (self.radius + self.margin + margin).min(self.radius + 0.5 * (end_clearance - self.radius).max(0.0))
     }
 
     /// The path from `a` to `b`; `None` when no grid level finds one.
@@ -77,7 +84,8 @@ impl Search<'_> {
             return None;
         }
         let margin = 0.25 * cell;
-        let (req, req_a, req_b) = (self.radius + margin, self.required(margin, ca), self.required(margin, cb));
+        let (req, req_a, req_b) =
+            (self.radius + self.margin + margin, self.required(margin, ca), self.required(margin, cb));
         // Free centres clear by the margin plus half a cell's diagonal: every edge to a
         // neighbour (at most a diagonal long) then clears by the margin.
         let free_clearance = req + 0.5 * Real::sqrt(3.0) * cell;
@@ -126,14 +134,19 @@ impl Search<'_> {
             }
             out
         };
-        let goal_cells: Vec<usize> = near(b);
+        // Cells within two of the goal's on every axis (the goal may lie outside the grid).
+        let goal_cell = index_of(b);
+        let near_goal = |i: usize| {
+            let c = [i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1])];
+            goal_cell.is_some_and(|g| (0..3).all(|k| c[k].abs_diff(g[k]) <= 2))
+        };
         for i in near(a) {
             let p = center(i);
             if is_free(i, &mut state) && self.pieces.segment_clear(a, p, req_a.min(req)) {
                 let d = (p - a).norm();
                 if d < g[i] {
                     g[i] = d;
-                    heap.push(Reverse(((d + (b - p).norm()).to_bits(), i)));
+                    heap.push(Reverse(((d + WEIGHT * (b - p).norm()).to_bits(), i)));
                 }
             }
         }
@@ -144,13 +157,10 @@ impl Search<'_> {
                 break;
             }
             let p = center(i);
-            if f != (g[i] + (b - p).norm()).to_bits() {
+            if f != (g[i] + WEIGHT * (b - p).norm()).to_bits() {
                 continue; // a stale entry: the cell was reached more cheaply since
             }
-            if goal_cells.contains(&i)
-                && g[i] + (b - p).norm() < goal_g
-                && self.pieces.segment_clear(p, b, req_b.min(req))
-            {
+            if near_goal(i) && g[i] + (b - p).norm() < goal_g && self.pieces.segment_clear(p, b, req_b.min(req)) {
                 goal_g = g[i] + (b - p).norm();
                 goal_parent = i;
                 heap.push(Reverse((goal_g.to_bits(), GOAL)));
@@ -171,7 +181,7 @@ impl Search<'_> {
                         if g[i] + step < g[j] && is_free(j, &mut state) {
                             g[j] = g[i] + step;
                             parent[j] = i;
-                            heap.push(Reverse(((g[j] + (b - center(j)).norm()).to_bits(), j)));
+                            heap.push(Reverse(((g[j] + WEIGHT * (b - center(j)).norm()).to_bits(), j)));
                         }
                     }
                 }
@@ -191,7 +201,7 @@ impl Search<'_> {
     }
 
     /// The polyline's vertices that a clear segment cannot skip, from the start: from each
-    /// vertex kept, the farthest one reachable by a clear segment.
+    /// vertex kept, forward as far as the straight segment stays clear.
     fn shortened(&self, raw: &[Vec3], req: Real, req_a: Real, req_b: Real) -> Vec<Vec3> {
         let last = raw.len() - 1;
         let need = |i: usize, j: usize| {
@@ -207,12 +217,10 @@ impl Search<'_> {
         let mut out = vec![raw[0]];
         let mut i = 0;
         while i < last {
+            // Forward while the straight segment stays clear.
             let mut next = i + 1;
-            for j in (i + 2..=last).rev() {
-                if self.pieces.segment_clear(raw[i], raw[j], need(i, j)) {
-                    next = j;
-                    break;
-                }
+            while next < last && self.pieces.segment_clear(raw[i], raw[next + 1], need(i, next + 1)) {
+                next += 1;
             }
             out.push(raw[next]);
             i = next;
