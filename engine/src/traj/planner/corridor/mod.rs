@@ -1,7 +1,7 @@
 //! Safe flight corridors around obstacles (after Liu, Watterson, Mohta, Sun, Bhattacharya,
 //! Taylor, Kumar, "Planning Dynamically Feasible Trajectories for Quadrotors Using Safe
 //! Flight Corridors in 3-D Complex Environments", RA-L 2017): a front-end search finds a
-//! collision-free polyline between consecutive waypoints ([`search`]); along each of its
+//! collision-free polyline between consecutive waypoints (`search.rs`); along each of its
 //! segments a convex polytope of free space is built; each knot span of the B-spline is
 //! given one polytope and its degree + 1 control points must lie in it, so by the convex
 //! hull property the whole curve does.
