@@ -16,8 +16,49 @@ pub fn inspect(pg: &Playground, t: Real) -> Result<Inspection, String> {
     let k = times.partition_point(|&x| x < t - 1e-12).min(times.len().saturating_sub(1));
     let run = pg.run();
     let mut ins = pg.setup().reference_flown(&run.planned).and_then(|mut r| r.inspect(t)).map_err(|e| e.to_string())?;
+    if let Some(stage) = obstacles_stage(pg, t) {
+        ins.stages.push(stage);
+    }
     ins.fill_flown(|name| trace.column(name).and_then(|c| c.get(k).copied()));
     Ok(ins)
+}
+
+/// With obstacles: the reference's clearance at `t` (the run's beside it) and the corridor
+/// polytope the plan is in then.
+fn obstacles_stage(pg: &Playground, t: Real) -> Option<quadflat_engine::vehicle::inspect::Stage> {
+    use quadflat_engine::vehicle::inspect::{Quantity, Stage};
+    let obstacles = &pg.scenario().obstacles;
+    if obstacles.is_empty() {
+        return None;
+    }
+    let p = pg.setup().trajectory().eval(t).pos;
+    let clearance = obstacles.iter().map(|o| o.distance(p)).fold(Real::INFINITY, Real::min);
+    let radius = quadflat_engine::scenario::obstacles::vehicle_radius(pg.scenario());
+    let mut d = Quantity::new(
+        "d",
+        "min over obstacles",
+        "m",
+        "distance from the body's centre to the nearest obstacle",
+        vec![clearance],
+    );
+    d.trace_columns = vec!["clearance_m"];
+    let mut quantities = vec![
+        d,
+        Quantity::new("r", "vehicle.radius", "m", "the vehicle radius: d below it is a collision", vec![radius]),
+    ];
+    if let Some(plan) = pg.plan()
+        && plan.corridor_times.len() >= 2
+    {
+        let j = plan.corridor_times.partition_point(|&x| x <= t).clamp(1, plan.corridor_times.len() - 1) - 1;
+        quantities.push(Quantity::new(
+            "P",
+            "corridor",
+            "1",
+            "the corridor polytope the plan is in at t",
+            vec![j as Real],
+        ));
+    }
+    Some(Stage { title: "Obstacles and the corridor", quantities })
 }
 
 #[cfg(test)]
@@ -142,5 +183,29 @@ mod tests {
             let all: Vec<_> = ins.stages.iter().flat_map(|s| &s.quantities).collect();
             assert!(all.iter().all(|q| q.reference.iter().all(|x| x.is_finite())), "{preset}");
         }
+    }
+
+    /// With obstacles the chain ends with the clearance (the reference's, computed here
+    /// from the obstacles, and the run's logged one) and the corridor polytope the plan is in.
+    #[test]
+    fn the_inspector_shows_the_clearance_and_the_corridor() {
+        let pg = Playground::from_preset("nguyen-forest").unwrap();
+        let radius = quadflat_engine::scenario::obstacles::vehicle_radius(pg.scenario());
+        for t in [1.0, 4.0, 8.5] {
+            let ins = inspect(&pg, t).unwrap();
+            let stage = ins.stages.last().unwrap();
+            assert_eq!(stage.title, "Obstacles and the corridor");
+            let p = pg.setup().trajectory().eval(t).pos;
+            let own = pg.scenario().obstacles.iter().map(|o| o.distance(p)).fold(f64::INFINITY, f64::min);
+            assert_eq!(stage.quantities[0].reference, vec![own]);
+            assert!(own >= radius, "at {t} s: {own}");
+            let flown = stage.quantities[0].flown.as_ref().unwrap()[0];
+            assert!(flown >= radius && (flown - own).abs() < 0.05, "at {t} s: {flown} vs {own}");
+            let j = stage.quantities[2].reference[0] as usize;
+            assert!(j < pg.plan().unwrap().corridor.len());
+        }
+        // Without obstacles, no such stage.
+        let plain = Playground::from_preset("nguyen-waypoints").unwrap();
+        assert!(inspect(&plain, 1.0).unwrap().stages.iter().all(|s| s.title != "Obstacles and the corridor"));
     }
 }

@@ -66,6 +66,8 @@ pub struct PlanView {
     pub timing: Option<quadflat_engine::traj::planner::TimeFit>,
     /// With obstacles: the corridor's polytopes, each as its faces' vertices in order, m.
     pub corridor: Vec<Vec<Vec<[Real; 3]>>>,
+    /// The times bounding each polytope's share of the plan, s (empty without a corridor).
+    pub corridor_times: Vec<Real>,
 }
 
 /// The playground's state.
@@ -172,6 +174,7 @@ fn prepare(scenario: &Scenario) -> Result<Prepared, String> {
         at_waypoints,
         timing,
         corridor: p.corridor.as_ref().map_or_else(Vec::new, |c| c.polytopes.iter().map(|q| q.faces()).collect()),
+        corridor_times: p.corridor.as_ref().map_or_else(Vec::new, |c| c.times.clone()),
     });
     let rotor_limits = setup.rotor_speed_limits();
     let duration = setup.trajectory().duration().min(scenario.sim.duration);

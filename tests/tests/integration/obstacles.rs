@@ -239,3 +239,19 @@ fn a_vehicle_blown_into_a_tree_ends_its_run_collided_and_its_csv_stops_there() {
     let v: Value = serde_json::from_str(out.trim()).unwrap();
     assert!(v["min_clearance_m"].as_f64().unwrap() >= radius, "{v}");
 }
+
+/// Free waypoint times work with corridors: the fit's plan keeps the radius too (the
+/// corridor's geometry does not depend on the times; its time shares follow the fit's).
+#[test]
+fn free_times_fit_a_plan_that_stays_in_the_corridor() {
+    for (name, given) in [("faessler-window", 5.0), ("crazyflie-gates", 8.5)] {
+        let obstacles = scenario(name)["obstacles"].as_array().unwrap().clone();
+        let fitted = plan(name, &[r#"trajectory.path.times={"kind":"free","margin":0.8}"#]);
+        let duration = fitted["timing"]["duration"].as_f64().unwrap();
+        assert!(duration > 0.0 && duration < given, "{name}: {duration} s");
+        let radius = fitted["vehicle_radius_m"].as_f64().unwrap();
+        let clear = least_clearance(&fitted, &obstacles);
+        assert!(clear >= radius, "{name}: the fitted plan comes within {clear} m");
+        assert!(fitted["corridor"]["span_polytope"].as_array().is_some());
+    }
+}
