@@ -41,7 +41,7 @@ fn obstacles_stage(pg: &Playground, t: Real) -> Option<quadflat_engine::vehicle:
         "distance from the body's centre to the nearest obstacle",
         vec![clearance],
     );
-    d.trace_columns = vec!["clearance_m"];
+    d.trace_columns = vec![quadflat_engine::sim::collision::CLEARANCE_COLUMN];
     let mut quantities = vec![
         d,
         Quantity::new("r", "vehicle.radius", "m", "the vehicle radius: d below it is a collision", vec![radius]),

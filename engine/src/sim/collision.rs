@@ -138,6 +138,9 @@ impl RunObstacles {
     }
 }
 
+/// The clearance column's name.
+pub const CLEARANCE_COLUMN: &str = "clearance_m";
+
 /// `columns` with the clearance column (read by `read`) after the last CSV column.
 pub fn with_clearance<S>(columns: &[super::column::Column<S>], read: fn(&S) -> Real) -> Vec<super::column::Column<S>> {
     let mut out = columns.to_vec();
@@ -145,7 +148,7 @@ pub fn with_clearance<S>(columns: &[super::column::Column<S>], read: fn(&S) -> R
     out.insert(
         at,
         super::column::Column::csv(
-            "clearance_m",
+            CLEARANCE_COLUMN,
             "m",
             "distance from the body's centre to the nearest obstacle; below the vehicle radius is a collision",
             read,
