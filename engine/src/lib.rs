@@ -57,17 +57,20 @@
 //! - `math.rs`: aliases (`Real`, `Vec3`, `Quat`), libm wrappers, quaternion and Euler helpers.
 //! - `ode.rs`: the one RK4 integrator over a typed state and its derivative.
 //! - `noise.rs`: seeded Gaussian noise (ChaCha8 and a libm ziggurat), for sensors and wind.
+//! - `obstacle/`: obstacles (boxes, cylinders, the ground, gates) with exact signed
+//!   distances, and the convex pieces they are made of (projection, support function).
 //! - `model/`: plants — `rigid_drag`, `rotors` (mixer, limits, lag), `euler_quad`, `wind`,
 //!   `spring_leg`, `hopping` (the hybrid plant); `ActuationMode`.
 //! - `flat/`: flatness maps — `rigid_drag`, `euler`, `spring_leg`, and `jet` (forward-mode
 //!   derivatives).
 //! - `traj/`: flat-output curves — `shapes`, `phase`, `yaw`, `bspline`, `planner` (and its
-//!   `solve` kernel), `stance`, `flight`.
+//!   `solve` kernel, and `corridor`: safe flight corridors among obstacles), `stance`,
+//!   `flight`.
 //! - `control/`: `cascaded` (Faessler), `cascade` (its loops' schedule), `nguyen`,
 //!   `hopping`, `pilot`.
 //! - `sim/`: the [`sim::Simulation`] interface and its run loop (`mod.rs`), the column
-//!   schema (`column`), metrics (`metrics`), and the runs `rigid`, `euler`, `hybrid`,
-//!   `hopping`, `leg`.
+//!   schema (`column`), metrics (`metrics`), the collision check (`collision`), and the
+//!   runs `rigid`, `euler`, `hybrid`, `hopping`, `leg`.
 //! - `vehicle/`: the vehicle interface every model's setup implements (simulation, reference
 //!   and feed-forward, limits, the inspector's stages), one file per model.
 //! - `reference.rs`: a scenario's reference sampled with its flatness map, with its schema.
