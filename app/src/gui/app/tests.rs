@@ -277,6 +277,51 @@ fn a_one_finger_touch_drags_a_waypoint() {
     assert!(!harness.state().viewport.touch_dragging(), "the finger lifted");
 }
 
+/// One finger on a tree's handle drags the tree (touch events alone), and the plan replans
+/// around it.
+#[test]
+fn a_one_finger_touch_drags_an_obstacle() {
+    use egui_kittest::Harness;
+    let app = QuadflatApp::with_preset("nguyen-forest").unwrap();
+    let mut harness = Harness::builder().with_size(egui::vec2(800.0, 600.0)).build_ui_state(
+        |ui, app: &mut QuadflatApp| {
+            app.apply_edits();
+            app.viewport_ui(ui);
+        },
+        app,
+    );
+    harness.run_steps(3);
+    // The five waypoints' handles, then one per obstacle but the ground: `fir` is obstacles[7].
+    let h = 5 + 6;
+    let center = |app: &QuadflatApp| match &app.playground.scenario().obstacles[7] {
+        quadflat_engine::obstacle::ObstacleSpec::Cylinder { center, .. } => *center,
+        other => panic!("{other:?}"),
+    };
+    let before = center(harness.state());
+    let at = harness.state().waypoint_screen_positions()[h].expect("on screen");
+    let touch = |h: &mut Harness<'_, QuadflatApp>, phase, x: f32, y: f32| {
+        h.event(egui::Event::Touch {
+            device_id: egui::TouchDeviceId(1),
+            id: egui::TouchId(7),
+            phase,
+            pos: egui::pos2(x, y),
+            force: None,
+        });
+        h.run_steps(1);
+    };
+    touch(&mut harness, egui::TouchPhase::Start, at[0] + 2.0, at[1] - 2.0);
+    for k in 1..=4 {
+        touch(&mut harness, egui::TouchPhase::Move, at[0] + 8.0 * k as f32, at[1] + 4.0 * k as f32);
+    }
+    touch(&mut harness, egui::TouchPhase::End, at[0] + 32.0, at[1] + 16.0);
+    harness.run_steps(2);
+    let after = center(harness.state());
+    let moved = ((after[0] - before[0]).powi(2) + (after[1] - before[1]).powi(2)).sqrt();
+    assert!(moved > 0.02, "a touch drag moved the tree only {moved} m");
+    assert_eq!(harness.state().selected, Some(h));
+    assert!(harness.state().playground.message().is_none(), "{:?}", harness.state().playground.message());
+}
+
 /// A flight log opened in the window: its path goes into the 3D scene, its positions onto
 /// the plots; "Identify drag from this log" puts the command line's D into the vehicle as
 /// one undo step, and undo brings the preset's back.
