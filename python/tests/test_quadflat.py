@@ -311,14 +311,9 @@ def test_obstacles_through_set_clearance_columns_and_the_collision_outcome():
     assert "clearance_m" in r.columns
     assert r.columns["clearance_m"].min() >= radius
     assert r.summary["min_clearance_m"] >= radius and r.summary["plan_min_clearance_m"] >= radius
-    # Table 2's full wind blows it into a tree: the run ends there, typed.
-    wind = {
-        "wind.speed": 12 / 3.6,
-        "wind.turbulence": 1.0,
-        "wind.max_speed": 25 / 3.6,
-        "wind.gusts[0].speed": 13 / 3.6,
-        "wind.gusts[1].speed": 10 / 3.6,
-    }
+    # Strategy 4.4 (no position feedback) is carried by the wind into a trunk: the run ends
+    # there, typed.
+    wind = {"controller.strategy": "flat_angle"}
     hit = quadflat.run(s, set=wind)
     assert hit.status == "collided"
     assert "(a cylinder)" in hit.summary["obstacle"] and hit.summary["penetration_m"] > 0

@@ -1,6 +1,6 @@
 //! The convex pieces obstacles are made of, with what the corridor planner and the
 //! collision check need of a convex set: the nearest point (projection), the support
-//! function, a bounding sphere, and the closest points to a segment.
+//! function, a cheap lower bound on the distance, and the closest points to a segment.
 
 use crate::math::{Real, Vec3};
 
@@ -94,25 +94,27 @@ impl Piece {
         }
     }
 
-    /// A sphere (centre, radius) holding the piece; `None` for the unbounded half-space.
-    pub fn bound(&self) -> Option<(Vec3, Real)> {
-        match *self {
-            Self::Cuboid { center, half, .. } => Some((center, half.norm())),
-            Self::Cylinder { center, radius, z_min, z_max } => Some((
-                Vec3::new(center[0], center[1], 0.5 * (z_min + z_max)),
-                libm::hypot(radius, 0.5 * (z_max - z_min)),
-            )),
-            Self::Below { .. } => None,
-        }
-    }
-
-    /// A lower bound on the distance from the segment `a`–`b` to the piece, from its
-    /// bounding sphere (0 for the half-space): cheap, for skipping far pieces.
+    /// A lower bound on the distance from the segment `a`–`b` to the piece: cheap, for
+    /// skipping far pieces. Every piece lies in a vertical prism over a disc (its own, or
+    /// the one round a box's footprint) and between two heights; dropping the height and
+    /// dropping the plane are both 1-Lipschitz, so the distance is at least the hypotenuse
+    /// of the horizontal gap to the disc and the vertical gap to the heights (exact for the
+    /// half-space below a height).
     pub fn distance_bound(&self, a: Vec3, b: Vec3) -> Real {
-        match self.bound() {
-            Some((c, r)) => (segment_point_distance(a, b, c) - r).max(0.0),
-            None => self.distance(if a.z < b.z { a } else { b }),
-        }
+        let (center, radius, z_min, z_max) = match *self {
+            Self::Cuboid { center, half, .. } => {
+                ([center.x, center.y], libm::hypot(half.x, half.y), center.z - half.z, center.z + half.z)
+            }
+            Self::Cylinder { center, radius, z_min, z_max } => (center, radius, z_min, z_max),
+            Self::Below { z } => return (a.z.min(b.z) - z).max(0.0),
+        };
+        let vertical = (z_min - a.z.max(b.z)).max(a.z.min(b.z) - z_max).max(0.0);
+        let (dx, dy) = (b.x - a.x, b.y - a.y);
+        let (cx, cy) = (center[0] - a.x, center[1] - a.y);
+        let len2 = dx * dx + dy * dy;
+        let s = if len2 > 0.0 { ((cx * dx + cy * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        let horizontal = (libm::hypot(cx - s * dx, cy - s * dy) - radius).max(0.0);
+        libm::hypot(horizontal, vertical)
     }
 
     /// The closest points of the segment `a`–`b` and the piece: (point of the segment,
@@ -206,14 +208,6 @@ impl Piece {
     }
 }
 
-/// Distance from `c` to the segment `a`–`b`.
-pub fn segment_point_distance(a: Vec3, b: Vec3, c: Vec3) -> Real {
-    let d = b - a;
-    let len2 = d.norm_squared();
-    let s = if len2 > 0.0 { ((c - a).dot(&d) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (a + d * s - c).norm()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -254,5 +248,32 @@ mod tests {
                 assert!((n.dot(&far) - h).abs() < 1e-3 * h.abs().max(1.0), "{piece:?} {n}");
             }
         }
+    }
+
+    /// The cheap bound never exceeds the exact segment distance (golden section), and it is
+    /// tight for a segment level with a cylinder's middle passing beside it.
+    #[test]
+    fn the_distance_bound_is_a_lower_bound() {
+        let mut seed = 11u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as Real / (1u64 << 53) as Real) * 6.0 - 3.0
+        };
+        let pieces = [
+            Piece::cuboid(Vec3::new(0.5, -0.2, 1.0), Vec3::new(0.4, 0.7, 0.3), 35.0),
+            Piece::Cylinder { center: [-0.3, 0.4], radius: 0.2, z_min: 0.5, z_max: 2.5 },
+            Piece::Below { z: -1.0 },
+        ];
+        for _ in 0..2000 {
+            let (a, b) = (Vec3::new(rnd(), rnd(), rnd()), Vec3::new(rnd(), rnd(), rnd()));
+            for piece in &pieces {
+                let exact = piece.closest_to_segment(a, b).2;
+                assert!(piece.distance_bound(a, b) <= exact + 1e-12, "{piece:?} {a} {b}");
+                assert_eq!(piece.segment_clears(a, b, 0.3), exact >= 0.3, "{piece:?} {a} {b} {exact}");
+            }
+        }
+        let c = pieces[1];
+        let (a, b) = (Vec3::new(-3.0, 1.4, 1.5), Vec3::new(3.0, 1.4, 1.5));
+        assert!((c.distance_bound(a, b) - 0.8).abs() < 1e-12);
     }
 }

@@ -199,23 +199,10 @@ fn a_tree_moved_onto_a_waypoint_and_a_closed_window_are_refused_naming_what_is_a
 fn a_vehicle_blown_into_a_tree_ends_its_run_collided_and_its_csv_stops_there() {
     let dir = scratch_dir("obstacles-collided");
     let csv = dir.join("forest.csv");
-    // Table 2's full wind (the preset flies half of it).
-    let (code, out, err) = cli(&[
-        "run",
-        "nguyen-forest",
-        "--set",
-        "wind.speed=3.3333333333333335",
-        "--set",
-        "wind.turbulence=1.0",
-        "--set",
-        "wind.max_speed=6.944444444444445",
-        "--set",
-        "wind.gusts[0].speed=3.611111111111111",
-        "--set",
-        "wind.gusts[1].speed=2.7777777777777777",
-        "--out",
-        csv.to_str().unwrap(),
-    ]);
+    // Strategy 4.4 flies the flat trajectory's thrust and angles with no position feedback:
+    // the preset's wind carries it off the plan, into a trunk.
+    let (code, out, err) =
+        cli(&["run", "nguyen-forest", "--set", "controller.strategy=flat_angle", "--out", csv.to_str().unwrap()]);
     assert_eq!(code, 3, "{out} {err}");
     let v: Value = serde_json::from_str(out.trim()).unwrap();
     assert_eq!(v["status"], "collided", "{v}");

@@ -26,8 +26,8 @@ pub fn nguyen_forest() -> Scenario {
     if let Some(TrajectorySpec { path: PathSpec::Waypoints { cost, .. }, .. }) = &mut s.trajectory {
         *cost = PlanCost::Snap;
     }
-    // Half Table 2's wind: at full strength it blows the vehicle 0.8 m off the plan, into the
-    // trees (the collision test flies that).
+    // Half Table 2's wind (strategy 4.4, with no position feedback, is carried by it into a
+    // trunk: the collision test flies that).
     if let Some(w) = &mut s.wind {
         w.speed *= 0.5;
         w.turbulence *= 0.5;
@@ -39,6 +39,9 @@ pub fn nguyen_forest() -> Scenario {
     s.description = "Nguyen et al.'s five waypoints, rotor bounds and gusty wind, planned for minimum snap through \
                      a safe flight corridor among twelve trunks (four stand where the free plan passes)"
         .into();
+    // Room beyond the radius for the tracking error in the wind (3 to 5 cm), where the
+    // trunks leave it.
+    s.clearance_margin = Some(0.05);
     s.obstacles = vec![
         ground(),
         tree("oak", 0.25, 0.4, 0.1),

@@ -59,20 +59,20 @@ impl SymBand {
 
 /// A square matrix in band storage with room for the fill-in of partial pivoting: row i
 /// holds columns i − kl ..= i + ku + kl.
-struct Band {
+pub(super) struct Band {
     n: usize,
     kl: usize,
     width: usize,
-    a: Vec<Real>,
+    pub(super) a: Vec<Real>,
 }
 
 impl Band {
-    fn zeros(n: usize, kl: usize, ku: usize) -> Self {
+    pub(super) fn zeros(n: usize, kl: usize, ku: usize) -> Self {
         let width = 2 * kl + ku + 1;
         Self { n, kl, width, a: vec![0.0; n * width] }
     }
 
-    fn at(&self, i: usize, j: usize) -> usize {
+    pub(super) fn at(&self, i: usize, j: usize) -> usize {
         i * self.width + (j + self.kl - i)
     }
 
@@ -87,7 +87,7 @@ impl Band {
         clippy::needless_range_loop,
         reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
     )]
-    fn factor(&mut self, tiny: Real) -> Result<Vec<usize>, usize> {
+    pub(super) fn factor(&mut self, tiny: Real) -> Result<Vec<usize>, usize> {
         let n = self.n;
         let mut perm = vec![0; n];
         for k in 0..n {
@@ -111,14 +111,17 @@ impl Band {
                 }
             }
             let pivot = self.a[self.at(k, k)];
+            // Row k's entries k + 1 ..= reach, and each row r's below it, are contiguous.
+            let (k_from, len) = (self.at(k, k + 1), reach - k);
             for r in k + 1..=below {
                 let ik = self.at(r, k);
                 let l = self.a[ik] / pivot;
                 self.a[ik] = l;
                 if l != 0.0 {
-                    for c in k + 1..=reach {
-                        let (rc, kc) = (self.at(r, c), self.at(k, c));
-                        self.a[rc] -= l * self.a[kc];
+                    let r_from = self.at(r, k + 1);
+                    let (head, tail) = self.a.split_at_mut(r_from);
+                    for (x, y) in tail[..len].iter_mut().zip(&head[k_from..k_from + len]) {
+                        *x -= l * y;
                     }
                 }
             }
@@ -131,7 +134,7 @@ impl Band {
         clippy::needless_range_loop,
         reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
     )]
-    fn solve(&self, perm: &[usize], b: &mut [Real]) {
+    pub(super) fn solve(&self, perm: &[usize], b: &mut [Real]) {
         let n = self.n;
         for k in 0..n {
             b.swap(k, perm[k]);
@@ -142,8 +145,12 @@ impl Band {
         }
         for k in (0..n).rev() {
             let mut s = b[k];
-            for c in k + 1..=self.reach(k) {
-                s -= self.a[self.at(k, c)] * b[c];
+            let reach = self.reach(k);
+            if reach > k {
+                let from = self.at(k, k + 1);
+                for (u, x) in self.a[from..from + reach - k].iter().zip(&b[k + 1..=reach]) {
+                    s -= u * x;
+                }
             }
             b[k] = s / self.a[self.at(k, k)];
         }

@@ -107,6 +107,9 @@ pub enum PlanSolver {
     /// Exact equality-constrained solve of a long path: one banded KKT system, LU with
     /// partial pivoting.
     BandedKkt,
+    /// The corridor's QP: all three axes, every polytope plane and bound, by the banded
+    /// primal–dual interior-point method of `corridor/ipm.rs`.
+    CorridorIpm,
 }
 
 /// A solved plan.
@@ -312,7 +315,7 @@ fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan
         Some((c, _)) => {
             let qp = corridor::qp::CorridorQp::new(&basis, &conds, &r.bounds, c);
             let basis = &basis;
-            Box::new(move |weights| Ok((qp.solve(basis, cost_order(r.cost), weights)?, PlanSolver::Clarabel)))
+            Box::new(move |weights| Ok((qp.solve(basis, cost_order(r.cost), weights)?, PlanSolver::CorridorIpm)))
         }
         None if long => long_solver(r, &basis, &conds, bounded)?,
         None => dense_solver(r, &basis, &conds, bounded)?,

@@ -20,6 +20,7 @@
 //! clearance margin, which is what the planner needs to be feasible.
 
 mod faces;
+mod ipm;
 pub(super) mod qp;
 mod search;
 
@@ -141,11 +142,24 @@ impl Pieces {
         best
     }
 
+    /// The pieces that may come within `reach` of some point within `within` of `p`:
+    /// their indices, pushed onto `out`.
+    pub(super) fn near(&self, p: Vec3, within: Real, reach: Real, out: &mut Vec<u32>) {
+        for (k, (_, piece)) in self.pieces.iter().enumerate() {
+            if piece.distance_bound(p, p) < reach + within {
+                out.push(k as u32);
+            }
+        }
+    }
+
+    /// Distance from `p` to the nearest of the pieces `among`, at most `cap`.
+    pub(super) fn clearance_among(&self, p: Vec3, among: &[u32], cap: Real) -> Real {
+        among.iter().map(|&k| self.pieces[k as usize].1.distance(p)).fold(cap, Real::min)
+    }
+
     /// Whether the segment clears every piece by at least `need`.
     pub(super) fn segment_clear(&self, a: Vec3, b: Vec3, need: Real) -> bool {
-        self.pieces
-            .iter()
-            .all(|(_, piece)| piece.distance_bound(a, b) >= need || piece.closest_to_segment(a, b).2 >= need)
+        self.pieces.iter().all(|(_, piece)| piece.segment_clears(a, b, need))
     }
 
     /// The obstacle nearest the segment (deepest into it): the one in the way.
@@ -291,7 +305,11 @@ pub(super) fn layout(
     }?;
     let mut times = vec![waypoints[0].t];
     for (pair, path) in waypoints.windows(2).zip(&geometry.paths) {
-        let lengths: Vec<Real> = path.windows(2).map(|s| (s[1] - s[0]).norm()).collect();
+        // Time shares by length, each at least half the mean: a short last step of the
+        // search into a waypoint must not squeeze `degree` spans into an instant.
+        let raw: Vec<Real> = path.windows(2).map(|s| (s[1] - s[0]).norm()).collect();
+        let mean = raw.iter().sum::<Real>() / raw.len() as Real;
+        let lengths: Vec<Real> = raw.iter().map(|l| l.max(0.5 * mean)).collect();
         let total: Real = lengths.iter().sum();
         let (t0, t1) = (pair[0].t, pair[1].t);
         let mut run = 0.0;

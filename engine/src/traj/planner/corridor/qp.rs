@@ -1,4 +1,4 @@
-//! The plan in a corridor as one QP for Clarabel: the three axes' control points together
+//! The plan in a corridor as one QP (solved by `ipm.rs`): the three axes' control points together
 //! (a polytope's planes couple them), interleaved per control point so the matrices stay
 //! banded; the same cost (the Gram matrix on each axis), the same waypoint and rest
 //! equalities, the same per-axis bounds, and each control point inside the polytopes of
@@ -7,9 +7,8 @@
 use super::Corridor;
 use crate::math::Real;
 use crate::traj::planner::banded::{BandedKkt, SparseRow};
-use crate::traj::planner::solve::{Basis, solve_qp};
+use crate::traj::planner::solve::Basis;
 use crate::traj::planner::{PlanBounds, PlanError};
-use clarabel::algebra::CscMatrix;
 
 /// Each polytope is shrunk by this much in the QP, m, so that the interior-point solver's
 /// tolerance cannot leave a control point outside the polytope itself.
@@ -23,26 +22,18 @@ pub(in crate::traj::planner) fn polytopes_of(corridor: &Corridor, degree: usize,
     out
 }
 
-/// Violations of a row left out that bring it into the problem, m (the polytopes are
-/// shrunk by [`SHRINK_M`], so a control point is inside its polytope with room to spare).
-const ADMIT_M: Real = 1e-8;
-/// Rounds of constraint generation before the whole problem is solved at once.
-const MAX_ROUNDS: usize = 12;
-
 /// The corridor QP's constraints, built once per plan: the waypoint and rest equalities per
 /// axis, then every inequality (polytopes, bounds) as a sparse row with its right-hand side.
-/// Most inequalities never bind (control points far from every obstacle), so the QP is
-/// solved by constraint generation: with the rows that bound the last solution (none at
-/// first), then again with those it violates added, until it violates none. The last
-/// solve's optimum satisfies every row, so it is the whole problem's optimum; the rows kept
-/// carry over to the next reweighting of the length cost.
+/// They all go to the interior-point method at once (its Newton system keeps the band
+/// whatever their number); the rows carry over to each reweighting of the length cost.
 pub(in crate::traj::planner) struct CorridorQp {
     n: usize,
     rows: Vec<Vec<(usize, Real)>>,
     rhs: Vec<Real>,
     equalities: usize,
     conds: Vec<(Real, usize, [Real; 3])>,
-    active: std::cell::RefCell<Vec<bool>>,
+    /// The last optimum, where the next reweighting starts.
+    last: std::cell::RefCell<Option<super::ipm::Iterate>>,
 }
 
 impl CorridorQp {
@@ -96,47 +87,61 @@ impl CorridorQp {
         bounded(&identity, bounds.box_max, false);
         let negated: Vec<SparseRow> = (0..n).map(|i| SparseRow { first: i, values: vec![-1.0] }).collect();
         bounded(&negated, bounds.box_min.map(|v| v.map(|x| -x)), false);
-        let active = std::cell::RefCell::new(vec![false; rows.len() - equalities]);
-        Self { n, rows, rhs, equalities, conds: conds.to_vec(), active }
+        Self { n, rows, rhs, equalities, conds: conds.to_vec(), last: Default::default() }
     }
 
     /// Control points minimising ½ Σ_axes cᵀHc (H the Gram matrix of the k-th derivative,
-    /// `weights` reweighting its quadrature for the length cost) under every row.
+    /// `weights` reweighting its quadrature for the length cost) under every row, by the
+    /// interior-point method of `ipm.rs`, started from the plan of the equalities alone.
     pub(in crate::traj::planner) fn solve(
         &self,
         basis: &Basis,
         k: usize,
         weights: Option<&[Real]>,
     ) -> Result<Vec<[Real; 3]>, PlanError> {
-        let p_csc = cost_matrix(basis, k, weights);
-        let mut active = self.active.borrow_mut();
-        for round in 0.. {
-            let everything = round == MAX_ROUNDS;
-            if everything {
-                active.iter_mut().for_each(|a| *a = true);
-            }
-            let chosen: Vec<usize> = (0..self.equalities)
-                .chain((0..active.len()).filter(|&i| active[i]).map(|i| i + self.equalities))
-                .collect();
-            let x = if chosen.len() == self.equalities {
-                self.equalities_only(basis, k, weights)?
-            } else {
-                self.solve_rows(&p_csc, &chosen)?
-            };
-            let mut added = false;
-            for (i, on) in active.iter_mut().enumerate() {
-                let r = i + self.equalities;
-                let value: Real = self.rows[r].iter().map(|&(c, v)| v * x[c]).sum();
-                if !*on && value > self.rhs[r] + ADMIT_M {
-                    *on = true;
-                    added = true;
+        let h = basis.gram_band(k, weights);
+        let (n, p) = (basis.n, basis.degree);
+        let mut upper = Vec::new();
+        for i in 0..n {
+            for j in i..=(i + p).min(n - 1) {
+                let v = h.get(i, j);
+                if v != 0.0 {
+                    for a in 0..3 {
+                        upper.push((3 * i + a, 3 * j + a, v));
+                    }
                 }
             }
-            if !added || everything {
-                return Ok((0..self.n).map(|i| [x[3 * i], x[3 * i + 1], x[3 * i + 2]]).collect());
-            }
         }
-        unreachable!("the rounds end at MAX_ROUNDS")
+        let qp = super::ipm::Qp {
+            n: 3 * self.n,
+            p_upper: &upper,
+            eq: &self.rows[..self.equalities],
+            f: &self.rhs[..self.equalities],
+            ineq: &self.rows[self.equalities..],
+            h: &self.rhs[self.equalities..],
+        };
+        let mut last = self.last.borrow_mut();
+        let solved = match last.as_ref() {
+            Some(warm) => super::ipm::solve(&qp, super::ipm::Start::Warm(warm)),
+            None => super::ipm::solve(&qp, super::ipm::Start::Cold(&self.equalities_only(basis, k, weights)?)),
+        };
+        let x = solved.map_err(|e| match e {
+            super::ipm::Failure::Infeasible => PlanError::Infeasible {
+                axis: 0,
+                detail: format!(
+                    "the corridor's polytopes and the bounds cannot all hold through the waypoints with {} control \
+                     points; loosen the bounds or the clearance margin, or move the waypoints apart in time",
+                    self.n
+                ),
+            },
+            super::ipm::Failure::Singular => PlanError::IllPosed {
+                axis: 0,
+                detail: "the cost and the waypoint and rest conditions leave the curve undetermined".into(),
+            },
+        })?;
+        let out = (0..self.n).map(|i| [x.x[3 * i], x.x[3 * i + 1], x.x[3 * i + 2]]).collect();
+        *last = Some(x);
+        Ok(out)
     }
 
     /// The QP with its equalities only: exactly, one banded KKT system per axis.
@@ -146,60 +151,4 @@ impl CorridorQp {
         let x = kkt.solve(&basis.gram_band(k, weights), &rhs)?;
         Ok((0..3 * self.n).map(|c| x[c % 3][c / 3]).collect())
     }
-
-    /// The QP with the rows `chosen` (the equalities first).
-    fn solve_rows(&self, p_csc: &CscMatrix<Real>, chosen: &[usize]) -> Result<Vec<Real>, PlanError> {
-        let mut columns: Vec<Vec<(usize, Real)>> = vec![Vec::new(); 3 * self.n];
-        for (r, &row) in chosen.iter().enumerate() {
-            for &(c, v) in &self.rows[row] {
-                if v != 0.0 {
-                    columns[c].push((r, v));
-                }
-            }
-        }
-        let mut colptr = vec![0usize];
-        let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-        for col in &columns {
-            for &(r, v) in col {
-                rowval.push(r);
-                nzval.push(v);
-            }
-            colptr.push(rowval.len());
-        }
-        let a_csc = CscMatrix::new(chosen.len(), 3 * self.n, colptr, rowval, nzval);
-        let rhs: Vec<Real> = chosen.iter().map(|&r| self.rhs[r]).collect();
-        let (x, _) = solve_qp(0, p_csc, &a_csc, &rhs, self.equalities).map_err(|e| match e {
-            PlanError::Infeasible { axis, .. } => PlanError::Infeasible {
-                axis,
-                detail: format!(
-                    "the corridor's polytopes and the bounds cannot all hold through the waypoints with {} control \
-                     points; loosen the bounds or the clearance margin, or move the waypoints apart in time",
-                    self.n
-                ),
-            },
-            other => other,
-        })?;
-        Ok(x.iter().copied().collect())
-    }
-}
-
-/// The cost, upper triangle, column by column: (3i + a, 3j + a) for i ≤ j within the band.
-fn cost_matrix(basis: &Basis, k: usize, weights: Option<&[Real]>) -> CscMatrix<Real> {
-    let (n, p) = (basis.n, basis.degree);
-    let h = basis.gram_band(k, weights);
-    let mut colptr = vec![0usize];
-    let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
-    for j in 0..n {
-        for a in 0..3 {
-            for i in j.saturating_sub(p)..=j {
-                let v = h.get(i, j);
-                if v != 0.0 {
-                    rowval.push(3 * i + a);
-                    nzval.push(v);
-                }
-            }
-            colptr.push(rowval.len());
-        }
-    }
-    CscMatrix::new(3 * n, 3 * n, colptr, rowval, nzval)
 }

@@ -21,6 +21,24 @@ const COARSE_FRACTION: Real = 1.0 / 24.0;
 /// could not fly in the wind.
 const WEIGHT: Real = 1.0;
 
+/// A level's path is good enough when at most this many times the straight segment.
+const DETOUR_RATIO: Real = 1.5;
+/// The next level's bound: this many times the shortened length found (a grid path is
+/// longer than its shortening by at most the 26-connected metric's excess over the
+/// Euclidean, about 8 %).
+const GRID_SLACK: Real = 1.1;
+/// The next level's budget of expansions when it looks for a shorter path: a path through
+/// a gap the coarser grid closed is found in a few hundred; a search that would have to
+/// flood the domain for one is abandoned.
+const REFINE_BUDGET: usize = 2000;
+
+/// What bounds a level's search: the grid length a path must beat, and the expansions.
+#[derive(Clone, Copy)]
+struct Limit {
+    bound: Real,
+    budget: usize,
+}
+
 /// What a search needs: the pieces, the vehicle radius, and the clearance each end has.
 pub(super) struct Search<'a> {
     pub(super) pieces: &'a Pieces,
@@ -63,21 +81,46 @@ impl Search<'_> {
         if self.pieces.segment_clear(a, b, end_req) {
             return Some(Found { vertices: vec![a, b], cell: 0.0 });
         }
+        // Coarse first. A level that finds a path much longer than the straight segment (a
+        // coarse grid closes the gaps a finer one passes) hands its length on as a bound: the
+        // next level looks only for a shorter path, within a budget of expansions.
+        let mut best: Option<(Found, Real)> = None;
+        let mut limit = Limit { bound: Real::INFINITY, budget: usize::MAX };
         for _ in 0..LEVELS {
             if cell < finest {
                 break;
             }
-            if let Some(v) = self.grid(a, b, ca, cb, lo, hi, cell) {
-                return Some(Found { vertices: v, cell });
+            let found = self.grid(a, b, ca, cb, lo, hi, cell, limit);
+            if let Some(v) = found {
+                let length: Real = v.windows(2).map(|s| (s[1] - s[0]).norm()).sum();
+                if best.as_ref().is_none_or(|(_, l)| length < *l) {
+                    best = Some((Found { vertices: v, cell }, length));
+                }
+                if length <= DETOUR_RATIO * span {
+                    break;
+                }
+                limit = Limit { bound: GRID_SLACK * length, budget: REFINE_BUDGET };
+            } else if best.is_some() {
+                break;
             }
             cell *= 0.5;
         }
-        None
+        best.map(|(f, _)| f)
     }
 
-    /// A* on cells of size `cell` over [lo, hi], then shortened.
+    /// A* on cells of size `cell` over [lo, hi], then shortened, within `limit`.
     #[allow(clippy::too_many_arguments, reason = "the search's inputs, each used once")]
-    fn grid(&self, a: Vec3, b: Vec3, ca: Real, cb: Real, lo: Vec3, hi: Vec3, cell: Real) -> Option<Vec<Vec3>> {
+    fn grid(
+        &self,
+        a: Vec3,
+        b: Vec3,
+        ca: Real,
+        cb: Real,
+        lo: Vec3,
+        hi: Vec3,
+        cell: Real,
+        limit: Limit,
+    ) -> Option<Vec<Vec3>> {
         let dims = [0, 1, 2].map(|i| (((hi[i] - lo[i]) / cell).floor() as usize).max(1));
         let count = dims[0] * dims[1] * dims[2];
         if count > MAX_CELLS {
@@ -86,9 +129,6 @@ impl Search<'_> {
         let margin = 0.25 * cell;
         let (req, req_a, req_b) =
             (self.radius + self.margin + margin, self.required(margin, ca), self.required(margin, cb));
-        // Free centres clear by the margin plus half a cell's diagonal: every edge to a
-        // neighbour (at most a diagonal long) then clears by the margin.
-        let free_clearance = req + 0.5 * Real::sqrt(3.0) * cell;
         let center = |i: usize| {
             let (x, y, z) = (i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1]));
             lo + Vec3::new(x as Real + 0.5, y as Real + 0.5, z as Real + 0.5) * cell
@@ -106,17 +146,56 @@ impl Search<'_> {
             Some(out)
         };
         let flat = |c: [usize; 3]| c[0] + dims[0] * (c[1] + dims[1] * c[2]);
-        // 0 unknown, 1 free, 2 blocked.
-        let mut state = vec![0u8; count];
-        let is_free = |i: usize, state: &mut Vec<u8>| {
-            if state[i] == 0 {
-                state[i] = if self.pieces.clearance(center(i)) >= free_clearance { 1 } else { 2 };
+        // The clearance of each cell's centre, found when first needed (NaN until then) and
+        // capped at what any test below asks for. A cell is free when its centre clears by
+        // `req`; an edge of length L between centres of clearance cᵢ and cⱼ is clear when
+        // (cᵢ + cⱼ − L)/2 ≥ `req`, since the distance to the obstacles is 1-Lipschitz along
+        // it. Each tile of TILE³ cells asks only the pieces that can come within the cap of it.
+        const TILE: usize = 4;
+        let cap = req + Real::sqrt(3.0) * cell;
+        let tiles = dims.map(|d| d.div_ceil(TILE));
+        let tile_reach = 0.5 * Real::sqrt(3.0) * (TILE as Real) * cell;
+        let mut tile_span: Vec<Option<(u32, u32)>> = vec![None; tiles[0] * tiles[1] * tiles[2]];
+        let mut tile_pieces: Vec<u32> = Vec::new();
+        // Per cell, zero-filled so that the pages of a large grid the search never reaches
+        // are never touched: flags (1 clearance known, 2 reached, 4 expanded), then the
+        // clearance, the cost g and the parent, each valid under its flag.
+        const KNOWN: u8 = 1;
+        const REACHED: u8 = 2;
+        const CLOSED: u8 = 4;
+        let mut flags = vec![0u8; count];
+        let mut clearance = vec![0.0; count];
+        let mut clearance_at = |i: usize, clearance: &mut Vec<Real>, flags: &mut Vec<u8>| {
+            if flags[i] & KNOWN == 0 {
+                flags[i] |= KNOWN;
+                let (x, y, z) = (i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1]));
+                let t = [x / TILE, y / TILE, z / TILE];
+                let ti = t[0] + tiles[0] * (t[1] + tiles[1] * t[2]);
+                let (start, end) = *tile_span[ti].get_or_insert_with(|| {
+                    let start = tile_pieces.len() as u32;
+                    let mid = lo
+                        + Vec3::new(t[0] as Real + 0.5, t[1] as Real + 0.5, t[2] as Real + 0.5) * (TILE as Real * cell);
+                    self.pieces.near(mid, tile_reach, cap, &mut tile_pieces);
+                    (start, tile_pieces.len() as u32)
+                });
+                clearance[i] = self.pieces.clearance_among(center(i), &tile_pieces[start as usize..end as usize], cap);
             }
-            state[i] == 1
+            clearance[i]
         };
-        let mut g = vec![Real::INFINITY; count];
-        let mut parent = vec![usize::MAX; count];
-        let mut heap: BinaryHeap<Reverse<(u64, usize)>> = BinaryHeap::new();
+        // The heuristic: the grid's own distance to the goal where nothing is in the way (the
+        // 26-connected metric), so that in the open A* expands little more than the path.
+        let h = |p: Vec3| {
+            let (x, y, z) = ((b.x - p.x).abs(), (b.y - p.y).abs(), (b.z - p.z).abs());
+            let (hi, lo) = (x.max(y).max(z), x.min(y).min(z));
+            let mid = x + y + z - hi - lo;
+            WEIGHT * ((hi - mid) + Real::sqrt(2.0) * (mid - lo) + Real::sqrt(3.0) * lo)
+        };
+        let mut g = vec![0.0; count];
+        let mut parent = vec![0u32; count];
+        let g_of = |i: usize, g: &[Real], flags: &[u8]| if flags[i] & REACHED != 0 { g[i] } else { Real::INFINITY };
+        const NO_PARENT: u32 = u32::MAX;
+        // Ordered by f, then by h (deeper first among equals), then by cell.
+        let mut heap: BinaryHeap<Reverse<(u64, u64, usize)>> = BinaryHeap::new();
         const GOAL: usize = usize::MAX;
         // Cells within reach of an end: its own and the two rings around it.
         let near = |p: Vec3| -> Vec<usize> {
@@ -142,48 +221,69 @@ impl Search<'_> {
         };
         for i in near(a) {
             let p = center(i);
-            if is_free(i, &mut state) && self.pieces.segment_clear(a, p, req_a.min(req)) {
+            if clearance_at(i, &mut clearance, &mut flags) >= req && self.pieces.segment_clear(a, p, req_a.min(req)) {
                 let d = (p - a).norm();
-                if d < g[i] {
+                if d < g_of(i, &g, &flags) {
                     g[i] = d;
-                    heap.push(Reverse(((d + WEIGHT * (b - p).norm()).to_bits(), i)));
+                    parent[i] = NO_PARENT;
+                    flags[i] |= REACHED;
+                    let hp = h(p);
+                    heap.push(Reverse(((d + hp).to_bits(), hp.to_bits(), i)));
                 }
             }
         }
         let mut goal_g = Real::INFINITY;
         let mut goal_parent = usize::MAX;
-        while let Some(Reverse((f, i))) = heap.pop() {
+        // The 26 moves: offsets per axis, the flat offset, the length.
+        let steps: Vec<([i64; 3], isize, Real)> = (-1i64..=1)
+            .flat_map(|dz| (-1i64..=1).flat_map(move |dy| (-1i64..=1).map(move |dx| [dx, dy, dz])))
+            .filter(|d| *d != [0, 0, 0])
+            .map(|d| {
+                let flat = d[0] as isize + dims[0] as isize * (d[1] as isize + dims[1] as isize * d[2] as isize);
+                (d, flat, cell * Real::sqrt((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) as Real))
+            })
+            .collect();
+        // The heuristic is consistent (a norm, equal to the cost of each move), so a cell
+        // once expanded is final.
+        let mut expanded = 0;
+        while let Some(Reverse((f, hb, i))) = heap.pop() {
             if i == GOAL {
                 break;
             }
-            let p = center(i);
-            if f != (g[i] + WEIGHT * (b - p).norm()).to_bits() {
+            if flags[i] & CLOSED != 0 || f != (g[i] + Real::from_bits(hb)).to_bits() {
                 continue; // a stale entry: the cell was reached more cheaply since
             }
+            if Real::from_bits(f) >= limit.bound.min(goal_g) || expanded >= limit.budget {
+                break; // nothing shorter than the bound (or the goal's path) is left, or no time
+            }
+            expanded += 1;
+            flags[i] |= CLOSED;
+            let p = center(i);
             if near_goal(i) && g[i] + (b - p).norm() < goal_g && self.pieces.segment_clear(p, b, req_b.min(req)) {
                 goal_g = g[i] + (b - p).norm();
                 goal_parent = i;
-                heap.push(Reverse((goal_g.to_bits(), GOAL)));
+                heap.push(Reverse((goal_g.to_bits(), 0, GOAL)));
             }
-            let c = [i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1])];
-            for dz in -1i64..=1 {
-                for dy in -1i64..=1 {
-                    for dx in -1i64..=1 {
-                        if dx == 0 && dy == 0 && dz == 0 {
-                            continue;
-                        }
-                        let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                        if !(0..3).all(|k| q[k] >= 0 && (q[k] as usize) < dims[k]) {
-                            continue;
-                        }
-                        let j = flat([q[0] as usize, q[1] as usize, q[2] as usize]);
-                        let step = cell * Real::sqrt((dx * dx + dy * dy + dz * dz) as Real);
-                        if g[i] + step < g[j] && is_free(j, &mut state) {
-                            g[j] = g[i] + step;
-                            parent[j] = i;
-                            heap.push(Reverse(((g[j] + WEIGHT * (b - center(j)).norm()).to_bits(), j)));
-                        }
-                    }
+            let (ci, gi) = (clearance[i], g[i]);
+            let c = [(i % dims[0]) as i64, ((i / dims[0]) % dims[1]) as i64, (i / (dims[0] * dims[1])) as i64];
+            let inside = |k: usize, d: i64| {
+                let q = c[k] + d;
+                q >= 0 && q < dims[k] as i64
+            };
+            for &(d, offset, step) in &steps {
+                if !(inside(0, d[0]) && inside(1, d[1]) && inside(2, d[2])) {
+                    continue;
+                }
+                let j = (i as isize + offset) as usize;
+                if flags[j] & CLOSED == 0
+                    && gi + step < g_of(j, &g, &flags)
+                    && ci + clearance_at(j, &mut clearance, &mut flags) - step >= 2.0 * req
+                {
+                    g[j] = gi + step;
+                    parent[j] = i as u32;
+                    flags[j] |= REACHED;
+                    let hj = h(center(j));
+                    heap.push(Reverse(((g[j] + hj).to_bits(), hj.to_bits(), j)));
                 }
             }
         }
@@ -191,8 +291,8 @@ impl Search<'_> {
             return None;
         }
         let mut cells = vec![goal_parent];
-        while parent[cells[cells.len() - 1]] != usize::MAX {
-            cells.push(parent[cells[cells.len() - 1]]);
+        while parent[cells[cells.len() - 1]] != NO_PARENT {
+            cells.push(parent[cells[cells.len() - 1]] as usize);
         }
         let mut raw = vec![a];
         raw.extend(cells.iter().rev().map(|&i| center(i)));

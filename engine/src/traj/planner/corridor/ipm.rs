@@ -1,0 +1,391 @@
+//! The corridor QP's own solver: a primal–dual interior-point method with Mehrotra's
+//! predictor–corrector (Nocedal and Wright, "Numerical Optimization", 2nd ed., Sec. 16.6)
+//! for
+//!
+//! ```text
+//! minimise ½ xᵀPx   subject to   Ex = f,   Gx ≤ h,
+//! ```
+//!
+//! written for the structure the B-spline gives. Each inequality (a polytope's plane on one
+//! control point, a bound on a few consecutive ones) touches variables close together, so
+//! with the slacks and the inequalities' multipliers eliminated the Newton system
+//!
+//! ```text
+//! [ P + GᵀWG  Eᵀ ] [dx]   [rₓ]
+//! [ E         0  ] [dy] = [r_y],     W = diag(z / s),
+//! ```
+//!
+//! keeps the band of the cost's Gram matrix, whatever the number of planes: with each
+//! equality placed after the last variable it touches (as `banded.rs` does), one banded LU
+//! costs O(N·w²), and every plane of every polytope goes in at once (no rounds of
+//! constraint generation). The arithmetic is plain loops in one fixed order, so a plan has
+//! the same bits on every target.
+
+use crate::math::Real;
+use crate::traj::planner::banded::Band;
+
+/// A sparse row: (variable, coefficient) pairs.
+pub(super) type Row = Vec<(usize, Real)>;
+
+/// The problem, with P given as (i, j, value) entries of its upper triangle (i ≤ j).
+pub(super) struct Qp<'a> {
+    pub(super) n: usize,
+    pub(super) p_upper: &'a [(usize, usize, Real)],
+    pub(super) eq: &'a [Row],
+    pub(super) f: &'a [Real],
+    pub(super) ineq: &'a [Row],
+    pub(super) h: &'a [Real],
+}
+
+/// Why a solve stopped without a solution.
+#[derive(Debug, PartialEq)]
+pub(super) enum Failure {
+    /// The iterations ran out: the inequalities and equalities cannot all hold (or are so
+    /// nearly contradictory that no interior point is found).
+    Infeasible,
+    /// The Newton system was singular: the cost and the equalities leave x undetermined.
+    Singular,
+}
+
+/// Iterations at most.
+const MAX_ITERATIONS: usize = 80;
+/// Residual and complementarity tolerance, in the problem's scaled units (rows scaled to a
+/// largest coefficient of 1, the cost to a largest entry of 1).
+const TOLERANCE: Real = 1e-10;
+
+/// Where a solve starts.
+pub(super) enum Start<'a> {
+    /// At `x` (any point; the method starts infeasible), slacks and multipliers at 1.
+    Cold(&'a [Real]),
+    /// From the optimum of a problem with the same rows and another cost (the length cost's
+    /// reweighting), slacks and multipliers moved off the boundary.
+    Warm(&'a Iterate),
+}
+
+/// A solve's optimum with its multipliers: x, the equalities' y, the slacks s and the
+/// inequalities' z (these two in the scaled rows' units), and the cost's scale.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Iterate {
+    pub(super) x: Vec<Real>,
+    y: Vec<Real>,
+    s: Vec<Real>,
+    z: Vec<Real>,
+    cost_scale: Real,
+}
+
+/// How far a warm start's slacks and multipliers are moved off the boundary (scaled units).
+const WARM_FLOOR: Real = 1e-3;
+
+/// The problem's optimum.
+#[allow(clippy::needless_range_loop, reason = "variables, rows and positions index several arrays alike")]
+pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>) -> Result<Iterate, Failure> {
+    let (n, me, mi) = (qp.n, qp.eq.len(), qp.ineq.len());
+    // Scaling: rows to a largest coefficient of 1, the cost to a largest entry of 1.
+    let row_scale = |r: &Row| 1.0 / r.iter().fold(Real::MIN_POSITIVE, |m, (_, v)| m.max(v.abs()));
+    let scale_rows = |rows: &[Row], rhs: &[Real]| -> (Vec<Row>, Vec<Real>) {
+        rows.iter()
+            .zip(rhs)
+            .map(|(r, b)| {
+                let s = row_scale(r);
+                (r.iter().map(|&(c, v)| (c, v * s)).collect(), b * s)
+            })
+            .unzip()
+    };
+    let (eq, f) = scale_rows(qp.eq, qp.f);
+    let (g, h) = scale_rows(qp.ineq, qp.h);
+    let ps = 1.0 / qp.p_upper.iter().fold(Real::MIN_POSITIVE, |m, e| m.max(e.2.abs()));
+    let p: Vec<(usize, usize, Real)> = qp.p_upper.iter().map(|&(i, j, v)| (i, j, v * ps)).collect();
+
+    // Positions in the KKT system: each equality right after the last variable it touches.
+    let last = |r: &Row| r.iter().map(|e| e.0).max().unwrap_or(0);
+    let mut order: Vec<usize> = (0..me).collect();
+    order.sort_by_key(|&k| last(&eq[k]));
+    let (mut pos_x, mut pos_y) = (vec![0usize; n], vec![0usize; me]);
+    let (mut at, mut next) = (0, 0);
+    for (j, pos) in pos_x.iter_mut().enumerate() {
+        *pos = at;
+        at += 1;
+        while next < me && last(&eq[order[next]]) <= j {
+            pos_y[order[next]] = at;
+            at += 1;
+            next += 1;
+        }
+    }
+    while next < me {
+        pos_y[order[next]] = at;
+        at += 1;
+        next += 1;
+    }
+    let size = n + me;
+    let mut bw = 0;
+    for &(i, j, _) in &p {
+        bw = bw.max(pos_x[i].abs_diff(pos_x[j]));
+    }
+    for r in &g {
+        for &(a, _) in r {
+            for &(b, _) in r {
+                bw = bw.max(pos_x[a].abs_diff(pos_x[b]));
+            }
+        }
+    }
+    for (k, r) in eq.iter().enumerate() {
+        for &(c, _) in r {
+            bw = bw.max(pos_y[k].abs_diff(pos_x[c]));
+        }
+    }
+
+    let dot = |r: &Row, x: &[Real]| -> Real { r.iter().map(|&(c, v)| v * x[c]).sum() };
+    let p_times = |x: &[Real]| -> Vec<Real> {
+        let mut out = vec![0.0; n];
+        for &(i, j, v) in &p {
+            out[i] += v * x[j];
+            if i != j {
+                out[j] += v * x[i];
+            }
+        }
+        out
+    };
+    let (mut x, mut y, mut s, mut z) = match start {
+        Start::Cold(x0) => {
+            let s: Vec<Real> = g.iter().zip(&h).map(|(r, b)| (b - dot(r, x0)).max(1.0)).collect();
+            (x0.to_vec(), vec![0.0; me], s, vec![1.0; mi])
+        }
+        Start::Warm(w) => {
+            // The multipliers scale with the cost.
+            let k = ps / w.cost_scale;
+            (
+                w.x.clone(),
+                w.y.iter().map(|v| v * k).collect(),
+                w.s.iter().map(|v| v.max(WARM_FLOOR)).collect(),
+                w.z.iter().map(|v| (v * k).max(WARM_FLOOR)).collect(),
+            )
+        }
+    };
+    for it in 0..MAX_ITERATIONS {
+        // Residuals.
+        let mut rd = p_times(&x);
+        for (k, r) in eq.iter().enumerate() {
+            for &(c, v) in r {
+                rd[c] += v * y[k];
+            }
+        }
+        for (k, r) in g.iter().enumerate() {
+            for &(c, v) in r {
+                rd[c] += v * z[k];
+            }
+        }
+        let re: Vec<Real> = eq.iter().zip(&f).map(|(r, b)| dot(r, &x) - b).collect();
+        let ri: Vec<Real> = (0..mi).map(|k| dot(&g[k], &x) + s[k] - h[k]).collect();
+        let mu = if mi == 0 { 0.0 } else { (0..mi).map(|k| s[k] * z[k]).sum::<Real>() / mi as Real };
+        let inf = |v: &[Real]| v.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
+        let x_size = 1.0 + inf(&x);
+        if inf(&re) <= TOLERANCE * x_size
+            && inf(&ri) <= TOLERANCE * x_size
+            && inf(&rd) <= 1e-9 * (1.0 + inf(&z).max(inf(&y)))
+            && mu <= TOLERANCE
+        {
+            return Ok(Iterate { x, y, s, z, cost_scale: ps });
+        }
+        if !(mu.is_finite() && inf(&rd).is_finite()) {
+            return Err(Failure::Infeasible);
+        }
+        // The Newton matrix.
+        let mut k = Band::zeros(size, bw, bw);
+        for &(i, j, v) in &p {
+            let at = k.at(pos_x[i], pos_x[j]);
+            k.a[at] += v;
+            if i != j {
+                let at = k.at(pos_x[j], pos_x[i]);
+                k.a[at] += v;
+            }
+        }
+        for (q, r) in g.iter().enumerate() {
+            let w = z[q] / s[q];
+            for &(a, va) in r {
+                for &(b, vb) in r {
+                    let at = k.at(pos_x[a], pos_x[b]);
+                    k.a[at] += w * va * vb;
+                }
+            }
+        }
+        for (q, r) in eq.iter().enumerate() {
+            for &(c, v) in r {
+                let (u, l) = (k.at(pos_y[q], pos_x[c]), k.at(pos_x[c], pos_y[q]));
+                k.a[u] += v;
+                k.a[l] += v;
+            }
+        }
+        // Pivots may be legitimately tiny (an active plane's weight z/s grows without bound,
+        // and the equalities' Schur complement shrinks with its inverse): only an exact zero
+        // or a non-finite step counts: singular at the start, and later the sign of iterates
+        // running off to infinity, as they do when no point meets every row.
+        let stuck = if it == 0 { Failure::Singular } else { Failure::Infeasible };
+        let Ok(perm) = k.factor(0.0) else { return Err(stuck) };
+        // One Newton direction for the complementarity target rc (s∘z less the aim).
+        let direction = |rc: &[Real]| -> (Vec<Real>, Vec<Real>, Vec<Real>, Vec<Real>) {
+            // dz = W G dx + S⁻¹(Z ri − rc); ds = −ri − G dx.
+            let t: Vec<Real> = (0..mi).map(|q| (z[q] * ri[q] - rc[q]) / s[q]).collect();
+            let mut b = vec![0.0; size];
+            for c in 0..n {
+                b[pos_x[c]] = -rd[c];
+            }
+            for (q, r) in g.iter().enumerate() {
+                for &(c, v) in r {
+                    b[pos_x[c]] -= v * t[q];
+                }
+            }
+            for q in 0..me {
+                b[pos_y[q]] = -re[q];
+            }
+            k.solve(&perm, &mut b);
+            let dx: Vec<Real> = (0..n).map(|c| b[pos_x[c]]).collect();
+            let dy: Vec<Real> = (0..me).map(|q| b[pos_y[q]]).collect();
+            let gdx: Vec<Real> = g.iter().map(|r| dot(r, &dx)).collect();
+            let dz: Vec<Real> = (0..mi).map(|q| z[q] / s[q] * gdx[q] + t[q]).collect();
+            let ds: Vec<Real> = (0..mi).map(|q| -ri[q] - gdx[q]).collect();
+            (dx, dy, dz, ds)
+        };
+        let step_to_boundary = |v: &[Real], dv: &[Real]| {
+            v.iter().zip(dv).fold(1.0, |a: Real, (x, d)| if *d < 0.0 { a.min(-x / d) } else { a })
+        };
+        // Predictor (affine scaling), then the corrector aimed at σμ.
+        let rc: Vec<Real> = (0..mi).map(|q| s[q] * z[q]).collect();
+        let (_, _, dz_a, ds_a) = direction(&rc);
+        let alpha_a = step_to_boundary(&s, &ds_a).min(step_to_boundary(&z, &dz_a));
+        let mu_a = if mi == 0 {
+            0.0
+        } else {
+            (0..mi).map(|q| (s[q] + alpha_a * ds_a[q]) * (z[q] + alpha_a * dz_a[q])).sum::<Real>() / mi as Real
+        };
+        let sigma = if mu > 0.0 { (mu_a / mu).powi(3).min(1.0) } else { 0.0 };
+        let rc: Vec<Real> = (0..mi).map(|q| s[q] * z[q] + ds_a[q] * dz_a[q] - sigma * mu).collect();
+        let (dx, dy, dz, ds) = direction(&rc);
+        if !dx.iter().chain(&dy).all(|v| v.is_finite()) {
+            return Err(stuck);
+        }
+        let alpha = (0.99 * step_to_boundary(&s, &ds).min(step_to_boundary(&z, &dz))).min(1.0);
+        for c in 0..n {
+            x[c] += alpha * dx[c];
+        }
+        for q in 0..me {
+            y[q] += alpha * dy[q];
+        }
+        for q in 0..mi {
+            s[q] += alpha * ds[q];
+            z[q] += alpha * dz[q];
+        }
+    }
+    Err(Failure::Infeasible)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::traj::planner::solve::solve_qp;
+    use clarabel::algebra::CscMatrix;
+
+    /// A deterministic stream in [−1, 1).
+    fn stream(seed: u64) -> impl FnMut() -> Real {
+        let mut s = seed;
+        move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as Real / (1u64 << 53) as Real) * 2.0 - 1.0
+        }
+    }
+
+    /// Random banded QPs with equalities and inequalities, some of them binding: the
+    /// interior-point method's optimum is Clarabel's (an independent solver) to 1e-6, and
+    /// feasible to 1e-9.
+    #[test]
+    fn the_interior_point_optimum_is_clarabels() {
+        let mut rnd = stream(5);
+        let mut infeasible = 0;
+        for case in 0..40 {
+            let n: usize = 12;
+            // P = MᵀM with M banded (half-width 2), positive semidefinite.
+            let m: Vec<Vec<Real>> =
+                (0..n).map(|i| (0..n).map(|j| if i.abs_diff(j) <= 1 { rnd() } else { 0.0 }).collect()).collect();
+            let mut upper = Vec::new();
+            for i in 0..n {
+                for j in i..n {
+                    let v: Real = (0..n).map(|k| m[k][i] * m[k][j]).sum::<Real>() + if i == j { 0.1 } else { 0.0 };
+                    if v != 0.0 && j - i <= 2 {
+                        upper.push((i, j, v));
+                    }
+                }
+            }
+            let eq: Vec<Row> = vec![vec![(0, 1.0), (1, 1.0)], vec![(n - 1, 1.0)]];
+            let f = vec![1.0 + rnd(), 0.3 + 0.2 * rnd()];
+            // Each variable boxed, some boxes excluding the unconstrained optimum.
+            let mut ineq: Vec<Row> = Vec::new();
+            let mut h = Vec::new();
+            for i in 0..n {
+                ineq.push(vec![(i, 1.0)]);
+                h.push(0.5 + rnd().abs());
+                ineq.push(vec![(i, -1.0), (((i + 1) % n), 0.5)]);
+                h.push(0.5 + rnd().abs());
+            }
+            // A linear term by a shifted equality: x_2 + x_3 = 1.5 pulls against the box.
+            let eq = [eq, vec![vec![(2, 1.0), (3, 1.0)]]].concat();
+            let f = [f, vec![1.5]].concat();
+            let qp = Qp { n, p_upper: &upper, eq: &eq, f: &f, ineq: &ineq, h: &h };
+            // Clarabel on the same problem.
+            let mut cols: Vec<Vec<(usize, Real)>> = vec![Vec::new(); n];
+            for &(i, j, v) in &upper {
+                cols[j].push((i, v));
+            }
+            let csc = |cols: &[Vec<(usize, Real)>], rows: usize| {
+                let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+                for c in cols {
+                    let mut c = c.clone();
+                    c.sort_by_key(|e| e.0);
+                    for (r, v) in c {
+                        rowval.push(r);
+                        nzval.push(v);
+                    }
+                    colptr.push(rowval.len());
+                }
+                CscMatrix::new(rows, cols.len(), colptr, rowval, nzval)
+            };
+            let all: Vec<&Row> = eq.iter().chain(&ineq).collect();
+            let mut a_cols: Vec<Vec<(usize, Real)>> = vec![Vec::new(); n];
+            for (r, row) in all.iter().enumerate() {
+                for &(c, v) in row.iter() {
+                    a_cols[c].push((r, v));
+                }
+            }
+            let rhs: Vec<Real> = f.iter().chain(&h).copied().collect();
+            let reference = solve_qp(0, &csc(&cols, n), &csc(&a_cols, all.len()), &rhs, eq.len());
+            let Ok((reference, _)) = reference else {
+                assert_eq!(
+                    solve(&qp, Start::Cold(&vec![0.0; n])),
+                    Err(Failure::Infeasible),
+                    "case {case}: {reference:?}"
+                );
+                infeasible += 1;
+                continue;
+            };
+            let x = solve(&qp, Start::Cold(&vec![0.0; n])).unwrap_or_else(|e| panic!("case {case}: {e:?}")).x;
+            for (r, b) in eq.iter().zip(&f) {
+                assert!((r.iter().map(|&(c, v)| v * x[c]).sum::<Real>() - b).abs() < 1e-9);
+            }
+            for (r, b) in ineq.iter().zip(&h) {
+                assert!(r.iter().map(|&(c, v)| v * x[c]).sum::<Real>() <= b + 1e-9);
+            }
+
+            let worst = (0..n).map(|i| (x[i] - reference[i]).abs()).fold(0.0, Real::max);
+            assert!(worst < 1e-6, "case {case}: {worst}");
+        }
+        assert!(infeasible < 10, "{infeasible} of 40 infeasible: the cases test little");
+    }
+
+    /// Contradictory inequalities (x ≤ −1 and x ≥ 1) are reported infeasible.
+    #[test]
+    fn contradictory_inequalities_are_infeasible() {
+        let upper = [(0, 0, 1.0), (1, 1, 1.0)];
+        let eq: Vec<Row> = vec![vec![(1, 1.0)]];
+        let ineq: Vec<Row> = vec![vec![(0, 1.0)], vec![(0, -1.0)]];
+        let qp = Qp { n: 2, p_upper: &upper, eq: &eq, f: &[0.5], ineq: &ineq, h: &[-1.0, -1.0] };
+        assert_eq!(solve(&qp, Start::Cold(&[0.0, 0.0])), Err(Failure::Infeasible));
+    }
+}
