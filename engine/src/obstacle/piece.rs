@@ -117,6 +117,24 @@ impl Piece {
         libm::hypot(horizontal, vertical)
     }
 
+    /// A lower bound on the distance from the box [`lo`, `hi`] to the piece, as
+    /// [`Piece::distance_bound`] bounds a segment's: the horizontal gap from the disc to the
+    /// box's footprint and the vertical gap, together.
+    pub fn box_distance_bound(&self, lo: Vec3, hi: Vec3) -> Real {
+        let (center, radius, z_min, z_max) = match *self {
+            Self::Cuboid { center, half, .. } => {
+                ([center.x, center.y], libm::hypot(half.x, half.y), center.z - half.z, center.z + half.z)
+            }
+            Self::Cylinder { center, radius, z_min, z_max } => (center, radius, z_min, z_max),
+            Self::Below { z } => return (lo.z - z).max(0.0),
+        };
+        let vertical = (z_min - hi.z).max(lo.z - z_max).max(0.0);
+        let dx = (lo.x - center[0]).max(center[0] - hi.x).max(0.0);
+        let dy = (lo.y - center[1]).max(center[1] - hi.y).max(0.0);
+        let horizontal = (libm::hypot(dx, dy) - radius).max(0.0);
+        libm::hypot(horizontal, vertical)
+    }
+
     /// The closest points of the segment `a`–`b` and the piece: (point of the segment,
     /// point of the piece, distance). The distance to a convex set is convex along a
     /// segment, so a golden-section search finds its minimum; the piece's point is the
@@ -270,6 +288,8 @@ mod tests {
                 let exact = piece.closest_to_segment(a, b).2;
                 assert!(piece.distance_bound(a, b) <= exact + 1e-12, "{piece:?} {a} {b}");
                 assert_eq!(piece.segment_clears(a, b, 0.3), exact >= 0.3, "{piece:?} {a} {b} {exact}");
+                // Every point of the segment lies in its bounding box.
+                assert!(piece.box_distance_bound(a.inf(&b), a.sup(&b)) <= exact + 1e-12, "{piece:?} {a} {b}");
             }
         }
         let c = pieces[1];

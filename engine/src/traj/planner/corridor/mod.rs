@@ -131,6 +131,22 @@ impl Pieces {
         }
     }
 
+    /// The pieces that may come within `reach` of the box [`lo`, `hi`], in order.
+    fn near_box(&self, lo: Vec3, hi: Vec3, reach: Real) -> Pieces {
+        Pieces { pieces: self.pieces.iter().filter(|(_, p)| p.box_distance_bound(lo, hi) < reach).copied().collect() }
+    }
+
+    /// Whether every piece is the half-space below a height or stands from `z_lo` or below
+    /// to `z_hi` or above: then a point's clearance from them, at any height in between, is
+    /// its horizontal clearance from the upright ones and its height over the ground.
+    pub(super) fn upright_through(&self, z_lo: Real, z_hi: Real) -> bool {
+        self.pieces.iter().all(|(_, p)| match *p {
+            Piece::Below { .. } => true,
+            Piece::Cylinder { z_min, z_max, .. } => z_min <= z_lo && z_max >= z_hi,
+            Piece::Cuboid { center, half, .. } => center.z - half.z <= z_lo && center.z + half.z >= z_hi,
+        })
+    }
+
     /// Distance from `p` to the nearest piece.
     pub(super) fn clearance(&self, p: Vec3) -> Real {
         let mut best = Real::INFINITY;
@@ -259,12 +275,17 @@ fn geometry(waypoints: &[Waypoint], spec: &CorridorSpec, bounds: &PlanBounds) ->
     let pieces = Pieces::new(&spec.obstacles);
     let lo = bounds.box_min.map_or(Vec3::repeat(Real::NEG_INFINITY), Vec3::from);
     let hi = bounds.box_max.map_or(Vec3::repeat(Real::INFINITY), Vec3::from);
-    let search = search::Search { pieces: &pieces, radius: spec.radius, margin: spec.margin, lo, hi };
     let mut paths = Vec::new();
     let mut polytopes = Vec::new();
     let mut cell: Real = 0.0;
     for (k, pair) in waypoints.windows(2).enumerate() {
         let (a, b) = (Vec3::from(pair[0].p), Vec3::from(pair[1].p));
+        // The search of a pair asks only the pieces near its domain: farther ones cannot
+        // change a cell's capped clearance, a segment's test or an end's required clearance
+        // (the search's own bound on what reaches in, `search::reach`).
+        let (lo_k, hi_k, reach) = search::domain(a, b, spec.radius, spec.margin, lo, hi);
+        let near = pieces.near_box(lo_k, hi_k, reach);
+        let search = search::Search { pieces: &near, radius: spec.radius, margin: spec.margin, lo, hi };
         let Some(found) = search.path(a, b) else {
             let obstacle = pieces
                 .in_the_way(a, b)

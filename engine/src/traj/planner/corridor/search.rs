@@ -30,7 +30,7 @@ const GRID_SLACK: Real = 1.1;
 /// The next level's budget of expansions when it looks for a shorter path: a path through
 /// a gap the coarser grid closed is found in a few hundred; a search that would have to
 /// flood the domain for one is abandoned.
-const REFINE_BUDGET: usize = 2000;
+const REFINE_BUDGET: usize = 8000;
 
 /// What bounds a level's search: the grid length a path must beat, and the expansions.
 #[derive(Clone, Copy)]
@@ -57,6 +57,27 @@ pub(super) struct Found {
     pub(super) cell: Real,
 }
 
+/// The box the search between `a` and `b` runs in (within the position bounds
+/// [`bounds_lo`, `bounds_hi`]), and how far from it a piece can matter to it: a cell's
+/// clearance is capped at the required clearance plus a cell diagonal (at most
+/// radius + margin + 2 coarsest cells), and an end's own clearance matters up to
+/// radius + 2 (margin + a quarter cell).
+pub(super) fn domain(
+    a: Vec3,
+    b: Vec3,
+    radius: Real,
+    margin: Real,
+    bounds_lo: Vec3,
+    bounds_hi: Vec3,
+) -> (Vec3, Vec3, Real) {
+    let span = (b - a).norm();
+    let pad = (0.5 * span).max(1.0).max(4.0 * radius);
+    let lo = Vec3::new(a.x.min(b.x) - pad, a.y.min(b.y) - pad, a.z.min(b.z) - pad).sup(&bounds_lo);
+    let hi = Vec3::new(a.x.max(b.x) + pad, a.y.max(b.y) + pad, a.z.max(b.z) + pad).inf(&bounds_hi);
+    let coarsest = (hi - lo).max() * COARSE_FRACTION;
+    (lo, hi, radius + 2.0 * margin + 2.1 * coarsest + 0.05)
+}
+
 impl Search<'_> {
     /// The clearance each segment of a path must keep: the radius, the clearance margin and
     /// the grid's margin `margin`, less near a waypoint that is itself closer than that (half
@@ -69,11 +90,16 @@ impl Search<'_> {
     pub(super) fn path(&self, a: Vec3, b: Vec3) -> Option<Found> {
         let (ca, cb) = (self.pieces.clearance(a), self.pieces.clearance(b));
         let span = (b - a).norm();
-        let pad = (0.5 * span).max(1.0).max(4.0 * self.radius);
-        let lo = Vec3::new(a.x.min(b.x) - pad, a.y.min(b.y) - pad, a.z.min(b.z) - pad).sup(&self.lo);
-        let hi = Vec3::new(a.x.max(b.x) + pad, a.y.max(b.y) + pad, a.z.max(b.z) + pad).inf(&self.hi);
+        let (mut lo, mut hi, _) = domain(a, b, self.radius, self.margin, self.lo, self.hi);
         let extent = (hi - lo).max();
         let mut cell = extent * COARSE_FRACTION;
+        // Where every piece near the box stands through its whole height (trunks, poles, the
+        // ground), a path can be moved to the heights between the two ends, give or take
+        // the radius, without coming closer to any: search that slab only.
+        if self.pieces.upright_through(lo.z, hi.z) {
+            lo.z = lo.z.max(a.z.min(b.z) - self.radius.max(cell));
+            hi.z = hi.z.min(a.z.max(b.z) + self.radius.max(cell));
+        }
         let volume = (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z);
         let finest = libm::cbrt(volume / MAX_CELLS as Real);
         let margin0 = 0.25 * cell;
