@@ -94,6 +94,18 @@ impl Piece {
         }
     }
 
+    /// The vertical prism holding a bounded piece: the disc's centre and radius (a box's
+    /// footprint's circumscribed circle), and the heights; `None` for the half-space.
+    fn prism(&self) -> Option<([Real; 2], Real, Real, Real)> {
+        match *self {
+            Self::Cuboid { center, half, .. } => {
+                Some(([center.x, center.y], libm::hypot(half.x, half.y), center.z - half.z, center.z + half.z))
+            }
+            Self::Cylinder { center, radius, z_min, z_max } => Some((center, radius, z_min, z_max)),
+            Self::Below { .. } => None,
+        }
+    }
+
     /// A lower bound on the distance from the segment `a`–`b` to the piece: cheap, for
     /// skipping far pieces. Every piece lies in a vertical prism over a disc (its own, or
     /// the one round a box's footprint) and between two heights; dropping the height and
@@ -101,12 +113,8 @@ impl Piece {
     /// of the horizontal gap to the disc and the vertical gap to the heights (exact for the
     /// half-space below a height).
     pub fn distance_bound(&self, a: Vec3, b: Vec3) -> Real {
-        let (center, radius, z_min, z_max) = match *self {
-            Self::Cuboid { center, half, .. } => {
-                ([center.x, center.y], libm::hypot(half.x, half.y), center.z - half.z, center.z + half.z)
-            }
-            Self::Cylinder { center, radius, z_min, z_max } => (center, radius, z_min, z_max),
-            Self::Below { z } => return (a.z.min(b.z) - z).max(0.0),
+        let Some((center, radius, z_min, z_max)) = self.prism() else {
+            return self.box_distance_bound(a.inf(&b), a.sup(&b));
         };
         let vertical = (z_min - a.z.max(b.z)).max(a.z.min(b.z) - z_max).max(0.0);
         let (dx, dy) = (b.x - a.x, b.y - a.y);
@@ -121,12 +129,11 @@ impl Piece {
     /// [`Piece::distance_bound`] bounds a segment's: the horizontal gap from the disc to the
     /// box's footprint and the vertical gap, together.
     pub fn box_distance_bound(&self, lo: Vec3, hi: Vec3) -> Real {
-        let (center, radius, z_min, z_max) = match *self {
-            Self::Cuboid { center, half, .. } => {
-                ([center.x, center.y], libm::hypot(half.x, half.y), center.z - half.z, center.z + half.z)
-            }
-            Self::Cylinder { center, radius, z_min, z_max } => (center, radius, z_min, z_max),
-            Self::Below { z } => return (lo.z - z).max(0.0),
+        let Some((center, radius, z_min, z_max)) = self.prism() else {
+            return match *self {
+                Self::Below { z } => (lo.z - z).max(0.0),
+                _ => 0.0,
+            };
         };
         let vertical = (z_min - hi.z).max(lo.z - z_max).max(0.0);
         let dx = (lo.x - center[0]).max(center[0] - hi.x).max(0.0);

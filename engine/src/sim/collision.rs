@@ -38,11 +38,9 @@ impl Obstacles {
     pub fn clearance(&self, p: Vec3) -> (Real, usize) {
         let mut best = (Real::INFINITY, 0);
         for (i, piece) in &self.pieces {
-            if piece.distance_bound(p, p) < best.0 {
-                let d = piece.distance(p);
-                if d < best.0 {
-                    best = (d, *i);
-                }
+            let d = piece.distance(p);
+            if d < best.0 {
+                best = (d, *i);
             }
         }
         best

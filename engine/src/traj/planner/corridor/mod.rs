@@ -149,13 +149,7 @@ impl Pieces {
 
     /// Distance from `p` to the nearest piece.
     pub(super) fn clearance(&self, p: Vec3) -> Real {
-        let mut best = Real::INFINITY;
-        for (_, piece) in &self.pieces {
-            if piece.distance_bound(p, p) < best {
-                best = best.min(piece.distance(p));
-            }
-        }
-        best
+        self.pieces.iter().map(|(_, piece)| piece.distance(p)).fold(Real::INFINITY, Real::min)
     }
 
     /// The pieces that may come within `reach` of some point within `within` of `p`:
@@ -282,7 +276,7 @@ fn geometry(waypoints: &[Waypoint], spec: &CorridorSpec, bounds: &PlanBounds) ->
         let (a, b) = (Vec3::from(pair[0].p), Vec3::from(pair[1].p));
         // The search of a pair asks only the pieces near its domain: farther ones cannot
         // change a cell's capped clearance, a segment's test or an end's required clearance
-        // (the search's own bound on what reaches in, `search::reach`).
+        // (the reach `search::domain` gives).
         let (lo_k, hi_k, reach) = search::domain(a, b, spec.radius, spec.margin, lo, hi);
         let near = pieces.near_box(lo_k, hi_k, reach);
         let search = search::Search { pieces: &near, radius: spec.radius, margin: spec.margin, lo, hi };

@@ -1,8 +1,8 @@
 //! The front end: a collision-free polyline between two waypoints. The straight segment
 //! when it is clear; otherwise A* on a grid of cells over the pair's neighbourhood (as
-//! Liu et al. search before building their corridors), coarse first and refined, the cells
-//! free when their centres clear the inflated obstacles by enough that every edge to a
-//! neighbour does too (distance is 1-Lipschitz), then shortened by keeping only the
+//! Liu et al. search before building their corridors), coarse first and refined, a cell
+//! free when its centre clears the inflated obstacles and an edge clear when its ends'
+//! clearances prove it (distance is 1-Lipschitz), then shortened by keeping only the
 //! vertices a clear straight segment cannot skip.
 
 use super::Pieces;
@@ -16,10 +16,6 @@ const MAX_CELLS: usize = 1 << 20;
 const LEVELS: usize = 4;
 /// The coarsest cell: this fraction of the domain's largest extent.
 const COARSE_FRACTION: Real = 1.0 / 24.0;
-/// The heuristic's weight: 1, plain A*. A weight of 2 expands fewer cells (a path at most
-/// twice the shortest), but its shortened paths gave `nguyen-forest` a plan its vehicle
-/// could not fly in the wind.
-const WEIGHT: Real = 1.0;
 
 /// A level's path is good enough when at most this many times the straight segment.
 const DETOUR_RATIO: Real = 1.5;
@@ -172,8 +168,8 @@ impl Search<'_> {
             Some(out)
         };
         let flat = |c: [usize; 3]| c[0] + dims[0] * (c[1] + dims[1] * c[2]);
-        // The clearance of each cell's centre, found when first needed (NaN until then) and
-        // capped at what any test below asks for. A cell is free when its centre clears by
+        // The clearance of each cell's centre, found when first needed and capped at what
+        // any test below asks for. A cell is free when its centre clears by
         // `req`; an edge of length L between centres of clearance cᵢ and cⱼ is clear when
         // (cᵢ + cⱼ − L)/2 ≥ `req`, since the distance to the obstacles is 1-Lipschitz along
         // it. Each tile of TILE³ cells asks only the pieces that can come within the cap of it.
@@ -214,7 +210,7 @@ impl Search<'_> {
             let (x, y, z) = ((b.x - p.x).abs(), (b.y - p.y).abs(), (b.z - p.z).abs());
             let (hi, lo) = (x.max(y).max(z), x.min(y).min(z));
             let mid = x + y + z - hi - lo;
-            WEIGHT * ((hi - mid) + Real::sqrt(2.0) * (mid - lo) + Real::sqrt(3.0) * lo)
+            (hi - mid) + Real::sqrt(2.0) * (mid - lo) + Real::sqrt(3.0) * lo
         };
         let mut g = vec![0.0; count];
         let mut parent = vec![0u32; count];
@@ -270,7 +266,8 @@ impl Search<'_> {
             })
             .collect();
         // The heuristic is consistent (a norm, equal to the cost of each move), so a cell
-        // once expanded is final.
+        // once expanded is final. (A weighted heuristic would expand fewer cells, but its
+        // paths gave `nguyen-forest` plans its vehicle could not fly.)
         let mut expanded = 0;
         while let Some(Reverse((f, hb, i))) = heap.pop() {
             if i == GOAL {
