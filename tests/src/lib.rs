@@ -4,7 +4,11 @@ use std::path::PathBuf;
 
 /// A fresh, empty directory under the system temp dir for one test's files.
 pub fn scratch_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("quadflat-test-{name}-{}", std::process::id()));
+    // One folder per call: tests run in parallel threads of one process, and a helper that
+    // several of them call must not clear another's folder under it.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("quadflat-test-{name}-{}-{call}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("cannot create {}: {e}", dir.display()));
     dir
