@@ -17,15 +17,30 @@ fn ground() -> ObstacleSpec {
 
 /// [`super::nguyen_waypoints_wind`] (the paper's five waypoints, its rotor bounds, half the
 /// gusty wind of Table 2) through a field of twelve trunks of 0.2–0.3 m, four of them where
-/// the free plan passes, planned for minimum snap.
+/// the free plan passes, planned for minimum snap, at 1.3 times the paper's waypoint times.
 pub fn nguyen_forest() -> Scenario {
+    /// How much slower than the paper the forest is flown.
+    const SLOWER: Real = 1.3;
     let mut s = super::nguyen_waypoints_wind();
     s.name = "nguyen-forest".into();
     // Minimum snap: the paper's minimum length hugs the trunks with corners the Euler
     // model cannot fly at the corridor's edge (it spins out).
-    if let Some(TrajectorySpec { path: PathSpec::Waypoints { cost, .. }, .. }) = &mut s.trajectory {
+    // And 1.3 times the paper's waypoint times (13 s, not 10): the way round the trunks is
+    // longer than the straight one, and at the paper's pace its turns ask for tilts (0.6 rad
+    // reversed within 0.4 s) that the rotor bounds cannot follow; whether a plan stayed
+    // flyable then hung on which way round a trunk the search went.
+    if let Some(TrajectorySpec { path: PathSpec::Waypoints { cost, waypoints, .. }, yaw }) = &mut s.trajectory {
         *cost = PlanCost::Snap;
+        for w in waypoints {
+            w.t *= SLOWER;
+        }
+        if let YawSpec::Waypoints { waypoints } = yaw {
+            for w in waypoints {
+                w.t *= SLOWER;
+            }
+        }
     }
+    s.sim.duration *= SLOWER;
     // Half Table 2's wind (strategy 4.4, with no position feedback, is carried by it into a
     // trunk: the collision test flies that).
     if let Some(w) = &mut s.wind {
@@ -36,8 +51,9 @@ pub fn nguyen_forest() -> Scenario {
             g.speed *= 0.5;
         }
     }
-    s.description = "Nguyen et al.'s five waypoints, rotor bounds and gusty wind, planned for minimum snap through \
-                     a safe flight corridor among twelve trunks (four stand where the free plan passes)"
+    s.description = "Nguyen et al.'s five waypoints (at 1.3 times their times), rotor bounds and gusty wind, planned \
+                     for minimum snap through a safe flight corridor among twelve trunks (four stand where the free \
+                     plan passes)"
         .into();
     // Room beyond the radius for the tracking error in the wind (3 to 5 cm), where the
     // trunks leave it.

@@ -359,7 +359,9 @@ fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan
     drop(solve_once);
     let position = BSpline::new(r.degree, basis.knots.clone(), cps)
         .ok_or_else(|| PlanError::IllPosed { axis: 0, detail: "inconsistent sizes".into() })?;
-    let z4 = plan_z4(r, &basis, t0, t1, long || basis.n > DENSE_MAX_CONTROL_POINTS)?;
+    // A corridor's knots give many control points: the banded solve (exact, like the dense
+    // one) in time linear in their number.
+    let z4 = plan_z4(r, &basis, t0, t1, long || corridor.is_some() || basis.n > DENSE_MAX_CONTROL_POINTS)?;
     let trajectory = BSplineTrajectory { position, z4 };
     // Report the cost of the final curve and the waypoint fit.
     let cost = curve_cost(&trajectory.position, r.cost, &basis);

@@ -16,13 +16,14 @@
 //! ```
 //!
 //! keeps the band of the cost's Gram matrix, whatever the number of planes: with each
-//! equality placed after the last variable it touches (as `banded.rs` does), one banded LU
-//! costs O(N·w²), and every plane of every polytope goes in at once (no rounds of
-//! constraint generation). The arithmetic is plain loops in one fixed order, so a plan has
+//! equality placed after the last variable it touches (as `banded.rs` does), one banded
+//! LDLᵀ of the regularised, quasi-definite matrix (`ldl.rs`) costs O(N·w²), and every plane
+//! of every polytope goes in at once (no rounds of constraint generation). The arithmetic
+//! is plain loops in one fixed order, so a plan has
 //! the same bits on every target.
 
+use super::ldl::{Ldl, SymBand};
 use crate::math::Real;
-use crate::traj::planner::banded::Band;
 
 /// A sparse row: (variable, coefficient) pairs.
 pub(super) type Row = Vec<(usize, Real)>;
@@ -52,6 +53,9 @@ const MAX_ITERATIONS: usize = 80;
 /// Residual and complementarity tolerance, in the problem's scaled units (rows scaled to a
 /// largest coefficient of 1, the cost to a largest entry of 1).
 const TOLERANCE: Real = 1e-10;
+
+/// The Newton system's regularisation δ, in the scaled units (refinement removes it).
+const REGULARISATION: Real = 1e-11;
 
 /// Where a solve starts.
 pub(super) enum Start<'a> {
@@ -134,6 +138,11 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>) -> Result<Iterate, Failure> {
         }
     }
 
+    // The regularisation: δ on the variables, −δ on the equalities' multipliers.
+    let mut reg = vec![REGULARISATION; size];
+    for &q in &pos_y {
+        reg[q] = -REGULARISATION;
+    }
     let dot = |r: &Row, x: &[Real]| -> Real { r.iter().map(|&(c, v)| v * x[c]).sum() };
     let p_times = |x: &[Real]| -> Vec<Real> {
         let mut out = vec![0.0; n];
@@ -145,6 +154,33 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>) -> Result<Iterate, Failure> {
         }
         out
     };
+    // What the Newton matrix holds at every iteration (the cost and the equalities), and
+    // where each inequality's products go in it.
+    let mut base = SymBand::zeros(size, bw);
+    for &(i, j, v) in &p {
+        base.add(pos_x[i], pos_x[j], v);
+    }
+    for (q, r) in eq.iter().enumerate() {
+        for &(c, v) in r {
+            base.add(pos_y[q], pos_x[c], v);
+        }
+    }
+    let outer: Vec<Vec<(usize, Real)>> = g
+        .iter()
+        .map(|r| {
+            let mut out = Vec::with_capacity(r.len() * (r.len() + 1) / 2);
+            for &(a, va) in r {
+                for &(b, vb) in r {
+                    if pos_x[a] >= pos_x[b] {
+                        out.push((base.index(pos_x[a], pos_x[b]), va * vb));
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    // The Newton matrix and its factors, their storage kept from one iteration to the next.
+    let (mut k, mut factors) = (base.clone(), Ldl::default());
     let (mut x, mut y, mut s, mut z) = match start {
         Start::Cold(x0) => {
             let s: Vec<Real> = g.iter().zip(&h).map(|(r, b)| (b - dot(r, x0)).max(1.0)).collect();
@@ -189,38 +225,21 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>) -> Result<Iterate, Failure> {
         if !(mu.is_finite() && inf(&rd).is_finite()) {
             return Err(Failure::Infeasible);
         }
-        // The Newton matrix.
-        let mut k = Band::zeros(size, bw, bw);
-        for &(i, j, v) in &p {
-            let at = k.at(pos_x[i], pos_x[j]);
-            k.a[at] += v;
-            if i != j {
-                let at = k.at(pos_x[j], pos_x[i]);
-                k.a[at] += v;
-            }
-        }
-        for (q, r) in g.iter().enumerate() {
+        // The Newton matrix (its lower band): the constant part, then each inequality's
+        // weighted outer product.
+        k.copy_from(&base);
+        for (q, entries) in outer.iter().enumerate() {
             let w = z[q] / s[q];
-            for &(a, va) in r {
-                for &(b, vb) in r {
-                    let at = k.at(pos_x[a], pos_x[b]);
-                    k.a[at] += w * va * vb;
-                }
+            for &(at, v) in entries {
+                k.add_at(at, w * v);
             }
         }
-        for (q, r) in eq.iter().enumerate() {
-            for &(c, v) in r {
-                let (u, l) = (k.at(pos_y[q], pos_x[c]), k.at(pos_x[c], pos_y[q]));
-                k.a[u] += v;
-                k.a[l] += v;
-            }
-        }
-        // Pivots may be legitimately tiny (an active plane's weight z/s grows without bound,
-        // and the equalities' Schur complement shrinks with its inverse): only an exact zero
-        // or a non-finite step counts: singular at the start, and later the sign of iterates
-        // running off to infinity, as they do when no point meets every row.
+        // A pivot of the wrong sign or not finite: singular at the start, and later the
+        // sign of iterates running off to infinity, as they do when no point meets every row.
         let stuck = if it == 0 { Failure::Singular } else { Failure::Infeasible };
-        let Ok(perm) = k.factor(0.0) else { return Err(stuck) };
+        if k.factor_into(&reg, &mut factors).is_err() {
+            return Err(stuck);
+        }
         // One Newton direction for the complementarity target rc (s∘z less the aim).
         let direction = |rc: &[Real]| -> (Vec<Real>, Vec<Real>, Vec<Real>, Vec<Real>) {
             // dz = W G dx + S⁻¹(Z ri − rc); ds = −ri − G dx.
@@ -237,7 +256,7 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>) -> Result<Iterate, Failure> {
             for q in 0..me {
                 b[pos_y[q]] = -re[q];
             }
-            k.solve(&perm, &mut b);
+            factors.solve(&k, &mut b);
             let dx: Vec<Real> = (0..n).map(|c| b[pos_x[c]]).collect();
             let dy: Vec<Real> = (0..me).map(|q| b[pos_y[q]]).collect();
             let gdx: Vec<Real> = g.iter().map(|r| dot(r, &dx)).collect();

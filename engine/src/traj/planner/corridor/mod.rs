@@ -21,12 +21,15 @@
 
 mod faces;
 mod ipm;
+mod ldl;
 pub(super) mod qp;
 mod search;
 
 use super::{PlanBounds, PlanError, Waypoint};
 use crate::math::{Real, Vec3};
 use crate::obstacle::{ObstacleSpec, Piece};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 use std::sync::{Arc, Mutex};
 
 /// Obstacles a plan must clear, with the vehicle's radius.
@@ -147,6 +150,22 @@ impl Pieces {
         })
     }
 
+    /// The pieces that are not half-spaces below a height.
+    pub(super) fn upright(&self) -> Pieces {
+        Pieces { pieces: self.pieces.iter().filter(|(_, p)| !matches!(p, Piece::Below { .. })).copied().collect() }
+    }
+
+    /// The highest of the half-spaces below a height (−∞ when there is none), m.
+    pub(super) fn floor(&self) -> Real {
+        self.pieces
+            .iter()
+            .filter_map(|(_, p)| match *p {
+                Piece::Below { z } => Some(z),
+                _ => None,
+            })
+            .fold(Real::NEG_INFINITY, Real::max)
+    }
+
     /// Distance from `p` to the nearest piece.
     pub(super) fn clearance(&self, p: Vec3) -> Real {
         self.pieces.iter().map(|(_, piece)| piece.distance(p)).fold(Real::INFINITY, Real::min)
@@ -237,21 +256,40 @@ fn polytope(pieces: &Pieces, radius: Real, margin: Real, a: Vec3, b: Vec3) -> Po
     }
     // Every point of the box lies within √3 · reach of the segment.
     let near = Real::sqrt(3.0) * reach + radius;
-    let mut close: Vec<(Real, Vec3, Vec3, &Piece)> = pieces
+    // Nearest first, by exact distance; but a piece's exact distance (a golden-section
+    // search) is found only when its cheap lower bound comes up and the planes so far do
+    // not already exclude it: those planes are fewer than the ones it would meet in its
+    // exact turn, so it would be skipped then too. A min-heap of (distance, exact?, index),
+    // a bound ahead of an equal exact distance, gives the order of a stable sort by exact
+    // distance.
+    let excluded = |out: &Polytope, piece: &Piece| {
+        out.a.iter().zip(&out.b).any(|(n, off)| -piece.support(-Vec3::from(*n)) - radius >= *off)
+    };
+    let mut queue: BinaryHeap<Reverse<(u64, bool, usize)>> = pieces
         .pieces
         .iter()
-        .filter(|(_, piece)| piece.distance_bound(a, b) < near)
-        .map(|(_, piece)| {
-            let (p, q, dist) = piece.closest_to_segment(a, b);
-            (dist, p, q, piece)
+        .enumerate()
+        .filter_map(|(k, (_, piece))| {
+            let bound = piece.distance_bound(a, b);
+            (bound < near).then_some(Reverse((order_key(bound), false, k)))
         })
-        .filter(|c| c.0 < near)
         .collect();
-    close.sort_by(|x, y| x.0.total_cmp(&y.0));
-    for (dist, p, q, piece) in close {
+    let mut closest: Vec<(Vec3, Vec3, Real)> = vec![(Vec3::zeros(), Vec3::zeros(), 0.0); pieces.pieces.len()];
+    while let Some(Reverse((_, exact, k))) = queue.pop() {
+        let piece = &pieces.pieces[k].1;
         // Excluded already: the inflated piece lies wholly beyond one of the planes.
-        let excluded = out.a.iter().zip(&out.b).any(|(n, off)| -piece.support(-Vec3::from(*n)) - radius >= *off);
-        if excluded || dist <= 0.0 {
+        if excluded(&out, piece) {
+            continue;
+        }
+        if !exact {
+            closest[k] = piece.closest_to_segment(a, b);
+            if closest[k].2 < near {
+                queue.push(Reverse((order_key(closest[k].2), true, k)));
+            }
+            continue;
+        }
+        let (p, q, dist) = closest[k];
+        if dist <= 0.0 {
             continue;
         }
         let n = (p - q) / dist;
@@ -262,6 +300,12 @@ fn polytope(pieces: &Pieces, radius: Real, margin: Real, a: Vec3, b: Vec3) -> Po
         out.push(-n, -(n.dot(&q) + rho));
     }
     out
+}
+
+/// A key whose order as an integer is `total_cmp`'s order of the numbers.
+fn order_key(v: Real) -> u64 {
+    let bits = v.to_bits();
+    if bits >> 63 == 1 { !bits } else { bits | 1 << 63 }
 }
 
 /// Paths and polytopes for the waypoints.

@@ -23,6 +23,11 @@ const DETOUR_RATIO: Real = 1.5;
 /// longer than its shortening by at most the 26-connected metric's excess over the
 /// Euclidean, about 8 %).
 const GRID_SLACK: Real = 1.1;
+/// A finer level's path replaces a coarser one's only when at most this fraction of its
+/// length: a route through a gap the coarser grid closed. The same route traced on a finer
+/// grid hugs the obstacles a little closer for a few per cent, at the price of more and
+/// sharper corners for the plan to follow.
+const REFINE_GAIN: Real = 0.9;
 /// The next level's budget of expansions when it looks for a shorter path: a path through
 /// a gap the coarser grid closed is found in a few hundred; a search that would have to
 /// flood the domain for one is abandoned.
@@ -74,6 +79,28 @@ pub(super) fn domain(
     (lo, hi, radius + 2.0 * margin + 2.1 * coarsest + 0.05)
 }
 
+/// A planar search's polyline (at one height) given the height that rises evenly along it,
+/// by horizontal length, from `a`'s to `b`'s, its ends `a` and `b` themselves.
+fn rising(v: &[Vec3], a: Vec3, b: Vec3) -> Vec<Vec3> {
+    let run: Vec<Real> = std::iter::once(0.0)
+        .chain(v.windows(2).scan(0.0, |s, w| {
+            *s += (w[1].xy() - w[0].xy()).norm();
+            Some(*s)
+        }))
+        .collect();
+    let total = run[run.len() - 1].max(Real::MIN_POSITIVE);
+    let last = v.len() - 1;
+    v.iter()
+        .zip(&run)
+        .enumerate()
+        .map(|(i, (p, s))| match i {
+            0 => a,
+            i if i == last => b,
+            _ => Vec3::new(p.x, p.y, a.z + (b.z - a.z) * (s / total)),
+        })
+        .collect()
+}
+
 impl Search<'_> {
     /// The clearance each segment of a path must keep: the radius, the clearance margin and
     /// the grid's margin `margin`, less near a waypoint that is itself closer than that (half
@@ -92,36 +119,62 @@ impl Search<'_> {
         // Where every piece near the box stands through its whole height (trunks, poles, the
         // ground), a path can be moved to the heights between the two ends, give or take
         // the radius, without coming closer to any: search that slab only.
-        if self.pieces.upright_through(lo.z, hi.z) {
+        let upright = self.pieces.upright_through(lo.z, hi.z);
+        if upright {
             lo.z = lo.z.max(a.z.min(b.z) - self.radius.max(cell));
             hi.z = hi.z.min(a.z.max(b.z) + self.radius.max(cell));
         }
-        let volume = (hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z);
-        let finest = libm::cbrt(volume / MAX_CELLS as Real);
         let margin0 = 0.25 * cell;
         let end_req = self.required(margin0, ca.min(cb));
         if self.pieces.segment_clear(a, b, end_req) {
             return Some(Found { vertices: vec![a, b], cell: 0.0 });
         }
+        // Where, besides, the ground lies below both ends by more than any level asks, the
+        // search is planar: on the upright pieces alone, at a height inside all of them (a
+        // point's distance there is its horizontal clearance), with the height of the path
+        // then rising evenly along it from one end's to the other's. A path's horizontal
+        // clearance does not depend on its height, its height over the ground is at least
+        // the lower end's, and of the paths over one ground track the even rise is the
+        // shortest: nothing is lost, and a plane has far fewer cells than a slab.
+        let planar = upright
+            .then(|| self.pieces.upright())
+            .filter(|_| a.z.min(b.z) - self.pieces.floor() >= self.radius + self.margin + margin0);
+        let z_mid = 0.5 * (lo.z + hi.z);
+        let flat = planar.as_ref().map(|pieces| Search { pieces, ..*self });
+        let (area, depth) = ((hi.x - lo.x) * (hi.y - lo.y), hi.z - lo.z);
+        let finest = if flat.is_some() {
+            Real::sqrt(area / MAX_CELLS as Real)
+        } else {
+            libm::cbrt(area * depth / MAX_CELLS as Real)
+        };
         // Coarse first. A level that finds a path much longer than the straight segment (a
         // coarse grid closes the gaps a finer one passes) hands its length on as a bound: the
-        // next level looks only for a shorter path, within a budget of expansions.
+        // next level looks only for a path shorter by `REFINE_GAIN`, within a budget of
+        // expansions.
         let mut best: Option<(Found, Real)> = None;
         let mut limit = Limit { bound: Real::INFINITY, budget: usize::MAX };
         for _ in 0..LEVELS {
             if cell < finest {
                 break;
             }
-            let found = self.grid(a, b, ca, cb, lo, hi, cell, limit);
+            let found = match &flat {
+                Some(flat) => {
+                    let at = |p: Vec3| Vec3::new(p.x, p.y, z_mid);
+                    let (lo, hi) = (at(lo) - Vec3::z() * (0.5 * cell), at(hi) + Vec3::z() * (0.5 * cell));
+                    flat.grid(at(a), at(b), ca, cb, lo, hi, cell, limit).map(|v| rising(&v, a, b))
+                }
+                None => self.grid(a, b, ca, cb, lo, hi, cell, limit),
+            };
             if let Some(v) = found {
                 let length: Real = v.windows(2).map(|s| (s[1] - s[0]).norm()).sum();
-                if best.as_ref().is_none_or(|(_, l)| length < *l) {
-                    best = Some((Found { vertices: v, cell }, length));
+                if best.as_ref().is_some_and(|(_, l)| length > REFINE_GAIN * *l) {
+                    break; // the same route, traced finer: the coarser one stands
                 }
+                best = Some((Found { vertices: v, cell }, length));
                 if length <= DETOUR_RATIO * span {
                     break;
                 }
-                limit = Limit { bound: GRID_SLACK * length, budget: REFINE_BUDGET };
+                limit = Limit { bound: GRID_SLACK * REFINE_GAIN * length, budget: REFINE_BUDGET };
             } else if best.is_some() {
                 break;
             }
@@ -259,7 +312,7 @@ impl Search<'_> {
         // The 26 moves: offsets per axis, the flat offset, the length.
         let steps: Vec<([i64; 3], isize, Real)> = (-1i64..=1)
             .flat_map(|dz| (-1i64..=1).flat_map(move |dy| (-1i64..=1).map(move |dx| [dx, dy, dz])))
-            .filter(|d| *d != [0, 0, 0])
+            .filter(|d| *d != [0, 0, 0] && (0..3).all(|k| d[k] == 0 || dims[k] > 1))
             .map(|d| {
                 let flat = d[0] as isize + dims[0] as isize * (d[1] as isize + dims[1] as isize * d[2] as isize);
                 (d, flat, cell * Real::sqrt((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) as Real))
