@@ -14,6 +14,7 @@ mod banded;
 pub mod corridor;
 mod error;
 mod output;
+mod reweight;
 mod solve;
 mod timing;
 
@@ -27,6 +28,7 @@ pub use timing::{
 use super::bspline::{BSpline, BSplineTrajectory};
 use crate::math::Real;
 use nalgebra::{DMatrix, DVector};
+use reweight::{Precision, SolveOnce};
 use solve::{Basis, NullSpace, cost_order, curve_cost, determined, solve_axis, solve_axis_sparse};
 
 /// What the planner minimises.
@@ -315,47 +317,15 @@ fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan
         Some((c, _)) => {
             let qp = corridor::qp::CorridorQp::new(&basis, &conds, &r.bounds, c);
             let basis = &basis;
-            Box::new(move |weights| Ok((qp.solve(basis, cost_order(r.cost), weights)?, PlanSolver::CorridorIpm)))
+            Box::new(move |weights, precision| {
+                Ok((qp.solve(basis, cost_order(r.cost), weights, precision)?, PlanSolver::CorridorIpm))
+            })
         }
         None if long => long_solver(r, &basis, &conds, bounded)?,
         None => dense_solver(r, &basis, &conds, bounded)?,
     };
-    let iterations = if r.cost == PlanCost::Length { LENGTH_MAX_ITERATIONS } else { 1 };
-    let mut weights: Option<Vec<Real>> = None;
-    let mut cps;
-    let mut solver;
-    let mut used = 0;
-    let mut last_cost = Real::INFINITY;
-    loop {
-        used += 1;
-        (cps, solver) = solve_once(weights.as_deref())?;
-        if r.cost != PlanCost::Length || used >= iterations {
-            break;
-        }
-        // Reweight: w = 1/‖ż‖ at each quadrature point (floored to keep it bounded).
-        let speeds: Vec<Real> = basis
-            .quad
-            .iter()
-            .map(|(_, s, rows)| {
-                let mut v = [0.0; 3];
-                for j in 0..=r.degree {
-                    for a in 0..3 {
-                        v[a] += rows[r.degree + 1 + j] * cps[s - r.degree + j][a];
-                    }
-                }
-                libm::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-            })
-            .collect();
-        let length: Real = basis.quad.iter().zip(&speeds).map(|((w, _, _), s)| w * s).sum();
-        let mean = length / (t1 - t0);
-        let floor = 1e-3 * mean.max(1e-9);
-        weights = Some(speeds.iter().map(|s| 1.0 / s.max(floor)).collect());
-        if (last_cost - length).abs() <= length_rtol * length {
-            break;
-        }
-        last_cost = length;
-    }
-
+    let (cps, solver, used) =
+        reweight::solve(r, &basis, &solve_once, corridor.is_some(), length_rtol, (t1 - t0).max(Real::MIN_POSITIVE))?;
     drop(solve_once);
     let position = BSpline::new(r.degree, basis.knots.clone(), cps)
         .ok_or_else(|| PlanError::IllPosed { axis: 0, detail: "inconsistent sizes".into() })?;
@@ -391,8 +361,6 @@ fn plan_with_rtol(r: &PlanRequest, long: bool, length_rtol: Real) -> Result<Plan
 pub const DENSE_MAX_CONTROL_POINTS: usize = 150;
 
 /// A solve of the plan's quadratic problem for given quadrature weights: control points.
-type SolveOnce<'a> = Box<dyn Fn(Option<&[Real]>) -> Result<(Vec<[Real; 3]>, PlanSolver), PlanError> + 'a>;
-
 /// The message of an infeasible bounded axis.
 fn infeasible(e: PlanError, names: &[String], n: usize) -> PlanError {
     match e {
@@ -457,7 +425,7 @@ fn dense_solver<'a>(
     if !bounded {
         let rhs_m = DMatrix::from_fn(rhs.len(), 3, |i, axis| rhs[i][axis]);
         let ns = NullSpace::new(&a_eq, &rhs_m)?;
-        return Ok(Box::new(move |weights| {
+        return Ok(Box::new(move |weights, _| {
             let x = ns.solve(&basis.gram(k, weights))?;
             Ok(((0..n).map(|i| [x[(i, 0)], x[(i, 1)], x[(i, 2)]]).collect(), PlanSolver::Kkt))
         }));
@@ -465,7 +433,7 @@ fn dense_solver<'a>(
     determined(&basis.gram(k, None), &a_eq, 0)?;
     let (d1, d2) = (basis.derivative_map(1), basis.derivative_map(2));
     let identity = DMatrix::identity(n, n);
-    Ok(Box::new(move |weights| {
+    Ok(Box::new(move |weights, _| {
         let h = basis.gram(k, weights);
         let mut cps = vec![[0.0; 3]; n];
         let mut solver = PlanSolver::Kkt;
@@ -505,7 +473,7 @@ fn long_solver<'a>(
     let rhs: Vec<Vec<Real>> = (0..3).map(|axis| conds.iter().map(|c| c.2[axis]).collect()).collect();
     let kkt = banded::BandedKkt::new(n, rows.clone());
     if !bounded {
-        return Ok(Box::new(move |weights| {
+        return Ok(Box::new(move |weights, _| {
             let x = kkt.solve(&basis.gram_band(k, weights), &rhs)?;
             Ok(((0..n).map(|i| [x[0][i], x[1][i], x[2][i]]).collect(), PlanSolver::BandedKkt))
         }));
@@ -517,7 +485,7 @@ fn long_solver<'a>(
     let neg = |m: &Vec<banded::SparseRow>| {
         m.iter().map(|r| banded::SparseRow { first: r.first, values: r.values.iter().map(|v| -v).collect() }).collect()
     };
-    Ok(Box::new(move |weights| {
+    Ok(Box::new(move |weights, _| {
         let h = basis.gram_band(k, weights);
         let mut cps = vec![[0.0; 3]; n];
         let mut solver = PlanSolver::Clarabel;

@@ -3,7 +3,7 @@
 //! for
 //!
 //! ```text
-//! minimise ½ xᵀPx   subject to   Ex = f,   Gx ≤ h,
+//! minimise ½ xᵀPx + qᵀx   subject to   Ex = f,   Gx ≤ h,
 //! ```
 //!
 //! written for the structure the B-spline gives. Each inequality (a polytope's plane on one
@@ -32,6 +32,8 @@ pub(super) type Row = Vec<(usize, Real)>;
 pub(super) struct Qp<'a> {
     pub(super) n: usize,
     pub(super) p_upper: &'a [(usize, usize, Real)],
+    /// The linear term q of the cost ½xᵀPx + qᵀx (empty: none).
+    pub(super) q: &'a [Real],
     pub(super) eq: &'a [Row],
     pub(super) f: &'a [Real],
     pub(super) ineq: &'a [Row],
@@ -52,7 +54,7 @@ pub(super) enum Failure {
 const MAX_ITERATIONS: usize = 80;
 /// Residual and complementarity tolerance, in the problem's scaled units (rows scaled to a
 /// largest coefficient of 1, the cost to a largest entry of 1).
-const TOLERANCE: Real = 1e-10;
+pub(super) const TOLERANCE: Real = 1e-10;
 
 /// The Newton system's regularisation δ, in the scaled units (refinement removes it).
 const REGULARISATION: Real = 1e-11;
@@ -77,12 +79,12 @@ pub(super) struct Iterate {
     cost_scale: Real,
 }
 
-/// How far a warm start's slacks and multipliers are moved off the boundary (scaled units).
-const WARM_FLOOR: Real = 1e-3;
+/// The complementarity a warm start's pairs are given at least (scaled units).
+const WARM_MU: Real = 1e-8;
 
 /// The problem's optimum.
 #[allow(clippy::needless_range_loop, reason = "variables, rows and positions index several arrays alike")]
-pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>) -> Result<Iterate, Failure> {
+pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<Iterate, Failure> {
     let (n, me, mi) = (qp.n, qp.eq.len(), qp.ineq.len());
     // Scaling: rows to a largest coefficient of 1, the cost to a largest entry of 1.
     let row_scale = |r: &Row| 1.0 / r.iter().fold(Real::MIN_POSITIVE, |m, (_, v)| m.max(v.abs()));
@@ -187,19 +189,33 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>) -> Result<Iterate, Failure> {
             (x0.to_vec(), vec![0.0; me], s, vec![1.0; mi])
         }
         Start::Warm(w) => {
-            // The multipliers scale with the cost.
+            // The multipliers scale with the cost. Each pair whose product s·z is below
+            // WARM_MU is moved onto s·z = WARM_MU by its smaller member (an active row's
+            // slack, an inactive one's multiplier), so that the start is central and as
+            // close to the last optimum as that allows.
             let k = ps / w.cost_scale;
-            (
-                w.x.clone(),
-                w.y.iter().map(|v| v * k).collect(),
-                w.s.iter().map(|v| v.max(WARM_FLOOR)).collect(),
-                w.z.iter().map(|v| (v * k).max(WARM_FLOOR)).collect(),
-            )
+            let root = Real::sqrt(WARM_MU);
+            let (mut s, mut z): (Vec<Real>, Vec<Real>) = (w.s.clone(), w.z.iter().map(|v| v * k).collect());
+            for (s, z) in s.iter_mut().zip(z.iter_mut()) {
+                if *s * *z < WARM_MU {
+                    if *s >= root {
+                        *z = WARM_MU / *s;
+                    } else if *z >= root {
+                        *s = WARM_MU / *z;
+                    } else {
+                        (*s, *z) = (root, root);
+                    }
+                }
+            }
+            (w.x.clone(), w.y.iter().map(|v| v * k).collect(), s, z)
         }
     };
     for it in 0..MAX_ITERATIONS {
         // Residuals.
         let mut rd = p_times(&x);
+        for (r, q) in rd.iter_mut().zip(qp.q) {
+            *r += ps * q;
+        }
         for (k, r) in eq.iter().enumerate() {
             for &(c, v) in r {
                 rd[c] += v * y[k];
@@ -215,10 +231,10 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>) -> Result<Iterate, Failure> {
         let mu = if mi == 0 { 0.0 } else { (0..mi).map(|k| s[k] * z[k]).sum::<Real>() / mi as Real };
         let inf = |v: &[Real]| v.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
         let x_size = 1.0 + inf(&x);
-        if inf(&re) <= TOLERANCE * x_size
-            && inf(&ri) <= TOLERANCE * x_size
-            && inf(&rd) <= 1e-9 * (1.0 + inf(&z).max(inf(&y)))
-            && mu <= TOLERANCE
+        if inf(&re) <= tolerance * x_size
+            && inf(&ri) <= tolerance * x_size
+            && inf(&rd) <= 10.0 * tolerance * (1.0 + inf(&z).max(inf(&y)))
+            && mu <= tolerance
         {
             return Ok(Iterate { x, y, s, z, cost_scale: ps });
         }
@@ -314,11 +330,11 @@ mod tests {
 
     /// Random banded QPs with equalities and inequalities, some of them binding: the
     /// interior-point method's optimum is Clarabel's (an independent solver) to 1e-6, and
-    /// feasible to 1e-9.
+    /// feasible to 1e-9; with a linear term too (against Clarabel on the shifted problem).
     #[test]
     fn the_interior_point_optimum_is_clarabels() {
         let mut rnd = stream(5);
-        let mut infeasible = 0;
+        let (mut infeasible, mut linear_checked) = (0, 0);
         for case in 0..40 {
             let n: usize = 12;
             // P = MᵀM with M banded (half-width 2), positive semidefinite.
@@ -347,7 +363,7 @@ mod tests {
             // A linear term by a shifted equality: x_2 + x_3 = 1.5 pulls against the box.
             let eq = [eq, vec![vec![(2, 1.0), (3, 1.0)]]].concat();
             let f = [f, vec![1.5]].concat();
-            let qp = Qp { n, p_upper: &upper, eq: &eq, f: &f, ineq: &ineq, h: &h };
+            let qp = Qp { n, p_upper: &upper, q: &[], eq: &eq, f: &f, ineq: &ineq, h: &h };
             // Clarabel on the same problem.
             let mut cols: Vec<Vec<(usize, Real)>> = vec![Vec::new(); n];
             for &(i, j, v) in &upper {
@@ -377,14 +393,15 @@ mod tests {
             let reference = solve_qp(0, &csc(&cols, n), &csc(&a_cols, all.len()), &rhs, eq.len());
             let Ok((reference, _)) = reference else {
                 assert_eq!(
-                    solve(&qp, Start::Cold(&vec![0.0; n])),
+                    solve(&qp, Start::Cold(&vec![0.0; n]), TOLERANCE),
                     Err(Failure::Infeasible),
                     "case {case}: {reference:?}"
                 );
                 infeasible += 1;
                 continue;
             };
-            let x = solve(&qp, Start::Cold(&vec![0.0; n])).unwrap_or_else(|e| panic!("case {case}: {e:?}")).x;
+            let x =
+                solve(&qp, Start::Cold(&vec![0.0; n]), TOLERANCE).unwrap_or_else(|e| panic!("case {case}: {e:?}")).x;
             for (r, b) in eq.iter().zip(&f) {
                 assert!((r.iter().map(|&(c, v)| v * x[c]).sum::<Real>() - b).abs() < 1e-9);
             }
@@ -394,7 +411,34 @@ mod tests {
 
             let worst = (0..n).map(|i| (x[i] - reference[i]).abs()).fold(0.0, Real::max);
             assert!(worst < 1e-6, "case {case}: {worst}");
+
+            // The linear term: with q = P·c, ½xᵀPx + qᵀx is ½(x + c)ᵀP(x + c) less a
+            // constant, so its optimum is u − c, u Clarabel's optimum of the plain cost
+            // under the rows shifted by c (E u = f + E c, G u ≤ h + G c).
+            let c: Vec<Real> = (0..n).map(|_| 0.3 * rnd()).collect();
+            let mut q = vec![0.0; n];
+            for &(i, j, v) in &upper {
+                q[i] += v * c[j];
+                if i != j {
+                    q[j] += v * c[i];
+                }
+            }
+            let shift = |rows: &[Row], rhs: &[Real]| -> Vec<Real> {
+                rows.iter().zip(rhs).map(|(r, b)| b + r.iter().map(|&(k, v)| v * c[k]).sum::<Real>()).collect()
+            };
+            let shifted: Vec<Real> = shift(&eq, &f).into_iter().chain(shift(&ineq, &h)).collect();
+            let Ok((u, _)) = solve_qp(0, &csc(&cols, n), &csc(&a_cols, all.len()), &shifted, eq.len()) else {
+                continue; // the shifted rows may leave no room
+            };
+            let linear = Qp { q: &q, ..qp };
+            let x = solve(&linear, Start::Cold(&vec![0.0; n]), TOLERANCE)
+                .unwrap_or_else(|e| panic!("case {case}, linear term: {e:?}"))
+                .x;
+            let worst = (0..n).map(|i| (x[i] - (u[i] - c[i])).abs()).fold(0.0, Real::max);
+            assert!(worst < 1e-6, "case {case}, linear term: {worst}");
+            linear_checked += 1;
         }
+        assert!(linear_checked >= 25, "only {linear_checked} cases checked the linear term");
         assert!(infeasible < 10, "{infeasible} of 40 infeasible: the cases test little");
     }
 
@@ -404,7 +448,7 @@ mod tests {
         let upper = [(0, 0, 1.0), (1, 1, 1.0)];
         let eq: Vec<Row> = vec![vec![(1, 1.0)]];
         let ineq: Vec<Row> = vec![vec![(0, 1.0)], vec![(0, -1.0)]];
-        let qp = Qp { n: 2, p_upper: &upper, eq: &eq, f: &[0.5], ineq: &ineq, h: &[-1.0, -1.0] };
-        assert_eq!(solve(&qp, Start::Cold(&[0.0, 0.0])), Err(Failure::Infeasible));
+        let qp = Qp { n: 2, p_upper: &upper, q: &[], eq: &eq, f: &[0.5], ineq: &ineq, h: &[-1.0, -1.0] };
+        assert_eq!(solve(&qp, Start::Cold(&[0.0, 0.0]), TOLERANCE), Err(Failure::Infeasible));
     }
 }

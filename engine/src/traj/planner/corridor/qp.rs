@@ -8,11 +8,15 @@ use super::Corridor;
 use crate::math::Real;
 use crate::traj::planner::banded::{BandedKkt, SparseRow};
 use crate::traj::planner::solve::Basis;
-use crate::traj::planner::{PlanBounds, PlanError};
+use crate::traj::planner::{PlanBounds, PlanError, Precision};
 
 /// Each polytope is shrunk by this much in the QP, m, so that the interior-point solver's
 /// tolerance cannot leave a control point outside the polytope itself.
 pub const SHRINK_M: Real = 1e-6;
+
+/// The interior-point tolerance of a rough solve (a reweighting whose optimum only sets
+/// the next weights): about a micrometre on the control points.
+const ROUGH_TOLERANCE: Real = 1e-6;
 
 /// The polytopes control point `i` must lie in: those of the spans it belongs to.
 pub(in crate::traj::planner) fn polytopes_of(corridor: &Corridor, degree: usize, n: usize, i: usize) -> Vec<usize> {
@@ -98,6 +102,7 @@ impl CorridorQp {
         basis: &Basis,
         k: usize,
         weights: Option<&[Real]>,
+        precision: Precision,
     ) -> Result<Vec<[Real; 3]>, PlanError> {
         let h = basis.gram_band(k, weights);
         let (n, p) = (basis.n, basis.degree);
@@ -112,18 +117,42 @@ impl CorridorQp {
                 }
             }
         }
+        let mut last = self.last.borrow_mut();
+        // Over-relaxation of a reweighting (see `Precision::Rough`): the linear term
+        // (β − 1)·H·x_k, x_k the last optimum.
+        let q: Vec<Real> = match (precision, last.as_ref()) {
+            (Precision::Rough { relax }, Some(w)) if relax != 1.0 => {
+                let mut q = vec![0.0; 3 * n];
+                for i in 0..n {
+                    for j in i.saturating_sub(p)..=(i + p).min(n - 1) {
+                        let v = (relax - 1.0) * h.get(i, j);
+                        for a in 0..3 {
+                            q[3 * i + a] += v * w.x[3 * j + a];
+                        }
+                    }
+                }
+                q
+            }
+            _ => Vec::new(),
+        };
         let qp = super::ipm::Qp {
             n: 3 * self.n,
             p_upper: &upper,
+            q: &q,
             eq: &self.rows[..self.equalities],
             f: &self.rhs[..self.equalities],
             ineq: &self.rows[self.equalities..],
             h: &self.rhs[self.equalities..],
         };
-        let mut last = self.last.borrow_mut();
+        let tolerance = match precision {
+            Precision::Exact => super::ipm::TOLERANCE,
+            Precision::Rough { .. } => ROUGH_TOLERANCE,
+        };
         let solved = match last.as_ref() {
-            Some(warm) => super::ipm::solve(&qp, super::ipm::Start::Warm(warm)),
-            None => super::ipm::solve(&qp, super::ipm::Start::Cold(&self.equalities_only(basis, k, weights)?)),
+            Some(warm) => super::ipm::solve(&qp, super::ipm::Start::Warm(warm), tolerance),
+            None => {
+                super::ipm::solve(&qp, super::ipm::Start::Cold(&self.equalities_only(basis, k, weights)?), tolerance)
+            }
         };
         let x = solved.map_err(|e| match e {
             super::ipm::Failure::Infeasible => PlanError::Infeasible {
