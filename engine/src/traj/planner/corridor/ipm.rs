@@ -28,6 +28,22 @@ use crate::math::Real;
 /// A sparse row: (variable, coefficient) pairs.
 pub(super) type Row = Vec<(usize, Real)>;
 
+/// Rows stored end to end: row k is `entries[start[k]..start[k + 1]]`.
+struct Flat {
+    start: Vec<usize>,
+    entries: Vec<(usize, Real)>,
+}
+
+impl Flat {
+    fn row(&self, k: usize) -> &[(usize, Real)] {
+        &self.entries[self.start[k]..self.start[k + 1]]
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &[(usize, Real)]> + '_ {
+        (0..self.start.len() - 1).map(|k| self.row(k))
+    }
+}
+
 /// The problem, with P given as (i, j, value) entries of its upper triangle (i ≤ j).
 pub(super) struct Qp<'a> {
     pub(super) n: usize,
@@ -87,15 +103,16 @@ const WARM_MU: Real = 1e-8;
 pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<Iterate, Failure> {
     let (n, me, mi) = (qp.n, qp.eq.len(), qp.ineq.len());
     // Scaling: rows to a largest coefficient of 1, the cost to a largest entry of 1.
-    let row_scale = |r: &Row| 1.0 / r.iter().fold(Real::MIN_POSITIVE, |m, (_, v)| m.max(v.abs()));
-    let scale_rows = |rows: &[Row], rhs: &[Real]| -> (Vec<Row>, Vec<Real>) {
-        rows.iter()
-            .zip(rhs)
-            .map(|(r, b)| {
-                let s = row_scale(r);
-                (r.iter().map(|&(c, v)| (c, v * s)).collect(), b * s)
-            })
-            .unzip()
+    let scale_rows = |rows: &[Row], rhs: &[Real]| -> (Flat, Vec<Real>) {
+        let mut flat = Flat { start: vec![0], entries: Vec::with_capacity(rows.iter().map(Vec::len).sum()) };
+        let mut scaled = Vec::with_capacity(rows.len());
+        for (r, b) in rows.iter().zip(rhs) {
+            let s = 1.0 / r.iter().fold(Real::MIN_POSITIVE, |m, (_, v)| m.max(v.abs()));
+            flat.entries.extend(r.iter().map(|&(c, v)| (c, v * s)));
+            flat.start.push(flat.entries.len());
+            scaled.push(b * s);
+        }
+        (flat, scaled)
     };
     let (eq, f) = scale_rows(qp.eq, qp.f);
     let (g, h) = scale_rows(qp.ineq, qp.h);
@@ -103,15 +120,15 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
     let p: Vec<(usize, usize, Real)> = qp.p_upper.iter().map(|&(i, j, v)| (i, j, v * ps)).collect();
 
     // Positions in the KKT system: each equality right after the last variable it touches.
-    let last = |r: &Row| r.iter().map(|e| e.0).max().unwrap_or(0);
+    let last = |r: &[(usize, Real)]| r.iter().map(|e| e.0).max().unwrap_or(0);
     let mut order: Vec<usize> = (0..me).collect();
-    order.sort_by_key(|&k| last(&eq[k]));
+    order.sort_by_key(|&k| last(eq.row(k)));
     let (mut pos_x, mut pos_y) = (vec![0usize; n], vec![0usize; me]);
     let (mut at, mut next) = (0, 0);
     for (j, pos) in pos_x.iter_mut().enumerate() {
         *pos = at;
         at += 1;
-        while next < me && last(&eq[order[next]]) <= j {
+        while next < me && last(eq.row(order[next])) <= j {
             pos_y[order[next]] = at;
             at += 1;
             next += 1;
@@ -127,7 +144,7 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
     for &(i, j, _) in &p {
         bw = bw.max(pos_x[i].abs_diff(pos_x[j]));
     }
-    for r in &g {
+    for r in g.iter() {
         for &(a, _) in r {
             for &(b, _) in r {
                 bw = bw.max(pos_x[a].abs_diff(pos_x[b]));
@@ -145,7 +162,7 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
     for &q in &pos_y {
         reg[q] = -REGULARISATION;
     }
-    let dot = |r: &Row, x: &[Real]| -> Real { r.iter().map(|&(c, v)| v * x[c]).sum() };
+    let dot = |r: &[(usize, Real)], x: &[Real]| -> Real { r.iter().map(|&(c, v)| v * x[c]).sum() };
     let p_times = |x: &[Real]| -> Vec<Real> {
         let mut out = vec![0.0; n];
         for &(i, j, v) in &p {
@@ -167,20 +184,17 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
             base.add(pos_y[q], pos_x[c], v);
         }
     }
-    let outer: Vec<Vec<(usize, Real)>> = g
-        .iter()
-        .map(|r| {
-            let mut out = Vec::with_capacity(r.len() * (r.len() + 1) / 2);
-            for &(a, va) in r {
-                for &(b, vb) in r {
-                    if pos_x[a] >= pos_x[b] {
-                        out.push((base.index(pos_x[a], pos_x[b]), va * vb));
-                    }
+    let mut outer = Flat { start: vec![0], entries: Vec::new() };
+    for r in g.iter() {
+        for &(a, va) in r {
+            for &(b, vb) in r {
+                if pos_x[a] >= pos_x[b] {
+                    outer.entries.push((base.index(pos_x[a], pos_x[b]), va * vb));
                 }
             }
-            out
-        })
-        .collect();
+        }
+        outer.start.push(outer.entries.len());
+    }
     // The Newton matrix and its factors, their storage kept from one iteration to the next.
     let (mut k, mut factors) = (base.clone(), Ldl::default());
     let (mut x, mut y, mut s, mut z) = match start {
@@ -227,7 +241,7 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
             }
         }
         let re: Vec<Real> = eq.iter().zip(&f).map(|(r, b)| dot(r, &x) - b).collect();
-        let ri: Vec<Real> = (0..mi).map(|k| dot(&g[k], &x) + s[k] - h[k]).collect();
+        let ri: Vec<Real> = (0..mi).map(|k| dot(g.row(k), &x) + s[k] - h[k]).collect();
         let mu = if mi == 0 { 0.0 } else { (0..mi).map(|k| s[k] * z[k]).sum::<Real>() / mi as Real };
         let inf = |v: &[Real]| v.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
         let x_size = 1.0 + inf(&x);
