@@ -140,20 +140,25 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
         next += 1;
     }
     let size = n + me;
-    let mut bw = 0;
+    // Each row's first nonzero column (its envelope) in the Newton matrix.
+    let mut first: Vec<usize> = (0..size).collect();
+    let mut touch = |a: usize, b: usize| {
+        let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+        first[hi] = first[hi].min(lo);
+    };
     for &(i, j, _) in &p {
-        bw = bw.max(pos_x[i].abs_diff(pos_x[j]));
+        touch(pos_x[i], pos_x[j]);
     }
     for r in g.iter() {
         for &(a, _) in r {
             for &(b, _) in r {
-                bw = bw.max(pos_x[a].abs_diff(pos_x[b]));
+                touch(pos_x[a], pos_x[b]);
             }
         }
     }
     for (k, r) in eq.iter().enumerate() {
         for &(c, _) in r {
-            bw = bw.max(pos_y[k].abs_diff(pos_x[c]));
+            touch(pos_y[k], pos_x[c]);
         }
     }
 
@@ -175,7 +180,7 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
     };
     // What the Newton matrix holds at every iteration (the cost and the equalities), and
     // where each inequality's products go in it.
-    let mut base = SymBand::zeros(size, bw);
+    let mut base = SymBand::with_envelope(first);
     for &(i, j, v) in &p {
         base.add(pos_x[i], pos_x[j], v);
     }

@@ -1,36 +1,55 @@
-//! The interior-point method's Newton systems, factorised as LDLᵀ in band storage without
-//! pivoting. A system [P + GᵀWG, Eᵀ; E, 0] is symmetric but indefinite; regularised to
-//! [P + GᵀWG + δI, Eᵀ; E, −δI] it is quasi-definite, and every symmetric permutation of a
-//! quasi-definite matrix has an LDLᵀ factorisation with D's signs fixed in advance
-//! (Vanderbei, "Symmetric quasidefinite matrices", SIAM J. Optim. 5(1), 1995), as OSQP's
-//! and Clarabel's solvers use. The band ordering needs no pivoting then, and the factor keeps
-//! the band: about N·w²/2 multiply-adds for N unknowns of half-width w, against N·w·3w for
-//! LU with partial pivoting and its fill-in. Iterative refinement against the unregularised
-//! matrix takes the regularisation's error back out.
+//! The interior-point method's Newton systems, factorised as LDLᵀ in envelope storage
+//! without pivoting. A system [P + GᵀWG, Eᵀ; E, 0] is symmetric but indefinite;
+//! regularised to [P + GᵀWG + δI, Eᵀ; E, −δI] it is quasi-definite, and every symmetric
+//! permutation of a quasi-definite matrix has an LDLᵀ factorisation with D's signs fixed in
+//! advance (Vanderbei, "Symmetric quasidefinite matrices", SIAM J. Optim. 5(1), 1995), as
+//! OSQP's and Clarabel's solvers use. The band ordering needs no pivoting then, and the
+//! factor keeps each row's envelope (its entries from the first nonzero to the diagonal;
+//! L fills nothing before a row's first nonzero): about Σᵢ wᵢ²/2 multiply-adds for rows of
+//! widths wᵢ, against N·w·3w for LU with partial pivoting at the widest row's w and its
+//! fill-in. Iterative refinement against the unregularised matrix takes the
+//! regularisation's error back out.
 
 use crate::math::Real;
 
-/// A symmetric matrix of half-bandwidth `w`, its lower band stored by rows: entry (i, j),
-/// i − w ≤ j ≤ i, at `i·(w + 1) + (j + w − i)`, so that a row's entries are contiguous.
+/// A symmetric matrix, the lower triangle of each row stored from its first nonzero column
+/// to the diagonal, rows end to end: entry (i, j), `first[i]` ≤ j ≤ i, at
+/// `start[i] + j − first[i]`, so that a row's entries are contiguous.
 #[derive(Clone)]
 pub(super) struct SymBand {
     n: usize,
-    w: usize,
+    first: Vec<usize>,
+    start: Vec<usize>,
     a: Vec<Real>,
 }
 
 impl SymBand {
-    pub(super) fn zeros(n: usize, w: usize) -> Self {
-        Self { n, w, a: vec![0.0; n * (w + 1)] }
+    /// Zeros with row i's first stored column `first[i]` (≤ i).
+    pub(super) fn with_envelope(first: Vec<usize>) -> Self {
+        let n = first.len();
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for (i, f) in first.iter().enumerate() {
+            start.push(start[i] + (i - f) + 1);
+        }
+        let a = vec![0.0; start[n]];
+        Self { n, first, start, a }
     }
 
-    /// Where entry (i, j) (and so (j, i)) is stored; |i − j| ≤ w.
+    /// Zeros of half-bandwidth `w`.
+    #[cfg(test)]
+    pub(super) fn zeros(n: usize, w: usize) -> Self {
+        Self::with_envelope((0..n).map(|i| i.saturating_sub(w)).collect())
+    }
+
+    /// Where entry (i, j) (and so (j, i)) is stored; inside the envelope.
     pub(super) fn index(&self, i: usize, j: usize) -> usize {
         let (i, j) = if j <= i { (i, j) } else { (j, i) };
-        i * (self.w + 1) + (j + self.w - i)
+        debug_assert!(j >= self.first[i], "({i}, {j}) outside the envelope");
+        self.start[i] + (j - self.first[i])
     }
 
-    /// Adds `v` to entry (i, j) (and so to (j, i)); |i − j| ≤ w.
+    /// Adds `v` to entry (i, j) (and so to (j, i)); inside the envelope.
     pub(super) fn add(&mut self, i: usize, j: usize, v: Real) {
         let at = self.index(i, j);
         self.a[at] += v;
@@ -41,21 +60,16 @@ impl SymBand {
         self.a[at] += v;
     }
 
-    /// Row i's stored entries, columns `first(i)..=i`.
+    /// Row i's stored entries, columns `first[i]..=i`.
     fn row(&self, i: usize) -> &[Real] {
-        let start = i * (self.w + 1) + (self.w - i.min(self.w));
-        &self.a[start..(i + 1) * (self.w + 1)]
-    }
-
-    fn first(&self, i: usize) -> usize {
-        i.saturating_sub(self.w)
+        &self.a[self.start[i]..self.start[i + 1]]
     }
 
     /// `out = self · x`.
     fn mul(&self, x: &[Real], out: &mut [Real]) {
         out.fill(0.0);
         for i in 0..self.n {
-            let (first, row) = (self.first(i), self.row(i));
+            let (first, row) = (self.first[i], self.row(i));
             let (diag, off) = row.split_last().map_or((0.0, &row[..0]), |(d, o)| (*d, o));
             let mut s = diag * x[i];
             for (k, v) in off.iter().enumerate() {
@@ -70,40 +84,43 @@ impl SymBand {
     /// sign is not `reg[i]`'s (the regularised matrix is not quasi-definite to rounding).
     #[cfg(test)]
     pub(super) fn factor(&self, reg: &[Real]) -> Result<Ldl, usize> {
-        let mut l = Ldl { n: 0, w: 0, l: Vec::new(), d: Vec::new() };
+        let mut l = Ldl::default();
         self.factor_into(reg, &mut l)?;
         Ok(l)
     }
 
-    /// Sets this matrix's entries to `other`'s (of the same shape), keeping the storage.
+    /// Sets this matrix's entries to `other`'s (of the same envelope), keeping the storage.
     pub(super) fn copy_from(&mut self, other: &SymBand) {
         self.a.copy_from_slice(&other.a);
     }
 
     /// [`SymBand::factor`] into `l`, reusing its storage.
     pub(super) fn factor_into(&self, reg: &[Real], l: &mut Ldl) -> Result<(), usize> {
-        let (n, w) = (self.n, self.w);
+        let n = self.n;
         l.n = n;
-        l.w = w;
+        l.first.clone_from(&self.first);
+        l.start.clone_from(&self.start);
         l.l.clear();
-        l.l.resize(n * (w + 1), 0.0);
+        l.l.resize(self.a.len(), 0.0);
         l.d.clear();
         l.d.resize(n, 0.0);
         // Row i of L·D, built left to right.
-        let mut ld = vec![0.0; w];
+        let mut ld = Vec::new();
         for i in 0..n {
-            let first = self.first(i);
+            let first = self.first[i];
             let a = self.row(i);
-            let base = i * (w + 1) + (w - (i - first));
+            let base = self.start[i];
+            ld.clear();
+            ld.resize(i - first, 0.0);
             for j in first..i {
                 // (L D)ᵢⱼ = aᵢⱼ − Σₖ (L D)ᵢₖ Lⱼₖ over the columns both rows hold.
-                let k0 = first.max(self.first(j));
-                let lj = &l.l[j * (w + 1) + (w - (j - k0))..j * (w + 1) + w];
+                let k0 = first.max(self.first[j]);
+                let lj = &l.l[self.start[j] + (k0 - self.first[j])..self.start[j + 1] - 1];
                 let s = a[j - first] - dot(&ld[k0 - first..j - first], lj);
                 ld[j - first] = s;
                 l.l[base + (j - first)] = s / l.d[j];
             }
-            let d = (a[i - first] + reg[i]) - dot(&ld[..i - first], &l.l[base..base + (i - first)]);
+            let d = (a[i - first] + reg[i]) - dot(&ld, &l.l[base..base + (i - first)]);
             if !d.is_finite() || d == 0.0 || (d > 0.0) != (reg[i] > 0.0) {
                 return Err(i);
             }
@@ -137,7 +154,8 @@ fn dot(a: &[Real], b: &[Real]) -> Real {
 #[derive(Default)]
 pub(super) struct Ldl {
     n: usize,
-    w: usize,
+    first: Vec<usize>,
+    start: Vec<usize>,
     l: Vec<Real>,
     d: Vec<Real>,
 }
@@ -151,20 +169,19 @@ const REFINEMENTS: usize = 4;
 impl Ldl {
     /// Solves (LDLᵀ) x = b in place.
     fn solve_in_place(&self, b: &mut [Real]) {
-        let (n, w) = (self.n, self.w);
+        let n = self.n;
+        let row = |i: usize| &self.l[self.start[i]..self.start[i + 1] - 1];
         for i in 0..n {
-            let first = i.saturating_sub(w);
-            let row = &self.l[i * (w + 1) + (w - (i - first))..i * (w + 1) + w];
-            b[i] -= dot(row, &b[first..i]);
+            let first = self.first[i];
+            b[i] -= dot(row(i), &b[first..i]);
         }
         for (x, d) in b.iter_mut().zip(&self.d) {
             *x /= d;
         }
         for i in (0..n).rev() {
-            let first = i.saturating_sub(w);
+            let first = self.first[i];
             let xi = b[i];
-            let row = &self.l[i * (w + 1) + (w - (i - first))..i * (w + 1) + w];
-            for (x, v) in b[first..i].iter_mut().zip(row) {
+            for (x, v) in b[first..i].iter_mut().zip(row(i)) {
                 *x -= v * xi;
             }
         }
@@ -201,9 +218,9 @@ impl Ldl {
 mod tests {
     use super::*;
 
-    /// A random quasi-definite band system (a positive definite block, equalities with −δ
-    /// after it, interleaved): the solution's residual on the unregularised matrix is at
-    /// rounding, and the product is the dense one.
+    /// A random quasi-definite system in an envelope (a positive definite block, equalities
+    /// with −δ after it, interleaved): the refined solution is the dense one's to 1e-12,
+    /// and the product is the dense one.
     #[test]
     #[allow(clippy::needless_range_loop, reason = "rows and columns index the band and the dense copy alike")]
     fn the_refined_solution_solves_the_unregularised_system() {
@@ -212,14 +229,18 @@ mod tests {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((s >> 11) as Real / (1u64 << 53) as Real) * 2.0 - 1.0
         };
-        let (n, w) = (40, 4);
+        let (n, w): (usize, usize) = (40, 4);
         // Every fifth unknown an equality's multiplier (zero diagonal), the rest a
         // diagonally dominant positive block.
         let is_eq = |i: usize| i % 5 == 4;
-        let mut m = SymBand::zeros(n, w);
+        // Rows of widths 1 to w + 1 (an envelope, not a band), the first one of each
+        // equality's row reaching w back.
+        let first: Vec<usize> =
+            (0..n).map(|i| i.saturating_sub(if is_eq(i) { w } else { (i * 7) % (w + 1) })).collect();
+        let mut m = SymBand::with_envelope(first.clone());
         let mut dense = vec![vec![0.0; n]; n];
         for i in 0..n {
-            for j in i.saturating_sub(w)..=i {
+            for j in first[i]..=i {
                 let v = if i == j {
                     if is_eq(i) { 0.0 } else { 6.0 + rnd() }
                 } else if is_eq(i) && is_eq(j) {
