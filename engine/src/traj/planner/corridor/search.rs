@@ -119,7 +119,8 @@ impl Search<'_> {
         // Where every piece near the box stands through its whole height (trunks, poles, the
         // ground), a path can be moved to the heights between the two ends, give or take
         // the radius, without coming closer to any: search that slab only.
-        let upright = self.pieces.upright_through(lo.z, hi.z);
+        // (Below the highest ground everything is solid: the heights that matter start there.)
+        let upright = self.pieces.upright_through(lo.z.max(self.pieces.floor()), hi.z);
         if upright {
             lo.z = lo.z.max(a.z.min(b.z) - self.radius.max(cell));
             hi.z = hi.z.min(a.z.max(b.z) + self.radius.max(cell));

@@ -68,3 +68,57 @@ fn a_plan_through_trees_keeps_its_clearance_and_its_control_points_in_their_poly
         }
     }
 }
+
+/// Among trunks with the ground far below, the search is planar: its path rises evenly
+/// from one end's height to the other's, clears every obstacle (the ground too) by the
+/// radius at every one of 200 points a segment, checked with each obstacle's own signed
+/// distance, and is no longer than the slab search's (the ground raised near the lower end)
+/// by more than 5 %.
+#[test]
+fn a_planar_search_rises_evenly_clears_every_obstacle_and_is_as_short_as_the_slab_search() {
+    let (a, b) = (Vec3::new(0.0, 0.0, 2.0), Vec3::new(4.0, 0.3, 3.0));
+    // A row of trunks across the straight way, with one gap off to the side.
+    let mut trees: Vec<ObstacleSpec> = (0..7).map(|k| tree(2.0, -1.2 + 0.3 * k as Real, 0.12)).collect();
+    trees.push(tree(1.2, 0.9, 0.1));
+    let radius = 0.2;
+    let found = |ground: Real| {
+        let mut obstacles = trees.clone();
+        obstacles.push(ObstacleSpec::Ground { name: "ground".into(), z: ground });
+        let pieces = Pieces::new(&obstacles);
+        let search = search::Search {
+            pieces: &pieces,
+            radius,
+            margin: 0.05,
+            lo: Vec3::repeat(Real::NEG_INFINITY),
+            hi: Vec3::repeat(Real::INFINITY),
+        };
+        (search.path(a, b).expect("a way round the row"), obstacles)
+    };
+    let (planar, obstacles) = found(0.0);
+    let v = &planar.vertices;
+    assert!(v.len() > 2, "the row is in the way: {v:?}");
+    assert_eq!((v[0], v[v.len() - 1]), (a, b));
+    // Even rise: each vertex's height is the ends' blend by horizontal length so far.
+    let run: Vec<Real> = std::iter::once(0.0)
+        .chain(v.windows(2).scan(0.0, |s, w| {
+            *s += (w[1].xy() - w[0].xy()).norm();
+            Some(*s)
+        }))
+        .collect();
+    for (p, s) in v.iter().zip(&run) {
+        let z = a.z + (b.z - a.z) * s / run[run.len() - 1];
+        assert!((p.z - z).abs() < 1e-12, "{p} rises unevenly (expected z = {z})");
+    }
+    let least = v
+        .windows(2)
+        .flat_map(|w| (0..=200).map(move |i| w[0] + (w[1] - w[0]) * (i as Real / 200.0)))
+        .map(|x| obstacles.iter().map(|o| o.distance(x)).fold(Real::INFINITY, Real::min))
+        .fold(Real::INFINITY, Real::min);
+    assert!(least >= radius, "the planar path comes within {least} m (radius {radius})");
+    // The ground 0.3 m under the lower end (clear of it, but nearer than the planar search
+    // allows): the slab search (3D) finds the way round too.
+    let (slab, _) = found(a.z - 0.3);
+    let length = |v: &[Vec3]| v.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<Real>();
+    let (lp, ls) = (length(&planar.vertices), length(&slab.vertices));
+    assert!(lp <= 1.05 * ls, "planar {lp} m, slab {ls} m");
+}
