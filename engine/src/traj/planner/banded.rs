@@ -59,20 +59,20 @@ impl SymBand {
 
 /// A square matrix in band storage with room for the fill-in of partial pivoting: row i
 /// holds columns i − kl ..= i + ku + kl.
-pub(super) struct Band {
+struct Band {
     n: usize,
     kl: usize,
     width: usize,
-    pub(super) a: Vec<Real>,
+    a: Vec<Real>,
 }
 
 impl Band {
-    pub(super) fn zeros(n: usize, kl: usize, ku: usize) -> Self {
+    fn zeros(n: usize, kl: usize, ku: usize) -> Self {
         let width = 2 * kl + ku + 1;
         Self { n, kl, width, a: vec![0.0; n * width] }
     }
 
-    pub(super) fn at(&self, i: usize, j: usize) -> usize {
+    fn at(&self, i: usize, j: usize) -> usize {
         i * self.width + (j + self.kl - i)
     }
 
@@ -87,7 +87,7 @@ impl Band {
         clippy::needless_range_loop,
         reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
     )]
-    pub(super) fn factor(&mut self, tiny: Real) -> Result<Vec<usize>, usize> {
+    fn factor(&mut self, tiny: Real) -> Result<Vec<usize>, usize> {
         let n = self.n;
         let mut perm = vec![0; n];
         for k in 0..n {
@@ -134,7 +134,7 @@ impl Band {
         clippy::needless_range_loop,
         reason = "indices follow the text's notation (axes, control points, polynomial coefficients)"
     )]
-    pub(super) fn solve(&self, perm: &[usize], b: &mut [Real]) {
+    fn solve(&self, perm: &[usize], b: &mut [Real]) {
         let n = self.n;
         for k in 0..n {
             b.swap(k, perm[k]);

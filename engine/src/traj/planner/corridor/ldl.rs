@@ -98,8 +98,6 @@ impl SymBand {
     pub(super) fn factor_into(&self, reg: &[Real], l: &mut Ldl) -> Result<(), usize> {
         let n = self.n;
         l.n = n;
-        l.first.clone_from(&self.first);
-        l.start.clone_from(&self.start);
         l.l.clear();
         l.l.resize(self.a.len(), 0.0);
         l.d.clear();
@@ -154,8 +152,6 @@ fn dot(a: &[Real], b: &[Real]) -> Real {
 #[derive(Default)]
 pub(super) struct Ldl {
     n: usize,
-    first: Vec<usize>,
-    start: Vec<usize>,
     l: Vec<Real>,
     d: Vec<Real>,
 }
@@ -167,19 +163,19 @@ const ACCURACY: Real = 1e-11;
 const REFINEMENTS: usize = 4;
 
 impl Ldl {
-    /// Solves (LDLᵀ) x = b in place.
-    fn solve_in_place(&self, b: &mut [Real]) {
+    /// Solves (LDLᵀ) x = b in place, `m` the matrix factorised (its envelope is L's).
+    fn solve_in_place(&self, m: &SymBand, b: &mut [Real]) {
         let n = self.n;
-        let row = |i: usize| &self.l[self.start[i]..self.start[i + 1] - 1];
+        let row = |i: usize| &self.l[m.start[i]..m.start[i + 1] - 1];
         for i in 0..n {
-            let first = self.first[i];
+            let first = m.first[i];
             b[i] -= dot(row(i), &b[first..i]);
         }
         for (x, d) in b.iter_mut().zip(&self.d) {
             *x /= d;
         }
         for i in (0..n).rev() {
-            let first = self.first[i];
+            let first = m.first[i];
             let xi = b[i];
             for (x, v) in b[first..i].iter_mut().zip(row(i)) {
                 *x -= v * xi;
@@ -191,7 +187,7 @@ impl Ldl {
     /// solve, then refined on `m`'s residual until it stops shrinking.
     pub(super) fn solve(&self, m: &SymBand, b: &mut [Real]) {
         let rhs = b.to_vec();
-        self.solve_in_place(b);
+        self.solve_in_place(m, b);
         let inf = |v: &[Real]| v.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
         let (mut r, mut mx) = (vec![0.0; self.n], vec![0.0; self.n]);
         let mut last = Real::INFINITY;
@@ -206,7 +202,7 @@ impl Ldl {
                 break;
             }
             last = size;
-            self.solve_in_place(&mut r);
+            self.solve_in_place(m, &mut r);
             for (x, d) in b.iter_mut().zip(&r) {
                 *x += d;
             }
