@@ -45,6 +45,7 @@ impl Flat {
 }
 
 /// The problem, with P given as (i, j, value) entries of its upper triangle (i ≤ j).
+#[cfg(test)]
 pub(super) struct Qp<'a> {
     pub(super) n: usize,
     pub(super) p_upper: &'a [(usize, usize, Real)],
@@ -98,75 +99,141 @@ pub(super) struct Iterate {
 /// The complementarity a warm start's pairs are given at least (scaled units).
 const WARM_MU: Real = 1e-8;
 
-/// The problem's optimum.
-#[allow(clippy::needless_range_loop, reason = "variables, rows and positions index several arrays alike")]
-pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<Iterate, Failure> {
-    let (n, me, mi) = (qp.n, qp.eq.len(), qp.ineq.len());
-    // Scaling: rows to a largest coefficient of 1, the cost to a largest entry of 1.
-    let scale_rows = |rows: &[Row], rhs: &[Real]| -> (Flat, Vec<Real>) {
-        let mut flat = Flat { start: vec![0], entries: Vec::with_capacity(rows.iter().map(Vec::len).sum()) };
-        let mut scaled = Vec::with_capacity(rows.len());
-        for (r, b) in rows.iter().zip(rhs) {
-            let s = 1.0 / r.iter().fold(Real::MIN_POSITIVE, |m, (_, v)| m.max(v.abs()));
-            flat.entries.extend(r.iter().map(|&(c, v)| (c, v * s)));
-            flat.start.push(flat.entries.len());
-            scaled.push(b * s);
-        }
-        (flat, scaled)
-    };
-    let (eq, f) = scale_rows(qp.eq, qp.f);
-    let (g, h) = scale_rows(qp.ineq, qp.h);
-    let ps = 1.0 / qp.p_upper.iter().fold(Real::MIN_POSITIVE, |m, e| m.max(e.2.abs()));
-    let p: Vec<(usize, usize, Real)> = qp.p_upper.iter().map(|&(i, j, v)| (i, j, v * ps)).collect();
+/// What a problem's solves share whatever the cost: the rows scaled, the positions of the
+/// variables and the equalities' multipliers in the Newton matrix, its envelope with the
+/// equalities in it, and where each inequality's outer product goes.
+pub(super) struct Prepared {
+    n: usize,
+    eq: Flat,
+    f: Vec<Real>,
+    g: Flat,
+    h: Vec<Real>,
+    pos_x: Vec<usize>,
+    pos_y: Vec<usize>,
+    /// The regularisation: δ on the variables, −δ on the equalities' multipliers.
+    reg: Vec<Real>,
+    /// The Newton matrix's constant part: the equalities (the cost is added per solve).
+    template: SymBand,
+    /// Each inequality's outer product: (position in the matrix, product of coefficients).
+    outer: Flat,
+}
 
-    // Positions in the KKT system: each equality right after the last variable it touches.
-    let last = |r: &[(usize, Real)]| r.iter().map(|e| e.0).max().unwrap_or(0);
-    let mut order: Vec<usize> = (0..me).collect();
-    order.sort_by_key(|&k| last(eq.row(k)));
-    let (mut pos_x, mut pos_y) = (vec![0usize; n], vec![0usize; me]);
-    let (mut at, mut next) = (0, 0);
-    for (j, pos) in pos_x.iter_mut().enumerate() {
-        *pos = at;
-        at += 1;
-        while next < me && last(eq.row(order[next])) <= j {
+impl Prepared {
+    /// The rows of a problem whose costs have their entries among `pattern`'s (i, j).
+    pub(super) fn new(
+        n: usize,
+        eq: &[Row],
+        f: &[Real],
+        ineq: &[Row],
+        h: &[Real],
+        pattern: impl Iterator<Item = (usize, usize)>,
+    ) -> Self {
+        let me = eq.len();
+        // Scaling: rows to a largest coefficient of 1.
+        let scale_rows = |rows: &[Row], rhs: &[Real]| -> (Flat, Vec<Real>) {
+            let mut flat = Flat { start: vec![0], entries: Vec::with_capacity(rows.iter().map(Vec::len).sum()) };
+            let mut scaled = Vec::with_capacity(rows.len());
+            for (r, b) in rows.iter().zip(rhs) {
+                let s = 1.0 / r.iter().fold(Real::MIN_POSITIVE, |m, (_, v)| m.max(v.abs()));
+                flat.entries.extend(r.iter().map(|&(c, v)| (c, v * s)));
+                flat.start.push(flat.entries.len());
+                scaled.push(b * s);
+            }
+            (flat, scaled)
+        };
+        let (eq, f) = scale_rows(eq, f);
+        let (g, h) = scale_rows(ineq, h);
+
+        // Positions in the KKT system: each equality right after the last variable it touches.
+        let last = |r: &[(usize, Real)]| r.iter().map(|e| e.0).max().unwrap_or(0);
+        let mut order: Vec<usize> = (0..me).collect();
+        order.sort_by_key(|&k| last(eq.row(k)));
+        let (mut pos_x, mut pos_y) = (vec![0usize; n], vec![0usize; me]);
+        let (mut at, mut next) = (0, 0);
+        for (j, pos) in pos_x.iter_mut().enumerate() {
+            *pos = at;
+            at += 1;
+            while next < me && last(eq.row(order[next])) <= j {
+                pos_y[order[next]] = at;
+                at += 1;
+                next += 1;
+            }
+        }
+        while next < me {
             pos_y[order[next]] = at;
             at += 1;
             next += 1;
         }
-    }
-    while next < me {
-        pos_y[order[next]] = at;
-        at += 1;
-        next += 1;
-    }
-    let size = n + me;
-    // Each row's first nonzero column (its envelope) in the Newton matrix.
-    let mut first: Vec<usize> = (0..size).collect();
-    let mut touch = |a: usize, b: usize| {
-        let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
-        first[hi] = first[hi].min(lo);
-    };
-    for &(i, j, _) in &p {
-        touch(pos_x[i], pos_x[j]);
-    }
-    for r in g.iter() {
-        for &(a, _) in r {
-            for &(b, _) in r {
-                touch(pos_x[a], pos_x[b]);
+        let size = n + me;
+        // Each row's first nonzero column (its envelope) in the Newton matrix.
+        let mut first: Vec<usize> = (0..size).collect();
+        let mut touch = |a: usize, b: usize| {
+            let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+            first[hi] = first[hi].min(lo);
+        };
+        for (i, j) in pattern {
+            touch(pos_x[i], pos_x[j]);
+        }
+        for r in g.iter() {
+            for &(a, _) in r {
+                for &(b, _) in r {
+                    touch(pos_x[a], pos_x[b]);
+                }
             }
         }
-    }
-    for (k, r) in eq.iter().enumerate() {
-        for &(c, _) in r {
-            touch(pos_y[k], pos_x[c]);
+        for (k, r) in eq.iter().enumerate() {
+            for &(c, _) in r {
+                touch(pos_y[k], pos_x[c]);
+            }
         }
+        let mut reg = vec![REGULARISATION; size];
+        for &q in &pos_y {
+            reg[q] = -REGULARISATION;
+        }
+        let mut template = SymBand::with_envelope(first);
+        for (q, r) in eq.iter().enumerate() {
+            for &(c, v) in r {
+                template.add(pos_y[q], pos_x[c], v);
+            }
+        }
+        let mut outer = Flat { start: vec![0], entries: Vec::new() };
+        for r in g.iter() {
+            for &(a, va) in r {
+                for &(b, vb) in r {
+                    if pos_x[a] >= pos_x[b] {
+                        outer.entries.push((template.index(pos_x[a], pos_x[b]), va * vb));
+                    }
+                }
+            }
+            outer.start.push(outer.entries.len());
+        }
+        Self { n, eq, f, g, h, pos_x, pos_y, reg, template, outer }
     }
+}
 
-    // The regularisation: δ on the variables, −δ on the equalities' multipliers.
-    let mut reg = vec![REGULARISATION; size];
-    for &q in &pos_y {
-        reg[q] = -REGULARISATION;
-    }
+/// The problem's optimum.
+#[cfg(test)]
+pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<Iterate, Failure> {
+    let prepared = Prepared::new(qp.n, qp.eq, qp.f, qp.ineq, qp.h, qp.p_upper.iter().map(|e| (e.0, e.1)));
+    solve_prepared(&prepared, qp.p_upper, qp.q, start, tolerance)
+}
+
+/// The optimum of ½xᵀPx + qᵀx (P's upper entries `p_upper`, within the pattern `prepared`
+/// was made for) under `prepared`'s rows.
+#[allow(clippy::needless_range_loop, reason = "variables, rows and positions index several arrays alike")]
+pub(super) fn solve_prepared(
+    prepared: &Prepared,
+    p_upper: &[(usize, usize, Real)],
+    q_linear: &[Real],
+    start: Start<'_>,
+    tolerance: Real,
+) -> Result<Iterate, Failure> {
+    let Prepared { n, eq, f, g, h, pos_x, pos_y, reg, template, outer } = prepared;
+    let (n, me, mi) = (*n, f.len(), h.len());
+    let size = n + me;
+    // The cost to a largest entry of 1.
+    let ps = 1.0 / p_upper.iter().fold(Real::MIN_POSITIVE, |m, e| m.max(e.2.abs()));
+    let p: Vec<(usize, usize, Real)> = p_upper.iter().map(|&(i, j, v)| (i, j, v * ps)).collect();
     let dot = |r: &[(usize, Real)], x: &[Real]| -> Real { r.iter().map(|&(c, v)| v * x[c]).sum() };
     let p_times = |x: &[Real]| -> Vec<Real> {
         let mut out = vec![0.0; n];
@@ -178,33 +245,16 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
         }
         out
     };
-    // What the Newton matrix holds at every iteration (the cost and the equalities), and
-    // where each inequality's products go in it.
-    let mut base = SymBand::with_envelope(first);
+    // What the Newton matrix holds at every iteration: the equalities and the cost.
+    let mut base = template.clone();
     for &(i, j, v) in &p {
         base.add(pos_x[i], pos_x[j], v);
-    }
-    for (q, r) in eq.iter().enumerate() {
-        for &(c, v) in r {
-            base.add(pos_y[q], pos_x[c], v);
-        }
-    }
-    let mut outer = Flat { start: vec![0], entries: Vec::new() };
-    for r in g.iter() {
-        for &(a, va) in r {
-            for &(b, vb) in r {
-                if pos_x[a] >= pos_x[b] {
-                    outer.entries.push((base.index(pos_x[a], pos_x[b]), va * vb));
-                }
-            }
-        }
-        outer.start.push(outer.entries.len());
     }
     // The Newton matrix and its factors, their storage kept from one iteration to the next.
     let (mut k, mut factors) = (base.clone(), Ldl::default());
     let (mut x, mut y, mut s, mut z) = match start {
         Start::Cold(x0) => {
-            let s: Vec<Real> = g.iter().zip(&h).map(|(r, b)| (b - dot(r, x0)).max(1.0)).collect();
+            let s: Vec<Real> = g.iter().zip(h).map(|(r, b)| (b - dot(r, x0)).max(1.0)).collect();
             (x0.to_vec(), vec![0.0; me], s, vec![1.0; mi])
         }
         Start::Warm(w) => {
@@ -232,7 +282,7 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
     for it in 0..MAX_ITERATIONS {
         // Residuals.
         let mut rd = p_times(&x);
-        for (r, q) in rd.iter_mut().zip(qp.q) {
+        for (r, q) in rd.iter_mut().zip(q_linear) {
             *r += ps * q;
         }
         for (k, r) in eq.iter().enumerate() {
@@ -245,7 +295,7 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
                 rd[c] += v * z[k];
             }
         }
-        let re: Vec<Real> = eq.iter().zip(&f).map(|(r, b)| dot(r, &x) - b).collect();
+        let re: Vec<Real> = eq.iter().zip(f).map(|(r, b)| dot(r, &x) - b).collect();
         let ri: Vec<Real> = (0..mi).map(|k| dot(g.row(k), &x) + s[k] - h[k]).collect();
         let mu = if mi == 0 { 0.0 } else { (0..mi).map(|k| s[k] * z[k]).sum::<Real>() / mi as Real };
         let inf = |v: &[Real]| v.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
@@ -272,7 +322,7 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
         // A pivot of the wrong sign or not finite: singular at the start, and later the
         // sign of iterates running off to infinity, as they do when no point meets every row.
         let stuck = if it == 0 { Failure::Singular } else { Failure::Infeasible };
-        if k.factor_into(&reg, &mut factors).is_err() {
+        if k.factor_into(reg, &mut factors).is_err() {
             return Err(stuck);
         }
         // One Newton direction for the complementarity target rc (s∘z less the aim).

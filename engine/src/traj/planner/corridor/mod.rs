@@ -227,11 +227,23 @@ pub(super) fn clear(curve: &crate::traj::bspline::BSpline<3>, spec: &CorridorSpe
     let step = 0.2 * spec.radius.max(1e-3);
     let samples = libm::ceil((t1 - t0) * speed / step).clamp(1.0, MAX_SAMPLES as Real) as usize;
     let dt = (t1 - t0) / samples as Real;
-    let slack = 0.5 * speed * dt;
-    (0..=samples).all(|i| {
-        let x = Vec3::from(curve.eval_derivs::<1>(t0 + dt * i as Real)[0]);
-        pieces.clearance(x) >= spec.radius + spec.margin + slack
-    })
+    let need = spec.radius + spec.margin + 0.5 * speed * dt;
+    // A sample with clearance c vouches for the next ones while c less the way the curve
+    // can have come since (speed · time) is still at least `need`: they are skipped, and
+    // the answer is every sample's.
+    let mut i = 0;
+    while i <= samples {
+        let c = pieces.clearance(Vec3::from(curve.eval_derivs::<1>(t0 + dt * i as Real)[0]));
+        if c < need {
+            return false;
+        }
+        let mut j = i + 1;
+        while j <= samples && c - speed * dt * (j - i) as Real >= need + 1e-9 {
+            j += 1;
+        }
+        i = j;
+    }
+    true
 }
 
 /// How far the box around a segment reaches beyond it, m: `LOCAL_RANGE` plus twice the

@@ -32,9 +32,8 @@ pub(in crate::traj::planner) fn polytopes_of(corridor: &Corridor, degree: usize,
 /// whatever their number); the rows carry over to each reweighting of the length cost.
 pub(in crate::traj::planner) struct CorridorQp {
     n: usize,
-    rows: Vec<Vec<(usize, Real)>>,
-    rhs: Vec<Real>,
-    equalities: usize,
+    /// The rows as the interior-point method keeps them, shared by every solve.
+    prepared: super::ipm::Prepared,
     conds: Vec<(Real, usize, [Real; 3])>,
     /// The last optimum, where the next reweighting starts.
     last: std::cell::RefCell<Option<super::ipm::Iterate>>,
@@ -91,7 +90,13 @@ impl CorridorQp {
         bounded(&identity, bounds.box_max, false);
         let negated: Vec<SparseRow> = (0..n).map(|i| SparseRow { first: i, values: vec![-1.0] }).collect();
         bounded(&negated, bounds.box_min.map(|v| v.map(|x| -x)), false);
-        Self { n, rows, rhs, equalities, conds: conds.to_vec(), last: Default::default() }
+        // The cost's entries: each axis's Gram band.
+        let pattern = (0..n)
+            .flat_map(|i| (i..=(i + p).min(n - 1)).flat_map(move |j| (0..3).map(move |a| (3 * i + a, 3 * j + a))));
+        let (eq, ineq) = rows.split_at(equalities);
+        let (f, h) = rhs.split_at(equalities);
+        let prepared = super::ipm::Prepared::new(3 * n, eq, f, ineq, h, pattern);
+        Self { n, prepared, conds: conds.to_vec(), last: Default::default() }
     }
 
     /// Control points minimising ½ Σ_axes cᵀHc (H the Gram matrix of the k-th derivative,
@@ -135,24 +140,21 @@ impl CorridorQp {
             }
             _ => Vec::new(),
         };
-        let qp = super::ipm::Qp {
-            n: 3 * self.n,
-            p_upper: &upper,
-            q: &q,
-            eq: &self.rows[..self.equalities],
-            f: &self.rhs[..self.equalities],
-            ineq: &self.rows[self.equalities..],
-            h: &self.rhs[self.equalities..],
-        };
         let tolerance = match precision {
             Precision::Exact => super::ipm::TOLERANCE,
             Precision::Rough { .. } => ROUGH_TOLERANCE,
         };
         let solved = match last.as_ref() {
-            Some(warm) => super::ipm::solve(&qp, super::ipm::Start::Warm(warm), tolerance),
-            None => {
-                super::ipm::solve(&qp, super::ipm::Start::Cold(&self.equalities_only(basis, k, weights)?), tolerance)
+            Some(warm) => {
+                super::ipm::solve_prepared(&self.prepared, &upper, &q, super::ipm::Start::Warm(warm), tolerance)
             }
+            None => super::ipm::solve_prepared(
+                &self.prepared,
+                &upper,
+                &q,
+                super::ipm::Start::Cold(&self.equalities_only(basis, k, weights)?),
+                tolerance,
+            ),
         };
         let x = solved.map_err(|e| match e {
             super::ipm::Failure::Infeasible => PlanError::Infeasible {

@@ -122,3 +122,46 @@ fn a_planar_search_rises_evenly_clears_every_obstacle_and_is_as_short_as_the_sla
     let (lp, ls) = (length(&planar.vertices), length(&slab.vertices));
     assert!(lp <= 1.05 * ls, "planar {lp} m, slab {ls} m");
 }
+
+/// The free plan's check skips samples that an earlier one vouches for; its answer is the
+/// check of every sample's (the same samples and margin, each one's clearance computed),
+/// for a tree beside the paper's path, sized so that the curve passes it by a hair more or
+/// less than the margin (a miss at only the nearest samples).
+#[test]
+fn the_clearance_check_that_skips_samples_answers_as_the_one_of_every_sample() {
+    let curve = plan(&PlanRequest { corridor: None, ..paper(PlanCost::Snap, Vec::new()) }).unwrap().trajectory.position;
+    // Every sample's least clearance less what it needs.
+    let every_sample = |spec: &CorridorSpec| {
+        let pieces = Pieces::new(&spec.obstacles);
+        let (t0, t1) = (curve.knots[0], curve.knots[curve.knots.len() - 1]);
+        let p = curve.degree;
+        let speed = (0..curve.control_points.len() - 1)
+            .map(|i| {
+                let den = curve.knots[i + p + 1] - curve.knots[i + 1];
+                let (a, b) = (Vec3::from(curve.control_points[i]), Vec3::from(curve.control_points[i + 1]));
+                if den > 0.0 { (b - a).norm() * p as Real / den } else { 0.0 }
+            })
+            .fold(0.0, Real::max);
+        let samples = libm::ceil((t1 - t0) * speed / (0.2 * spec.radius)).clamp(1.0, 20_000.0) as usize;
+        let dt = (t1 - t0) / samples as Real;
+        (0..=samples)
+            .map(|i| {
+                let x = Vec3::from(curve.eval_derivs::<1>(t0 + dt * i as Real)[0]);
+                pieces.clearance(x) - (spec.radius + spec.margin + 0.5 * speed * dt)
+            })
+            .fold(Real::INFINITY, Real::min)
+    };
+    let mut answers = [0, 0];
+    for k in 0..30 {
+        let (x, y) = (-0.8 + 0.11 * k as Real, if k % 2 == 0 { 1.9 } else { -1.1 });
+        // The radius at which the tree just touches the margin, then a hair either side.
+        let least = every_sample(&CorridorSpec::new(vec![tree(x, y, 0.1)], 0.3375));
+        for hair in [-1e-6, 1e-6] {
+            let spec = CorridorSpec::new(vec![tree(x, y, 0.1 + least + hair)], 0.3375);
+            let slow = every_sample(&spec) >= 0.0;
+            assert_eq!(clear(&curve, &spec), slow, "tree at {x:.2}, {y:.2}, radius {:.4}", 0.1 + least + hair);
+            answers[usize::from(slow)] += 1;
+        }
+    }
+    assert!(answers[0] >= 20 && answers[1] >= 20, "clear / not clear: {answers:?}: the cases test little");
+}
