@@ -14,10 +14,6 @@ use crate::traj::planner::{PlanBounds, PlanError, Precision};
 /// tolerance cannot leave a control point outside the polytope itself.
 pub const SHRINK_M: Real = 1e-6;
 
-/// The interior-point tolerance of a rough solve (a reweighting whose optimum only sets
-/// the next weights): about a micrometre on the control points.
-const ROUGH_TOLERANCE: Real = 1e-6;
-
 /// The polytopes control point `i` must lie in: those of the spans it belongs to.
 pub(in crate::traj::planner) fn polytopes_of(corridor: &Corridor, degree: usize, n: usize, i: usize) -> Vec<usize> {
     let mut out: Vec<usize> =
@@ -126,7 +122,7 @@ impl CorridorQp {
         // Over-relaxation of a reweighting (see `Precision::Rough`): the linear term
         // (β − 1)·H·x_k, x_k the last optimum.
         let q: Vec<Real> = match (precision, last.as_ref()) {
-            (Precision::Rough { relax }, Some(w)) if relax != 1.0 => {
+            (Precision::Rough { relax, .. }, Some(w)) if relax != 1.0 => {
                 let mut q = vec![0.0; 3 * n];
                 for i in 0..n {
                     for j in i.saturating_sub(p)..=(i + p).min(n - 1) {
@@ -142,7 +138,7 @@ impl CorridorQp {
         };
         let tolerance = match precision {
             Precision::Exact => super::ipm::TOLERANCE,
-            Precision::Rough { .. } => ROUGH_TOLERANCE,
+            Precision::Rough { tolerance, .. } => tolerance,
         };
         let solved = match last.as_ref() {
             Some(warm) => {
