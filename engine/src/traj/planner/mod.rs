@@ -110,7 +110,7 @@ pub enum PlanSolver {
     /// partial pivoting.
     BandedKkt,
     /// The corridor's QP: all three axes, every polytope plane and bound, by the banded
-    /// primal–dual interior-point method of `corridor/ipm.rs`.
+    /// primal–dual interior-point method of `corridor/ipm/`.
     CorridorIpm,
 }
 

@@ -33,14 +33,14 @@ pub(super) enum Precision {
 /// each time. Dropped to 1 for good once a step lengthens the curve.
 const LENGTH_RELAXATION: Real = 1.8;
 
-/// The interior-point tolerances (the solver's scaled units) of the rough reweightings, in
-/// turn: the first a percent of the problem's scale, enough to set the next weights while
-/// the length is far from settled; each next one once the length settles at the one
-/// before; the last about a micrometre on the control points. The length counts as settled
-/// only when it settles with solves that fine (a rough solve barely moving from its warm
-/// start would otherwise look settled). Against solves at 1e-6 throughout, the five-waypoint
-/// bench's length came out 0.007 % shorter in about 30 % less time.
-const ROUGH_TOLERANCES: [Real; 5] = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6];
+/// The interior-point tolerances (the solver's scaled units, where the cost is about 1 at
+/// the start) of the rough reweightings, in turn: the first a tenth, enough to set the next
+/// weights while the length is far from settled; each next one once the length settles at
+/// the one before. The length counts as settled only when it settles with the finest (a
+/// rough solve barely moving from its warm start would otherwise look settled). Against
+/// solves at 1e-6 throughout, the five-waypoint bench's length came out 0.006 % shorter in
+/// about a quarter less time.
+const ROUGH_TOLERANCES: [Real; 5] = [1e-1, 1e-2, 1e-3, 1e-4, 1e-5];
 
 /// The control points, the solver, and the number of solves for `r`'s cost: one, or the
 /// reweightings of the length cost until an iteration changes the length by less than

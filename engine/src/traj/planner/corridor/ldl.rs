@@ -156,6 +156,14 @@ pub(super) struct Ldl {
     d: Vec<Real>,
 }
 
+/// A solve's working storage, kept between solves.
+#[derive(Default)]
+pub(super) struct Scratch {
+    rhs: Vec<Real>,
+    r: Vec<Real>,
+    mx: Vec<Real>,
+}
+
 /// The residual, relative to the right-hand side, at which refinement stops: a Newton
 /// direction needs no more.
 const ACCURACY: Real = 1e-11;
@@ -185,25 +193,31 @@ impl Ldl {
 
     /// Solves `m x = b` in place, `self` the factors of `m` regularised: the regularised
     /// solve, then refined on `m`'s residual until it stops shrinking.
-    pub(super) fn solve(&self, m: &SymBand, b: &mut [Real]) {
-        let rhs = b.to_vec();
+    pub(super) fn solve(&self, m: &SymBand, b: &mut [Real], scratch: &mut Scratch) {
+        let Scratch { rhs, r, mx } = scratch;
+        rhs.clear();
+        rhs.extend_from_slice(b);
         self.solve_in_place(m, b);
         let inf = |v: &[Real]| v.iter().fold(0.0, |m: Real, x| m.max(x.abs()));
-        let (mut r, mut mx) = (vec![0.0; self.n], vec![0.0; self.n]);
+        r.clear();
+        r.resize(self.n, 0.0);
+        mx.clear();
+        mx.resize(self.n, 0.0);
+        let (r, mx) = (r.as_mut_slice(), mx.as_mut_slice());
         let mut last = Real::INFINITY;
         for _ in 0..REFINEMENTS {
-            m.mul(b, &mut mx);
-            for ((r, b), mx) in r.iter_mut().zip(&rhs).zip(&mx) {
+            m.mul(b, mx);
+            for ((r, b), mx) in r.iter_mut().zip(rhs.iter()).zip(mx.iter()) {
                 *r = b - mx;
             }
-            let size = inf(&r);
+            let size = inf(r);
             // Stop when it no longer halves (or is not a number), or is small enough.
-            if size.partial_cmp(&(0.5 * last)) != Some(std::cmp::Ordering::Less) || size <= ACCURACY * inf(&rhs) {
+            if size.partial_cmp(&(0.5 * last)) != Some(std::cmp::Ordering::Less) || size <= ACCURACY * inf(rhs) {
                 break;
             }
             last = size;
-            self.solve_in_place(m, &mut r);
-            for (x, d) in b.iter_mut().zip(&r) {
+            self.solve_in_place(m, r);
+            for (x, d) in b.iter_mut().zip(r.iter()) {
                 *x += d;
             }
         }
@@ -259,7 +273,7 @@ mod tests {
         let reg: Vec<Real> = (0..n).map(|i| if is_eq(i) { -1e-8 } else { 1e-8 }).collect();
         let f = m.factor(&reg).expect("quasi-definite");
         let mut x = b.clone();
-        f.solve(&m, &mut x);
+        f.solve(&m, &mut x, &mut Scratch::default());
         let worst = x.iter().zip(&x_true).map(|(a, b)| (a - b).abs()).fold(0.0, Real::max);
         assert!(worst < 1e-12, "{worst}");
     }

@@ -1,4 +1,4 @@
-//! The plan in a corridor as one QP (solved by `ipm.rs`): the three axes' control points together
+//! The plan in a corridor as one QP (solved by `ipm/`): the three axes' control points together
 //! (a polytope's planes couple them), interleaved per control point so the matrices stay
 //! banded; the same cost (the Gram matrix on each axis), the same waypoint and rest
 //! equalities, the same per-axis bounds, and each control point inside the polytopes of
@@ -97,7 +97,7 @@ impl CorridorQp {
 
     /// Control points minimising ½ Σ_axes cᵀHc (H the Gram matrix of the k-th derivative,
     /// `weights` reweighting its quadrature for the length cost) under every row, by the
-    /// interior-point method of `ipm.rs`, started from the plan of the equalities alone.
+    /// interior-point method of `ipm/`, started from the plan of the equalities alone.
     pub(in crate::traj::planner) fn solve(
         &self,
         basis: &Basis,

@@ -166,68 +166,53 @@ fn the_clearance_check_that_skips_samples_answers_as_the_one_of_every_sample() {
     assert!(answers[0] >= 20 && answers[1] >= 20, "clear / not clear: {answers:?}: the cases test little");
 }
 
-/// The reweighted length in a corridor against the length's own optimum: the same knots,
-/// quadrature, waypoint and rest rows and polytopes (shrunk alike), solved by Clarabel as a
-/// second-order cone program (minimise Σ w_q t_q with ‖ż(t_q)‖ ≤ t_q), an independent
-/// solver and formulation. The plan is no shorter than that optimum (less its tolerance)
-/// and longer by at most 0.05 % (2.5e-4 when written: the reweighting stops on the
-/// length's change per step, 1e-5, while it still closes in).
-#[test]
-#[allow(clippy::needless_range_loop, reason = "axes index the rows and the values alike")]
-fn the_reweighted_length_in_a_corridor_is_the_cone_programs_optimum() {
-    use clarabel::algebra::CscMatrix;
-    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
-    let trees = vec![tree(0.25, 0.4, 0.1), tree(0.9, 1.1, 0.1), tree(1.8, 0.2, 0.1), tree(0.8, 0.3, 0.15)];
-    let r = paper(PlanCost::Length, trees);
-    let planned = plan(&r).unwrap();
+/// (row, column, value) triplets, right-hand sides, equalities, inequalities.
+type CorridorRows = (Vec<(usize, usize, Real)>, Vec<Real>, usize, usize);
+
+/// The plan's corridor rows as Clarabel takes them: (row, column, value) triplets over the
+/// columns 3·i + axis of the control points, their right-hand sides, and the numbers of
+/// equalities (the waypoint and rest rows) and of inequalities (the polytopes, shrunk by
+/// `SHRINK_M` as the plan's own QP shrinks them) that come first.
+fn corridor_rows(
+    r: &PlanRequest,
+    planned: &crate::traj::planner::Plan,
+    basis: &crate::traj::planner::solve::Basis,
+) -> CorridorRows {
     let corridor = planned.corridor.as_ref().unwrap();
-    let c = &planned.trajectory.position;
-    let basis = crate::traj::planner::solve::Basis::with_knots(c.degree, c.knots.clone());
-    let (n, p, quad) = (basis.n, basis.degree, basis.quad.len());
-    // Columns: 3·i + axis for the control points, then one t per quadrature point.
+    let (n, p) = (basis.n, basis.degree);
     let mut triplets: Vec<(usize, usize, Real)> = Vec::new();
     let mut rhs = Vec::new();
-    let mut row = 0;
     let mut conds: Vec<(Real, usize, [Real; 3])> = r.waypoints.iter().map(|w| (w.t, 0, w.p)).collect();
     for t in [r.waypoints[0].t, r.waypoints[r.waypoints.len() - 1].t] {
         conds.extend([(t, 1, [0.0; 3]), (t, 2, [0.0; 3])]);
     }
     for (t, d, value) in conds {
         let sparse = basis.sparse_row(t, d);
-        for a in 0..3 {
-            for (j, v) in sparse.values.iter().enumerate() {
-                triplets.push((row, 3 * (sparse.first + j) + a, *v));
+        for (a, v) in value.iter().enumerate() {
+            for (j, c) in sparse.values.iter().enumerate() {
+                triplets.push((rhs.len(), 3 * (sparse.first + j) + a, *c));
             }
-            rhs.push(value[a]);
-            row += 1;
+            rhs.push(*v);
         }
     }
-    let equalities = row;
+    let equalities = rhs.len();
     for i in 0..n {
         for j in qp::polytopes_of(corridor, p, n, i) {
             let poly = &corridor.polytopes[j];
             for (normal, b) in poly.a.iter().zip(&poly.b) {
-                for a in 0..3 {
-                    triplets.push((row, 3 * i + a, normal[a]));
+                for (a, v) in normal.iter().enumerate() {
+                    triplets.push((rhs.len(), 3 * i + a, *v));
                 }
                 rhs.push(b - qp::SHRINK_M);
-                row += 1;
             }
         }
     }
-    let inequalities = row - equalities;
-    // Cone q: (t_q, ż(t_q)) = b − A x with b = 0.
-    for (q, (_, s, rows)) in basis.quad.iter().enumerate() {
-        triplets.push((row, 3 * n + q, -1.0));
-        for a in 0..3 {
-            for j in 0..=p {
-                triplets.push((row + 1 + a, 3 * (s - p + j) + a, -rows[p + 1 + j]));
-            }
-        }
-        rhs.extend([0.0; 4]);
-        row += 4;
-    }
-    let columns = 3 * n + quad;
+    let inequalities = rhs.len() - equalities;
+    (triplets, rhs, equalities, inequalities)
+}
+
+/// Triplets (row, column, value) as a CSC matrix of `rows` × `columns`.
+fn csc(mut triplets: Vec<(usize, usize, Real)>, rows: usize, columns: usize) -> clarabel::algebra::CscMatrix<Real> {
     triplets.sort_by_key(|&(r, c, _)| (c, r));
     let mut colptr = vec![0];
     let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
@@ -240,22 +225,100 @@ fn the_reweighted_length_in_a_corridor_is_the_cone_programs_optimum() {
         }
         colptr.push(rowval.len());
     }
-    let a = CscMatrix::new(row, columns, colptr, rowval, nzval);
-    let zero = CscMatrix::new(columns, columns, vec![0; columns + 1], Vec::new(), Vec::new());
-    let cost: Vec<Real> = (0..columns).map(|k| if k < 3 * n { 0.0 } else { basis.quad[k - 3 * n].0 }).collect();
-    let mut cones = vec![SupportedConeT::ZeroConeT(equalities), SupportedConeT::NonnegativeConeT(inequalities)];
-    cones.extend((0..quad).map(|_| SupportedConeT::SecondOrderConeT(4)));
+    clarabel::algebra::CscMatrix::new(rows, columns, colptr, rowval, nzval)
+}
+
+/// Clarabel at tight tolerances: the solution's objective and x.
+fn clarabel_solve(
+    p: &clarabel::algebra::CscMatrix<Real>,
+    q: &[Real],
+    a: &clarabel::algebra::CscMatrix<Real>,
+    b: &[Real],
+    cones: &[clarabel::solver::SupportedConeT<Real>],
+) -> Real {
+    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus};
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
-        .tol_gap_abs(1e-10)
-        .tol_gap_rel(1e-10)
+        .tol_gap_abs(1e-12)
+        .tol_gap_rel(1e-11)
         .tol_feas(1e-10)
         .build()
         .unwrap();
-    let mut solver = DefaultSolver::new(&zero, &cost, &a, &rhs, &cones, settings).unwrap();
+    let mut solver = DefaultSolver::new(p, q, a, b, cones, settings).unwrap();
     solver.solve();
     assert!(matches!(solver.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved));
-    let optimum = solver.solution.obj_val;
+    solver.solution.obj_val
+}
+
+/// The minimum-snap plan in a corridor is the QP's optimum: Clarabel, on the same knots,
+/// Gram matrix, rows and polytopes, finds a cost within 1e-6 of the plan's. (The interior-
+/// point method once scaled the cost to its largest entry, where a min-snap optimum's cost
+/// is 1e-7, and stopped with a duality gap half the cost: 0.2 % above the optimum here,
+/// 1.6 % on the five-waypoint bench.)
+#[test]
+fn the_minimum_snap_plan_in_a_corridor_is_the_qps_optimum() {
+    use clarabel::solver::SupportedConeT;
+    let trees = vec![tree(0.25, 0.4, 0.1), tree(0.9, 1.1, 0.1), tree(1.8, 0.2, 0.1), tree(0.8, 0.3, 0.15)];
+    let r = paper(PlanCost::Snap, trees);
+    let planned = plan(&r).unwrap();
+    let c = &planned.trajectory.position;
+    let basis = crate::traj::planner::solve::Basis::with_knots(c.degree, c.knots.clone());
+    let (triplets, rhs, equalities, inequalities) = corridor_rows(&r, &planned, &basis);
+    let n = basis.n;
+    // ½ Σ_axes cᵀHc with H the snap Gram matrix: Clarabel's ½xᵀPx with P's upper triangle.
+    let h = basis.gram(4, None);
+    let mut upper = Vec::new();
+    for i in 0..n {
+        for j in i..n {
+            if h[(i, j)] != 0.0 {
+                for a in 0..3 {
+                    upper.push((3 * i + a, 3 * j + a, h[(i, j)]));
+                }
+            }
+        }
+    }
+    let cones = [SupportedConeT::ZeroConeT(equalities), SupportedConeT::NonnegativeConeT(inequalities)];
+    let optimum = 2.0
+        * clarabel_solve(&csc(upper, 3 * n, 3 * n), &vec![0.0; 3 * n], &csc(triplets, rhs.len(), 3 * n), &rhs, &cones);
+    let gap = (planned.cost - optimum) / optimum;
+    eprintln!("plan {:.9}, QP optimum {optimum:.9}, {gap:.2e} above", planned.cost);
+    assert!(gap.abs() <= 1e-6, "the plan's cost is {gap:e} off the optimum");
+}
+
+/// The reweighted length in a corridor against the length's own optimum: the same knots,
+/// quadrature, waypoint and rest rows and polytopes (shrunk alike), solved by Clarabel as a
+/// second-order cone program (minimise Σ w_q t_q with ‖ż(t_q)‖ ≤ t_q), an independent
+/// solver and formulation. The plan is no shorter than that optimum (less its tolerance)
+/// and longer by at most 0.05 % (2.5e-4 when written: the reweighting stops on the
+/// length's change per step, 1e-5, while it still closes in).
+#[test]
+fn the_reweighted_length_in_a_corridor_is_the_cone_programs_optimum() {
+    use clarabel::solver::SupportedConeT;
+    let trees = vec![tree(0.25, 0.4, 0.1), tree(0.9, 1.1, 0.1), tree(1.8, 0.2, 0.1), tree(0.8, 0.3, 0.15)];
+    let r = paper(PlanCost::Length, trees);
+    let planned = plan(&r).unwrap();
+    let c = &planned.trajectory.position;
+    let basis = crate::traj::planner::solve::Basis::with_knots(c.degree, c.knots.clone());
+    let (mut triplets, mut rhs, equalities, inequalities) = corridor_rows(&r, &planned, &basis);
+    let (n, p, quad) = (basis.n, basis.degree, basis.quad.len());
+    // Columns after the control points: one t per quadrature point. Cone q:
+    // (t_q, ż(t_q)) = b − A x with b = 0.
+    for (q, (_, s, rows)) in basis.quad.iter().enumerate() {
+        let row = rhs.len();
+        triplets.push((row, 3 * n + q, -1.0));
+        for a in 0..3 {
+            for j in 0..=p {
+                triplets.push((row + 1 + a, 3 * (s - p + j) + a, -rows[p + 1 + j]));
+            }
+        }
+        rhs.extend([0.0; 4]);
+    }
+    let columns = 3 * n + quad;
+    let zero = csc(Vec::new(), columns, columns);
+    let cost: Vec<Real> = (0..columns).map(|k| if k < 3 * n { 0.0 } else { basis.quad[k - 3 * n].0 }).collect();
+    let mut cones = vec![SupportedConeT::ZeroConeT(equalities), SupportedConeT::NonnegativeConeT(inequalities)];
+    cones.extend((0..quad).map(|_| SupportedConeT::SecondOrderConeT(4)));
+    let optimum = clarabel_solve(&zero, &cost, &csc(triplets, rhs.len(), columns), &rhs, &cones);
     let gap = (planned.cost - optimum) / optimum;
     eprintln!("reweighted {:.9} m, cone program {optimum:.9} m, {:.2e} longer", planned.cost, gap);
     assert!(gap >= -1e-8, "the plan is shorter than the optimum: {gap:e}");

@@ -70,7 +70,7 @@ pub(super) enum Failure {
 /// Iterations at most.
 const MAX_ITERATIONS: usize = 80;
 /// Residual and complementarity tolerance, in the problem's scaled units (rows scaled to a
-/// largest coefficient of 1, the cost to a largest entry of 1).
+/// largest coefficient of 1, the cost to a value of about 1 at the start).
 pub(super) const TOLERANCE: Real = 1e-10;
 
 /// The Newton system's regularisation δ, in the scaled units (refinement removes it).
@@ -96,6 +96,15 @@ pub(super) struct Iterate {
     cost_scale: Real,
 }
 
+/// The cost's scale where it is small at the start, relative to its largest entry times the
+/// start's squared size (see `solve_prepared`).
+const COST_FLOOR: Real = 1e-9;
+
+/// The duality gap s·z at the optimum is at most GAP × the tolerance × the cost (so that
+/// the cost is the optimum's to that fraction, whatever the cost's scale), or μ has fallen
+/// a millionth below the tolerance (a cost of zero).
+const GAP: Real = 100.0;
+
 /// The complementarity a warm start's pairs are given at least (scaled units).
 const WARM_MU: Real = 1e-8;
 
@@ -107,6 +116,8 @@ pub(super) struct Prepared {
     eq: Flat,
     f: Vec<Real>,
     g: Flat,
+    /// The inequalities' rows over the variables' positions in the Newton matrix.
+    g_at: Flat,
     h: Vec<Real>,
     pos_x: Vec<usize>,
     pos_y: Vec<usize>,
@@ -207,7 +218,31 @@ impl Prepared {
             }
             outer.start.push(outer.entries.len());
         }
-        Self { n, eq, f, g, h, pos_x, pos_y, reg, template, outer }
+        let g_at = Flat { start: g.start.clone(), entries: g.entries.iter().map(|&(c, v)| (pos_x[c], v)).collect() };
+        Self { n, eq, f, g, g_at, h, pos_x, pos_y, reg, template, outer }
+    }
+}
+
+/// A Newton direction's buffers, kept from one iteration to the next: the right-hand side
+/// `b` (the solution over the matrix's positions once solved), S⁻¹(Z ri − rc), dz, ds, and
+/// the solve's own.
+struct Direction {
+    b: Vec<Real>,
+    t: Vec<Real>,
+    dz: Vec<Real>,
+    ds: Vec<Real>,
+    scratch: super::ldl::Scratch,
+}
+
+impl Direction {
+    fn new(size: usize, mi: usize) -> Self {
+        Self {
+            b: vec![0.0; size],
+            t: vec![0.0; mi],
+            dz: vec![0.0; mi],
+            ds: vec![0.0; mi],
+            scratch: super::ldl::Scratch::default(),
+        }
     }
 }
 
@@ -220,7 +255,16 @@ pub(super) fn solve(qp: &Qp<'_>, start: Start<'_>, tolerance: Real) -> Result<It
 
 /// The optimum of ½xᵀPx + qᵀx (P's upper entries `p_upper`, within the pattern `prepared`
 /// was made for) under `prepared`'s rows.
-#[allow(clippy::needless_range_loop, reason = "variables, rows and positions index several arrays alike")]
+///
+/// The cost is scaled to a value of about 1 at the start, or to COST_FLOOR of its largest
+/// entry times the start's squared size where it is smaller there: a start that cuts
+/// through the obstacles bends little, and its cost may be far below the optimum's (10⁻⁴ of
+/// it on the forest bench), while the largest entry over-states the optimum's (10⁷ times),
+/// so that a start with multipliers of 1 would be far from the central path. A scale too
+/// small can stall the method (the multipliers cannot grow fast enough): a solve that
+/// fails at it is solved again at the largest entry, which only costs iterations. The
+/// duality gap criterion (GAP) makes the optimum's cost exact to the tolerance whatever
+/// the scale.
 pub(super) fn solve_prepared(
     prepared: &Prepared,
     p_upper: &[(usize, usize, Real)],
@@ -228,11 +272,39 @@ pub(super) fn solve_prepared(
     start: Start<'_>,
     tolerance: Real,
 ) -> Result<Iterate, Failure> {
-    let Prepared { n, eq, f, g, h, pos_x, pos_y, reg, template, outer } = prepared;
+    let largest = p_upper.iter().fold(Real::MIN_POSITIVE, |m, e| m.max(e.2.abs()));
+    let x_start = match start {
+        Start::Cold(x0) => x0,
+        Start::Warm(w) => &w.x,
+    };
+    let start_cost = {
+        let mut c = 0.0;
+        for &(i, j, v) in p_upper {
+            c += if i == j { 0.5 * v * x_start[i] * x_start[i] } else { v * x_start[i] * x_start[j] };
+        }
+        c + q_linear.iter().zip(x_start).map(|(q, x)| q * x).sum::<Real>()
+    };
+    let size_start = 1.0 + x_start.iter().fold(0.0, |m: Real, v| m.max(v.abs()));
+    let scale = start_cost.abs().max(COST_FLOOR * largest * size_start * size_start).min(largest);
+    match solve_scaled(prepared, p_upper, q_linear, &start, tolerance, 1.0 / scale) {
+        Err(_) if scale < largest => solve_scaled(prepared, p_upper, q_linear, &start, tolerance, 1.0 / largest),
+        solved => solved,
+    }
+}
+
+/// [`solve_prepared`] with the cost multiplied by `ps`.
+#[allow(clippy::needless_range_loop, reason = "variables, rows and positions index several arrays alike")]
+fn solve_scaled(
+    prepared: &Prepared,
+    p_upper: &[(usize, usize, Real)],
+    q_linear: &[Real],
+    start: &Start<'_>,
+    tolerance: Real,
+    ps: Real,
+) -> Result<Iterate, Failure> {
+    let Prepared { n, eq, f, g, g_at, h, pos_x, pos_y, reg, template, outer } = prepared;
     let (n, me, mi) = (*n, f.len(), h.len());
     let size = n + me;
-    // The cost to a largest entry of 1.
-    let ps = 1.0 / p_upper.iter().fold(Real::MIN_POSITIVE, |m, e| m.max(e.2.abs()));
     let p: Vec<(usize, usize, Real)> = p_upper.iter().map(|&(i, j, v)| (i, j, v * ps)).collect();
     let dot = |r: &[(usize, Real)], x: &[Real]| -> Real { r.iter().map(|&(c, v)| v * x[c]).sum() };
     let p_times = |x: &[Real]| -> Vec<Real> {
@@ -279,9 +351,13 @@ pub(super) fn solve_prepared(
             (w.x.clone(), w.y.iter().map(|v| v * k).collect(), s, z)
         }
     };
+    let (mut affine, mut combined) = (Direction::new(size, mi), Direction::new(size, mi));
+    let mut rc = vec![0.0; mi];
     for it in 0..MAX_ITERATIONS {
         // Residuals.
         let mut rd = p_times(&x);
+        let cost: Real = 0.5 * x.iter().zip(&rd).map(|(a, b)| a * b).sum::<Real>()
+            + x.iter().zip(q_linear).map(|(a, q)| a * ps * q).sum::<Real>();
         for (r, q) in rd.iter_mut().zip(q_linear) {
             *r += ps * q;
         }
@@ -304,6 +380,7 @@ pub(super) fn solve_prepared(
             && inf(&ri) <= tolerance * x_size
             && inf(&rd) <= 10.0 * tolerance * (1.0 + inf(&z).max(inf(&y)))
             && mu <= tolerance
+            && (mu * mi as Real <= GAP * tolerance * cost.abs() || mu <= 1e-6 * tolerance)
         {
             return Ok(Iterate { x, y, s, z, cost_scale: ps });
         }
@@ -326,53 +403,62 @@ pub(super) fn solve_prepared(
             return Err(stuck);
         }
         // One Newton direction for the complementarity target rc (s∘z less the aim).
-        let direction = |rc: &[Real]| -> (Vec<Real>, Vec<Real>, Vec<Real>, Vec<Real>) {
+        // One Newton direction for the complementarity target rc (s∘z less the aim), into
+        // the buffers of `Direction`.
+        let direction = |rc: &[Real], d: &mut Direction| {
             // dz = W G dx + S⁻¹(Z ri − rc); ds = −ri − G dx.
-            let t: Vec<Real> = (0..mi).map(|q| (z[q] * ri[q] - rc[q]) / s[q]).collect();
-            let mut b = vec![0.0; size];
-            for c in 0..n {
-                b[pos_x[c]] = -rd[c];
+            for q in 0..mi {
+                d.t[q] = (z[q] * ri[q] - rc[q]) / s[q];
             }
-            for (q, r) in g.iter().enumerate() {
-                for &(c, v) in r {
-                    b[pos_x[c]] -= v * t[q];
+            d.b.fill(0.0);
+            for c in 0..n {
+                d.b[pos_x[c]] = -rd[c];
+            }
+            for (q, r) in g_at.iter().enumerate() {
+                for &(at, v) in r {
+                    d.b[at] -= v * d.t[q];
                 }
             }
             for q in 0..me {
-                b[pos_y[q]] = -re[q];
+                d.b[pos_y[q]] = -re[q];
             }
-            factors.solve(&k, &mut b);
-            let dx: Vec<Real> = (0..n).map(|c| b[pos_x[c]]).collect();
-            let dy: Vec<Real> = (0..me).map(|q| b[pos_y[q]]).collect();
-            let gdx: Vec<Real> = g.iter().map(|r| dot(r, &dx)).collect();
-            let dz: Vec<Real> = (0..mi).map(|q| z[q] / s[q] * gdx[q] + t[q]).collect();
-            let ds: Vec<Real> = (0..mi).map(|q| -ri[q] - gdx[q]).collect();
-            (dx, dy, dz, ds)
+            factors.solve(&k, &mut d.b, &mut d.scratch);
+            for q in 0..mi {
+                let gdx = dot(g_at.row(q), &d.b);
+                d.dz[q] = z[q] / s[q] * gdx + d.t[q];
+                d.ds[q] = -ri[q] - gdx;
+            }
         };
         let step_to_boundary = |v: &[Real], dv: &[Real]| {
             v.iter().zip(dv).fold(1.0, |a: Real, (x, d)| if *d < 0.0 { a.min(-x / d) } else { a })
         };
         // Predictor (affine scaling), then the corrector aimed at σμ.
-        let rc: Vec<Real> = (0..mi).map(|q| s[q] * z[q]).collect();
-        let (_, _, dz_a, ds_a) = direction(&rc);
-        let alpha_a = step_to_boundary(&s, &ds_a).min(step_to_boundary(&z, &dz_a));
+        for q in 0..mi {
+            rc[q] = s[q] * z[q];
+        }
+        direction(&rc, &mut affine);
+        let (dz_a, ds_a) = (&affine.dz, &affine.ds);
+        let alpha_a = step_to_boundary(&s, ds_a).min(step_to_boundary(&z, dz_a));
         let mu_a = if mi == 0 {
             0.0
         } else {
             (0..mi).map(|q| (s[q] + alpha_a * ds_a[q]) * (z[q] + alpha_a * dz_a[q])).sum::<Real>() / mi as Real
         };
         let sigma = if mu > 0.0 { (mu_a / mu).powi(3).min(1.0) } else { 0.0 };
-        let rc: Vec<Real> = (0..mi).map(|q| s[q] * z[q] + ds_a[q] * dz_a[q] - sigma * mu).collect();
-        let (dx, dy, dz, ds) = direction(&rc);
-        if !dx.iter().chain(&dy).all(|v| v.is_finite()) {
+        for q in 0..mi {
+            rc[q] = s[q] * z[q] + ds_a[q] * dz_a[q] - sigma * mu;
+        }
+        direction(&rc, &mut combined);
+        let Direction { b, dz, ds, .. } = &combined;
+        if !(0..n).map(|c| b[pos_x[c]]).chain((0..me).map(|q| b[pos_y[q]])).all(|v| v.is_finite()) {
             return Err(stuck);
         }
-        let alpha = (0.99 * step_to_boundary(&s, &ds).min(step_to_boundary(&z, &dz))).min(1.0);
+        let alpha = (0.99 * step_to_boundary(&s, ds).min(step_to_boundary(&z, dz))).min(1.0);
         for c in 0..n {
-            x[c] += alpha * dx[c];
+            x[c] += alpha * b[pos_x[c]];
         }
         for q in 0..me {
-            y[q] += alpha * dy[q];
+            y[q] += alpha * b[pos_y[q]];
         }
         for q in 0..mi {
             s[q] += alpha * ds[q];
@@ -383,141 +469,4 @@ pub(super) fn solve_prepared(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::traj::planner::solve::solve_qp;
-    use clarabel::algebra::CscMatrix;
-
-    /// A deterministic stream in [−1, 1).
-    fn stream(seed: u64) -> impl FnMut() -> Real {
-        let mut s = seed;
-        move || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((s >> 11) as Real / (1u64 << 53) as Real) * 2.0 - 1.0
-        }
-    }
-
-    /// Random banded QPs with equalities and inequalities, some of them binding: the
-    /// interior-point method's optimum is Clarabel's (an independent solver) to 1e-6, and
-    /// feasible to 1e-9; with a linear term too (against Clarabel on the shifted problem).
-    #[test]
-    fn the_interior_point_optimum_is_clarabels() {
-        let mut rnd = stream(5);
-        let (mut infeasible, mut linear_checked) = (0, 0);
-        for case in 0..40 {
-            let n: usize = 12;
-            // P = MᵀM with M banded (half-width 2), positive semidefinite.
-            let m: Vec<Vec<Real>> =
-                (0..n).map(|i| (0..n).map(|j| if i.abs_diff(j) <= 1 { rnd() } else { 0.0 }).collect()).collect();
-            let mut upper = Vec::new();
-            for i in 0..n {
-                for j in i..n {
-                    let v: Real = (0..n).map(|k| m[k][i] * m[k][j]).sum::<Real>() + if i == j { 0.1 } else { 0.0 };
-                    if v != 0.0 && j - i <= 2 {
-                        upper.push((i, j, v));
-                    }
-                }
-            }
-            let eq: Vec<Row> = vec![vec![(0, 1.0), (1, 1.0)], vec![(n - 1, 1.0)]];
-            let f = vec![1.0 + rnd(), 0.3 + 0.2 * rnd()];
-            // Each variable boxed, some boxes excluding the unconstrained optimum.
-            let mut ineq: Vec<Row> = Vec::new();
-            let mut h = Vec::new();
-            for i in 0..n {
-                ineq.push(vec![(i, 1.0)]);
-                h.push(0.5 + rnd().abs());
-                ineq.push(vec![(i, -1.0), (((i + 1) % n), 0.5)]);
-                h.push(0.5 + rnd().abs());
-            }
-            // A linear term by a shifted equality: x_2 + x_3 = 1.5 pulls against the box.
-            let eq = [eq, vec![vec![(2, 1.0), (3, 1.0)]]].concat();
-            let f = [f, vec![1.5]].concat();
-            let qp = Qp { n, p_upper: &upper, q: &[], eq: &eq, f: &f, ineq: &ineq, h: &h };
-            // Clarabel on the same problem.
-            let mut cols: Vec<Vec<(usize, Real)>> = vec![Vec::new(); n];
-            for &(i, j, v) in &upper {
-                cols[j].push((i, v));
-            }
-            let csc = |cols: &[Vec<(usize, Real)>], rows: usize| {
-                let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
-                for c in cols {
-                    let mut c = c.clone();
-                    c.sort_by_key(|e| e.0);
-                    for (r, v) in c {
-                        rowval.push(r);
-                        nzval.push(v);
-                    }
-                    colptr.push(rowval.len());
-                }
-                CscMatrix::new(rows, cols.len(), colptr, rowval, nzval)
-            };
-            let all: Vec<&Row> = eq.iter().chain(&ineq).collect();
-            let mut a_cols: Vec<Vec<(usize, Real)>> = vec![Vec::new(); n];
-            for (r, row) in all.iter().enumerate() {
-                for &(c, v) in row.iter() {
-                    a_cols[c].push((r, v));
-                }
-            }
-            let rhs: Vec<Real> = f.iter().chain(&h).copied().collect();
-            let reference = solve_qp(0, &csc(&cols, n), &csc(&a_cols, all.len()), &rhs, eq.len());
-            let Ok((reference, _)) = reference else {
-                assert_eq!(
-                    solve(&qp, Start::Cold(&vec![0.0; n]), TOLERANCE),
-                    Err(Failure::Infeasible),
-                    "case {case}: {reference:?}"
-                );
-                infeasible += 1;
-                continue;
-            };
-            let x =
-                solve(&qp, Start::Cold(&vec![0.0; n]), TOLERANCE).unwrap_or_else(|e| panic!("case {case}: {e:?}")).x;
-            for (r, b) in eq.iter().zip(&f) {
-                assert!((r.iter().map(|&(c, v)| v * x[c]).sum::<Real>() - b).abs() < 1e-9);
-            }
-            for (r, b) in ineq.iter().zip(&h) {
-                assert!(r.iter().map(|&(c, v)| v * x[c]).sum::<Real>() <= b + 1e-9);
-            }
-
-            let worst = (0..n).map(|i| (x[i] - reference[i]).abs()).fold(0.0, Real::max);
-            assert!(worst < 1e-6, "case {case}: {worst}");
-
-            // The linear term: with q = P·c, ½xᵀPx + qᵀx is ½(x + c)ᵀP(x + c) less a
-            // constant, so its optimum is u − c, u Clarabel's optimum of the plain cost
-            // under the rows shifted by c (E u = f + E c, G u ≤ h + G c).
-            let c: Vec<Real> = (0..n).map(|_| 0.3 * rnd()).collect();
-            let mut q = vec![0.0; n];
-            for &(i, j, v) in &upper {
-                q[i] += v * c[j];
-                if i != j {
-                    q[j] += v * c[i];
-                }
-            }
-            let shift = |rows: &[Row], rhs: &[Real]| -> Vec<Real> {
-                rows.iter().zip(rhs).map(|(r, b)| b + r.iter().map(|&(k, v)| v * c[k]).sum::<Real>()).collect()
-            };
-            let shifted: Vec<Real> = shift(&eq, &f).into_iter().chain(shift(&ineq, &h)).collect();
-            let Ok((u, _)) = solve_qp(0, &csc(&cols, n), &csc(&a_cols, all.len()), &shifted, eq.len()) else {
-                continue; // the shifted rows may leave no room
-            };
-            let linear = Qp { q: &q, ..qp };
-            let x = solve(&linear, Start::Cold(&vec![0.0; n]), TOLERANCE)
-                .unwrap_or_else(|e| panic!("case {case}, linear term: {e:?}"))
-                .x;
-            let worst = (0..n).map(|i| (x[i] - (u[i] - c[i])).abs()).fold(0.0, Real::max);
-            assert!(worst < 1e-6, "case {case}, linear term: {worst}");
-            linear_checked += 1;
-        }
-        assert!(linear_checked >= 25, "only {linear_checked} cases checked the linear term");
-        assert!(infeasible < 10, "{infeasible} of 40 infeasible: the cases test little");
-    }
-
-    /// Contradictory inequalities (x ≤ −1 and x ≥ 1) are reported infeasible.
-    #[test]
-    fn contradictory_inequalities_are_infeasible() {
-        let upper = [(0, 0, 1.0), (1, 1, 1.0)];
-        let eq: Vec<Row> = vec![vec![(1, 1.0)]];
-        let ineq: Vec<Row> = vec![vec![(0, 1.0)], vec![(0, -1.0)]];
-        let qp = Qp { n: 2, p_upper: &upper, q: &[], eq: &eq, f: &[0.5], ineq: &ineq, h: &[-1.0, -1.0] };
-        assert_eq!(solve(&qp, Start::Cold(&[0.0, 0.0]), TOLERANCE), Err(Failure::Infeasible));
-    }
-}
+mod tests;
