@@ -204,14 +204,20 @@ impl Pieces {
     }
 }
 
-/// Whether the curve clears every obstacle by the radius and the margin, exactly: sampled
-/// so densely that between samples it cannot move more than a tenth of the radius (its speed
-/// is bounded by its velocity curve's largest control point, by the convex hull property),
-/// and each sample asked for that much more.
-pub(super) fn clear(curve: &crate::traj::bspline::BSpline<3>, spec: &CorridorSpec) -> bool {
+/// The samples [`clear`] checks: `samples` + 1 instants `dt` apart from `t0`, the curve's
+/// speed bound (its velocity curve's largest control point), and the clearance each sample
+/// needs (the radius, the margin, and half the way the curve can go between samples).
+struct Sampling {
+    t0: Real,
+    dt: Real,
+    samples: usize,
+    speed: Real,
+    need: Real,
+}
+
+fn sampling(curve: &crate::traj::bspline::BSpline<3>, spec: &CorridorSpec) -> Sampling {
     /// Samples checked at most; a plan that needs more to be sure goes to the corridor.
     const MAX_SAMPLES: usize = 20_000;
-    let pieces = Pieces::new(&spec.obstacles);
     let (t0, t1) = (curve.knots[0], curve.knots[curve.knots.len() - 1]);
     let p = curve.degree;
     let speed = (0..curve.control_points.len() - 1)
@@ -227,7 +233,16 @@ pub(super) fn clear(curve: &crate::traj::bspline::BSpline<3>, spec: &CorridorSpe
     let step = 0.2 * spec.radius.max(1e-3);
     let samples = libm::ceil((t1 - t0) * speed / step).clamp(1.0, MAX_SAMPLES as Real) as usize;
     let dt = (t1 - t0) / samples as Real;
-    let need = spec.radius + spec.margin + 0.5 * speed * dt;
+    Sampling { t0, dt, samples, speed, need: spec.radius + spec.margin + 0.5 * speed * dt }
+}
+
+/// Whether the curve clears every obstacle by the radius and the margin, exactly: sampled
+/// so densely that between samples it cannot move more than a tenth of the radius (its speed
+/// is bounded by its velocity curve's largest control point, by the convex hull property),
+/// and each sample asked for that much more.
+pub(super) fn clear(curve: &crate::traj::bspline::BSpline<3>, spec: &CorridorSpec) -> bool {
+    let pieces = Pieces::new(&spec.obstacles);
+    let Sampling { t0, dt, samples, speed, need } = sampling(curve, spec);
     // A sample with clearance c vouches for the next ones while c less the way the curve
     // can have come since (speed · time) is still at least `need`: they are skipped, and
     // the answer is every sample's.

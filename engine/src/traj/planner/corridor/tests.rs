@@ -133,22 +133,9 @@ fn the_clearance_check_that_skips_samples_answers_as_the_one_of_every_sample() {
     // Every sample's least clearance less what it needs.
     let every_sample = |spec: &CorridorSpec| {
         let pieces = Pieces::new(&spec.obstacles);
-        let (t0, t1) = (curve.knots[0], curve.knots[curve.knots.len() - 1]);
-        let p = curve.degree;
-        let speed = (0..curve.control_points.len() - 1)
-            .map(|i| {
-                let den = curve.knots[i + p + 1] - curve.knots[i + 1];
-                let (a, b) = (Vec3::from(curve.control_points[i]), Vec3::from(curve.control_points[i + 1]));
-                if den > 0.0 { (b - a).norm() * p as Real / den } else { 0.0 }
-            })
-            .fold(0.0, Real::max);
-        let samples = libm::ceil((t1 - t0) * speed / (0.2 * spec.radius)).clamp(1.0, 20_000.0) as usize;
-        let dt = (t1 - t0) / samples as Real;
+        let Sampling { t0, dt, samples, need, .. } = sampling(&curve, spec);
         (0..=samples)
-            .map(|i| {
-                let x = Vec3::from(curve.eval_derivs::<1>(t0 + dt * i as Real)[0]);
-                pieces.clearance(x) - (spec.radius + spec.margin + 0.5 * speed * dt)
-            })
+            .map(|i| pieces.clearance(Vec3::from(curve.eval_derivs::<1>(t0 + dt * i as Real)[0])) - need)
             .fold(Real::INFINITY, Real::min)
     };
     let mut answers = [0, 0];
@@ -250,6 +237,17 @@ fn clarabel_solve(
     solver.solution.obj_val
 }
 
+/// The paper's waypoints among four trees planned for `cost`, with the basis of the plan's
+/// knots.
+fn among_trees(cost: PlanCost) -> (PlanRequest, crate::traj::planner::Plan, crate::traj::planner::solve::Basis) {
+    let trees = vec![tree(0.25, 0.4, 0.1), tree(0.9, 1.1, 0.1), tree(1.8, 0.2, 0.1), tree(0.8, 0.3, 0.15)];
+    let r = paper(cost, trees);
+    let planned = plan(&r).unwrap();
+    let c = &planned.trajectory.position;
+    let basis = crate::traj::planner::solve::Basis::with_knots(c.degree, c.knots.clone());
+    (r, planned, basis)
+}
+
 /// The minimum-snap plan in a corridor is the QP's optimum: Clarabel, on the same knots,
 /// Gram matrix, rows and polytopes, finds a cost within 1e-6 of the plan's. (The interior-
 /// point method once scaled the cost to its largest entry, where a min-snap optimum's cost
@@ -258,11 +256,7 @@ fn clarabel_solve(
 #[test]
 fn the_minimum_snap_plan_in_a_corridor_is_the_qps_optimum() {
     use clarabel::solver::SupportedConeT;
-    let trees = vec![tree(0.25, 0.4, 0.1), tree(0.9, 1.1, 0.1), tree(1.8, 0.2, 0.1), tree(0.8, 0.3, 0.15)];
-    let r = paper(PlanCost::Snap, trees);
-    let planned = plan(&r).unwrap();
-    let c = &planned.trajectory.position;
-    let basis = crate::traj::planner::solve::Basis::with_knots(c.degree, c.knots.clone());
+    let (r, planned, basis) = among_trees(PlanCost::Snap);
     let (triplets, rhs, equalities, inequalities) = corridor_rows(&r, &planned, &basis);
     let n = basis.n;
     // ½ Σ_axes cᵀHc with H the snap Gram matrix: Clarabel's ½xᵀPx with P's upper triangle.
@@ -294,11 +288,7 @@ fn the_minimum_snap_plan_in_a_corridor_is_the_qps_optimum() {
 #[test]
 fn the_reweighted_length_in_a_corridor_is_the_cone_programs_optimum() {
     use clarabel::solver::SupportedConeT;
-    let trees = vec![tree(0.25, 0.4, 0.1), tree(0.9, 1.1, 0.1), tree(1.8, 0.2, 0.1), tree(0.8, 0.3, 0.15)];
-    let r = paper(PlanCost::Length, trees);
-    let planned = plan(&r).unwrap();
-    let c = &planned.trajectory.position;
-    let basis = crate::traj::planner::solve::Basis::with_knots(c.degree, c.knots.clone());
+    let (r, planned, basis) = among_trees(PlanCost::Length);
     let (mut triplets, mut rhs, equalities, inequalities) = corridor_rows(&r, &planned, &basis);
     let (n, p, quad) = (basis.n, basis.degree, basis.quad.len());
     // Columns after the control points: one t per quadrature point. Cone q:
