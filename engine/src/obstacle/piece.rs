@@ -35,6 +35,14 @@ pub enum Piece {
     },
 }
 
+/// √(x² + y²). The pieces' coordinates are metres, far from where the squares overflow or
+/// underflow, and a square root is correctly rounded on every target (the same bits
+/// everywhere), at a fraction of `hypot`'s cost: the corridor's search takes tens of
+/// thousands a plan.
+fn planar_norm(x: Real, y: Real) -> Real {
+    (x * x + y * y).sqrt()
+}
+
 /// Golden-section steps of [`Piece::closest_to_segment`] (the bracket shrinks to
 /// 0.618⁶⁰ ≈ 3·10⁻¹³ of the segment).
 const GOLDEN_STEPS: usize = 60;
@@ -57,7 +65,7 @@ impl Piece {
             }
             Self::Cylinder { center, radius, z_min, z_max } => {
                 let (dx, dy) = (p.x - center[0], p.y - center[1]);
-                let r = libm::hypot(dx, dy);
+                let r = planar_norm(dx, dy);
                 let k = if r > radius { radius / r } else { 1.0 };
                 Vec3::new(center[0] + k * dx, center[1] + k * dy, p.z.clamp(z_min, z_max))
             }
@@ -67,7 +75,16 @@ impl Piece {
 
     /// Distance from `p` to the piece, m (0 inside).
     pub fn distance(&self, p: Vec3) -> Real {
-        (p - self.project(p)).norm()
+        match *self {
+            // The projection's offset, formed directly: radially the way beyond the radius,
+            // vertically the way beyond the heights.
+            Self::Cylinder { center, radius, z_min, z_max } => {
+                let radial = (planar_norm(p.x - center[0], p.y - center[1]) - radius).max(0.0);
+                planar_norm(radial, p.z - p.z.clamp(z_min, z_max))
+            }
+            Self::Below { z } => (p.z - z).max(0.0),
+            Self::Cuboid { .. } => (p - self.project(p)).norm(),
+        }
     }
 
     /// max over the piece of n·x (+∞ where the piece is unbounded in that direction).
@@ -81,7 +98,7 @@ impl Piece {
                 n.x * center[0]
                     + n.y * center[1]
                     + 0.5 * (z_min + z_max) * n.z
-                    + radius * libm::hypot(n.x, n.y)
+                    + radius * planar_norm(n.x, n.y)
                     + 0.5 * (z_max - z_min) * n.z.abs()
             }
             Self::Below { z } => {
@@ -99,7 +116,7 @@ impl Piece {
     fn prism(&self) -> Option<([Real; 2], Real, Real, Real)> {
         match *self {
             Self::Cuboid { center, half, .. } => {
-                Some(([center.x, center.y], libm::hypot(half.x, half.y), center.z - half.z, center.z + half.z))
+                Some(([center.x, center.y], planar_norm(half.x, half.y), center.z - half.z, center.z + half.z))
             }
             Self::Cylinder { center, radius, z_min, z_max } => Some((center, radius, z_min, z_max)),
             Self::Below { .. } => None,
@@ -121,8 +138,8 @@ impl Piece {
         let (cx, cy) = (center[0] - a.x, center[1] - a.y);
         let len2 = dx * dx + dy * dy;
         let s = if len2 > 0.0 { ((cx * dx + cy * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        let horizontal = (libm::hypot(cx - s * dx, cy - s * dy) - radius).max(0.0);
-        libm::hypot(horizontal, vertical)
+        let horizontal = (planar_norm(cx - s * dx, cy - s * dy) - radius).max(0.0);
+        planar_norm(horizontal, vertical)
     }
 
     /// A lower bound on the distance from the box [`lo`, `hi`] to the piece, as
@@ -138,8 +155,8 @@ impl Piece {
         let vertical = (z_min - hi.z).max(lo.z - z_max).max(0.0);
         let dx = (lo.x - center[0]).max(center[0] - hi.x).max(0.0);
         let dy = (lo.y - center[1]).max(center[1] - hi.y).max(0.0);
-        let horizontal = (libm::hypot(dx, dy) - radius).max(0.0);
-        libm::hypot(horizontal, vertical)
+        let horizontal = (planar_norm(dx, dy) - radius).max(0.0);
+        planar_norm(horizontal, vertical)
     }
 
     /// The closest points of the segment `a`–`b` and the piece: (point of the segment,
@@ -262,6 +279,15 @@ mod tests {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((seed >> 11) as Real / (1u64 << 53) as Real) * 8.0 - 4.0
         };
+        // The distance, formed directly for the cylinder and the half-space, is the
+        // projection's offset, outside and inside (0).
+        for piece in [b, c, ground] {
+            for _ in 0..200 {
+                let x = Vec3::new(rnd(), rnd(), rnd());
+                let offset = (x - piece.project(x)).norm();
+                assert!((piece.distance(x) - offset).abs() <= 1e-12 * offset.max(1.0), "{piece:?} {x}");
+            }
+        }
         for piece in [b, c] {
             for _ in 0..200 {
                 let n = Vec3::new(rnd(), rnd(), rnd()).normalize();

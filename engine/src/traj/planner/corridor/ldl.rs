@@ -102,6 +102,8 @@ impl SymBand {
         l.l.resize(self.a.len(), 0.0);
         l.d.clear();
         l.d.resize(n, 0.0);
+        l.inv_d.clear();
+        l.inv_d.resize(n, 0.0);
         // Row i of L·D, built left to right.
         let mut ld = Vec::new();
         for i in 0..n {
@@ -116,13 +118,14 @@ impl SymBand {
                 let lj = &l.l[self.start[j] + (k0 - self.first[j])..self.start[j + 1] - 1];
                 let s = a[j - first] - dot(&ld[k0 - first..j - first], lj);
                 ld[j - first] = s;
-                l.l[base + (j - first)] = s / l.d[j];
+                l.l[base + (j - first)] = s * l.inv_d[j];
             }
             let d = (a[i - first] + reg[i]) - dot(&ld, &l.l[base..base + (i - first)]);
             if !d.is_finite() || d == 0.0 || (d > 0.0) != (reg[i] > 0.0) {
                 return Err(i);
             }
             l.d[i] = d;
+            l.inv_d[i] = 1.0 / d;
         }
         Ok(())
     }
@@ -154,6 +157,8 @@ pub(super) struct Ldl {
     n: usize,
     l: Vec<Real>,
     d: Vec<Real>,
+    /// 1 / D, so that forming L multiplies (a division costs several multiplications).
+    inv_d: Vec<Real>,
 }
 
 /// A solve's working storage, kept between solves.

@@ -205,10 +205,15 @@ impl Search<'_> {
         let margin = 0.25 * cell;
         let (req, req_a, req_b) =
             (self.radius + self.margin + margin, self.required(margin, ca), self.required(margin, cb));
-        let center = |i: usize| {
-            let (x, y, z) = (i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1]));
-            lo + Vec3::new(x as Real + 0.5, y as Real + 0.5, z as Real + 0.5) * cell
+        // A cell's coordinates from its index (two integer divisions: the search carries
+        // coordinates where it can), and its centre from them.
+        let coords = |i: usize| {
+            let (x, rest) = (i % dims[0], i / dims[0]);
+            [x, rest % dims[1], rest / dims[1]]
         };
+        let center_at =
+            |c: [usize; 3]| lo + Vec3::new(c[0] as Real + 0.5, c[1] as Real + 0.5, c[2] as Real + 0.5) * cell;
+        let center = |i: usize| center_at(coords(i));
         let index_of = |p: Vec3| -> Option<[usize; 3]> {
             let q = (p - lo) / cell;
             let c = [q.x, q.y, q.z];
@@ -241,11 +246,10 @@ impl Search<'_> {
         const CLOSED: u8 = 4;
         let mut flags = vec![0u8; count];
         let mut clearance = vec![0.0; count];
-        let mut clearance_at = |i: usize, clearance: &mut Vec<Real>, flags: &mut Vec<u8>| {
+        let mut clearance_at = |i: usize, c: [usize; 3], clearance: &mut Vec<Real>, flags: &mut Vec<u8>| {
             if flags[i] & KNOWN == 0 {
                 flags[i] |= KNOWN;
-                let (x, y, z) = (i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1]));
-                let t = [x / TILE, y / TILE, z / TILE];
+                let t = [c[0] / TILE, c[1] / TILE, c[2] / TILE];
                 let ti = t[0] + tiles[0] * (t[1] + tiles[1] * t[2]);
                 let (start, end) = *tile_span[ti].get_or_insert_with(|| {
                     let start = tile_pieces.len() as u32;
@@ -254,7 +258,8 @@ impl Search<'_> {
                     self.pieces.near(mid, tile_reach, cap, &mut tile_pieces);
                     (start, tile_pieces.len() as u32)
                 });
-                clearance[i] = self.pieces.clearance_among(center(i), &tile_pieces[start as usize..end as usize], cap);
+                clearance[i] =
+                    self.pieces.clearance_among(center_at(c), &tile_pieces[start as usize..end as usize], cap);
             }
             clearance[i]
         };
@@ -291,13 +296,12 @@ impl Search<'_> {
         };
         // Cells within two of the goal's on every axis (the goal may lie outside the grid).
         let goal_cell = index_of(b);
-        let near_goal = |i: usize| {
-            let c = [i % dims[0], (i / dims[0]) % dims[1], i / (dims[0] * dims[1])];
-            goal_cell.is_some_and(|g| (0..3).all(|k| c[k].abs_diff(g[k]) <= 2))
-        };
+        let near_goal = |c: [usize; 3]| goal_cell.is_some_and(|g| (0..3).all(|k| c[k].abs_diff(g[k]) <= 2));
         for i in near(a) {
             let p = center(i);
-            if clearance_at(i, &mut clearance, &mut flags) >= req && self.pieces.segment_clear(a, p, req_a.min(req)) {
+            if clearance_at(i, coords(i), &mut clearance, &mut flags) >= req
+                && self.pieces.segment_clear(a, p, req_a.min(req))
+            {
                 let d = (p - a).norm();
                 if d < g_of(i, &g, &flags) {
                     g[i] = d;
@@ -335,16 +339,16 @@ impl Search<'_> {
             }
             expanded += 1;
             flags[i] |= CLOSED;
-            let p = center(i);
-            if near_goal(i) && g[i] + (b - p).norm() < goal_g && self.pieces.segment_clear(p, b, req_b.min(req)) {
+            let c = coords(i);
+            let p = center_at(c);
+            if near_goal(c) && g[i] + (b - p).norm() < goal_g && self.pieces.segment_clear(p, b, req_b.min(req)) {
                 goal_g = g[i] + (b - p).norm();
                 goal_parent = i;
                 heap.push(Reverse((goal_g.to_bits(), 0, GOAL)));
             }
             let (ci, gi) = (clearance[i], g[i]);
-            let c = [(i % dims[0]) as i64, ((i / dims[0]) % dims[1]) as i64, (i / (dims[0] * dims[1])) as i64];
             let inside = |k: usize, d: i64| {
-                let q = c[k] + d;
+                let q = c[k] as i64 + d;
                 q >= 0 && q < dims[k] as i64
             };
             for &(d, offset, step) in &steps {
@@ -352,14 +356,15 @@ impl Search<'_> {
                     continue;
                 }
                 let j = (i as isize + offset) as usize;
+                let cj = [0, 1, 2].map(|k| (c[k] as i64 + d[k]) as usize);
                 if flags[j] & CLOSED == 0
                     && gi + step < g_of(j, &g, &flags)
-                    && ci + clearance_at(j, &mut clearance, &mut flags) - step >= 2.0 * req
+                    && ci + clearance_at(j, cj, &mut clearance, &mut flags) - step >= 2.0 * req
                 {
                     g[j] = gi + step;
                     parent[j] = i as u32;
                     flags[j] |= REACHED;
-                    let hj = h(center(j));
+                    let hj = h(center_at(cj));
                     heap.push(Reverse(((g[j] + hj).to_bits(), hj.to_bits(), j)));
                 }
             }

@@ -105,6 +105,9 @@ const COST_FLOOR: Real = 1e-9;
 /// a millionth below the tolerance (a cost of zero).
 const GAP: Real = 100.0;
 
+/// The least fraction of the way to the boundary a step goes (more as μ falls).
+const LEAST_FRACTION_TO_BOUNDARY: Real = 0.99;
+
 /// The complementarity a warm start's pairs are given at least (scaled units).
 const WARM_MU: Real = 1e-8;
 
@@ -352,7 +355,7 @@ fn solve_scaled(
         }
     };
     let (mut affine, mut combined) = (Direction::new(size, mi), Direction::new(size, mi));
-    let mut rc = vec![0.0; mi];
+    let (mut rc, mut w) = (vec![0.0; mi], vec![0.0; mi]);
     for it in 0..MAX_ITERATIONS {
         // Residuals.
         let mut rd = p_times(&x);
@@ -389,11 +392,13 @@ fn solve_scaled(
         }
         // The Newton matrix (its lower band): the constant part, then each inequality's
         // weighted outer product.
+        for q in 0..mi {
+            w[q] = z[q] / s[q];
+        }
         k.copy_from(&base);
         for (q, entries) in outer.iter().enumerate() {
-            let w = z[q] / s[q];
             for &(at, v) in entries {
-                k.add_at(at, w * v);
+                k.add_at(at, w[q] * v);
             }
         }
         // A pivot of the wrong sign or not finite: singular at the start, and later the
@@ -402,7 +407,6 @@ fn solve_scaled(
         if k.factor_into(reg, &mut factors).is_err() {
             return Err(stuck);
         }
-        // One Newton direction for the complementarity target rc (s∘z less the aim).
         // One Newton direction for the complementarity target rc (s∘z less the aim), into
         // the buffers of `Direction`.
         let direction = |rc: &[Real], d: &mut Direction| {
@@ -425,7 +429,7 @@ fn solve_scaled(
             factors.solve(&k, &mut d.b, &mut d.scratch);
             for q in 0..mi {
                 let gdx = dot(g_at.row(q), &d.b);
-                d.dz[q] = z[q] / s[q] * gdx + d.t[q];
+                d.dz[q] = w[q] * gdx + d.t[q];
                 d.ds[q] = -ri[q] - gdx;
             }
         };
@@ -453,7 +457,16 @@ fn solve_scaled(
         if !(0..n).map(|c| b[pos_x[c]]).chain((0..me).map(|q| b[pos_y[q]])).all(|v| v.is_finite()) {
             return Err(stuck);
         }
-        let alpha = (0.99 * step_to_boundary(&s, ds).min(step_to_boundary(&z, dz))).min(1.0);
+        // The step: the fraction η of the way to the boundary, η → 1 as μ → 0 (Nocedal and
+        // Wright's ηₖ), capped at the full step. With η fixed, the last iterations each stop
+        // short of the full step that would end them (the active rows' slacks reach the
+        // boundary at a step of 1), and μ falls only a hundredfold each: one iteration more
+        // on the forest bench.
+        let most = |v: &[Real], dv: &[Real]| {
+            v.iter().zip(dv).fold(Real::INFINITY, |a: Real, (x, d)| if *d < 0.0 { a.min(-x / d) } else { a })
+        };
+        let eta = (1.0 - mu).max(LEAST_FRACTION_TO_BOUNDARY);
+        let alpha = (eta * most(&s, ds).min(most(&z, dz))).min(1.0);
         for c in 0..n {
             x[c] += alpha * b[pos_x[c]];
         }
