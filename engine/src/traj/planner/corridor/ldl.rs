@@ -55,9 +55,9 @@ impl SymBand {
         self.a[at] += v;
     }
 
-    /// Adds `v` to the entry stored at `at` (from [`SymBand::index`]).
-    pub(super) fn add_at(&mut self, at: usize, v: Real) {
-        self.a[at] += v;
+    /// The stored entries, entry (i, j) at [`SymBand::index`]`(i, j)`.
+    pub(super) fn values_mut(&mut self) -> &mut [Real] {
+        &mut self.a
     }
 
     /// Row i's stored entries, columns `first[i]..=i`.

@@ -130,6 +130,43 @@ pub(super) struct Prepared {
     template: SymBand,
     /// Each inequality's outer product: (position in the matrix, product of coefficients).
     outer: Flat,
+    /// The inequalities in runs of consecutive rows over the same variables (a control
+    /// point's planes), as row ranges: a run's sums into the same entries are kept in
+    /// registers, in the rows' order (the same additions, without a store and a load
+    /// between each two; see `add_runs`).
+    runs: Vec<std::ops::Range<usize>>,
+}
+
+/// Variables a run of rows may share at most (longer rows go one by one).
+const RUN_WIDTH: usize = 4;
+
+/// `out[c] += term(k, v)` for every entry (c, v) of every row k of `rows`, row after row:
+/// a run's sums in registers (up to 16 entries a row), stored once at its end.
+fn add_runs(rows: &Flat, runs: &[std::ops::Range<usize>], out: &mut [Real], term: impl Fn(usize, Real) -> Real) {
+    const WIDE: usize = 16;
+    for run in runs {
+        let first = rows.row(run.start);
+        if first.len() > WIDE {
+            for k in run.clone() {
+                for &(c, v) in rows.row(k) {
+                    out[c] += term(k, v);
+                }
+            }
+            continue;
+        }
+        let mut acc = [0.0; WIDE];
+        for (a, &(c, _)) in acc.iter_mut().zip(first) {
+            *a = out[c];
+        }
+        for k in run.clone() {
+            for (a, &(_, v)) in acc.iter_mut().zip(rows.row(k)) {
+                *a += term(k, v);
+            }
+        }
+        for (a, &(c, _)) in acc.iter().zip(first) {
+            out[c] = *a;
+        }
+    }
 }
 
 impl Prepared {
@@ -222,7 +259,15 @@ impl Prepared {
             outer.start.push(outer.entries.len());
         }
         let g_at = Flat { start: g.start.clone(), entries: g.entries.iter().map(|&(c, v)| (pos_x[c], v)).collect() };
-        Self { n, eq, f, g, g_at, h, pos_x, pos_y, reg, template, outer }
+        let columns = |k: usize| g.row(k).iter().map(|e| e.0);
+        let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+        for k in 0..h.len() {
+            match runs.last_mut() {
+                Some(run) if g.row(k).len() <= RUN_WIDTH && columns(run.start).eq(columns(k)) => run.end = k + 1,
+                _ => runs.push(k..k + 1),
+            }
+        }
+        Self { n, eq, f, g, g_at, h, pos_x, pos_y, reg, template, outer, runs }
     }
 }
 
@@ -305,7 +350,7 @@ fn solve_scaled(
     tolerance: Real,
     ps: Real,
 ) -> Result<Iterate, Failure> {
-    let Prepared { n, eq, f, g, g_at, h, pos_x, pos_y, reg, template, outer } = prepared;
+    let Prepared { n, eq, f, g, g_at, h, pos_x, pos_y, reg, template, outer, runs } = prepared;
     let (n, me, mi) = (*n, f.len(), h.len());
     let size = n + me;
     let p: Vec<(usize, usize, Real)> = p_upper.iter().map(|&(i, j, v)| (i, j, v * ps)).collect();
@@ -369,11 +414,7 @@ fn solve_scaled(
                 rd[c] += v * y[k];
             }
         }
-        for (k, r) in g.iter().enumerate() {
-            for &(c, v) in r {
-                rd[c] += v * z[k];
-            }
-        }
+        add_runs(g, runs, &mut rd, |k, v| v * z[k]);
         let re: Vec<Real> = eq.iter().zip(f).map(|(r, b)| dot(r, &x) - b).collect();
         let ri: Vec<Real> = (0..mi).map(|k| dot(g.row(k), &x) + s[k] - h[k]).collect();
         let mu = if mi == 0 { 0.0 } else { (0..mi).map(|k| s[k] * z[k]).sum::<Real>() / mi as Real };
@@ -396,11 +437,7 @@ fn solve_scaled(
             w[q] = z[q] / s[q];
         }
         k.copy_from(&base);
-        for (q, entries) in outer.iter().enumerate() {
-            for &(at, v) in entries {
-                k.add_at(at, w[q] * v);
-            }
-        }
+        add_runs(outer, runs, k.values_mut(), |q, v| w[q] * v);
         // A pivot of the wrong sign or not finite: singular at the start, and later the
         // sign of iterates running off to infinity, as they do when no point meets every row.
         let stuck = if it == 0 { Failure::Singular } else { Failure::Infeasible };
@@ -418,11 +455,7 @@ fn solve_scaled(
             for c in 0..n {
                 d.b[pos_x[c]] = -rd[c];
             }
-            for (q, r) in g_at.iter().enumerate() {
-                for &(at, v) in r {
-                    d.b[at] -= v * d.t[q];
-                }
-            }
+            add_runs(g_at, runs, &mut d.b, |q, v| -(v * d.t[q]));
             for q in 0..me {
                 d.b[pos_y[q]] = -re[q];
             }

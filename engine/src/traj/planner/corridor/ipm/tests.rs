@@ -133,3 +133,41 @@ fn contradictory_inequalities_are_infeasible() {
     let qp = Qp { n: 2, p_upper: &upper, q: &[], eq: &eq, f: &[0.5], ineq: &ineq, h: &[-1.0, -1.0] };
     assert_eq!(solve(&qp, Start::Cold(&[0.0, 0.0]), TOLERANCE), Err(Failure::Infeasible));
 }
+
+/// The runs' sums kept in registers are the entry-by-entry sums, bit for bit: runs of a
+/// control point's rows, a row too long for the registers, rows over the same variables
+/// in another order, and a run met again after others.
+#[test]
+fn sums_over_runs_are_the_entry_by_entry_sums() {
+    let mut rnd = stream(5);
+    let mut rows: Vec<Row> = Vec::new();
+    for _ in 0..5 {
+        rows.push((0..3).map(|c| (c, rnd())).collect());
+    }
+    rows.push((0..20).map(|c| (c, rnd())).collect());
+    for _ in 0..2 {
+        rows.push((0..6).map(|c| (c + 2, rnd())).collect());
+    }
+    rows.push(vec![(4, rnd()), (3, rnd())]);
+    for _ in 0..2 {
+        rows.push(vec![(3, rnd()), (4, rnd())]);
+    }
+    for _ in 0..3 {
+        rows.push((0..3).map(|c| (c, rnd())).collect());
+    }
+    let prepared = Prepared::new(20, &[], &[], &rows, &vec![1.0; rows.len()], std::iter::empty());
+    assert_eq!(prepared.runs.len(), 7, "{:?}", prepared.runs);
+    let z: Vec<Real> = (0..rows.len()).map(|_| rnd()).collect();
+    let start: Vec<Real> = (0..20).map(|_| rnd()).collect();
+    let mut plain = start.clone();
+    for (k, r) in prepared.g.iter().enumerate() {
+        for &(c, v) in r {
+            plain[c] += v * z[k];
+        }
+    }
+    let mut by_runs = start;
+    add_runs(&prepared.g, &prepared.runs, &mut by_runs, |k, v| v * z[k]);
+    for (a, b) in plain.iter().zip(&by_runs) {
+        assert_eq!(a.to_bits(), b.to_bits());
+    }
+}
