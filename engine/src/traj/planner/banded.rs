@@ -48,8 +48,9 @@ impl SymBand {
         Self { n, p, data: vec![0.0; n * (2 * p + 1)] }
     }
 
-    pub(super) fn add(&mut self, i: usize, j: usize, v: Real) {
-        self.data[i * (2 * self.p + 1) + (j + self.p - i)] += v;
+    /// Sets entry (i, j), |i − j| ≤ p, to `v`.
+    pub(super) fn set(&mut self, i: usize, j: usize, v: Real) {
+        self.data[i * (2 * self.p + 1) + (j + self.p - i)] = v;
     }
 
     pub(super) fn get(&self, i: usize, j: usize) -> Real {

@@ -99,9 +99,44 @@ impl Basis {
 
     /// [`Basis::gram`] in band storage (half-width = degree), the same sums in the same
     /// order.
+    ///
+    /// A knot span's quadrature points add to the same (degree + 1)² entries: those are
+    /// summed in a block of their own, taken from the matrix before the span's first point
+    /// and put back after its last, so that each entry still takes `gram_terms`' additions
+    /// one after the other, in its order (the same bits), without a store and a load
+    /// between each two.
     pub(super) fn gram_band(&self, k: usize, weights: Option<&[Real]>) -> SymBand {
-        let mut h = SymBand::zeros(self.n, self.degree);
-        self.gram_terms(k, weights, |i, j, v| h.add(i, j, v));
+        let p = self.degree;
+        let w1 = p + 1;
+        let mut h = SymBand::zeros(self.n, p);
+        let mut block = vec![0.0; w1 * w1];
+        let mut q = 0;
+        while q < self.quad.len() {
+            let s = self.quad[q].1;
+            let end = q + self.quad[q..].iter().take_while(|e| e.1 == s).count();
+            for a in 0..w1 {
+                for b in 0..w1 {
+                    block[a * w1 + b] = h.get(s - p + a, s - p + b);
+                }
+            }
+            for qi in q..end {
+                let (w, _, rows) = &self.quad[qi];
+                let w = w * weights.map_or(1.0, |ws| ws[qi]);
+                let row = &rows[k * w1..(k + 1) * w1];
+                for (a, out) in block.chunks_exact_mut(w1).enumerate() {
+                    let wa = w * row[a];
+                    for (o, r) in out.iter_mut().zip(row) {
+                        *o += wa * r;
+                    }
+                }
+            }
+            for a in 0..w1 {
+                for b in 0..w1 {
+                    h.set(s - p + a, s - p + b, block[a * w1 + b]);
+                }
+            }
+            q = end;
+        }
         h
     }
 
@@ -419,4 +454,29 @@ pub(super) fn curve_cost(c: &BSpline<3>, cost: PlanCost, basis: &Basis) -> Real 
             w * if cost == PlanCost::Length { libm::sqrt(sq) } else { sq }
         })
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The banded Gram matrix, summed span by span in a block, holds the dense one's bits,
+    /// with and without weights, on uneven knots with a repeated one (an empty span).
+    #[test]
+    fn the_banded_gram_matrix_is_the_dense_one_bit_for_bit() {
+        let knots: Vec<Real> =
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3, 0.7, 0.7, 1.6, 2.0, 2.9, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0].to_vec();
+        let basis = Basis::with_knots(5, knots);
+        let weights: Vec<Real> = (0..basis.quad.len()).map(|q| 1.0 + 0.37 * ((q * 7) % 11) as Real).collect();
+        for k in 1..=4 {
+            for w in [None, Some(weights.as_slice())] {
+                let (band, dense) = (basis.gram_band(k, w), basis.gram(k, w));
+                for i in 0..basis.n {
+                    for j in 0..basis.n {
+                        assert_eq!(band.get(i, j).to_bits(), dense[(i, j)].to_bits(), "k {k} ({i}, {j})");
+                    }
+                }
+            }
+        }
+    }
 }
