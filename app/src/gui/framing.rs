@@ -104,11 +104,31 @@ pub fn nice(x: f32) -> f32 {
     [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * e).find(|&s| s >= x * 0.999).unwrap_or(10.0 * e)
 }
 
-/// How much to enlarge the vehicle so that its rotor span is at least `min_pt` points on
-/// screen (1 when it already is): 1, 2 or 5 × 10ⁿ, so the factor does not flicker.
-pub fn vehicle_exaggeration(span_m: f32, metres_per_pt: f32, min_pt: f32) -> f32 {
+/// The share of the scene's extent (see [`extent`]) the drawn vehicle may span at most, so
+/// that what it flies (a stance 0.3 m across, its leg, its path) stays in sight.
+pub const VEHICLE_SCENE_SHARE: f32 = 0.6;
+
+/// The largest side of the box round `pts`, m (infinity for none).
+pub fn extent(pts: &[[f32; 3]]) -> f32 {
+    bounds(pts).map_or(f32::INFINITY, |(lo, hi)| (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f32::max))
+}
+
+/// How much to scale the drawn vehicle: up until its rotor span is at least `min_pt` points
+/// on screen (1 when it already is), but never beyond [`VEHICLE_SCENE_SHARE`] of the scene's
+/// extent `scene_m`, down below its true size where the vehicle is larger than that (the
+/// spring-legged hopper over its 0.3 m stance). Steps of 1, 2 or 5 × 10ⁿ, so the factor
+/// does not flicker.
+pub fn vehicle_exaggeration(span_m: f32, metres_per_pt: f32, min_pt: f32, scene_m: f32) -> f32 {
     let pts = span_m / metres_per_pt.max(1e-9);
-    if pts >= min_pt { 1.0 } else { nice(min_pt / pts.max(1e-6)).min(100.0) }
+    let grown = if pts >= min_pt { 1.0 } else { nice(min_pt / pts.max(1e-6)).min(100.0) };
+    let most = VEHICLE_SCENE_SHARE * scene_m / span_m.max(1e-9);
+    if grown <= most { grown } else { nice_below(most).max(0.01) }
+}
+
+/// The 1–2–5 step at or below `x`.
+fn nice_below(x: f32) -> f32 {
+    let e = 10f32.powf(x.max(1e-4).log10().floor());
+    [5.0, 2.0, 1.0].into_iter().map(|m| m * e).find(|&s| s <= x * 1.001).unwrap_or(e)
 }
 
 #[cfg(test)]
@@ -160,7 +180,41 @@ mod tests {
         assert!((nice(0.03) - 0.05).abs() < 1e-6);
         assert_eq!(nice(12.0), 20.0);
         // A vehicle 0.25 m wide at 0.05 m per point is 5 points: drawn ×10 to reach 40.
-        assert_eq!(vehicle_exaggeration(0.25, 0.05, 40.0), 10.0);
-        assert_eq!(vehicle_exaggeration(0.25, 0.001, 40.0), 1.0);
+        assert_eq!(vehicle_exaggeration(0.25, 0.05, 40.0, f32::INFINITY), 10.0);
+        assert_eq!(vehicle_exaggeration(0.25, 0.001, 40.0, f32::INFINITY), 1.0);
+        // In a scene 2 m across it may span 1.2 m: ×2 at most, not ×10.
+        assert_eq!(vehicle_exaggeration(0.25, 0.05, 40.0, 2.0), 2.0);
+        // A 0.35 m vehicle over a 0.3 m scene is drawn at half its size (0.18 m).
+        assert_eq!(vehicle_exaggeration(0.35, 0.001, 40.0, 0.3), 0.5);
+        assert_eq!(nice_below(0.43), 0.2);
+        assert_eq!(nice_below(5.0), 5.0);
+    }
+
+    /// On every preset, after the fit for the playground's view at 1280 × 800 (the 3D view
+    /// half the width), the vehicle as drawn spans at most [`VEHICLE_SCENE_SHARE`] of the
+    /// scene, and at least 60 points where the scene leaves room for that.
+    #[test]
+    fn the_drawn_vehicle_fits_the_scene_in_every_preset() {
+        let (w, h) = (640.0f32, 800.0f32);
+        for p in presets::PRESETS {
+            let pg = Playground::from_preset(p.name).unwrap();
+            let pts = subject_points(&pg);
+            let cam = fit(&Camera::framing([0.0; 3], 1.0), w / h, &pts);
+            let scene = extent(&pts);
+            let at = pg.run().trace.pos(0).map(|x| x as f32);
+            let e = cam.eye();
+            let d = ((e[0] - at[0]).powi(2) + (e[1] - at[1]).powi(2) + (e[2] - at[2]).powi(2)).sqrt();
+            let mpp = metres_per_point(&cam, d, h);
+            let span = 2.0 * pg.scenario().vehicle.rotors.arm_length as f32 + 0.1;
+            let k = vehicle_exaggeration(span, mpp, 60.0, scene);
+            let drawn = k * span;
+            assert!(drawn <= VEHICLE_SCENE_SHARE * scene * 1.001, "{}: {drawn} m drawn in a {scene} m scene", p.name);
+            assert!(
+                drawn / mpp >= 60.0 * 0.999 || drawn >= 0.39 * VEHICLE_SCENE_SHARE * scene,
+                "{}: {} points, {drawn} m in a {scene} m scene",
+                p.name,
+                drawn / mpp
+            );
+        }
     }
 }

@@ -28,7 +28,8 @@ pub struct Viewport {
     pub show_polygon: bool,
     /// Keep the vehicle at the centre of the view.
     pub follow: bool,
-    /// Draw the vehicle at its true size (otherwise enlarged to stay readable).
+    /// Draw the vehicle at its true size (otherwise scaled to stay readable: enlarged where
+    /// it would be small on screen, reduced where it would cover its scene).
     pub true_size: bool,
     /// The scene has a GPU renderer.
     pub gpu_ok: bool,
@@ -38,8 +39,10 @@ pub struct Viewport {
     touch: TouchDrag,
     /// Fit the camera to the scenario at the next frame (the view's aspect is known then).
     fit_pending: bool,
-    /// The factor the vehicle is drawn enlarged by at the last frame.
+    /// The factor the vehicle is drawn scaled by at the last frame.
     vehicle_scale: f32,
+    /// The scene's extent at the last fit, m: the drawn vehicle stays within a share of it.
+    scene_m: f32,
     /// The view's rectangle (points) and camera at the last frame, for picking and for the
     /// browser test's probe.
     last: Option<(egui::Rect, Camera)>,
@@ -74,6 +77,7 @@ impl Viewport {
             touch: TouchDrag::default(),
             fit_pending: true,
             vehicle_scale: 1.0,
+            scene_m: f32::INFINITY,
             last: None,
         }
     }
@@ -141,7 +145,7 @@ impl Viewport {
         }
         ui.checkbox(&mut self.follow, "follow").on_hover_text("Keep the vehicle at the centre of the view");
         ui.checkbox(&mut self.true_size, "true size")
-            .on_hover_text("Draw the vehicle at its true size; otherwise it is enlarged to stay readable, and the view says by how much");
+            .on_hover_text("Draw the vehicle at its true size; otherwise it is enlarged where it would be small on screen and reduced where it would cover its stance, and the view says by how much");
         ui.checkbox(&mut self.show_polygon, "control polygon")
             .on_hover_text("The B-spline's control polygon and, around obstacles, the safe corridor it lies in");
     }
@@ -168,7 +172,9 @@ impl Viewport {
         let response = ui.allocate_rect(rect, Sense::click_and_drag());
         let aspect = (rect.width() / rect.height().max(1.0)).max(0.01);
         if self.fit_pending && rect.width() > 1.0 {
-            self.camera = framing::fit(&self.camera, aspect, &framing::subject_points(pg));
+            let pts = framing::subject_points(pg);
+            self.camera = framing::fit(&self.camera, aspect, &pts);
+            self.scene_m = framing::extent(&pts);
             self.fit_pending = false;
         }
         let tr = &pg.run().trace;
@@ -178,12 +184,13 @@ impl Viewport {
         {
             self.camera.target = p;
         }
-        // Enlarge the vehicle until its rotors span 60 points, unless asked for its true size.
+        // Enlarge the vehicle until its rotors span 60 points, within a share of the scene
+        // (smaller than itself over a stance), unless asked for its true size.
         self.vehicle_scale = match vehicle {
             Some(p) if !self.true_size => {
                 let d = (self.camera.eye() - Vector3::from(p)).norm();
                 let mpp = framing::metres_per_point(&self.camera, d, rect.height());
-                framing::vehicle_exaggeration(2.0 * vehicle_arm(pg) as f32 + 0.1, mpp, 60.0)
+                framing::vehicle_exaggeration(2.0 * vehicle_arm(pg) as f32 + 0.1, mpp, 60.0, self.scene_m)
             }
             _ => 1.0,
         };
@@ -315,7 +322,7 @@ impl Viewport {
             small.clone(),
             Color32::from_gray(170),
         );
-        if self.vehicle_scale > 1.0 {
+        if self.vehicle_scale != 1.0 {
             painter.text(
                 rect.left_top() + egui::vec2(8.0, 24.0),
                 egui::Align2::LEFT_TOP,
