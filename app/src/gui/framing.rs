@@ -5,6 +5,7 @@
 
 use super::scene::Camera;
 use crate::playground::Playground;
+use quadflat_engine::math::nalgebra::Vector3;
 
 /// Share of the view's half-size the fitted points may use (0.8: a margin of 10 % a side).
 pub const FIT_FILL: f32 = 0.8;
@@ -125,6 +126,18 @@ pub fn vehicle_exaggeration(span_m: f32, metres_per_pt: f32, min_pt: f32, scene_
     if grown <= most { grown } else { nice_below(most).max(0.01) }
 }
 
+/// The vehicle's span as drawn at its true size: across its rotors and their discs, m.
+pub fn vehicle_span_m(pg: &Playground) -> f32 {
+    2.0 * pg.scenario().vehicle.rotors.arm_length as f32 + 0.1
+}
+
+/// The factor the vehicle at `at` is drawn scaled by, seen by `cam` in a view `height_pt`
+/// points tall over a scene `scene_m` across: [`vehicle_exaggeration`] to 60 points.
+pub fn vehicle_scale(cam: &Camera, pg: &Playground, at: [f32; 3], height_pt: f32, scene_m: f32) -> f32 {
+    let d = (cam.eye() - Vector3::from(at)).norm();
+    vehicle_exaggeration(vehicle_span_m(pg), metres_per_point(cam, d, height_pt), 60.0, scene_m)
+}
+
 /// The 1–2–5 step at or below `x`.
 fn nice_below(x: f32) -> f32 {
     let e = 10f32.powf(x.max(1e-4).log10().floor());
@@ -202,12 +215,9 @@ mod tests {
             let cam = fit(&Camera::framing([0.0; 3], 1.0), w / h, &pts);
             let scene = extent(&pts);
             let at = pg.run().trace.pos(0).map(|x| x as f32);
-            let e = cam.eye();
-            let d = ((e[0] - at[0]).powi(2) + (e[1] - at[1]).powi(2) + (e[2] - at[2]).powi(2)).sqrt();
+            let d = (cam.eye() - Vector3::from(at)).norm();
             let mpp = metres_per_point(&cam, d, h);
-            let span = 2.0 * pg.scenario().vehicle.rotors.arm_length as f32 + 0.1;
-            let k = vehicle_exaggeration(span, mpp, 60.0, scene);
-            let drawn = k * span;
+            let drawn = vehicle_scale(&cam, &pg, at, h, scene) * vehicle_span_m(&pg);
             assert!(drawn <= VEHICLE_SCENE_SHARE * scene * 1.001, "{}: {drawn} m drawn in a {scene} m scene", p.name);
             assert!(
                 drawn / mpp >= 60.0 * 0.999 || drawn >= 0.39 * VEHICLE_SCENE_SHARE * scene,

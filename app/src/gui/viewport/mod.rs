@@ -13,9 +13,8 @@ use crate::gui::framing;
 use crate::gui::scene::{Camera, SceneCallback};
 use crate::playground::Playground;
 use eframe::egui::{self, Color32, Sense};
-use geometry::{Look, build_scene, frame_camera, metres, vehicle_arm};
+use geometry::{Look, build_scene, frame_camera, metres};
 use handles::{Drag, drag_edit, handles, on_screen, path_time_near, pick, to_ndc, to_screen};
-use quadflat_engine::math::nalgebra::Vector3;
 use std::sync::Arc;
 use touch::{TouchDrag, Touched};
 
@@ -187,11 +186,7 @@ impl Viewport {
         // Enlarge the vehicle until its rotors span 60 points, within a share of the scene
         // (smaller than itself over a stance), unless asked for its true size.
         self.vehicle_scale = match vehicle {
-            Some(p) if !self.true_size => {
-                let d = (self.camera.eye() - Vector3::from(p)).norm();
-                let mpp = framing::metres_per_point(&self.camera, d, rect.height());
-                framing::vehicle_exaggeration(2.0 * vehicle_arm(pg) as f32 + 0.1, mpp, 60.0, self.scene_m)
-            }
+            Some(p) if !self.true_size => framing::vehicle_scale(&self.camera, pg, p, rect.height(), self.scene_m),
             _ => 1.0,
         };
         self.last = Some((rect, self.camera));

@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::gui::QuadflatApp;
+use quadflat_engine::math::nalgebra::Vector3;
 
 #[test]
 fn camera_projection_and_picking_ray_agree() {
