@@ -103,6 +103,20 @@ impl Trace {
         }
     }
 
+    /// Keeps the first `rows` rows and drops the rest (a run resumed from a checkpoint
+    /// re-flies what follows); false, and nothing changed, unless every row is a sample
+    /// and there are that many.
+    pub fn truncate(&mut self, rows: usize) -> bool {
+        if self.stride != 1 || rows > self.rows {
+            return false;
+        }
+        for col in &mut self.data {
+            col.truncate(rows);
+        }
+        self.rows = rows;
+        true
+    }
+
     /// Ends the run: rows still waiting for a full sample become the last sample, with
     /// the last row's values (playback ends where the run ended).
     pub fn finish(&mut self) {

@@ -1,6 +1,8 @@
 //! Spring-leg speed: the hybrid hopping simulation with its controller and events (target
-//! ≥ 1 million steps per second), and planning one stance (target ≤ 1 ms, so the playground
-//! can replan on every drag).
+//! ≥ 1 million steps per second), planning one stance (target ≤ 1 ms, so the playground
+//! can replan on every drag), and a drag of `leg-hopping-path`'s last foothold from the edit
+//! to its completed flight (validate, what changed, resume from the checkpoint, fly to the
+//! end; target ≤ 16 ms), beside the same run flown from 0.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use quadflat_engine::control::hopping::{HopController, HopControllerParams};
@@ -64,5 +66,56 @@ fn hopping(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, hopping);
+fn foothold_drag(c: &mut Criterion) {
+    use quadflat_engine::scenario::leg::LegTaskSpec;
+    use quadflat_engine::sim::{Checkpoints, run_checkpointed};
+    let before = quadflat_engine::scenario::presets::leg_hopping_path();
+    let mut after = before.clone();
+    if let Some(LegTaskSpec::Hopping { footholds, .. }) = after.leg.as_mut().map(|l| &mut l.task)
+        && let Some(f) = footholds.last_mut()
+    {
+        f[1] += 0.05;
+    }
+    let Ok(before_setup) = before.validate() else {
+        eprintln!("leg-hopping-path does not validate");
+        return;
+    };
+    // The run before the drag, with its checkpoints (the playground's interval).
+    let mut checkpoints = Checkpoints::new(1024);
+    let mut rows = Vec::new();
+    let fly = |sim: &mut dyn quadflat_engine::sim::DynSimulation, ck: &mut Checkpoints, rows: &mut Vec<f64>| {
+        let mut sink = |row: &[f64]| {
+            rows.extend_from_slice(row);
+            Ok::<(), std::convert::Infallible>(())
+        };
+        matches!(run_checkpointed(sim, ck, &mut sink, &mut || false), Ok(Some(_)))
+    };
+    let mut old = before_setup.vehicle().simulate();
+    let width = old.columns().len();
+    fly(&mut *old, &mut checkpoints, &mut rows);
+    let mut g = c.benchmark_group("foothold_drag");
+    g.bench_function("leg_hopping_path_last_foothold_resumed", |b| {
+        b.iter(|| {
+            let Ok(setup) = after.validate() else { return false };
+            let change = quadflat_engine::scenario::change(&before, &before_setup, &after, &setup);
+            let mut sim = setup.vehicle().simulate();
+            let mut ck = checkpoints.clone();
+            let at = ck.resume(&change, after.sim.physics_dt, &mut *sim);
+            let mut kept = rows[..at.rows * width].to_vec();
+            black_box(fly(&mut *sim, &mut ck, &mut kept))
+        })
+    });
+    g.bench_function("leg_hopping_path_last_foothold_from_0", |b| {
+        b.iter(|| {
+            let Ok(setup) = after.validate() else { return false };
+            let mut sim = setup.vehicle().simulate();
+            let mut ck = Checkpoints::new(1024);
+            let mut all = Vec::new();
+            black_box(fly(&mut *sim, &mut ck, &mut all))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, hopping, foothold_drag);
 criterion_main!(benches);

@@ -11,7 +11,7 @@
 
 use quadflat_engine::math::Real;
 use quadflat_engine::scenario::{PathSpec, Scenario, Setup, WaypointTimes, overrides, presets};
-use quadflat_engine::sim::{DynSimulation, ExitStatus, Metrics, Outcome, Warning};
+use quadflat_engine::sim::{Checkpoints, DynSimulation, ExitStatus, Metrics, Outcome, Warning};
 use quadflat_engine::traj::planner::{TimeFit, Waypoint};
 
 pub use crate::trace::Trace;
@@ -83,7 +83,13 @@ pub struct Playground {
     last_evaluation_s: Option<Real>,
     slicing: Option<Slicing>,
     in_flight: Option<InFlight>,
+    checkpoints: Checkpoints,
+    last_restart_s: Option<Real>,
 }
+
+/// Physics steps between two checkpoints of the playground's runs: a late edit re-flies
+/// from the last one before what it changed (see [`quadflat_engine::sim::checkpoint`]).
+pub const CHECKPOINT_EVERY: u64 = 1024;
 
 /// Wall-time budgets for flying runs in slices.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -135,10 +141,12 @@ struct Settled {
     setup: Setup,
     plan: Option<PlanView>,
     run: RunOutcome,
+    checkpoints: Checkpoints,
 }
 
 mod identify;
 mod leg;
+mod resume;
 mod times;
 mod waypoints;
 
@@ -195,14 +203,21 @@ fn prepare(scenario: &Scenario) -> Result<Prepared, String> {
 /// Flies `sim` into `run` through the run harness ([`quadflat_engine::sim::run_into_until`]),
 /// slice by slice until `elapsed_s()` reaches `budget_s` (at least one slice) or the run
 /// ends; true when it has ended.
-fn fly_for(sim: &mut dyn DynSimulation, run: &mut RunOutcome, budget_s: Real, elapsed_s: &dyn Fn() -> Real) -> bool {
+fn fly_for(
+    sim: &mut dyn DynSimulation,
+    checkpoints: &mut Checkpoints,
+    run: &mut RunOutcome,
+    budget_s: Real,
+    elapsed_s: &dyn Fn() -> Real,
+) -> bool {
     let trace = &mut run.trace;
     // The trace cannot fail: it keeps a bounded number of rows.
     let mut push = |row: &[Real]| {
         trace.push(row);
         Ok::<(), core::convert::Infallible>(())
     };
-    let done = match quadflat_engine::sim::run_into_until(sim, &mut push, &mut || elapsed_s() >= budget_s) {
+    let stop = &mut || elapsed_s() >= budget_s;
+    let done = match quadflat_engine::sim::run_checkpointed(sim, checkpoints, &mut push, stop) {
         Ok(status) => status.is_some(),
         Err(never) => match never {},
     };
@@ -227,16 +242,22 @@ pub fn scenario_from_file(name: &str, text: &str) -> Result<Scenario, String> {
 
 /// Validates, plans and flies `scenario` to the end.
 pub fn evaluate(scenario: &Scenario) -> Result<(Setup, Option<PlanView>, RunOutcome), String> {
+    evaluate_checkpointed(scenario).map(|(setup, plan, run, _)| (setup, plan, run))
+}
+
+/// [`evaluate`], with the run's checkpoints.
+fn evaluate_checkpointed(scenario: &Scenario) -> Result<(Setup, Option<PlanView>, RunOutcome, Checkpoints), String> {
     let Prepared { setup, plan, mut run, mut sim } = prepare(scenario)?;
-    fly_for(&mut *sim, &mut run, Real::INFINITY, &|| 0.0);
-    Ok((setup, plan, run))
+    let mut checkpoints = Checkpoints::new(CHECKPOINT_EVERY);
+    fly_for(&mut *sim, &mut checkpoints, &mut run, Real::INFINITY, &|| 0.0);
+    Ok((setup, plan, run, checkpoints))
 }
 
 impl Playground {
     /// A playground on `scenario`, its run flown to the end; an error when it cannot be
     /// flown.
     pub fn new(scenario: Scenario) -> Result<Self, String> {
-        let (setup, plan, run) = evaluate(&scenario)?;
+        let (setup, plan, run, checkpoints) = evaluate_checkpointed(&scenario)?;
         Ok(Self {
             scenario,
             setup,
@@ -248,6 +269,8 @@ impl Playground {
             last_evaluation_s: None,
             slicing: None,
             in_flight: None,
+            checkpoints,
+            last_restart_s: None,
         })
     }
 
@@ -317,7 +340,7 @@ impl Playground {
     pub fn advance(&mut self, budget_s: Real, elapsed_s: impl Fn() -> Real) -> bool {
         let Some(f) = &mut self.in_flight else { return false };
         let started = web_time::Instant::now();
-        let done = fly_for(&mut *f.sim, &mut self.run, budget_s, &elapsed_s);
+        let done = fly_for(&mut *f.sim, &mut self.checkpoints, &mut self.run, budget_s, &elapsed_s);
         f.spent_s += started.elapsed().as_secs_f64();
         if done {
             self.last_evaluation_s = Some(f.spent_s);
@@ -342,8 +365,8 @@ impl Playground {
         let Some(f) = self.in_flight.take() else { return false };
         let t = f.sim.steps_taken() as Real * self.scenario.sim.physics_dt;
         let duration = self.scenario.sim.duration;
-        let Settled { scenario, setup, plan, run } = *f.previous;
-        (self.scenario, self.setup, self.plan, self.run) = (scenario, setup, plan, run);
+        let Settled { scenario, setup, plan, run, checkpoints } = *f.previous;
+        (self.scenario, self.setup, self.plan, self.run, self.checkpoints) = (scenario, setup, plan, run, checkpoints);
         self.revision += 1;
         self.message = Some(format!(
             "run cancelled at t = {t:.1} s of {duration:.1} s: the edit is withdrawn and the last complete run is back"
@@ -396,13 +419,32 @@ impl Playground {
             Some(s) if self.in_flight.is_some() => s.busy_s,
             Some(s) => s.first_s,
         };
-        let done = fly_for(&mut *sim, &mut run, budget, &|| started.elapsed().as_secs_f64());
+        let current = resume::Current {
+            scenario: &self.scenario,
+            setup: &self.setup,
+            trace: &self.run.trace,
+            planned: &self.run.planned,
+            checkpoints: &self.checkpoints,
+        };
+        let mut checkpoints = match resume::resume(current, &candidate, &setup, &mut *sim) {
+            Some(r) => {
+                (run.trace, run.planned) = (r.trace, r.planned);
+                self.last_restart_s = Some(r.restart_s);
+                r.checkpoints
+            }
+            None => {
+                self.last_restart_s = Some(0.0);
+                Checkpoints::new(CHECKPOINT_EVERY)
+            }
+        };
+        let done = fly_for(&mut *sim, &mut checkpoints, &mut run, budget, &|| started.elapsed().as_secs_f64());
         let spent_s = started.elapsed().as_secs_f64();
         let old = Settled {
             scenario: std::mem::replace(&mut self.scenario, candidate),
             setup: std::mem::replace(&mut self.setup, setup),
             plan: std::mem::replace(&mut self.plan, plan),
             run: std::mem::replace(&mut self.run, run),
+            checkpoints: std::mem::replace(&mut self.checkpoints, checkpoints),
         };
         self.message = None;
         self.revision += 1;
@@ -417,6 +459,12 @@ impl Playground {
             self.in_flight = Some(InFlight { sim, spent_s, previous });
         }
         Ok(())
+    }
+
+    /// Where the last accepted edit's run restarted, s: 0 for a run flown from its start, the
+    /// checkpoint's time for one resumed after a late edit; `None` before any edit.
+    pub fn last_restart_s(&self) -> Option<Real> {
+        self.last_restart_s
     }
 
     /// Sets a field by its dotted path (sliders, text fields), e.g.

@@ -4,6 +4,7 @@
 //! once by [`Scenario::validate`] into typed values ([`Setup`]); every error names the
 //! dotted path of the field at fault (`vehicle.mass`, `sim.physics_dt`, …).
 
+mod change;
 mod checks;
 mod free_times;
 pub mod leg;
@@ -17,6 +18,7 @@ mod setup;
 pub mod sliders;
 mod validate;
 
+pub use change::change;
 pub use noise::NoiseSpec;
 pub use path::{
     DEFAULT_KNOT_SPACING, DEFAULT_SMOOTHING, DEFAULT_TIME_MARGIN, PathSpec, TrajectorySpec, WaypointTimes, YawSpec,

@@ -110,6 +110,18 @@ impl RunObstacles {
         Some(Self { obstacles, check: CollisionCheck::default(), reference_min_m })
     }
 
+    /// What a run resumed from a checkpoint keeps (see [`super::Simulation::restore`]): the
+    /// checkpoint's check so far with the edited run's obstacles and reference clearance;
+    /// `None` where one has obstacles and the other not.
+    #[allow(clippy::option_option, reason = "no obstacles is a valid answer, distinct from a mismatch")]
+    pub fn resumed(checkpoint: &Option<Self>, edited: &Option<Self>) -> Option<Option<Self>> {
+        match (checkpoint, edited) {
+            (None, None) => Some(None),
+            (Some(c), Some(e)) => Some(Some(Self { check: c.check.clone(), ..e.clone() })),
+            _ => None,
+        }
+    }
+
     /// The status of a run that collided at physics step `step` (time `t`), if it did.
     pub fn step(&mut self, step: u64, t: Real, dt: Real, max_speed: Real, p: Vec3) -> Option<super::ExitStatus> {
         self.check.check(&self.obstacles, step, dt, max_speed, p).map(|c| super::ExitStatus::Collided {

@@ -80,7 +80,7 @@ pub struct EulerSample {
 }
 
 /// A stepping Euler run.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct EulerSim {
     setup: EulerSetup,
     state: EulerState,
@@ -314,6 +314,23 @@ impl super::Simulation for EulerSim {
     }
     fn abort(&mut self, status: ExitStatus) {
         self.status = Some(status);
+    }
+    fn checkpoint(&self) -> Option<Self> {
+        Some(self.clone())
+    }
+    fn restore(&mut self, checkpoint: &Self) -> bool {
+        let Some(obstacles) = super::collision::RunObstacles::resumed(&checkpoint.obstacles, &self.obstacles) else {
+            return false;
+        };
+        // The edited run's reference and timing, and what they decide; the rest (the
+        // controller's integrators among it) flew alike.
+        let setup = EulerSetup {
+            trajectory: self.setup.trajectory.clone(),
+            sim: self.setup.sim.clone(),
+            ..checkpoint.setup.clone()
+        };
+        *self = Self { setup, total: self.total, obstacles, ..checkpoint.clone() };
+        true
     }
     fn outcome(&self) -> Outcome {
         let c = &self.setup.controller;

@@ -286,7 +286,7 @@ impl HopOutcome {
     }
 }
 
-impl<B: HopBody, P: Pilot<B> + core::fmt::Debug> Simulation for HopRun<B, P> {
+impl<B: HopBody, P: Pilot<B> + Clone + core::fmt::Debug> Simulation for HopRun<B, P> {
     type Sample = HopSample;
     fn step(&mut self) -> Option<ExitStatus> {
         HopRun::step(self)
@@ -321,6 +321,35 @@ impl<B: HopBody, P: Pilot<B> + core::fmt::Debug> Simulation for HopRun<B, P> {
     }
     fn abort(&mut self, status: ExitStatus) {
         self.status = Some(status);
+    }
+    fn checkpoint(&self) -> Option<Self> {
+        Some(self.clone())
+    }
+    fn restore(&mut self, checkpoint: &Self) -> bool {
+        // The edited run's footholds and limits; the rest flew alike.
+        let (params, limits) = (self.ctrl.params.clone(), self.limits);
+        *self = checkpoint.clone();
+        self.ctrl.params = params;
+        self.limits = limits;
+        true
+    }
+    /// A foothold `k` moved is first read at the touchdown on foothold `k − 1`, which plans
+    /// that stance's liftoff towards it (foothold 0 at the start); a run that never got
+    /// there never read it.
+    fn first_affected(&self, change: &super::Change) -> Real {
+        let foothold = change.foothold.map_or(Real::INFINITY, |k| match k.checked_sub(1) {
+            None => 0.0,
+            Some(stance) => self
+                .planned()
+                .iter()
+                .filter_map(|p| match p {
+                    crate::control::hopping::Planned::Stance { t0, .. } => Some(*t0),
+                    crate::control::hopping::Planned::Flight(_) => None,
+                })
+                .nth(stance)
+                .unwrap_or(Real::INFINITY),
+        });
+        change.reference_from.min(foothold)
     }
     fn outcome(&self) -> Outcome {
         let o = &self.out;

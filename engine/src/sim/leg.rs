@@ -214,6 +214,22 @@ impl Simulation for LegSim {
             Self::Vehicle(r) => r.planned(),
         }
     }
+    fn checkpoint(&self) -> Option<Self> {
+        Some(self.clone())
+    }
+    fn restore(&mut self, checkpoint: &Self) -> bool {
+        match (self, checkpoint) {
+            (Self::PointMass(r), Self::PointMass(c)) => Simulation::restore(r.as_mut(), c),
+            (Self::Vehicle(r), Self::Vehicle(c)) => Simulation::restore(r.as_mut(), c),
+            _ => false,
+        }
+    }
+    fn first_affected(&self, change: &super::Change) -> Real {
+        match self {
+            Self::PointMass(r) => Simulation::first_affected(r.as_ref(), change),
+            Self::Vehicle(r) => Simulation::first_affected(r.as_ref(), change),
+        }
+    }
 }
 
 /// Flies a spring-leg setup, calling `sink` on the log grid of every model (the first

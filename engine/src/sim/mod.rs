@@ -1,6 +1,7 @@
 //! Fixed-step simulation with multi-rate scheduling, divergence detection, streaming
 //! samples and metrics.
 
+pub mod checkpoint;
 pub mod collision;
 pub mod column;
 pub mod euler;
@@ -12,6 +13,7 @@ pub mod rigid;
 
 pub use crate::model::ActuationMode;
 pub use crate::noise;
+pub use checkpoint::{Change, Checkpoint, Checkpoints, run_checkpointed};
 pub use column::{Column, ColumnInfo, Destination, Role};
 pub use euler::{EulerSample, EulerSim};
 pub use metrics::{ErrorStats, Metrics, TrackingStats};
@@ -60,6 +62,31 @@ pub trait Simulation {
     /// start on), for the inspector; empty where the reference was planned before the run.
     fn planned(&self) -> &[crate::control::hopping::Planned] {
         &[]
+    }
+    /// A copy of the whole run at this instant, for a later [`Self::restore`]; `None` (the
+    /// default) where the model keeps none: every edit then re-flies it from the start.
+    fn checkpoint(&self) -> Option<Self>
+    where
+        Self: Sized,
+    {
+        None
+    }
+    /// Takes on the state of `checkpoint` (a copy of a run of the same model before an edit
+    /// that changed only what that run had not yet read: its reference from a later
+    /// instant, a later foothold), keeping this run's setup: the run then flies on as the
+    /// edited run flown whole would. False (the default) where the model cannot.
+    fn restore(&mut self, checkpoint: &Self) -> bool
+    where
+        Self: Sized,
+    {
+        let _ = checkpoint;
+        false
+    }
+    /// The first instant at which this run read, or would read, what `change` changed (s):
+    /// [`Change::reference_time`] for a run that reads only its reference at the current
+    /// instant (the default); a hopping run knows when it first looked at each foothold.
+    fn first_affected(&self, change: &Change) -> Real {
+        change.reference_time()
     }
 }
 
@@ -137,7 +164,7 @@ pub fn run_logged_slice<S: Simulation>(
 /// A [`Simulation`] whose sample type is hidden: what the CLI, the playground and scripts
 /// hold when they run whatever model a scenario names. Rows hold every column of
 /// [`DynSimulation::columns`], CSV columns first.
-pub trait DynSimulation: core::fmt::Debug {
+pub trait DynSimulation: core::any::Any + core::fmt::Debug {
     /// The signals, in row order.
     fn columns(&self) -> Vec<ColumnInfo>;
     /// Runs to the end on the shared log grid (see [`run_logged`]), handing each row to
@@ -159,10 +186,17 @@ pub trait DynSimulation: core::fmt::Debug {
     fn outcome(&self) -> Outcome;
     /// What the run planned as it flew (see [`Simulation::planned`]).
     fn planned(&self) -> &[crate::control::hopping::Planned];
+    /// A copy of the whole run at this instant (see [`Simulation::checkpoint`]).
+    fn checkpoint(&self) -> Option<Checkpoint>;
+    /// Takes on the state of `checkpoint` (see [`Simulation::restore`]); false where it is
+    /// not of this model or the model cannot.
+    fn restore(&mut self, checkpoint: &Checkpoint) -> bool;
+    /// When this run first read what `change` changed (see [`Simulation::first_affected`]).
+    fn first_affected(&self, change: &Change) -> Real;
 }
 
 /// Physics steps between two looks at a sink's error in [`run_into`].
-const SINK_SLICE: u64 = 4096;
+pub(crate) const SINK_SLICE: u64 = 4096;
 
 /// Runs `sim` to its end on the shared log grid (see [`run_logged`]), handing each row to
 /// `sink`: the run harness of every output. The first error a sink returns ends the run
@@ -174,7 +208,7 @@ pub fn run_into<E>(
     sink: &mut dyn FnMut(&[Real]) -> Result<(), E>,
 ) -> Result<ExitStatus, E> {
     loop {
-        if let Some(s) = slice_into(sim, sink)? {
+        if let Some(s) = slice_into(sim, SINK_SLICE, sink)? {
             return Ok(s);
         }
     }
@@ -190,21 +224,22 @@ pub fn run_into_until<E>(
     stop: &mut dyn FnMut() -> bool,
 ) -> Result<Option<ExitStatus>, E> {
     loop {
-        let status = slice_into(sim, sink)?;
+        let status = slice_into(sim, SINK_SLICE, sink)?;
         if status.is_some() || stop() {
             return Ok(status);
         }
     }
 }
 
-/// One slice of the harness: at most 4,096 physics steps into `sink`, stopping at its
+/// One slice of the harness: at most `steps` physics steps into `sink`, stopping at its
 /// first error.
-fn slice_into<E>(
+pub(crate) fn slice_into<E>(
     sim: &mut dyn DynSimulation,
+    steps: u64,
     sink: &mut dyn FnMut(&[Real]) -> Result<(), E>,
 ) -> Result<Option<ExitStatus>, E> {
     let mut failed = None;
-    let status = sim.run_rows_for(SINK_SLICE, &mut |row| {
+    let status = sim.run_rows_for(steps, &mut |row| {
         if failed.is_none()
             && let Err(e) = sink(row)
         {
@@ -217,7 +252,7 @@ fn slice_into<E>(
     }
 }
 
-impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
+impl<S: Simulation + core::fmt::Debug + 'static> DynSimulation for S {
     fn columns(&self) -> Vec<ColumnInfo> {
         Simulation::columns(self).iter().map(Column::info).collect()
     }
@@ -251,6 +286,20 @@ impl<S: Simulation + core::fmt::Debug> DynSimulation for S {
 
     fn planned(&self) -> &[crate::control::hopping::Planned] {
         Simulation::planned(self)
+    }
+
+    fn checkpoint(&self) -> Option<Checkpoint> {
+        let copy = Simulation::checkpoint(self)?;
+        Some(Checkpoint { steps: Simulation::steps(&copy), rows: 0, state: std::rc::Rc::new(copy) })
+    }
+
+    fn restore(&mut self, checkpoint: &Checkpoint) -> bool {
+        let state: &dyn core::any::Any = &*checkpoint.state;
+        state.downcast_ref::<S>().is_some_and(|c| Simulation::restore(self, c))
+    }
+
+    fn first_affected(&self, change: &Change) -> Real {
+        Simulation::first_affected(self, change)
     }
 }
 

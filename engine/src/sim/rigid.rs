@@ -65,7 +65,7 @@ struct IssuedCommand {
 }
 
 /// A rigid-drag run that can be stepped one physics step at a time or run to the end.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct RigidSim {
     setup: RigidSetup,
     state: RigidState,
@@ -374,6 +374,22 @@ impl super::Simulation for RigidSim {
     }
     fn abort(&mut self, status: ExitStatus) {
         self.status = Some(status);
+    }
+    fn checkpoint(&self) -> Option<Self> {
+        Some(self.clone())
+    }
+    fn restore(&mut self, checkpoint: &Self) -> bool {
+        let Some(obstacles) = super::collision::RunObstacles::resumed(&checkpoint.obstacles, &self.obstacles) else {
+            return false;
+        };
+        // The edited run's reference and timing, and what they decide; the rest flew alike.
+        let setup = RigidSetup {
+            trajectory: self.setup.trajectory.clone(),
+            sim: self.setup.sim.clone(),
+            ..checkpoint.setup.clone()
+        };
+        *self = Self { setup, total_steps: self.total_steps, obstacles, ..checkpoint.clone() };
+        true
     }
     fn outcome(&self) -> Outcome {
         let mut details = serde_json::Map::new();

@@ -246,6 +246,42 @@ impl<const D: usize> BSpline<D> {
         self.poly = poly;
     }
 
+    /// The first instant from which this curve and `other` may evaluate to different bits:
+    /// the earlier start of the first span whose start or polynomial differs, the earlier
+    /// end where the ends differ, the start where the degree or the span lookup differs;
+    /// infinity where they evaluate alike everywhere. What the run harness resumes an
+    /// edited plan from ([`crate::sim::checkpoint`]).
+    pub fn first_difference(&self, other: &Self) -> Real {
+        let same = |a: &[[Real; D]], b: &[[Real; D]]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.iter().zip(y).all(|(u, v)| u.to_bits() == v.to_bits()))
+        };
+        let start = self.t_start().min(other.t_start());
+        if self.degree != other.degree
+            || self.uniform_width.to_bits() != other.uniform_width.to_bits()
+            || self.t_start().to_bits() != other.t_start().to_bits()
+        {
+            return start;
+        }
+        let block = (self.degree + 1) * (self.degree + 1);
+        let shared = self.starts.len().min(other.starts.len());
+        for j in 0..shared {
+            let span = j * block..(j + 1) * block;
+            if self.starts[j].to_bits() != other.starts[j].to_bits()
+                || !same(&self.poly[span.clone()], &other.poly[span])
+            {
+                return self.starts[j].min(other.starts[j]);
+            }
+        }
+        let extra =
+            self.starts.get(shared).into_iter().chain(other.starts.get(shared)).fold(Real::INFINITY, |a, &b| a.min(b));
+        let end = if self.t_end().to_bits() == other.t_end().to_bits() {
+            Real::INFINITY
+        } else {
+            self.t_end().min(other.t_end())
+        };
+        extra.min(end)
+    }
+
     /// Start of the curve, s.
     pub fn t_start(&self) -> Real {
         self.knots[self.degree]
@@ -361,6 +397,15 @@ impl BSplineTrajectory {
     pub fn z4_derivs(&self, t: Real) -> [Real; 5] {
         let d = self.z4.eval_derivs::<5>(t);
         [d[0][0], d[1][0], d[2][0], d[3][0], d[4][0]]
+    }
+}
+
+impl BSplineTrajectory {
+    /// The first instant from which this plan and `other` may evaluate to different bits
+    /// (position or heading; see [`BSpline::first_difference`]); infinity where they are
+    /// alike.
+    pub fn first_difference(&self, other: &Self) -> Real {
+        self.position.first_difference(&other.position).min(self.z4.first_difference(&other.z4))
     }
 }
 

@@ -23,11 +23,32 @@ use crate::math::Real;
 /// [`Trajectory::duration`] a trajectory holds its end values (a planned B-spline, whose
 /// run may go on past its last waypoint, holds a hover at its end point: every derivative
 /// zero).
-pub trait Trajectory: Send + Sync + core::fmt::Debug {
+pub trait Trajectory: core::any::Any + Send + Sync + core::fmt::Debug {
     /// Flat outputs at time `t`, s.
     fn eval(&self, t: Real) -> FlatOutput;
     /// Length of the trajectory, s.
     fn duration(&self) -> Real;
+}
+
+/// The first instant from which `a` and `b` may evaluate to different bits: infinity for
+/// the same trajectory, for equal analytic shapes and stances, and for plans alike everywhere; a
+/// plan's first changed span ([`bspline::BSplineTrajectory::first_difference`]); 0 for any
+/// other pair (nothing is assumed alike).
+pub fn first_difference(a: &dyn Trajectory, b: &dyn Trajectory) -> Real {
+    if core::ptr::addr_eq(a, b) {
+        return Real::INFINITY;
+    }
+    let (a, b): (&dyn core::any::Any, &dyn core::any::Any) = (a, b);
+    if let (Some(x), Some(y)) = (a.downcast_ref::<bspline::BSplineTrajectory>(), b.downcast_ref()) {
+        return x.first_difference(y);
+    }
+    let alike = same::<ShapeTrajectory>(a, b) || same::<stance::StanceTrajectory>(a, b);
+    if alike { Real::INFINITY } else { 0.0 }
+}
+
+/// Both `a` and `b` are `T`s, equal.
+fn same<T: PartialEq + 'static>(a: &dyn core::any::Any, b: &dyn core::any::Any) -> bool {
+    matches!((a.downcast_ref::<T>(), b.downcast_ref::<T>()), (Some(x), Some(y)) if x == y)
 }
 
 /// A position shape traversed with a phase profile, combined with a yaw profile.

@@ -30,6 +30,7 @@ mod paper_table2;
 mod planner;
 mod playground;
 mod rate_loop;
+mod resume;
 mod run_harness;
 mod run_mcap;
 mod seed000_errata;

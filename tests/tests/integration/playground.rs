@@ -238,3 +238,38 @@ fn dragging_a_stance_end_replans_the_stance_and_a_refused_one_keeps_the_last() {
     assert!(hop.stance_ends().is_none());
     assert!(hop.move_stance_end(0, [0.0, 0.0, 0.3]).unwrap_err().contains("not a single stance"));
 }
+
+/// A late edit re-flies from the checkpoint before what it changed, and the run it lands is
+/// the edited scenario's flown whole (trace, outcome, what it planned): at once, in slices,
+/// and when a second drag makes the first re-flight stale before it lands.
+#[test]
+fn a_late_foothold_drag_re_flies_from_its_checkpoint_and_lands_the_whole_run() {
+    use quadflat::playground::{Slicing, evaluate};
+    let same_as_whole = |pg: &Playground, what: &str| {
+        let (_, _, whole) = evaluate(pg.scenario()).unwrap();
+        assert!(pg.progress().is_none(), "{what}: landed");
+        assert_eq!(pg.run().trace, whole.trace, "{what}: the trace");
+        assert_eq!(pg.run().outcome, whole.outcome, "{what}: the outcome");
+        assert_eq!(pg.run().planned, whole.planned, "{what}: the plans");
+    };
+    let mut pg = Playground::from_preset("leg-hopping-path").unwrap();
+    let duration = pg.run().trace.t().last().copied().unwrap();
+    let last = pg.footholds().unwrap().len() - 1;
+    let f = pg.footholds().unwrap()[last];
+    pg.move_foothold(last, [f[0], f[1] + 0.05]).unwrap();
+    let restart = pg.last_restart_s().unwrap();
+    assert!(restart > 0.5 * duration, "restarted at {restart} s of {duration} s");
+    same_as_whole(&pg, "the last foothold");
+    // A gain changes everything: from 0.
+    pg.set("leg.kp", "380").unwrap();
+    assert_eq!(pg.last_restart_s(), Some(0.0));
+    same_as_whole(&pg, "a gain");
+    // Sliced: the re-flight goes on frame by frame; a second drag drops the first.
+    pg.set_slicing(Some(Slicing { first_s: 0.0, busy_s: 0.0 }));
+    pg.move_foothold(last, [f[0], f[1] + 0.08]).unwrap();
+    assert!(pg.progress().is_some(), "one slice does not fly the rest of the run");
+    assert!(pg.last_restart_s().unwrap() > 0.5 * duration);
+    pg.move_foothold(last, [f[0], f[1] + 0.1]).unwrap();
+    pg.finish_run();
+    same_as_whole(&pg, "two drags, sliced");
+}
