@@ -56,6 +56,14 @@ else
 fi
 echo "== browser version (web/build.sh) and the browser tests in headless Chromium"
 if bash web/build.sh 2>&1 | tee -a "$log" && (cd tests/browser && npm ci --no-audit --no-fund --loglevel=error); then
+    # The module's size: every shipped .wasm, gzip -9, at most 3,000,000 bytes.
+    wasm_gz=$(for f in dist/*.wasm; do gzip -9 -c "$f"; done | wc -c)
+    if [ "$wasm_gz" -le 3000000 ]; then
+        echo "test result: ok. 1 passed; 0 failed; (the shipped .wasm: $wasm_gz bytes gzip -9, at most 3,000,000)" | tee -a "$log"
+    else
+        echo "test result: FAILED. 0 passed; 1 failed; (the shipped .wasm: $wasm_gz bytes gzip -9, over 3,000,000)" | tee -a "$log"
+        status=1
+    fi
     QUADFLAT_BIN="$target_dir/release/quadflat" node tests/browser/run.mjs dist target/browser 2>&1 | tee -a "$log"
     [ "${PIPESTATUS[0]}" = 0 ] || status=1
 else

@@ -37,7 +37,9 @@ rm -rf dist
 mv "$tmp" dist
 trap - EXIT
 
-raw=$(stat -c %s dist/quadflat_web_bg.wasm)
-gz=$(gzip -9 -c dist/quadflat_web_bg.wasm | wc -c)
-python3 -c "import sys; r, g = map(int, sys.argv[1:]); print(f'== dist/ ready: quadflat_web_bg.wasm {r / 2**20:.2f} MiB raw, {g / 2**20:.2f} MiB gzip -9')" "$raw" "$gz"
+# Every .wasm the page ships, raw and with gzip -9 (the test command holds the sum to
+# 3,000,000 bytes).
+raw=$(cat dist/*.wasm | wc -c)
+gz=$(for f in dist/*.wasm; do gzip -9 -c "$f"; done | wc -c)
+echo "== dist/ ready: the shipped .wasm is $raw bytes raw, $gz bytes gzip -9"
 echo "   serve: python3 -m http.server 8080 --bind 127.0.0.1 --directory dist"

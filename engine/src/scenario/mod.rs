@@ -418,28 +418,48 @@ pub struct SimSpec {
     pub metrics_from: Real,
 }
 
+/// The first float in `value` that is not finite, with its dotted path.
+fn non_finite(value: &toml::Value, path: String) -> Option<(String, Real)> {
+    let at = |key: &str| if path.is_empty() { key.to_string() } else { format!("{path}.{key}") };
+    match value {
+        toml::Value::Float(x) if !x.is_finite() => Some((if path.is_empty() { ".".into() } else { path }, *x)),
+        toml::Value::Array(items) => items.iter().enumerate().find_map(|(i, v)| non_finite(v, at(&i.to_string()))),
+        toml::Value::Table(t) => t.iter().find_map(|(k, v)| non_finite(v, at(k))),
+        _ => None,
+    }
+}
+
 impl Scenario {
     /// Reads a scenario from JSON text.
     pub fn from_json(text: &str) -> Result<Self, ScenarioError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        serde_path_to_error::deserialize(de).map_err(|e| ScenarioError::Parse {
+        let value = serde_json::from_str(text).map_err(|e| ScenarioError::Parse {
             format: "JSON",
-            path: e.path().to_string(),
-            message: e.inner().to_string(),
-        })
-    }
-
-    /// Reads a scenario from TOML text.
-    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse {
-            format: "TOML",
             path: ".".into(),
             message: e.to_string(),
         })?;
-        serde_path_to_error::deserialize(de).map_err(|e| ScenarioError::Parse {
-            format: "TOML",
+        Self::from_value(value, "JSON")
+    }
+
+    /// Reads a scenario from TOML text (where, unlike JSON, `nan` and `inf` are numbers: one
+    /// is refused naming its field).
+    pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
+        let parse = |path: String, message: String| ScenarioError::Parse { format: "TOML", path, message };
+        let value: toml::Value = toml::from_str(text).map_err(|e: toml::de::Error| parse(".".into(), e.to_string()))?;
+        if let Some((path, x)) = non_finite(&value, String::new()) {
+            return Err(parse(path, format!("{x} is not a finite number")));
+        }
+        let value = serde_json::to_value(value).map_err(|e| parse(".".into(), e.to_string()))?;
+        Self::from_value(value, "TOML")
+    }
+
+    /// The scenario in `value` (read from `format`), the error naming the field's path. Both
+    /// formats go through the one JSON value, so the scenario's deserializer is built once
+    /// (a third of the browser module's size was its copies for each reader).
+    fn from_value(value: serde_json::Value, format: &'static str) -> Result<Self, ScenarioError> {
+        serde_path_to_error::deserialize(value).map_err(|e| ScenarioError::Parse {
+            format,
             path: e.path().to_string(),
-            message: e.inner().message().to_string(),
+            message: e.inner().to_string(),
         })
     }
 
