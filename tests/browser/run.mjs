@@ -350,6 +350,20 @@ await test('a_hopping_preset_draws_and_a_foothold_drag_replans_the_hops', async 
   measures.leg_foothold_moved_m = +moved.toFixed(3);
   measures.leg_status_after_drag = s1.status;
   measures.leg_drag_replan_ms = s1.last_replan_ms;
+  // The last foothold: the stances and flights before the touchdown that first reads it
+  // stay, and the run re-flies from its checkpoint (well into the run), to its end.
+  const last = s1.footholds.length - 1;
+  const [lx, ly] = s1.screen[last];
+  await drag(page, [canvas.x + lx, canvas.y + ly], 4, 4, 2);
+  await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s1.revision,
+    { timeout: 10_000 });
+  const s2 = await until(page, (s) => s.in_flight === null, 'the re-flight after the last foothold landed');
+  check(s2.last_restart_s > 4.0, `the last foothold's run restarted at ${s2.last_restart_s} s, not from its checkpoint`);
+  check(s2.frame_times.edit_to_plan_ms > 0 && s2.frame_times.edit_to_flight_ms >= s2.frame_times.edit_to_plan_ms,
+    `edit times: ${JSON.stringify(s2.frame_times)}`);
+  measures.leg_last_foothold = { restart_s: s2.last_restart_s, replan_ms: s2.last_replan_ms, status: s2.status,
+    edit_to_plan_ms: s2.frame_times.edit_to_plan_ms, edit_to_flight_ms: s2.frame_times.edit_to_flight_ms,
+    frame_ms: s2.frame_times.frame_ms };
   check(problems.length === 0, problems.join('\n'));
   await context.close();
 });
@@ -661,6 +675,10 @@ await test('an_hour_long_run_flies_in_slices_and_the_page_stays_live', async () 
   check(s2.in_flight.t_s > s1.in_flight.t_s, `no progress: ${s1.in_flight.t_s} -> ${s2.in_flight.t_s}`);
   check(s2.status === 'in_flight', s2.status);
   measures.long_run_frames_per_s = +((s2.frames - s1.frames) / seconds).toFixed(1);
+  // The app's own frame probe over the last second: the interval and its parts.
+  check(s2.frame_times.frames > 0 && s2.frame_times.frame_ms.median > 0, `frame probe: ${JSON.stringify(s2.frame_times)}`);
+  measures.long_run_frame_ms = s2.frame_times.frame_ms;
+  measures.long_run_frame_parts_ms = s2.frame_times.parts_ms;
   measures.long_run_sim_s_per_s = +((s2.in_flight.t_s - s1.in_flight.t_s) / seconds).toFixed(1);
   await page.evaluate(() => window.quadflat.handle.cancel_run());
   await until(page, (s) => s.in_flight === null, 'the cancel');

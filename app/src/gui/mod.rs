@@ -11,6 +11,7 @@ pub mod app;
 pub mod edit;
 pub mod files;
 pub mod flight_log;
+pub mod frame_times;
 pub mod framing;
 pub mod history;
 pub mod panels;

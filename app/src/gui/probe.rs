@@ -50,6 +50,7 @@ pub fn playground_json(pg: &Playground) -> serde_json::Value {
         "samples": run.trace.len(),
         "message": pg.message(),
         "last_replan_ms": pg.last_evaluation_s().map(|s| s * 1e3),
+        "last_restart_s": pg.last_restart_s(),
         "presets": quadflat_engine::scenario::presets::names(),
         "obstacles": pg.scenario().obstacles,
         "clearance": clearance,

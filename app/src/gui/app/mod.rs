@@ -5,6 +5,7 @@
 
 use super::edit::Edit;
 use super::files::FileHost;
+use super::frame_times::{FrameTimes, Part, timed};
 use super::history::{History, Snapshot};
 use super::panels::{self, FilesPanel, IdentificationPanel};
 use super::picture::Pictures;
@@ -16,7 +17,7 @@ use super::shortcuts;
 use super::viewport::{Subject, Viewport, handles};
 use crate::playground::{Playground, Slicing};
 use eframe::egui;
-use quadflat_engine::scenario::{Scenario, presets};
+use quadflat_engine::scenario::Scenario;
 
 /// The application, native and in the browser.
 #[derive(Debug)]
@@ -55,6 +56,8 @@ pub struct QuadflatApp {
     pub drawer_open: bool,
     /// The layout has been adapted to the first frame's width.
     layout_adapted: bool,
+    /// Where the frames' time goes.
+    pub frame_times: FrameTimes,
 }
 
 impl QuadflatApp {
@@ -79,6 +82,7 @@ impl QuadflatApp {
             inspector_open: true,
             drawer_open: true,
             layout_adapted: false,
+            frame_times: FrameTimes::default(),
         })
     }
 
@@ -405,6 +409,7 @@ impl QuadflatApp {
                 "camera_distance": self.viewport.camera.distance,
                 "inspector_open": self.inspector_open,
                 "drawer_open": self.drawer_open,
+                "frame_times": self.frame_times.summary(),
             });
             if let serde_json::Value::Object(s) = shell {
                 m.extend(s);
@@ -485,41 +490,27 @@ impl QuadflatApp {
         }
     }
 
-    /// The top bar: panels, presets, undo and redo, playback, the view's buttons, the
-    /// inspector, compare.
+    /// The top bar ([`panels::top_bar`]).
     fn top_bar(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal_wrapped(|ui| {
-            ui.toggle_value(&mut self.drawer_open, "Panels").on_hover_text("Show or hide the side panel");
-            ui.strong("quadflat");
-            egui::ComboBox::from_id_salt("preset").selected_text(self.preset.clone()).show_ui(ui, |ui| {
-                for p in presets::PRESETS {
-                    if ui.selectable_label(self.preset == p.name, p.name).on_hover_text(p.summary).clicked() {
-                        self.edits.push(Edit::Preset(p.name.to_string()));
-                    }
-                }
-            });
-            let (undo, redo) = self.history.depth();
-            if ui.add_enabled(undo > 0, egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
-                self.edits.push(Edit::Undo);
-            }
-            if ui.add_enabled(redo > 0, egui::Button::new("Redo")).on_hover_text("Ctrl+Shift+Z").clicked() {
-                self.edits.push(Edit::Redo);
-            }
-            ui.separator();
-            let d = self.duration();
-            self.playback.ui(ui, d);
-            ui.separator();
-            self.viewport.toolbar_ui(ui);
-            ui.toggle_value(&mut self.inspector_open, "Flatness map")
-                .on_hover_text("The map's chain at the playhead: flat outputs → … → rotor speeds");
-            ui.separator();
-            if ui.button("Pin for compare").on_hover_text("Overlay this run on the next ones").clicked() {
-                self.edits.push(Edit::PinCompare);
-            }
-            if self.playground.compare().is_some() && ui.button("Clear compare").clicked() {
-                self.edits.push(Edit::ClearCompare);
-            }
-        });
+        let duration = self.duration();
+        let bar = panels::top_bar::TopBar {
+            drawer_open: &mut self.drawer_open,
+            preset: &self.preset,
+            history_depth: self.history.depth(),
+            playback: &mut self.playback,
+            duration,
+            viewport: &mut self.viewport,
+            inspector_open: &mut self.inspector_open,
+            frame_times: &mut self.frame_times.overlay,
+            comparing: self.playground.compare().is_some(),
+            edits: &mut self.edits,
+        };
+        panels::top_bar::ui(ui, bar);
+    }
+
+    /// The frame times of `app` (for [`timed`]).
+    fn times(app: &mut Self) -> &mut FrameTimes {
+        &mut app.frame_times
     }
 }
 
@@ -538,8 +529,10 @@ impl eframe::App for QuadflatApp {
         self.drive_picture(ctx);
         self.poll_files();
         self.shortcuts(ctx);
-        self.apply_edits();
-        self.advance_run(ctx);
+        self.frame_times.begin();
+        self.frame_times.applying(!self.edits.is_empty());
+        timed(self, Self::times, Part::Edits, Self::apply_edits);
+        timed(self, Self::times, Part::Simulation, |a| a.advance_run(ctx));
         if let Some(r) = self.identification.advance() {
             self.edit(Edit::ApplyIdentified(Box::new(r)));
         }
@@ -563,26 +556,29 @@ impl eframe::App for QuadflatApp {
             self.drawer_open = screen.width() >= 700.0;
         }
         let side_width = (0.3 * screen.width()).min(330.0);
-        egui::Panel::top("top").show(ui, |ui| self.top_bar(ui));
+        let times = Self::times;
+        egui::Panel::top("top").show(ui, |ui| timed(self, times, Part::Panels, |a| a.top_bar(ui)));
         if self.drawer_open {
             egui::Panel::left("side")
                 .resizable(true)
                 .default_size(side_width)
                 .max_size((0.45 * screen.width()).max(200.0))
-                .show(ui, |ui| self.side_panel(ui));
+                .show(ui, |ui| timed(self, times, Part::Panels, |a| a.side_panel(ui)));
         }
         if self.inspector_open {
             egui::Panel::right("inspector")
                 .resizable(true)
                 .default_size((0.3 * screen.width()).min(360.0))
-                .show(ui, |ui| self.inspector(ui));
+                .show(ui, |ui| timed(self, times, Part::Panels, |a| a.inspector(ui)));
         }
         egui::Panel::bottom("plots")
             .resizable(true)
             .default_size((0.3 * screen.height()).min(260.0))
-            .show(ui, |ui| self.plots_ui(ui));
-        egui::CentralPanel::default().show(ui, |ui| self.viewport_ui(ui));
+            .show(ui, |ui| timed(self, times, Part::Plots, |a| a.plots_ui(ui)));
+        egui::CentralPanel::default().show(ui, |ui| timed(self, times, Part::Scene, |a| a.viewport_ui(ui)));
         self.files.host_ui(&ctx);
+        self.frame_times.overlay_ui(&ctx);
+        self.frame_times.end(!self.edits.is_empty(), self.playground.progress().is_some());
         self.frames += 1;
         if !self.edits.is_empty() {
             ctx.request_repaint();

@@ -11,6 +11,7 @@ mod leg;
 pub mod obstacles;
 pub mod run_progress;
 mod simulation;
+pub mod top_bar;
 mod vehicle;
 pub mod waypoints;
 mod widgets;
