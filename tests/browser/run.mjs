@@ -186,9 +186,8 @@ for (const kind of ['webgl', 'webgpu']) {
     const [sx, sy] = s0.screen[i];
     const from = [canvas.x + sx, canvas.y + sy];
     await drag(page, from, 5, 16, 6);
-    await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s0.revision,
-      { timeout: 10_000 });
-    const s1 = await state(page);
+    // A drag's step re-flies within the frame's budget: wait for the flight to land.
+    const s1 = await until(page, (s) => s.revision > s0.revision && s.in_flight === null, 'the drag replanned and flown');
     const [a, b] = [s0.waypoints[i], s1.waypoints[i]];
     const moved = Math.hypot(b[0] - a[0], b[1] - a[1]);
     check(s1.selected === i, `waypoint ${i} not selected after the drag (selected ${s1.selected})`);
@@ -339,9 +338,7 @@ await test('a_hopping_preset_draws_and_a_foothold_drag_replans_the_hops', async 
   const [sx, sy] = s0.screen[i];
   const from = [canvas.x + sx, canvas.y + sy];
   await drag(page, from, 4, 5, 3);
-  await page.waitForFunction((rev) => JSON.parse(window.quadflat.handle.state()).revision > rev, s0.revision,
-    { timeout: 10_000 });
-  const s1 = await state(page);
+  const s1 = await until(page, (s) => s.revision > s0.revision && s.in_flight === null, 'the hops replanned and flown');
   const moved = Math.hypot(s1.footholds[i][0] - s0.footholds[i][0], s1.footholds[i][1] - s0.footholds[i][1]);
   check(moved > 0.005, `foothold ${i} moved only ${moved} m`);
   // The hops were redone: a foothold moved too far may make a stance unplannable or the
@@ -384,7 +381,7 @@ await test('a_stance_preset_drags_its_liftoff_on_the_rest_length_sphere', async 
     const s = JSON.parse(window.quadflat.handle.state());
     return s.revision > rev || s.message;
   }, s0.revision, { timeout: 10_000 });
-  const s1 = await state(page);
+  const s1 = await until(page, (s) => s.in_flight === null, 'the stance flown');
   if (s1.revision > s0.revision) {
     const [x, y, z] = s1.stance_ends[1];
     check(Math.abs(Math.hypot(x, y, z) - 0.3) < 1e-9, `liftoff off the sphere: ${s1.stance_ends[1]}`);
@@ -493,7 +490,7 @@ await test('a_touch_drag_moves_a_waypoint_and_a_pinch_zooms', async () => {
     for (let k = 1; k <= 5; k += 1) await touch('touchMove', [[from[0] + 14 * k, from[1] + 5 * k]]);
     await touch('touchEnd', []);
     try {
-      s1 = await until(page, (s) => s.revision > s0.revision, 'a touch drag to replan', 15_000);
+      s1 = await until(page, (s) => s.revision > s0.revision && s.in_flight === null, 'a touch drag to replan', 15_000);
     } catch (e) {
       console.log(`touch drag attempt ${attempt + 1} reached no waypoint: ${e.message.slice(0, 300)}`);
       measures.touch_drag_retries = attempt + 1;

@@ -118,9 +118,13 @@ pub fn replan_timings_ms(pg: &mut Playground, n: usize) -> Result<Vec<f64>, Stri
     for k in 0..n {
         let dx = if k % 2 == 0 { 0.01 } else { -0.01 };
         pg.move_waypoint(1, [w.p[0] + dx, w.p[1], w.p[2]])?;
+        // A move flies within a frame's budget, the rest frame by frame: here at once, the
+        // edit's time and the rest's together.
+        pg.finish_run();
         out.push(pg.last_evaluation_s().unwrap_or(0.0) * 1e3);
     }
     pg.move_waypoint(1, w.p)?;
+    pg.finish_run();
     Ok(out)
 }
 

@@ -85,45 +85,13 @@ pub struct Playground {
     in_flight: Option<InFlight>,
     checkpoints: Checkpoints,
     last_restart_s: Option<Real>,
+    /// The edit being tried is a move (a drag's step).
+    moving: bool,
 }
 
 /// Physics steps between two checkpoints of the playground's runs: a late edit re-flies
 /// from the last one before what it changed (see [`quadflat_engine::sim::checkpoint`]).
 pub const CHECKPOINT_EVERY: u64 = 1024;
-
-/// Wall-time budgets for flying runs in slices.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Slicing {
-    /// What an edit may spend at once, s: a run that fits lands with the edit, as if
-    /// unsliced (every preset does, so dragging a waypoint updates the run in the same
-    /// frame); a longer one goes on in [`Playground::advance`].
-    pub first_s: Real,
-    /// What an edit may spend at once while another run is in flight, s (a drag on a long
-    /// scenario keeps the frame rate).
-    pub busy_s: Real,
-}
-
-impl Default for Slicing {
-    fn default() -> Self {
-        Self { first_s: 0.25, busy_s: 0.012 }
-    }
-}
-
-/// How far the run in flight is.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunProgress {
-    /// Simulated time flown, s.
-    pub t_s: Real,
-    /// The run's length, s.
-    pub duration_s: Real,
-}
-
-impl RunProgress {
-    /// Share flown, 0 to 1.
-    pub fn fraction(&self) -> Real {
-        if self.duration_s > 0.0 { (self.t_s / self.duration_s).clamp(0.0, 1.0) } else { 1.0 }
-    }
-}
 
 /// A run being flown in slices: the accepted edit's simulation, and the last complete
 /// state, which a cancel brings back.
@@ -147,10 +115,12 @@ struct Settled {
 mod identify;
 mod leg;
 mod resume;
+mod slicing;
 mod times;
 mod waypoints;
 
 pub use identify::Identification;
+pub use slicing::{RunProgress, Slicing};
 
 /// A validated and planned scenario: its setup, plan, an empty run (status `None`) and
 /// the simulation that will fill it.
@@ -271,6 +241,7 @@ impl Playground {
             in_flight: None,
             checkpoints,
             last_restart_s: None,
+            moving: false,
         })
     }
 
@@ -325,6 +296,12 @@ impl Playground {
     /// slices of a sliced run), s.
     pub fn last_evaluation_s(&self) -> Option<Real> {
         self.last_evaluation_s
+    }
+
+    /// The complete run the run in flight replaces (drawn faded until it lands); `None` when
+    /// no run is in flight.
+    pub fn superseded(&self) -> Option<&RunOutcome> {
+        self.in_flight.as_ref().map(|f| &f.previous.run)
     }
 
     /// How far the run in flight is; `None` when the run is complete.
@@ -416,7 +393,7 @@ impl Playground {
         };
         let budget = match self.slicing {
             None => Real::INFINITY,
-            Some(s) if self.in_flight.is_some() => s.busy_s,
+            Some(s) if self.in_flight.is_some() || self.moving => s.busy_s,
             Some(s) => s.first_s,
         };
         let current = resume::Current {
@@ -494,7 +471,16 @@ impl Playground {
 
     /// Moves waypoint `i` to `p` (a drag).
     pub fn move_waypoint(&mut self, i: usize, p: [Real; 3]) -> Result<(), String> {
-        self.propose(waypoints::move_waypoint(&self.scenario, i, p))
+        self.propose_move(waypoints::move_waypoint(&self.scenario, i, p))
+    }
+
+    /// [`Playground::propose`] for a move: with slicing on, its re-flight gets the frame's
+    /// budget ([`Slicing::busy_s`]).
+    fn propose_move(&mut self, candidate: Result<Scenario, String>) -> Result<(), String> {
+        self.moving = true;
+        let r = self.propose(candidate);
+        self.moving = false;
+        r
     }
 
     /// Sets the time of waypoint `i`, s.
@@ -535,12 +521,12 @@ impl Playground {
     /// stance stays in the x–z plane), the velocity is kept. The stance is replanned and
     /// flown; one the planner refuses is not taken, and the message says what it violates.
     pub fn move_stance_end(&mut self, end: usize, p: [Real; 3]) -> Result<(), String> {
-        self.propose(leg::move_stance_end(&self.scenario, end, p))
+        self.propose_move(leg::move_stance_end(&self.scenario, end, p))
     }
 
     /// Moves foothold `i` to `p` (a drag on the ground); the hops are replanned and rerun.
     pub fn move_foothold(&mut self, i: usize, p: [Real; 2]) -> Result<(), String> {
-        self.propose(leg::move_foothold(&self.scenario, i, p))
+        self.propose_move(leg::move_foothold(&self.scenario, i, p))
     }
 
     /// How the waypoint path's times are chosen; `None` without a waypoint path.

@@ -1,6 +1,6 @@
 //! The scene at the playhead, as line and triangle lists for [`crate::gui::scene`]: the
 //! ground grid, the reference (red where the rotors would leave their limits), the pinned
-//! run, the trail, the handles, the control polygon, the obstacles and the corridor, the
+//! run, the run a re-flight replaces (faded), the trail, the handles, the control polygon, the obstacles and the corridor, the
 //! vehicle and its ghost at the reference attitude, the thrust and the wind, and the
 //! spring leg.
 
@@ -30,6 +30,8 @@ const C_REF: [f32; 4] = [0.25, 0.55, 1.0, 1.0];
 const C_BAD: [f32; 4] = [1.0, 0.25, 0.2, 1.0];
 const C_TRAIL: [f32; 4] = [1.0, 0.62, 0.15, 1.0];
 const C_COMPARE: [f32; 4] = [0.7, 0.7, 0.7, 0.8];
+/// The reference of the run an edit's re-flight replaces, until it lands.
+pub const C_SUPERSEDED: [f32; 4] = [0.25, 0.55, 1.0, 0.35];
 /// A flight log's path (magenta) and its setpoints (cyan).
 pub const C_LOGGED: [f32; 4] = [0.95, 0.3, 0.85, 1.0];
 const C_LOGGED_SETPOINT: [f32; 4] = [0.3, 0.9, 0.9, 0.8];
@@ -70,6 +72,14 @@ pub fn build_scene(pg: &Playground, k: usize, look: &Look<'_>) -> SceneGeometry 
     if let Some((_, c)) = pg.compare() {
         let pts: Vec<[f32; 3]> = c.trace.points(crate::trace::POSITION).into_iter().map(f).collect();
         g.polyline(&pts, C_COMPARE);
+    }
+    // While an edit's run re-flies, the run it replaces stays drawn, faded, from where the
+    // new one has reached on (a hopper's stances and flights are planned as it flies: this
+    // is the plan until the new one is flown).
+    if let Some(old) = pg.superseded() {
+        let from = tr.len().saturating_sub(1);
+        let pts: Vec<[f32; 3]> = old.trace.points(crate::trace::REFERENCE).into_iter().skip(from).map(f).collect();
+        g.polyline(&pts, C_SUPERSEDED);
     }
     // Depth cues: the path's shadow on the ground.
     let shadow: Vec<[f32; 3]> = refs.iter().map(|p| [p[0] as f32, p[1] as f32, 0.001]).collect();

@@ -93,3 +93,30 @@ fn the_leg_is_drawn_as_a_spring_that_compresses_with_its_length() {
     assert!(reach_mid < 0.95 * reach_end, "{reach_mid} vs {reach_end}");
     assert_eq!((cone_mid, cone_end), (24, 0));
 }
+
+/// A drag's step re-flies within the frame's budget: while the new flight grows, the run it
+/// replaces stays drawn, faded, from where the new one has reached; once it lands, only the
+/// new one is drawn, and it is the edited scenario's run flown whole.
+#[test]
+fn a_foothold_drag_re_flies_frame_by_frame_with_the_old_plan_faded_until_it_lands() {
+    use super::geometry::C_SUPERSEDED;
+    let mut app = QuadflatApp::with_preset("leg-hopping-path").unwrap().sliced();
+    // A frame's budget of nothing: one slice per frame, however fast the machine.
+    let slicing = crate::playground::Slicing { busy_s: 0.0, ..app.playground.slicing().unwrap() };
+    app.playground.set_slicing(Some(slicing));
+    let scene = |app: &QuadflatApp| app.viewport.scene(&app.playground, app.sample_index(), None, [&[], &[]]);
+    assert!(!scene(&app).lines.iter().any(|v| v.color == C_SUPERSEDED), "nothing faded before an edit");
+    let f = app.playground.footholds().unwrap()[3];
+    app.edit(Edit::MoveFoothold(3, [f[0], f[1] + 0.05]));
+    app.apply_edits();
+    let p0 = app.playground.progress().expect("the move's re-flight goes on after its frame's budget");
+    let faded = scene(&app).lines.iter().filter(|v| v.color == C_SUPERSEDED).count();
+    assert!(faded > 10, "the replaced run is drawn faded while the new one flies: {faded} vertices");
+    app.playground.advance(0.0, || 1.0);
+    let p1 = app.playground.progress().map_or(f64::INFINITY, |p| p.t_s);
+    assert!(p1 > p0.t_s, "the flight grows frame by frame: {} then {p1}", p0.t_s);
+    app.playground.finish_run();
+    assert!(!scene(&app).lines.iter().any(|v| v.color == C_SUPERSEDED), "landed: the faded run is gone");
+    let (_, _, whole) = crate::playground::evaluate(app.playground.scenario()).unwrap();
+    assert_eq!(app.playground.run().trace, whole.trace);
+}
