@@ -440,6 +440,42 @@ await test('a_cylinder_dragged_across_the_forest_path_replans_around_it', async 
   await context.close();
 });
 
+// From outside the page: the browser's own screencast (every frame the compositor
+// produces, with its time) from the navigation on, until a frame shows the scene drawn. A
+// drawn scene's picture (grid, path, vehicle, the panels' text) is many times the size of
+// an empty or half-drawn canvas's: the first frame at least 80 % of the settled frames'
+// size counts. Best of three loads.
+await test('the_first_scene_is_drawn_soon_after_navigation', async () => {
+  const browser = await browserFor('webgl');
+  const times = [];
+  for (let k = 0; k < 3; k += 1) {
+    const context = await browser.newContext();
+    const page = await context.newPage();
+    await page.setViewportSize({ width: 1280, height: 800 });
+    const cdp = await context.newCDPSession(page);
+    const frames = [];
+    cdp.on('Page.screencastFrame', (f) => {
+      frames.push([f.metadata.timestamp * 1000, f.data.length]);
+      cdp.send('Page.screencastFrameAck', { sessionId: f.sessionId }).catch(() => {});
+    });
+    await cdp.send('Page.startScreencast', { format: 'jpeg', quality: 60 });
+    const t0 = Date.now();
+    await page.goto(`${base}?backend=webgl`);
+    await page.waitForFunction(() => JSON.parse(window.quadflat?.handle?.state() ?? 'null')?.frames > 20, null,
+      { timeout: 60_000 });
+    await page.waitForTimeout(500);
+    await cdp.send('Page.stopScreencast');
+    check(frames.length > 3, `only ${frames.length} screencast frames`);
+    const settled = frames[frames.length - 1][1];
+    const first = frames.find(([, n]) => n >= 0.8 * settled);
+    check(first && first !== frames[0], `no frame before the scene: ${JSON.stringify(frames)}`);
+    times.push(Math.round(first[0] - t0));
+    if (process.env.SHOTS) console.log(JSON.stringify(frames.map(([t, n]) => [Math.round(t - t0), n])));
+    await context.close();
+  }
+  measures.first_scene_ms = { best: Math.min(...times), all: times };
+});
+
 await test('every_preset_is_framed_on_load', async () => {
   const browser = await browserFor('webgl');
   const context = await browser.newContext();
