@@ -208,6 +208,13 @@ for (const kind of ['webgl', 'webgpu']) {
     // Replan + rerun of the 10 s scenario at 1 kHz, in the browser.
     const t = Array.from(await page.evaluate(() => window.quadflat.handle.replan_timings_ms(21))).sort((x, y) => x - y);
     measures[`${kind}_replan_ms`] = { median: +t[10].toFixed(2), max: +t[20].toFixed(2) };
+    if (kind === 'webgl') {
+      // The same drag on the windy preset (wind drag, gusts and turbulence).
+      await page.evaluate(() => window.quadflat.handle.load_preset('nguyen-waypoints-wind'));
+      await until(page, (s) => s.scenario === 'nguyen-waypoints-wind' && s.in_flight === null, 'the windy preset');
+      const w = Array.from(await page.evaluate(() => window.quadflat.handle.replan_timings_ms(21))).sort((x, y) => x - y);
+      measures.webgl_wind_replan_ms = { median: +w[10].toFixed(2), max: +w[20].toFixed(2) };
+    }
 
     await page.screenshot({ path: path.join(outDir, `${kind}-after-drag.png`) });
     check(problems.length === 0, `console problems:\n${problems.join('\n')}`);
@@ -483,6 +490,7 @@ await test('every_preset_is_framed_on_load', async () => {
   const names = (await state(page)).presets;
   check(names.length >= 10, `presets: ${names}`);
   const spans = {};
+  const shares = {};
   for (const name of names) {
     await page.evaluate((n) => window.quadflat.handle.load_preset(n), name);
     await page.waitForFunction((n) => JSON.parse(window.quadflat.handle.state()).scenario === n, name,
@@ -492,12 +500,18 @@ await test('every_preset_is_framed_on_load', async () => {
     const f = s.framing;
     spans[name] = f.path.map((x) => +x.toFixed(2));
     check(Math.max(...f.path) >= 1 / 3, `${name}: the path spans only ${f.path} of the view`);
+    // The vehicle drawn (enlarged to stay readable, or reduced) takes at most 0.6 of the
+    // scene's extent, so the path, the leg and the foot stay in sight.
+    const [scale, share] = s.vehicle_drawn;
+    check(share > 0 && share <= 0.6 + 1e-4, `${name}: the vehicle drawn x${scale} spans ${share} of the scene`);
+    shares[name] = [scale, +share.toFixed(3)];
     // Around obstacles the corridor's detours widen the path beyond the waypoints (as the
     // native framing test allows): a quarter then.
     const least = s.obstacles.length > 0 ? 0.25 : 1 / 3;
     if (f.handle_count > 2) check(Math.max(...f.handles) >= least, `${name}: the handles span only ${f.handles}`);
   }
   measures.framing_path_spans = spans;
+  measures.vehicle_drawn = shares;
   check(problems.length === 0, problems.join('\n'));
   await context.close();
 });

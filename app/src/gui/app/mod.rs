@@ -406,6 +406,7 @@ impl QuadflatApp {
                 "renderer": self.renderer,
                 "playhead_s": self.playback.playhead,
                 "framing": probe::framing_spans(view, &self.playground),
+                "vehicle_drawn": self.viewport.vehicle_drawn(&self.playground),
                 "camera_distance": self.viewport.camera.distance,
                 "inspector_open": self.inspector_open,
                 "drawer_open": self.drawer_open,

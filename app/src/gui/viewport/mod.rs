@@ -97,6 +97,13 @@ impl Viewport {
         self.last
     }
 
+    /// How the vehicle was drawn at the last frame: the factor on its size, and the share of
+    /// the scene's extent its drawn span takes (at most [`framing::VEHICLE_SCENE_SHARE`]).
+    pub fn vehicle_drawn(&self, pg: &Playground) -> (f32, f32) {
+        let span = framing::vehicle_span_m(pg) * self.vehicle_scale;
+        (self.vehicle_scale, if self.scene_m.is_finite() { span / self.scene_m } else { 0.0 })
+    }
+
     /// True while a finger drags a handle.
     pub fn touch_dragging(&self) -> bool {
         self.touch.active()
