@@ -123,7 +123,7 @@ impl QuadflatApp {
             rs.renderer.write().callback_resources.insert(res);
             self.viewport.gpu_ok = true;
             let info = rs.adapter.get_info();
-            self.renderer = format!("{:?} ({})", info.backend, info.name);
+            self.renderer = format!("{:?} ({}, {:?})", info.backend, info.name, rs.target_format);
         }
     }
 
