@@ -365,6 +365,12 @@ await test('a_hopping_preset_draws_and_a_foothold_drag_replans_the_hops', async 
   check(s2.last_restart_s > 4.0, `the last foothold's run restarted at ${s2.last_restart_s} s, not from its checkpoint`);
   check(s2.frame_times.edit_to_plan_ms > 0 && s2.frame_times.edit_to_flight_ms >= s2.frame_times.edit_to_plan_ms,
     `edit times: ${JSON.stringify(s2.frame_times)}`);
+  // The same edit 21 times (±1 cm), each flown to its end: the median and the largest.
+  const ft = Array.from(await page.evaluate((k) => window.quadflat.handle.foothold_replan_timings_ms(k, 21), last))
+    .sort((x, y) => x - y);
+  const s3 = await state(page);
+  check(s3.last_restart_s > 4.0 && s3.in_flight === null, `after the timed drags: restart ${s3.last_restart_s} s`);
+  measures.leg_last_foothold_replan_ms = { median: +ft[10].toFixed(2), max: +ft[20].toFixed(2) };
   measures.leg_last_foothold = { restart_s: s2.last_restart_s, replan_ms: s2.last_replan_ms, status: s2.status,
     edit_to_plan_ms: s2.frame_times.edit_to_plan_ms, edit_to_flight_ms: s2.frame_times.edit_to_flight_ms,
     frame_ms: s2.frame_times.frame_ms };

@@ -123,6 +123,14 @@ impl WebHandle {
             .map_err(|e| JsValue::from_str(&e))
     }
 
+    /// Replan + re-flight wall times in ms for `n` one-centimetre moves of foothold `i`.
+    pub fn foothold_replan_timings_ms(&self, i: u32, n: u32) -> Result<Vec<f64>, JsValue> {
+        let mut app =
+            self.runner.app_mut::<QuadflatApp>().ok_or_else(|| JsValue::from_str("the app is not running"))?;
+        quadflat::gui::probe::foothold_replan_timings_ms(&mut app.playground, i as usize, n as usize)
+            .map_err(|e| JsValue::from_str(&e))
+    }
+
     /// Opens preset `name`, as the preset picker does (at the next frame; an unknown name is
     /// reported in the state's `file_report`).
     pub fn load_preset(&self, name: &str) {

@@ -83,6 +83,25 @@ pub fn obstacle_replan_timings_ms(pg: &mut Playground, i: usize, n: usize) -> Re
     Ok(out)
 }
 
+/// Replan + re-flight timing of a hopping scenario: moves foothold `i` by ±1 cm sideways
+/// `n` times (restoring it after), each flown to its end, and returns each one's wall time
+/// from the edit to its flight complete, ms (a late foothold re-flies from its checkpoint).
+pub fn foothold_replan_timings_ms(pg: &mut Playground, i: usize, n: usize) -> Result<Vec<f64>, String> {
+    let Some(f) = pg.footholds().and_then(|f| f.get(i)).copied() else {
+        return Err(format!("the scenario has no foothold {i}"));
+    };
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        let dy = if k % 2 == 0 { 0.01 } else { -0.01 };
+        pg.move_foothold(i, [f[0], f[1] + dy])?;
+        pg.finish_run();
+        out.push(pg.last_evaluation_s().unwrap_or(0.0) * 1e3);
+    }
+    pg.move_foothold(i, f)?;
+    pg.finish_run();
+    Ok(out)
+}
+
 /// The fraction of the view's width and height that the reference path (a stance: the
 /// body's path with the leg) and the waypoints or footholds span in `view` (its rectangle
 /// and camera at the last frame).
