@@ -28,7 +28,8 @@ const chromiumPath = process.env.CHROMIUM ?? '/usr/bin/chromium';
 const COMMON = ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking',
   '--disable-component-update', '--disable-sync'];
 const PATHS = {
-  webgl: { args: [...COMMON, '--disable-gpu'], renderer: /^Gl/ },
+  // WebGL2 is drawn by eframe's glow renderer (the scene by web/src/webgl_scene.rs).
+  webgl: { args: [...COMMON, '--disable-gpu'], renderer: /^Gl \(glow, / },
   webgpu: {
     args: [...COMMON, '--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader',
       '--use-webgpu-adapter=swiftshader', '--use-angle=swiftshader'],

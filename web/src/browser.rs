@@ -1,6 +1,7 @@
 //! The browser side: the wasm-bindgen handle and the upload/download file host.
 
 use crate::fragment::{self, Fragment};
+use crate::webgl_scene;
 use eframe::egui;
 use eframe::egui_wgpu::{WgpuConfiguration, WgpuSetupCreateNew, wgpu};
 use quadflat::gui::QuadflatApp;
@@ -39,24 +40,31 @@ impl WebHandle {
     }
 
     /// Starts the app on `canvas` with `backend` = `"webgpu"`, `"webgl"` or `"auto"` (WebGPU
-    /// where the browser has it, else WebGL2). The scenario comes from the address's
-    /// fragment when it has one.
+    /// where the browser gives an adapter, else WebGL2). WebGPU is drawn by eframe's wgpu
+    /// renderer, WebGL2 by its glow renderer (`webgl_scene`). The scenario comes from the
+    /// address's fragment when it has one.
     pub async fn start(&self, canvas: web_sys::HtmlCanvasElement, backend: String) -> Result<(), JsValue> {
-        let backends = match backend.as_str() {
-            "webgpu" => wgpu::Backends::BROWSER_WEBGPU,
-            "webgl" => wgpu::Backends::GL,
-            "auto" | "" => wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL,
+        let webgpu = match backend.as_str() {
+            "webgpu" => true,
+            "webgl" => false,
+            "auto" | "" => webgpu_adapter().await,
             other => {
                 return Err(JsValue::from_str(&format!("unknown backend `{other}`: use webgpu, webgl or auto")));
             }
         };
         let mut setup = WgpuSetupCreateNew::without_display_handle();
-        setup.instance_descriptor.backends = backends;
+        setup.instance_descriptor.backends = wgpu::Backends::BROWSER_WEBGPU;
         let options = eframe::WebOptions {
+            renderer: if webgpu { eframe::Renderer::Wgpu } else { eframe::Renderer::Glow },
             depth_buffer: 32,
+            webgl_context_option: eframe::WebGlContextOption::WebGl2,
             wgpu_options: WgpuConfiguration { wgpu_setup: setup.into(), ..Default::default() },
             ..Default::default()
         };
+        let scene_canvas = canvas.clone();
+        if !webgpu {
+            webgl_scene::create_context(&canvas)?;
+        }
         let hash = web_sys::window().and_then(|w| w.location().hash().ok()).unwrap_or_default();
         self.runner
             .start(
@@ -72,7 +80,11 @@ impl WebHandle {
                         Err(e) => Some(e),
                     };
                     let mut app = app.with_files(Box::new(WebFiles::default()));
-                    app.attach_gpu(cc);
+                    let glow = match cc.gl.is_some() {
+                        true => Some(webgl_scene::attach(&scene_canvas)?),
+                        false => None,
+                    };
+                    app.attach_gpu(cc, glow);
                     if let Some(n) = note {
                         log::warn!("{n}");
                         app.notify(&n);
@@ -366,4 +378,24 @@ impl FileHost for WebFiles {
             let _ = h.replace_state_with_url(&JsValue::NULL, "", Some(&link));
         }
     }
+}
+
+/// True when the browser has WebGPU and gives an adapter (headless Chromium has
+/// `navigator.gpu` without one unless told to use SwiftShader's Vulkan).
+async fn webgpu_adapter() -> bool {
+    let Some(window) = web_sys::window() else { return false };
+    let gpu = js_sys::Reflect::get(&window.navigator(), &JsValue::from_str("gpu")).unwrap_or(JsValue::UNDEFINED);
+    if gpu.is_undefined() || gpu.is_null() {
+        return false;
+    }
+    let request = js_sys::Reflect::get(&gpu, &JsValue::from_str("requestAdapter"))
+        .ok()
+        .and_then(|f| f.dyn_into::<js_sys::Function>().ok());
+    let Some(promise) = request.and_then(|f| f.call0(&gpu).ok()).and_then(|p| p.dyn_into::<js_sys::Promise>().ok())
+    else {
+        return false;
+    };
+    wasm_bindgen_futures::JsFuture::from(promise)
+        .await
+        .is_ok_and(|adapter| !adapter.is_null() && !adapter.is_undefined())
 }

@@ -18,3 +18,6 @@ mod browser;
 
 #[cfg(target_arch = "wasm32")]
 pub use browser::WebHandle;
+
+#[cfg(target_arch = "wasm32")]
+mod webgl_scene;

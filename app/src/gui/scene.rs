@@ -1,10 +1,14 @@
 //! The 3D viewport: coloured lines and triangles drawn with wgpu inside an egui paint
 //! callback (pipelines kept in the renderer's callback resources, WGSL from `scene.wgsl`,
 //! a depth buffer, limits WebGL2 allows). Geometry is built on the CPU each frame in f32.
+//! Another renderer can draw the same geometry through a [`ScenePaint`] (the page's WebGL2
+//! path does, with eframe's glow renderer).
 
+use eframe::egui::{PaintCallback, Rect};
 use eframe::egui_wgpu::{CallbackResources, CallbackTrait, ScreenDescriptor, wgpu};
 use quadflat_engine::math::nalgebra::{Matrix4, Point3, Vector3};
 use std::num::NonZeroU64;
+use std::sync::Arc;
 
 /// Depth format of the egui render pass (eframe's `depth_buffer: 32`).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -30,7 +34,32 @@ pub struct SceneGeometry {
     pub ghost: Vec<Vertex>,
 }
 
+/// A scene drawn by a renderer other than eframe's wgpu one (the page's WebGL2 path): makes
+/// the paint callback for the view's rectangle (points), the view-projection matrix
+/// (column-major, depth onto 0..1 as [`Camera::view_proj`] gives it) and the geometry.
+#[derive(Clone)]
+pub struct ScenePaint(pub Arc<MakeCallback>);
+
+/// What a [`ScenePaint`] calls each frame.
+pub type MakeCallback = dyn Fn(Rect, [f32; 16], Arc<SceneGeometry>) -> PaintCallback + Send + Sync;
+
+impl std::fmt::Debug for ScenePaint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ScenePaint")
+    }
+}
+
 impl SceneGeometry {
+    /// Every vertex as bytes into `out` (cleared first): lines, then solid, then ghost, the
+    /// order the draws index (28 bytes a vertex: position then colour, f32, native order).
+    pub fn write_bytes(&self, out: &mut Vec<u8>) {
+        out.clear();
+        out.reserve(std::mem::size_of::<Vertex>() * (self.lines.len() + self.solid.len() + self.ghost.len()));
+        for part in [&self.lines, &self.solid, &self.ghost] {
+            out.extend_from_slice(bytemuck::cast_slice(part));
+        }
+    }
+
     /// A line segment.
     pub fn line(&mut self, a: [f32; 3], b: [f32; 3], color: [f32; 4]) {
         self.lines.push(Vertex { pos: a, color });
@@ -304,7 +333,7 @@ pub struct SceneCallback {
     /// View-projection matrix, column-major.
     pub view_proj: [f32; 16],
     /// The geometry.
-    pub geometry: std::sync::Arc<SceneGeometry>,
+    pub geometry: Arc<SceneGeometry>,
 }
 
 impl CallbackTrait for SceneCallback {
@@ -324,12 +353,10 @@ impl CallbackTrait for SceneCallback {
             res.vertices = SceneResources::vertex_buffer(device, res.capacity);
         }
         queue.write_buffer(&res.uniform, 0, bytemuck::cast_slice(&self.view_proj));
-        let mut all = Vec::with_capacity(total as usize);
-        all.extend_from_slice(&g.lines);
-        all.extend_from_slice(&g.solid);
-        all.extend_from_slice(&g.ghost);
+        let mut all = Vec::new();
+        g.write_bytes(&mut all);
         if !all.is_empty() {
-            queue.write_buffer(&res.vertices, 0, bytemuck::cast_slice(&all));
+            queue.write_buffer(&res.vertices, 0, &all);
         }
         Vec::new()
     }

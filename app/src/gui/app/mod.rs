@@ -12,7 +12,7 @@ use super::picture::Pictures;
 use super::playback::Playback;
 use super::plots::{PictureAsked, Plots};
 use super::probe::{self, Screenshot};
-use super::scene::SceneResources;
+use super::scene::{ScenePaint, SceneResources};
 use super::shortcuts;
 use super::viewport::{Subject, Viewport, handles};
 use crate::playground::{Playground, Slicing};
@@ -116,9 +116,12 @@ impl QuadflatApp {
         self
     }
 
-    /// Registers the scene's GPU resources with eframe's wgpu renderer (at start).
-    pub fn attach_gpu(&mut self, cc: &eframe::CreationContext<'_>) {
-        if let Some(rs) = cc.wgpu_render_state.as_ref() {
+    /// Registers the scene's GPU resources with eframe's wgpu renderer (at start), or the
+    /// scene's own painter `paint` and its renderer's name where eframe draws with another.
+    pub fn attach_gpu(&mut self, cc: &eframe::CreationContext<'_>, paint: Option<(ScenePaint, String)>) {
+        if let Some((paint, name)) = paint {
+            (self.viewport.paint, self.viewport.gpu_ok, self.renderer) = (Some(paint), true, name);
+        } else if let Some(rs) = cc.wgpu_render_state.as_ref() {
             let res = SceneResources::new(&rs.device, rs.target_format);
             rs.renderer.write().callback_resources.insert(res);
             self.viewport.gpu_ok = true;
@@ -130,7 +133,7 @@ impl QuadflatApp {
     /// Called by eframe at start: registers the scene's GPU resources.
     pub fn new(cc: &eframe::CreationContext<'_>, preset: &str) -> Result<Self, String> {
         let mut app = Self::with_preset(preset)?.sliced();
-        app.attach_gpu(cc);
+        app.attach_gpu(cc, None);
         Ok(app)
     }
 

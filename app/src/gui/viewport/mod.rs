@@ -10,7 +10,7 @@ pub mod touch;
 
 use crate::gui::edit::Edit;
 use crate::gui::framing;
-use crate::gui::scene::{Camera, SceneCallback};
+use crate::gui::scene::{Camera, SceneCallback, ScenePaint};
 use crate::playground::Playground;
 use eframe::egui::{self, Color32, Sense};
 use geometry::{Look, build_scene, frame_camera, metres};
@@ -32,6 +32,8 @@ pub struct Viewport {
     pub true_size: bool,
     /// The scene has a GPU renderer.
     pub gpu_ok: bool,
+    /// Draws the scene where eframe's wgpu renderer does not (`None`: wgpu draws it).
+    pub paint: Option<ScenePaint>,
     /// The height of the plane the selected waypoint is dragged in, m.
     drag_plane_z: Option<f32>,
     /// A one-finger touch on a handle (the view takes touches itself).
@@ -72,6 +74,7 @@ impl Viewport {
             follow: false,
             true_size: false,
             gpu_ok: false,
+            paint: None,
             drag_plane_z: None,
             touch: TouchDrag::default(),
             fit_pending: true,
@@ -291,7 +294,12 @@ impl Viewport {
         let vp = self.camera.view_proj(aspect);
         let mut view_proj = [0.0f32; 16];
         view_proj.copy_from_slice(vp.as_slice());
-        ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, SceneCallback { view_proj, geometry }));
+        match &self.paint {
+            Some(paint) => ui.painter().add((paint.0)(rect, view_proj, geometry)),
+            None => ui
+                .painter()
+                .add(eframe::egui_wgpu::Callback::new_paint_callback(rect, SceneCallback { view_proj, geometry })),
+        };
         let dragging = response.dragged_by(egui::PointerButton::Primary);
         self.overlay(ui, rect, pg, (*s.selected, dragging, shift));
     }

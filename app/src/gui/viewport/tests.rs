@@ -120,3 +120,57 @@ fn a_foothold_drag_re_flies_frame_by_frame_with_the_old_plan_faded_until_it_land
     let (_, _, whole) = crate::playground::evaluate(app.playground.scenario()).unwrap();
     assert_eq!(app.playground.run().trace, whole.trace);
 }
+
+/// Where eframe's wgpu renderer does not draw the scene (the page's WebGL2 path), the view
+/// hands its own painter, each frame, the view's rectangle, the camera's matrix at the
+/// view's aspect and the frame's geometry; and the geometry's bytes are the vertices in
+/// the order the draws index them.
+#[test]
+fn a_scene_painter_gets_the_view_the_camera_and_the_geometry() {
+    use crate::gui::scene::{SceneGeometry, ScenePaint};
+    use egui_kittest::Harness;
+    use std::sync::Mutex;
+    type Call = (egui::Rect, [f32; 16], Arc<SceneGeometry>);
+    let calls: Arc<Mutex<Vec<Call>>> = Arc::default();
+    let record = calls.clone();
+    let mut app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
+    app.viewport.gpu_ok = true;
+    app.viewport.paint = Some(ScenePaint(Arc::new(move |rect, view_proj, geometry| {
+        record.lock().unwrap().push((rect, view_proj, geometry));
+        egui::PaintCallback { rect, callback: Arc::new(()) }
+    })));
+    let mut harness = Harness::builder().with_size(egui::vec2(800.0, 600.0)).build_ui_state(
+        |ui, app: &mut QuadflatApp| {
+            app.apply_edits();
+            app.viewport_ui(ui);
+        },
+        app,
+    );
+    harness.run_steps(3);
+    let calls = calls.lock().unwrap();
+    // kittest may run a step as more than one pass: one paint a pass, at least one a step.
+    assert!(calls.len() >= 3, "{} paints in 3 steps", calls.len());
+    let (rect, view_proj, geometry) = calls.last().unwrap().clone();
+    let app = harness.state();
+    let (view, camera) = app.viewport.last.expect("the view was laid out");
+    assert_eq!(rect, view);
+    let expected = camera.view_proj(view.width() / view.height());
+    assert_eq!(&view_proj[..], expected.as_slice());
+    let drawn = app.viewport.scene(&app.playground, app.sample_index(), None, [&[], &[]]);
+    assert_eq!(
+        (geometry.lines.len(), geometry.solid.len(), geometry.ghost.len()),
+        (drawn.lines.len(), drawn.solid.len(), drawn.ghost.len())
+    );
+    let mut bytes = Vec::new();
+    geometry.write_bytes(&mut bytes);
+    let n = geometry.lines.len() + geometry.solid.len() + geometry.ghost.len();
+    assert_eq!(bytes.len(), 28 * n);
+    let float = |vertex: usize, k: usize| {
+        let at = 28 * vertex + 4 * k;
+        f32::from_ne_bytes(bytes[at..at + 4].try_into().unwrap())
+    };
+    let (first_solid, last_ghost) = (geometry.lines.len(), n - 1);
+    assert_eq!([float(0, 0), float(0, 1), float(0, 2)], geometry.lines[0].pos);
+    assert_eq!([float(first_solid, 0), float(first_solid, 1), float(first_solid, 2)], geometry.solid[0].pos);
+    assert_eq!(float(last_ghost, 6), geometry.ghost.last().unwrap().color[3]);
+}
