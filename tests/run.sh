@@ -46,7 +46,7 @@ echo "== Python package: pip install ./python in a virtual environment, then pyt
 target_dir=$(cargo metadata --locked --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
 venv="${QUADFLAT_VENV:-$HOME/.cache/quadflat/venv}"
 if { [ -x "$venv/bin/python" ] || python3 -m venv "$venv"; } \
-    && "$venv/bin/pip" install -q --disable-pip-version-check maturin numpy pytest pandas pyulog "dask[distributed]" nbclient nbformat ipykernel matplotlib \
+    && "$venv/bin/pip" install -q --disable-pip-version-check maturin numpy pytest pandas pyulog "dask[distributed]" nbclient nbformat ipykernel matplotlib jsonschema \
     && PATH="$venv/bin:$PATH" CARGO_TARGET_DIR="$target_dir" "$venv/bin/pip" install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python; then
     QUADFLAT_BIN="$target_dir/release/quadflat" "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests 2>&1 | tee -a "$log"
     [ "${PIPESTATUS[0]}" = 0 ] || status=1

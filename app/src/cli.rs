@@ -3,7 +3,7 @@
 //! `run` and `identify` print one line of JSON on stdout. Errors go to stderr, name the
 //! field or argument and what is wrong, exit non-zero and leave no output file.
 
-use crate::cli_args::{ExportFrame, LogFormatArg};
+use crate::cli_args::{ExportFrame, LogFormatArg, emit_text};
 use crate::csv::write_atomic;
 pub use crate::csv::{csv_width, fly_into, fly_into_reporting, write_reference};
 use anyhow::{Context, bail};
@@ -51,6 +51,13 @@ enum Command {
     ExportPreset {
         /// Preset name (see `quadflat presets`).
         name: String,
+        /// Output file.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Write the scenario format's JSON Schema (stdout, or --out FILE), for editors: a
+    /// scenario file names it with a top-level "$schema" key.
+    Schema {
         /// Output file.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -422,14 +429,9 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             }
             Ok(0)
         }
-        Command::ExportPreset { name, out: file } => {
-            let sc = presets::get(&name)?;
-            let json = sc.to_json()?;
-            match file {
-                Some(path) => write_atomic(&path, |w| Ok(writeln!(w, "{json}")?))?,
-                None => writeln!(out, "{json}")?,
-            }
-            Ok(0)
+        Command::ExportPreset { name, out: file } => emit_text(&presets::get(&name)?.to_json()?, file, out),
+        Command::Schema { out: file } => {
+            emit_text(&serde_json::to_string_pretty(&quadflat_engine::scenario::schema::scenario_schema())?, file, out)
         }
         Command::Reference { scenario, dt, set, out: file } => {
             if !dt.is_finite() || dt <= 0.0 {

@@ -1,4 +1,4 @@
-//! The value enums of the CLI's arguments.
+//! The value enums of the CLI's arguments, and the one writer of a command's text output.
 
 /// `quadflat identify --format`.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,4 +28,14 @@ pub enum ExportFrame {
     Enu,
     /// World north-east-down, body forward-right-down (PX4).
     Ned,
+}
+
+/// Writes `text` and a newline to `file` (whole or not at all) or, without one, to `out`;
+/// the command's exit code.
+pub fn emit_text(text: &str, file: Option<std::path::PathBuf>, out: &mut dyn std::io::Write) -> anyhow::Result<i32> {
+    match file {
+        Some(path) => crate::csv::write_atomic(&path, |w| Ok(writeln!(w, "{text}")?))?,
+        None => writeln!(out, "{text}")?,
+    }
+    Ok(0)
 }

@@ -431,3 +431,36 @@ fn replay_flies_a_logs_setpoints_beside_the_real_flight() {
     assert_eq!(r.code, Some(1), "{}", r.stdout);
     assert!(!r.stderr.is_empty());
 }
+
+#[test]
+fn schema_prints_the_scenario_format_and_a_file_naming_it_runs() {
+    let r = quadflat(&["schema"]);
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    let schema: serde_json::Value = serde_json::from_str(&r.stdout).expect("the schema is JSON");
+    assert_eq!(schema["$schema"], "https://json-schema.org/draft/2020-12/schema");
+    assert_eq!(schema["properties"]["vehicle"]["$ref"], "#/$defs/VehicleSpec");
+    assert_eq!(schema["$defs"]["VehicleSpec"]["properties"]["mass"]["exclusiveMinimum"], 0.0);
+    // --out writes the same bytes.
+    let dir = scratch("schema");
+    let file = dir.join("scenario.schema.json");
+    let w = quadflat(&["schema", "--out", s(&file)]);
+    assert_eq!(w.code, Some(0), "{}", w.stderr);
+    assert_eq!(std::fs::read_to_string(&file).expect("written"), r.stdout);
+    // A scenario that names its schema runs as the preset does.
+    let preset = quadflat(&["export-preset", "nguyen-waypoints"]);
+    let mut sc: serde_json::Value = serde_json::from_str(&preset.stdout).expect("a preset");
+    sc["$schema"] = serde_json::json!("scenario.schema.json");
+    sc["sim"]["duration"] = serde_json::json!(1.0);
+    let named = dir.join("named.json");
+    std::fs::write(&named, serde_json::to_string_pretty(&sc).expect("json")).expect("write");
+    let run = quadflat(&["run", s(&named), "--out", s(&dir.join("named.csv"))]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    // A `$schema` that is not a string is refused, naming it.
+    sc["$schema"] = serde_json::json!(3);
+    std::fs::write(&named, serde_json::to_string(&sc).expect("json")).expect("write");
+    let bad = quadflat(&["run", s(&named), "--out", s(&dir.join("bad.csv"))]);
+    assert_eq!(bad.code, Some(1), "{}", bad.stderr);
+    assert!(bad.stderr.contains("$schema"), "{}", bad.stderr);
+    assert!(!dir.join("bad.csv").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

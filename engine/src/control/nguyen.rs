@@ -10,6 +10,7 @@ use crate::model::euler_quad::EulerState;
 
 /// Which references feed which loop.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Strategy {
     /// 4.4: T = T̄ and η_ref = η̄ from the flat trajectory, torque controller only.
@@ -22,6 +23,7 @@ pub enum Strategy {
 
 /// How 4.5 and 4.6 obtain the rates η̇_ref, η̈_ref of the attitude controller's angles.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum AngleRates {
     /// Exact time derivatives of (48): jets through the position law and (29)–(30), from

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 /// One obstacle. Sizes are full extents; `yaw_deg` turns a box or a gate about the
 /// vertical through its centre.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObstacleSpec {
     /// A box.
@@ -24,6 +25,7 @@ pub enum ObstacleSpec {
         /// Centre, m.
         center: [Real; 3],
         /// Extents along its own x, y, z, m.
+        #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
         size: [Real; 3],
         /// Heading of its x axis from the world's, degrees.
         #[serde(default)]
@@ -37,6 +39,7 @@ pub enum ObstacleSpec {
         /// Axis position (x, y), m.
         center: [Real; 2],
         /// m.
+        #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
         radius: Real,
         /// Bottom, m.
         z_min: Real,
@@ -61,8 +64,10 @@ pub enum ObstacleSpec {
         /// Centre, m.
         center: [Real; 3],
         /// Outer extents (thickness, width, height), m.
+        #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
         size: [Real; 3],
         /// The opening (width, height), m.
+        #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
         opening: [Real; 2],
         /// Heading of its x axis from the world's, degrees.
         #[serde(default)]

@@ -11,29 +11,39 @@ use serde::{Deserialize, Serialize};
 
 /// Leg, ground and task.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LegSpec {
     /// Spring stiffness k, N/m.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub stiffness: Real,
     /// Rest length l0, m.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub rest_length: Real,
     /// Viscous damping along the leg, N·s/m.
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub damping: Real,
     /// Ground friction coefficient μ.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub friction: Real,
     /// Largest tilt of the thrust from the vertical, degrees (enforced where the thrust is at
     /// least 5 % of the rotors' full thrust).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub max_tilt_deg: Real,
     /// Fraction of the weight the rotors carry in flight and at the stance's ends.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub bias_fraction: Real,
     /// Stance feedback: position gain, 1/s².
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub kp: Real,
     /// Stance feedback: velocity gain, 1/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub kd: Real,
     /// Stance attitude gain of the rigid vehicle's cascade, 1/s (`controller.k_tilt` in
     /// flight).
     #[serde(default = "default_stance_k_tilt")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub k_tilt: Real,
     /// Steer in flight (each stance leaves straight up; the flight carries the body over the
     /// next foothold) rather than fly ballistic on the bias and travel in stance.
@@ -57,6 +67,7 @@ fn default_stance_k_tilt() -> Real {
 
 /// What sits on the leg.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum LegBody {
     /// The rigid-body quadrotor of `vehicle` (attitude, body rates, rotors), flown by the
@@ -69,6 +80,7 @@ pub enum LegBody {
 
 /// Body position and velocity relative to the foot at one end of a stance.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LegEnd {
     /// Body relative to the foot, m (‖r‖ = l0).
@@ -79,6 +91,7 @@ pub struct LegEnd {
 
 /// One stance or continuous hopping.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LegTaskSpec {
     /// A stance from `touchdown` to `liftoff` in `duration` seconds, the foot at `foot`.
@@ -102,6 +115,7 @@ pub enum LegTaskSpec {
         /// Footholds (x, y), m, in order.
         footholds: Vec<[Real; 2]>,
         /// Apex height of the body, m.
+        #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
         apex_height: Real,
         /// Hops to complete.
         hops: usize,

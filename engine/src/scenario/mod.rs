@@ -14,6 +14,8 @@ pub mod obstacles;
 pub mod overrides;
 mod path;
 pub mod presets;
+#[cfg(feature = "schema")]
+pub mod schema;
 mod setup;
 pub mod sliders;
 mod validate;
@@ -75,6 +77,7 @@ fn invalid(field: impl Into<String>, message: impl Into<String>) -> ScenarioErro
 
 /// Which plant a scenario flies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum ModelKind {
     /// Rigid body with linear rotor drag (Faessler 2018), flown by the cascaded controller.
@@ -89,6 +92,7 @@ pub enum ModelKind {
 
 /// A whole run: vehicle, reference, controller, timing.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Short identifier.
@@ -126,9 +130,11 @@ pub struct Scenario {
 
 /// Wind from a compass direction with gusts and turbulence, capped in speed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct WindSpec {
     /// Mean wind speed, m/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub speed: Real,
     /// Direction the wind comes from, degrees clockwise from north (45: north-east).
     pub from_deg: Real,
@@ -137,15 +143,19 @@ pub struct WindSpec {
     pub gusts: Vec<GustSpec>,
     /// Turbulence standard deviation per horizontal axis, m/s (vertical: half).
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub turbulence: Real,
     /// Turbulence correlation time, s.
     #[serde(default = "default_correlation")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub correlation_time: Real,
     /// Largest wind speed, m/s (paper: 25 km/h).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub max_speed: Real,
     /// The wind grows from calm over this many seconds (½(1 − cos) onset); 0: full
     /// strength from t = 0, where the vehicle still starts in the calm flat state.
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub onset_s: Real,
 }
 
@@ -155,6 +165,7 @@ fn default_correlation() -> Real {
 
 /// One gust.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct GustSpec {
     /// Start, s.
@@ -167,13 +178,17 @@ pub struct GustSpec {
 
 /// Airframe drag (12)–(13) of the Euler model.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AeroSpec {
     /// Drag coefficient C_D.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub cd: Real,
     /// Air density ρ, kg/m³.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub rho: Real,
     /// Projected areas (A_x, A_y, A_z), m².
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub area: [Real; 3],
 }
 
@@ -185,6 +200,7 @@ impl Default for AeroSpec {
 
 /// Diagonal PID gains.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct PidSpec {
     /// K_p.
@@ -216,49 +232,66 @@ fn default_strategy() -> Strategy {
 
 /// Drag coefficients of (2) and (5).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct DragSpec {
     /// d_x, 1/s (mass-normalised).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub dx: Real,
     /// d_y, 1/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub dy: Real,
     /// d_z, 1/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub dz: Real,
     /// k_h, 1/m.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub k_h: Real,
 }
 
 /// The rotor layer.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct RotorSpec {
     /// Centre of mass to rotor axis, m.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub arm_length: Real,
     /// k_f, N/(rad/s)².
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub thrust_coeff: Real,
     /// k_m, N·m/(rad/s)².
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub torque_coeff: Real,
     /// Lowest rotor speed, rad/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub speed_min: Real,
     /// Highest rotor speed, rad/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub speed_max: Real,
     /// Motor time constant, s (0: none).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub time_constant: Real,
     /// Rotor inertia for τ_g, kg·m² (0: none).
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub rotor_inertia: Real,
     /// Rotor angular-acceleration bound, rad/s² (Euler model; absent: none).
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub accel_max: Option<Real>,
 }
 
 /// The true vehicle.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
     /// Mass, kg.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub mass: Real,
     /// Principal inertia (J_xx, J_yy, J_zz), kg·m².
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub inertia: [Real; 3],
     /// True drag.
     pub drag: DragSpec,
@@ -270,6 +303,7 @@ pub struct VehicleSpec {
     pub b_matrix: [[Real; 3]; 3],
     /// Gravity, m/s².
     #[serde(default = "default_gravity")]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub gravity: Real,
     /// Rotors. The Euler model reads arm_length as L, thrust_coeff as K_T, torque_coeff
     /// as b, in plus configuration; the rigid model uses an X layout.
@@ -288,6 +322,7 @@ pub struct VehicleSpec {
 
 /// The plant's drag model (rigid-drag model only; the controller always believes (2)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DragModelSpec {
     /// v̇ = … − R D Rᵀ v with D = diag(`drag.dx`, `drag.dy`, `drag.dz`), whatever the thrust.
@@ -317,6 +352,7 @@ fn default_gravity() -> Real {
 
 /// The controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     /// Use `drag` for a_rd, the feed-forward and the thrust model; off: all zero.
@@ -324,20 +360,26 @@ pub struct ControllerSpec {
     /// The drag model the controller believes in.
     pub drag: DragSpec,
     /// K_pos diagonal, 1/s².
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub kp: [Real; 3],
     /// K_vel diagonal, 1/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub kd: [Real; 3],
     /// Tilt attitude gain, 1/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub k_tilt: Real,
     /// Yaw attitude gain, 1/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub k_yaw: Real,
     /// Body-rate gains, 1/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub k_rate: [Real; 3],
     /// Body-rate loop derivative gains (dimensionless): the PD form "tracked by a PD
     /// controller" of Faessler et al. Sec. VII-B, on the angular acceleration error
     /// ω̇_ref − ω̇ (ω̇ from the gyro by a backward difference over the loop's period).
     /// Default 0: P plus feed-forward.
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub k_rate_d: [Real; 3],
     /// Predict the delayed state forward with the issued commands.
     pub latency_compensation: bool,
@@ -358,13 +400,17 @@ pub struct ControllerSpec {
 
 /// Divergence limits.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct LimitSpec {
     /// m/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub max_speed: Real,
     /// rad/s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub max_body_rate: Real,
     /// m.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub max_distance: Real,
 }
 
@@ -376,6 +422,7 @@ impl Default for LimitSpec {
 
 /// How the plant is driven.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum ActuationSpec {
     /// Through the rotors (mixer, limits, lag).
@@ -387,19 +434,26 @@ pub enum ActuationSpec {
 
 /// Timing and bookkeeping.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SimSpec {
     /// Run length, s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub duration: Real,
     /// Physics step, s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub physics_dt: Real,
     /// Body-rate loop rate, Hz (the physics rate divided by an integer).
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub rate_loop_hz: Real,
     /// High-level loop rate, Hz.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub high_level_hz: Real,
     /// Delay of the state the high-level loop sees, s.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative, range(max = 1.0)))]
     pub state_delay: Real,
     /// Samples per second in logs and CSVs.
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::positive))]
     pub log_hz: Real,
     /// Seed of the sensor noise.
     pub seed: u64,
@@ -415,6 +469,7 @@ pub struct SimSpec {
     /// The tracking metrics count from this time, s (0, the default: the whole run; the
     /// Faessler Table I presets: after the smooth start, as the paper measures its loops).
     #[serde(default)]
+    #[cfg_attr(feature = "schema", schemars(transform = crate::scenario::schema::non_negative))]
     pub metrics_from: Real,
 }
 
@@ -455,7 +510,18 @@ impl Scenario {
     /// The scenario in `value` (read from `format`), the error naming the field's path. Both
     /// formats go through the one JSON value, so the scenario's deserializer is built once
     /// (a third of the browser module's size was its copies for each reader).
-    fn from_value(value: serde_json::Value, format: &'static str) -> Result<Self, ScenarioError> {
+    fn from_value(mut value: serde_json::Value, format: &'static str) -> Result<Self, ScenarioError> {
+        // `$schema` names the file's JSON Schema for editors (`quadflat schema`); the
+        // scenario itself does not keep it.
+        if let Some(named) = value.as_object_mut().and_then(|m| m.remove("$schema"))
+            && !named.is_string()
+        {
+            return Err(ScenarioError::Parse {
+                format,
+                path: "$schema".into(),
+                message: format!("must be a string (the schema's address or file name), got {named}"),
+            });
+        }
         serde_path_to_error::deserialize(value).map_err(|e| ScenarioError::Parse {
             format,
             path: e.path().to_string(),

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// One heading waypoint.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct YawWaypoint {
     /// Time, s.
@@ -17,6 +18,7 @@ pub struct YawWaypoint {
 
 /// The path of the reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum PathSpec {
     /// Hover at `position`.
@@ -115,6 +117,7 @@ fn default_smoothing() -> Real {
 
 /// How a waypoint path's times are chosen.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum WaypointTimes {
     /// The waypoints' own times.
@@ -151,6 +154,7 @@ fn default_margin() -> Real {
 
 /// The heading reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum YawSpec {
     /// Constant heading, rad.
@@ -192,6 +196,7 @@ impl Default for YawSpec {
 
 /// Path and heading.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct TrajectorySpec {
     /// The path.

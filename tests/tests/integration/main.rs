@@ -33,6 +33,7 @@ mod rate_loop;
 mod resume;
 mod run_harness;
 mod run_mcap;
+mod schema;
 mod seed000_errata;
 mod simulation_interface;
 mod soak;

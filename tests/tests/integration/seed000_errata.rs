@@ -1,7 +1,8 @@
 //! The errata of seed 000 that the README lists, each checked against an independent
 //! computation: the corrected expressions of (10), (11), (19), the Sec. 2.2 products and
-//! T1, T2 of Sec. 1.2.2 agree with the Cartesian form (central differences of
-//! x = l sin θ cos φ …, the Cartesian stance dynamics), and the printed ones do not.
+//! T1, T2 of Sec. 1.2.2, the x ẍ and z z̈ lines of Sec. 1.2.5 and the θ̇ line of Sec. 1.2.4
+//! agree with the Cartesian form (central differences of x = l sin θ cos φ …, the
+//! Cartesian stance dynamics), and the printed ones do not; (13b)–(13c) need atan2.
 
 use quadflat_engine::math::Vec3;
 use quadflat_engine::model::spring_leg::{LegParams, spherical_basis};
@@ -108,4 +109,61 @@ fn t1_and_t2_of_sec_1_2_2_are_1a_and_1b_times_sin_and_cos() {
     let t2 = m * g * l * s * c - 2.0 * m * l * ld * thd * c + tau * c;
     assert!((m * l * l * thdd * c - t2).abs() < 1e-9);
     assert!((m * l * l * thdd * c - (t2 - m * g * l * s * c + m * g * s * c)).abs() > 1e-3);
+}
+
+#[test]
+fn the_products_x_xdd_and_z_zdd_of_sec_1_2_5_divide_tau_by_m_not_m_l() {
+    // The 2D stance with the seed's inputs: F = f e_l + τ/l e_θ in the x–z plane
+    // (x = l sin θ, z = l cos θ), flown by the engine's Cartesian stance dynamics.
+    let leg = LegParams { damping: 0.0, ..LegParams::reference_hopper() };
+    let (m, k, l0, g) = (leg.mass, leg.stiffness, leg.rest_length, leg.gravity);
+    for (l, th, f, tau) in [(0.27, 0.35, 9.0, 0.4), (0.24, -0.2, 6.0, -0.3)] {
+        let (s, c) = (f64::sin(th), f64::cos(th));
+        let (el, et) = (Vec3::new(s, 0.0, c), Vec3::new(c, 0.0, -s));
+        let a = leg.stance_accel(&(el * l), &Vec3::zeros(), &(el * f + et * (tau / l)));
+        let (x, z) = (l * s, l * c);
+        let spring = k * l * (l - l0);
+        // Corrected: the τ terms are ±τ sin θ cos θ / m.
+        let x_xdd = -spring * s * s / m + l * f * s * s / m + tau * s * c / m;
+        let z_zdd = -spring * c * c / m - g * z + l * f * c * c / m - tau * s * c / m;
+        assert!((x * a.x - x_xdd).abs() < 1e-9, "x ẍ: {} vs {x_xdd}", x * a.x);
+        assert!((z * a.z - z_zdd).abs() < 1e-9, "z z̈: {} vs {z_zdd}", z * a.z);
+        // As printed, with m l: each line is wrong (l ≠ 1) ...
+        let x_xdd_printed = x_xdd - tau * s * c / m + tau * s * c / (m * l);
+        let z_zdd_printed = z_zdd + tau * s * c / m - tau * s * c / (m * l);
+        assert!((x * a.x - x_xdd_printed).abs() > 1e-3);
+        assert!((z * a.z - z_zdd_printed).abs() > 1e-3);
+        // ... but the two errors cancel in the sum, so f of (8a) holds.
+        let sum = -spring / m - g * z + l * f / m;
+        assert!((x_xdd_printed + z_zdd_printed - sum).abs() < 1e-9);
+        assert!((x * a.x + z * a.z - sum).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn the_theta_rate_of_sec_1_2_4_divides_by_x2_plus_z2_and_13b_13c_need_atan2() {
+    // θ̇ = (ẋ z − ż x) / l² with l² = x² + z² (printed "r² + z²" in the line before (7b)).
+    for t in [0.2, 0.9] {
+        let ([l, th, _], [_, thd, _], _) = q(t);
+        let (x, z) = (l * th.sin(), l * th.cos());
+        let h = 1e-6;
+        let xz = |t: f64| {
+            let ([l, th, _], _, _) = q(t);
+            (l * th.sin(), l * th.cos())
+        };
+        let ((x1, z1), (x0, z0)) = (xz(t + h), xz(t - h));
+        let (xd, zd) = ((x1 - x0) / (2.0 * h), (z1 - z0) / (2.0 * h));
+        assert!(((xd * z - zd * x) / (x * x + z * z) - thd).abs() < 1e-6);
+    }
+    // (13b)–(13c) as arctan of a quotient lose the quadrant: a leg pointing to −x, −y has
+    // φ = −135°, where arctan(y / x) gives 45°. The engine's stance map uses atan2.
+    let leg = LegParams::reference_hopper();
+    let out = quadflat_engine::flat::FlatOutput { pos: Vec3::new(-0.1, -0.1, 0.25), ..Default::default() };
+    let st = quadflat_engine::flat::spring_leg::stance_map(&leg, &out, 0.01, false);
+    assert!((st.phi.to_degrees() + 135.0).abs() < 1e-9, "φ = {}°", st.phi.to_degrees());
+    assert!((f64::atan(-0.1 / -0.1).to_degrees() - 45.0).abs() < 1e-9, "the printed form's answer");
+    let el = spherical_basis(st.theta, st.phi)[0];
+    assert!((el - out.pos / out.pos.norm()).norm() < 1e-12, "the map's angles give the leg's direction back");
+    let printed = spherical_basis(st.theta, f64::atan(-0.1 / -0.1))[0];
+    assert!((printed - out.pos / out.pos.norm()).norm() > 0.1);
 }

@@ -96,7 +96,7 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "nguyen-waypoints-wind",
-        summary: "Nguyen et al. Table 2: the same plan with gusty wind up to 25 km/h from the north-east",
+        summary: "Nguyen et al. Table 2: the same plan with gusty wind up to 25 km/h from the south-west (225°), blowing it north-east",
         build: nguyen_waypoints_wind,
     },
     Preset {
@@ -482,8 +482,9 @@ pub fn nguyen_waypoints() -> Scenario {
 /// Kilometres per hour in m/s.
 const KMH: Real = 1.0 / 3.6;
 
-/// [`nguyen_waypoints`] with wind from the north-east: 12 km/h mean, two gusts, turbulence
-/// (σ = 1 m/s, τ = 1.5 s), capped at 25 km/h.
+/// [`nguyen_waypoints`] with wind from the south-west (225°, blowing towards the
+/// north-east): 12 km/h mean, two gusts, turbulence (σ = 1 m/s, τ = 1.5 s), capped at
+/// 25 km/h.
 pub fn nguyen_waypoints_wind() -> Scenario {
     let mut s = nguyen_waypoints();
     s.name = "nguyen-waypoints-wind".into();

@@ -33,6 +33,7 @@ use solve::{Basis, NullSpace, cost_order, curve_cost, determined, solve_axis, so
 
 /// What the planner minimises.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum PlanCost {
     /// ∫‖ż‖ dt, the paper's choice.
@@ -47,6 +48,7 @@ pub enum PlanCost {
 
 /// A position to pass at a time.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct Waypoint {
     /// Time, s.
@@ -57,6 +59,7 @@ pub struct Waypoint {
 
 /// Optional inequality constraints, per axis (absent: unbounded).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct PlanBounds {
     /// |v_axis| ≤ bound, m/s.
