@@ -35,6 +35,31 @@ pub enum AngleRates {
     BackwardDifference,
 }
 
+/// Which heading z₄ the attitude law's roll and pitch (48a)–(48b) are formed with in 4.6.
+///
+/// The paper writes (48a)–(48b) with z₄, the vehicle's own heading, and (48c) with the
+/// reference z̄₄; of 4.5 it says the angles are those of (48) "in terms of z̄₄ instead of
+/// z₄", so 4.6 is the one that uses the vehicle's. 4.5 always uses the reference's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Heading {
+    /// z₄ of the vehicle: its measured ψ and ψ̇, with the reference's ψ̈ (no sensor gives
+    /// the heading's acceleration, and the heading loop keeps it near the reference's).
+    #[default]
+    Vehicle,
+    /// z̄₄ of the reference, as the playground flew 4.6 before the paper's reading was
+    /// corrected: kept for comparison.
+    Reference,
+}
+
+impl Heading {
+    /// True for the default, [`Heading::Vehicle`].
+    pub fn is_vehicle(&self) -> bool {
+        *self == Self::Vehicle
+    }
+}
+
 /// What the controller measures at an update (ideal sensors, as Sec. 4.6 assumes).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Measurement {
@@ -50,7 +75,9 @@ pub struct Measurement {
 
 /// The attitude controller's law (48) as jets in time: a* = ξ̈_ref + K_p ε + K_d ε̇ + K_i ∫ε
 /// with ε = ξ̄ − ξ, and its exact derivatives ȧ* = ξ⃛_ref + K_p ε̇ + K_d ε̈ + K_i ε,
-/// ä* = ξ⁗_ref + K_p ε̈ + K_d ε⃛ + K_i ε̇, carried through (29)–(31) with z̄₄.
+/// ä* = ξ⁗_ref + K_p ε̈ + K_d ε⃛ + K_i ε̇, carried through (29)–(31) with
+/// the heading `z4` (z̄₄ of the reference in 4.5; in 4.6 by default the vehicle's,
+/// [`Heading`]); ψ_ref is the reference's (48c).
 /// `kin` is the vehicle's position, velocity, acceleration and jerk, `int_e` = ∫ε.
 /// Returns (φ_ref, θ_ref, ψ_ref) and ‖a* + g e₃‖ (the thrust over the mass), each a jet.
 pub fn angle_reference(
@@ -59,6 +86,7 @@ pub fn angle_reference(
     r: &FlatOutput,
     int_e: &Vec3,
     kin: &[Vec3; 4],
+    z4: Jet,
 ) -> ([Jet; 3], Jet) {
     let [pos, vel, acc, jerk] = kin;
     let e = r.pos - pos;
@@ -73,7 +101,6 @@ pub fn angle_reference(
             r.snap[i] + kp * e2[i] + kd * e3[i] + ki * e1[i],
         )
     };
-    let z4 = z4_from_yaw(r.yaw, r.yaw_rate, r.yaw_acc);
     let (phi, theta, norm) = roll_pitch([a(0), a(1), a(2)], z4, model.gravity);
     ([phi, theta, Jet::new(r.yaw, r.yaw_rate, r.yaw_acc)], norm)
 }
@@ -146,6 +173,8 @@ pub struct NguyenController {
     pub model: EulerMapParams,
     /// How 4.5 and 4.6 differentiate their angle reference.
     pub angle_rates: AngleRates,
+    /// The heading 4.6 forms its roll and pitch references with.
+    pub heading: Heading,
     int_eta: Vec3,
     int_xi: Vec3,
     prev: Option<(Vec3, Vec3)>,
@@ -160,6 +189,7 @@ impl NguyenController {
             attitude,
             model,
             angle_rates: AngleRates::Exact,
+            heading: Heading::Vehicle,
             int_eta: Vec3::zeros(),
             int_xi: Vec3::zeros(),
             prev: None,
@@ -169,6 +199,12 @@ impl NguyenController {
     /// The same controller differentiating its angle reference by `rates`.
     pub fn with_angle_rates(mut self, rates: AngleRates) -> Self {
         self.angle_rates = rates;
+        self
+    }
+
+    /// The same controller forming 4.6's roll and pitch references with `heading`.
+    pub fn with_heading(mut self, heading: Heading) -> Self {
+        self.heading = heading;
         self
     }
 
@@ -192,7 +228,11 @@ impl NguyenController {
             Strategy::FlatPosition | Strategy::Combined => {
                 self.int_xi += (r.pos - x.pos) * dt;
                 let kin = [x.pos, x.vel, m.acc, m.jerk];
-                let (eta, norm) = angle_reference(&self.model, &self.attitude, r, &self.int_xi, &kin);
+                let z4 = match (self.strategy, self.heading) {
+                    (Strategy::Combined, Heading::Vehicle) => z4_from_yaw(x.eta.z, eta_dot.z, r.yaw_acc),
+                    _ => z4_from_yaw(r.yaw, r.yaw_rate, r.yaw_acc),
+                };
+                let (eta, norm) = angle_reference(&self.model, &self.attitude, r, &self.int_xi, &kin, z4);
                 let eta_ref = Vec3::new(eta[0].v, eta[1].v, eta[2].v);
                 let (d1, d2) = match self.angle_rates {
                     AngleRates::Exact => {
@@ -272,7 +312,7 @@ mod tests {
         let gains = Pid3::table1_attitude();
         let law = |t: Real| {
             let (r, int_e, kin) = scene(t);
-            angle_reference(&model, &gains, &r, &int_e, &kin)
+            angle_reference(&model, &gains, &r, &int_e, &kin, z4_from_yaw(r.yaw, r.yaw_rate, r.yaw_acc))
         };
         let h = 1e-4;
         for &t in &[0.3, 1.1, 2.4, 3.7] {
@@ -289,6 +329,37 @@ mod tests {
             }
             assert!(eta[0].d1.abs() > 0.01 && eta[1].d2.abs() > 0.01, "a scene whose angles move: {eta:?}");
         }
+    }
+
+    /// 4.6 forms roll and pitch with the measured heading, 4.5 with the reference's: with
+    /// the vehicle turned 0.3 rad off the reference, their references differ, and each
+    /// equals the law (48) evaluated with its own z₄.
+    #[test]
+    fn combined_takes_the_vehicles_heading_and_flat_position_the_references() {
+        let model = EulerMapParams { mass: 0.5, inertia: Vec3::new(4.856e-3, 4.856e-3, 8.801e-3), gravity: 9.81 };
+        let (r, _, kin) = scene(0.8);
+        let state =
+            EulerState { pos: kin[0], vel: kin[1], eta: Vec3::new(0.05, -0.04, r.yaw + 0.3), rates: Vec3::zeros() };
+        let m = Measurement { state, eta_dot: Vec3::new(0.0, 0.0, r.yaw_rate - 0.1), acc: kin[2], jerk: kin[3] };
+        let flat = crate::flat::euler::euler_map(&model, &r).expect("a regular point");
+        let dt = 0.01;
+        let int_xi = (r.pos - kin[0]) * dt;
+        let law = |z4| angle_reference(&model, &Pid3::table1_attitude(), &r, &int_xi, &kin, z4);
+        let eta_of = |strategy, heading| {
+            let mut c = NguyenController::new(strategy, Pid3::table1_torque(), Pid3::table1_attitude(), model.clone())
+                .with_heading(heading);
+            c.update(dt, &m, &r, &flat).eta_ref
+        };
+        let own = law(z4_from_yaw(state.eta.z, m.eta_dot.z, r.yaw_acc)).0;
+        let reference = law(z4_from_yaw(r.yaw, r.yaw_rate, r.yaw_acc)).0;
+        let combined = eta_of(Strategy::Combined, Heading::Vehicle);
+        assert_eq!([combined.x, combined.y, combined.z], [own[0].v, own[1].v, own[2].v]);
+        let position = eta_of(Strategy::FlatPosition, Heading::Vehicle);
+        assert_eq!([position.x, position.y], [reference[0].v, reference[1].v]);
+        assert_eq!(eta_of(Strategy::Combined, Heading::Reference), position);
+        assert!((combined.x - position.x).abs() > 1e-3, "the heading matters: {combined:?} vs {position:?}");
+        // ψ_ref is the reference's heading (48c) either way.
+        assert_eq!(combined.z, r.yaw);
     }
 
     #[test]

@@ -28,7 +28,7 @@ pub use path::{
 };
 pub use setup::Setup;
 
-use crate::control::nguyen::{AngleRates, Pid3, Strategy};
+use crate::control::nguyen::{AngleRates, Heading, Pid3, Strategy};
 use crate::math::{Real, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -396,6 +396,10 @@ pub struct ControllerSpec {
     /// `backward_difference` over the control period (the former way, for comparison).
     #[serde(default)]
     pub angle_rates: AngleRates,
+    /// 4.6 (`combined`): the heading its roll and pitch references are formed with:
+    /// `vehicle`, the default (the paper's z₄ in (48a)–(48b)), or `reference` (z̄₄, as 4.5).
+    #[serde(default, skip_serializing_if = "Heading::is_vehicle")]
+    pub heading: Heading,
 }
 
 /// Divergence limits.

@@ -394,7 +394,8 @@ impl Scenario {
         };
         let model = EulerMapParams { mass: v.mass, inertia, gravity: v.gravity };
         let controller = NguyenController::new(c.strategy, c.torque_gains.pid(), c.attitude_gains.pid(), model)
-            .with_angle_rates(c.angle_rates);
+            .with_angle_rates(c.angle_rates)
+            .with_heading(c.heading);
         Ok(Setup::Euler(EulerSetup {
             params,
             controller,

@@ -118,3 +118,26 @@ fn wind_at_full_strength_from_the_start_parts_reference_and_vehicle_angles_at_th
     let (status, m) = fly(&presets::nguyen_waypoints_wind(), "flat_position");
     assert_eq!(status, ExitStatus::Completed, "{m:?}");
 }
+
+/// 4.6 forms its roll and pitch references with the vehicle's own heading z₄ ((48a)–(48b);
+/// the paper's 4.5 is the one "in terms of z̄₄ instead of z₄"). The reference heading stays
+/// an option, and with it each combined preset flies exactly as it did before the default
+/// changed: its run CSV hashes to the digest committed before (2026-12-24).
+#[test]
+fn combined_uses_the_vehicles_heading_and_the_reference_heading_flies_as_before() {
+    for (name, before) in [
+        ("nguyen-waypoints", "b6b9fc5e700bae988b73d2b4387e59e7f6cb10601ae411cf8b7e59b902441ddd"),
+        ("nguyen-waypoints-wind", "aef88897962d753124b87af3f9253138146ee38ea241716ee4d43c9d00c1d9e1"),
+        ("nguyen-forest", "5a838757ba3ecc6acd96ff19dcc34b1c59f390d91ee0d54b6611f43ea8537c67"),
+    ] {
+        let s = presets::get(name).unwrap();
+        assert_eq!(s.controller.heading, quadflat_engine::control::nguyen::Heading::Vehicle, "{name}");
+        let reference = overrides::apply(&s, "controller.heading", "\"reference\"").unwrap();
+        assert_eq!(quadflat::digest::run_digest(&reference).unwrap(), before, "{name} with the reference heading");
+        assert_ne!(quadflat::digest::run_digest(&s).unwrap(), before, "{name}: the vehicle's heading changes nothing?");
+        // The change is small where the heading loop holds ψ on ψ̄ (Table 2's 10 s plans).
+        let (m, m_ref) = (fly(&s, "combined").1, fly(&reference, "combined").1);
+        println!("{name}: IAE {:.9} (vehicle's z₄) vs {:.9} m·s (reference's)", m.iae_m_s, m_ref.iae_m_s);
+        assert!((m.iae_m_s - m_ref.iae_m_s).abs() < 1e-4 * m_ref.iae_m_s, "{name}");
+    }
+}

@@ -4,7 +4,7 @@
 use super::widgets::{set, slider};
 use crate::gui::edit::Edit;
 use eframe::egui::{self, Color32};
-use quadflat_engine::control::nguyen::{AngleRates, Pid3, Strategy, proposition1};
+use quadflat_engine::control::nguyen::{AngleRates, Heading, Pid3, Strategy, proposition1};
 use quadflat_engine::scenario::Scenario;
 use quadflat_engine::scenario::sliders::Param;
 use quadflat_engine::scenario::sliders::{self as params, Group};
@@ -57,6 +57,20 @@ pub(super) fn ui(ui: &mut egui::Ui, sc: &Scenario, fields: &params::Fields, edit
                         }
                     }
                 });
+        }
+        if sc.controller.strategy == Strategy::Combined {
+            let own = sc.controller.heading == Heading::Vehicle;
+            let label = if own { "vehicle's" } else { "reference's" };
+            egui::ComboBox::from_label("heading z₄ in (48a)–(48b)").selected_text(label).show_ui(ui, |ui| {
+                for (value, name, hover) in [
+                    ("vehicle", "vehicle's", "the measured heading, as (48a)–(48b) are written (the default)"),
+                    ("reference", "reference's", "the reference's z̄₄, as 4.5 uses it"),
+                ] {
+                    if ui.selectable_label(label == name, name).on_hover_text(hover).clicked() {
+                        edits.push(set("controller.heading", format!("\"{value}\"")));
+                    }
+                }
+            });
         }
         let rows = fields.rows(Group::Controller);
         for (name, g, paper) in [
@@ -185,5 +199,39 @@ mod tests {
         harness.get_by_label("position loop (32)");
         harness.get_by_label("K_pos");
         harness.get_by_label("K_vel");
+    }
+
+    /// The combined strategy shows which heading its roll and pitch use, the vehicle's by
+    /// default; picking the reference's queues the edit, which the playground applies. Flat
+    /// position tracking has no choice.
+    #[test]
+    fn the_combined_strategys_heading_is_chosen_in_the_panel() {
+        let sc = presets::nguyen_waypoints();
+        let fields = Fields::of(&sc).unwrap();
+        let edits = std::cell::RefCell::new(Vec::new());
+        let mut harness = Harness::builder().with_size(egui::vec2(400.0, 900.0)).build_ui(|ui| {
+            super::ui(ui, &sc, &fields, &mut edits.borrow_mut());
+        });
+        harness.run();
+        harness.get_by_label("heading z₄ in (48a)–(48b)").click();
+        harness.run();
+        harness.get_by_label("reference's").click();
+        harness.run();
+        let value = edits.borrow().iter().find_map(|e| match e {
+            Edit::Set { path, value } if path == "controller.heading" => Some(value.clone()),
+            _ => None,
+        });
+        assert_eq!(value.as_deref(), Some("\"reference\""));
+        let mut pg = crate::playground::Playground::new(sc.clone()).unwrap();
+        pg.set("controller.heading", "\"reference\"").unwrap();
+        assert_eq!(pg.scenario().controller.heading, Heading::Reference);
+
+        let mut position = sc.clone();
+        position.controller.strategy = Strategy::FlatPosition;
+        let mut harness = Harness::builder().with_size(egui::vec2(400.0, 900.0)).build_ui(|ui| {
+            super::ui(ui, &position, &fields, &mut Vec::new());
+        });
+        harness.run();
+        assert!(harness.query_by_label("heading z₄ in (48a)–(48b)").is_none());
     }
 }

@@ -14,7 +14,7 @@ use super::{
     PathSpec, PidSpec, RotorSpec, Scenario, ScenarioError, SimSpec, TrajectorySpec, VehicleSpec, WindSpec, YawSpec,
     YawWaypoint,
 };
-use crate::control::nguyen::{AngleRates, Pid3, Strategy};
+use crate::control::nguyen::{AngleRates, Heading, Pid3, Strategy};
 use crate::math::{GRAVITY, Real};
 use crate::traj::planner::{PlanBounds, PlanCost, Waypoint};
 use core::f64::consts::{PI, SQRT_2};
@@ -216,6 +216,7 @@ fn faessler_controller() -> ControllerSpec {
         torque_gains: PidSpec::from_pid(&Pid3::table1_torque()),
         attitude_gains: PidSpec::from_pid(&Pid3::table1_attitude()),
         angle_rates: AngleRates::Exact,
+        heading: Heading::Vehicle,
     }
 }
 
