@@ -42,4 +42,4 @@ trap - EXIT
 raw=$(cat dist/*.wasm | wc -c)
 gz=$(for f in dist/*.wasm; do gzip -9 -c "$f"; done | wc -c)
 echo "== dist/ ready: the shipped .wasm is $raw bytes raw, $gz bytes gzip -9"
-echo "   serve: python3 -m http.server 8080 --bind 127.0.0.1 --directory dist"
+echo "   serve: cargo run --release -p quadflat -- serve (or python3 -m http.server 8080 --bind 127.0.0.1 --directory dist)"

@@ -18,6 +18,8 @@ pub mod inspector;
 pub mod mcap_log;
 pub mod playground;
 #[cfg(not(target_arch = "wasm32"))]
+pub mod serve;
+#[cfg(not(target_arch = "wasm32"))]
 pub mod sweep;
 pub mod trace;
 #[cfg(not(target_arch = "wasm32"))]

@@ -464,3 +464,74 @@ fn schema_prints_the_scenario_format_and_a_file_naming_it_runs() {
     assert!(!dir.join("bad.csv").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// One HTTP/1.1 request to `addr`: (status line, headers and body as text).
+fn http(addr: &str, request: &str) -> (String, String) {
+    use std::io::Write;
+    let mut s = std::net::TcpStream::connect(addr).expect("the server accepts");
+    s.set_read_timeout(Some(Duration::from_secs(10))).expect("timeout");
+    write!(s, "{request}\r\nHost: {addr}\r\n\r\n").expect("send");
+    let mut text = String::new();
+    s.read_to_string(&mut text).expect("an answer within 10 s");
+    let status = text.lines().next().unwrap_or("").to_string();
+    (status, text)
+}
+
+#[test]
+fn serve_answers_on_127_0_0_1_with_the_sites_files_only() {
+    let dir = scratch("serve");
+    std::fs::create_dir_all(dir.join("docs")).expect("dir");
+    std::fs::write(dir.join("index.html"), "<p>the page</p>").expect("write");
+    std::fs::write(dir.join("m_bg.wasm"), [0u8, 97, 115, 109]).expect("write");
+    std::fs::write(dir.join("docs/index.html"), "<p>the book</p>").expect("write");
+    // A directory without a built site is refused, saying what to run.
+    let empty = dir.join("docs-only");
+    std::fs::create_dir_all(&empty).expect("dir");
+    let r = quadflat(&["serve", "--port", "0", "--dir", s(&empty)]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(r.stderr.contains("web/build.sh"), "{}", r.stderr);
+
+    let mut child = Command::new(env!("CARGO_BIN_EXE_quadflat"))
+        .args(["serve", "--port", "0", "--dir", s(&dir)])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("quadflat serve starts");
+    let pid = child.id();
+    let stdout = child.stdout.take().expect("stdout piped");
+    let first = std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = std::io::BufRead::read_line(&mut std::io::BufReader::new(stdout), &mut line);
+        line
+    });
+    let started = Instant::now();
+    while !first.is_finished() {
+        if started.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            panic!("`quadflat serve` printed no address within 30 s");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let line = first.join().expect("the first line");
+    let addr = line.split("http://").nth(1).and_then(|a| a.split('/').next()).expect("an address").to_string();
+    assert!(addr.starts_with("127.0.0.1:"), "{line}");
+    let (status, page) = http(&addr, "GET /?backend=webgl HTTP/1.1");
+    assert!(status.contains("200"), "{page}");
+    assert!(page.contains("text/html") && page.ends_with("<p>the page</p>"), "{page}");
+    let (status, wasm) = http(&addr, "GET /m_bg.wasm HTTP/1.1");
+    assert!(status.contains("200") && wasm.contains("Content-Type: application/wasm"), "{wasm}");
+    let (status, book) = http(&addr, "GET /docs/ HTTP/1.1");
+    assert!(status.contains("200") && book.ends_with("<p>the book</p>"), "{book}");
+    let (status, head) = http(&addr, "HEAD / HTTP/1.1");
+    assert!(status.contains("200") && !head.contains("the page"), "{head}");
+    for outside in ["GET /../Cargo.toml HTTP/1.1", "GET /%2e%2e/x HTTP/1.1", "GET /missing.js HTTP/1.1"] {
+        assert!(http(&addr, outside).0.contains("404"), "{outside}");
+    }
+    assert!(http(&addr, "POST / HTTP/1.1").0.contains("405"));
+    // Stopped by the process id this test started.
+    assert_eq!(child.id(), pid);
+    child.kill().expect("kill");
+    let _ = child.wait();
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -29,6 +29,7 @@ mod paper_table1;
 mod paper_table2;
 mod planner;
 mod playground;
+mod publishing;
 mod rate_loop;
 mod resume;
 mod run_harness;
