@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the browser version of the playground into dist/: index.html, the wasm-bindgen JS
-# glue and the optimised .wasm. Installs what it needs on a fresh machine (the wasm32 target
-# and wasm-bindgen-cli at the version Cargo.lock names). Serve it with
-#   python3 -m http.server 8080 --bind 127.0.0.1 --directory dist
+# glue, the optimised .wasm, and the book (docs/, mdBook) in dist/docs/, whose live demos
+# embed the page. Installs what it needs on a fresh machine (the wasm32 target,
+# wasm-bindgen-cli at the version Cargo.lock names, mdBook). Serve it with
+#   cargo run --release -p quadflat -- serve
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,6 +24,14 @@ if [ "$have" != "$want" ]; then
     cargo install wasm-bindgen-cli --version "$want"
 fi
 
+# The book's tool, at a fixed version (its HTML is what the browser tests read).
+mdbook_want=0.5.4
+mdbook_have=$(mdbook --version 2>/dev/null | awk '{ print $2 }' | tr -d v || true)
+if [ "$mdbook_have" != "$mdbook_want" ]; then
+    echo "== installing mdbook $mdbook_want (found: ${mdbook_have:-none})"
+    cargo install mdbook --locked --version "$mdbook_want" --no-default-features --features search
+fi
+
 echo "== building quadflat-web for wasm32 (profile web: fat LTO, one codegen unit)"
 cargo build --locked --profile web -p quadflat-web --target wasm32-unknown-unknown
 target_dir=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
@@ -33,6 +42,8 @@ tmp=$(mktemp -d dist.tmp.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 wasm-bindgen --target web --no-typescript --out-dir "$tmp" "$wasm"
 cp index.html "$tmp/index.html"
+echo "== the book (mdbook build docs) into dist/docs/"
+mdbook build docs --dest-dir "$PWD/$tmp/docs"
 rm -rf dist
 mv "$tmp" dist
 trap - EXIT

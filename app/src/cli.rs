@@ -1,4 +1,4 @@
-//! The headless command line: the scripting contract the README's *Command line* documents.
+//! The headless command line: the scripting contract the book's *Command line* chapter (`docs/src/cli.md`) documents.
 //!
 //! `run` and `identify` print one line of JSON on stdout. Errors go to stderr, name the
 //! field or argument and what is wrong, exit non-zero and leave no output file.

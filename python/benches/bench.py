@@ -1,4 +1,4 @@
-"""Python-side speed, for the README: `quadflat.run` against the CLI's own `wall_s` for
+"""Python-side speed, for the book's performance chapter: `quadflat.run` against the CLI's own `wall_s` for
 the same run (target: within 15 %), `quadflat.sweep` on 1 and 2 threads (target: 2 at
 least 1.8 x 1), and, when a RotorPy venv is given, the peer's circle in the same session.
 

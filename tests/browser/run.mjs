@@ -38,10 +38,15 @@ const PATHS = {
 };
 
 // ---- a static server for dist/ ---------------------------------------------------------
-const MIME = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm' };
+const MIME = {
+  '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm', '.css': 'text/css',
+  '.svg': 'image/svg+xml', '.png': 'image/png', '.json': 'application/json', '.woff2': 'font/woff2',
+  '.woff': 'font/woff', '.ttf': 'font/ttf',
+};
 const server = http.createServer((req, res) => {
   const url = new URL(req.url, 'http://x');
-  const file = path.join(dist, url.pathname === '/' ? 'index.html' : decodeURIComponent(url.pathname));
+  let file = path.join(dist, decodeURIComponent(url.pathname));
+  if (file.startsWith(dist) && fs.existsSync(file) && fs.statSync(file).isDirectory()) file = path.join(file, 'index.html');
   if (!file.startsWith(dist) || !fs.existsSync(file) || fs.statSync(file).isDirectory()) {
     res.writeHead(404).end('not found');
     return;
@@ -758,6 +763,87 @@ await test('a_page_without_webgl2_or_webgpu_says_so', async () => {
   const text = await page.locator('#status').textContent();
   check(/neither WebGL2 nor WebGPU/.test(text), `status: ${text}`);
   check(await page.evaluate(() => window.quadflat === undefined), 'the app started anyway');
+  await context.close();
+});
+
+// ---- the book (dist/docs/, mdBook) and its live demos -----------------------------------
+const book = path.join(dist, 'docs');
+const bookPages = fs.readdirSync(book, { recursive: true }).map(String)
+  .filter((f) => f.endsWith('.html') && !['print.html', '404.html', 'toc.html'].includes(f));
+
+await test('every_page_of_the_book_loads_and_every_link_in_it_resolves', async () => {
+  check(bookPages.length >= 15, `the book has ${bookPages.length} pages`);
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  let links = 0;
+  for (const rel of bookPages) {
+    const page = await context.newPage();
+    const problems = [];
+    page.on('console', (m) => { if (m.type() === 'error') problems.push(`${m.type()}: ${m.text()}`); });
+    page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
+    // Demos stay closed: this test is about the pages (the next one opens them).
+    await page.addInitScript(() => { window.IntersectionObserver = class { observe() {} unobserve() {} }; });
+    const res = await page.goto(`${base}docs/${rel}`);
+    check(res.ok(), `${rel}: HTTP ${res.status()}`);
+    check(await page.locator('main h1').count() >= 1, `${rel} has no title`);
+    const targets = await page.evaluate(() => [...document.querySelectorAll('main a[href], main img[src]')]
+      .map((e) => e.getAttribute('href') ?? e.getAttribute('src')));
+    for (const t of targets) {
+      if (/^(https?:|mailto:|#)/.test(t)) continue;
+      const target = path.join(path.dirname(path.join(book, rel)), decodeURIComponent(t.split('#')[0]));
+      check(fs.existsSync(target), `${rel}: the link ${t} leads nowhere`);
+      links += 1;
+    }
+    check(problems.length === 0, `${rel}: ${problems.join('\n')}`);
+    await page.close();
+  }
+  measures.book_pages = bookPages.length;
+  measures.book_links_checked = links;
+  await context.close();
+});
+
+await test('the_books_live_demos_start_in_view_and_show_their_preset', async () => {
+  const browser = await browserFor('webgl');
+  const context = await browser.newContext();
+  const demoPages = bookPages.filter((rel) => fs.readFileSync(path.join(book, rel), 'utf8').includes('quadflat-demo'));
+  check(demoPages.length >= 4, `demos on ${demoPages.length} pages: ${demoPages}`);
+  const firstMs = [];
+  for (const rel of demoPages) {
+    const page = await context.newPage();
+    const problems = [];
+    page.on('console', (m) => {
+      if (m.type() === 'error' || m.text().includes('ERROR')) problems.push(`${m.type()}: ${m.text()}`);
+    });
+    page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
+    await page.setViewportSize({ width: 1280, height: 800 });
+    await page.goto(`${base}docs/${rel}`);
+    const demos = await page.locator('.quadflat-demo').all();
+    for (const demo of demos) {
+      const preset = await demo.getAttribute('data-preset');
+      const t0 = Date.now();
+      await demo.scrollIntoViewIfNeeded();
+      const frame = await (await demo.locator('iframe').elementHandle({ timeout: 10_000 })).contentFrame();
+      const s = await frame.waitForFunction(() => {
+        const st = window.quadflat?.handle?.state();
+        return st && JSON.parse(st).frames > 2 ? st : null;
+      }, null, { timeout: 60_000 }).then((h) => h.jsonValue()).then(JSON.parse);
+      firstMs.push(Date.now() - t0);
+      check(s.scenario === preset, `${rel}: the demo shows ${s.scenario}, not ${preset}`);
+      check(s.gpu && s.status === 'completed', `${rel}: ${preset}: ${s.status}, gpu ${s.gpu}`);
+    }
+    check(problems.length === 0, `${rel}: ${problems.join('\n')}`);
+    await page.close();
+  }
+  measures.book_demo_first_frame_ms = firstMs;
+  // Lazy: a page whose demo is below the fold has no playground until it is scrolled to.
+  const page = await context.newPage();
+  await page.setViewportSize({ width: 1280, height: 400 });
+  const below = demoPages.find((rel) => rel.includes('spring-leg')) ?? demoPages[0];
+  await page.goto(`${base}docs/${below}`);
+  await page.waitForTimeout(1000);
+  check(await page.locator('.quadflat-demo iframe').count() === 0, `${below}: a demo out of view started`);
+  await page.locator('.quadflat-demo').first().scrollIntoViewIfNeeded();
+  await page.locator('.quadflat-demo iframe').first().waitFor({ timeout: 10_000 });
   await context.close();
 });
 

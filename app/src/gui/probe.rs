@@ -179,7 +179,7 @@ impl Screenshot {
             if let Err(e) = save_png(&job.path, w as u32, h as u32, &bytes) {
                 eprintln!("error: cannot save the screenshot: {e:#}");
             }
-            // Playback frame cost, for the README: mean and max UI-pass CPU time.
+            // Playback frame cost, for the book's playground chapter: mean and max UI-pass CPU time.
             let f = &job.frame_cpu_s;
             if !f.is_empty() {
                 let mean = f.iter().sum::<f64>() / f.len() as f64;

@@ -535,3 +535,67 @@ fn serve_answers_on_127_0_0_1_with_the_sites_files_only() {
     let _ = child.wait();
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Every command in the `sh` code blocks of the book's command-line chapter
+/// (`docs/src/cli.md`), run as written by bash with the built binary first on the `PATH`,
+/// in a scratch directory that holds the repository's `tests/data/`; each must exit 0
+/// within two minutes.
+#[test]
+fn every_example_in_the_books_cli_chapter_runs_as_written() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let chapter = std::fs::read_to_string(repo.join("docs/src/cli.md")).expect("the chapter");
+    let mut commands = Vec::new();
+    let mut in_sh = false;
+    let mut pending = String::new();
+    for line in chapter.lines() {
+        match (in_sh, line.trim()) {
+            (false, "```sh") => in_sh = true,
+            (true, "```") => in_sh = false,
+            (true, l) if !l.is_empty() => {
+                pending.push_str(l.trim_end_matches('\\'));
+                pending.push(' ');
+                if !l.ends_with('\\') {
+                    commands.push(std::mem::take(&mut pending));
+                }
+            }
+            _ => {}
+        }
+    }
+    assert!(commands.len() >= 12, "{commands:?}");
+    let dir = scratch("book-cli");
+    std::fs::create_dir_all(dir.join("tests")).expect("dir");
+    std::os::unix::fs::symlink(repo.join("tests/data").canonicalize().expect("tests/data"), dir.join("tests/data"))
+        .expect("link tests/data");
+    let bin = Path::new(env!("CARGO_BIN_EXE_quadflat")).parent().expect("the binary's directory").to_path_buf();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    for command in &commands {
+        assert!(command.starts_with("quadflat "), "{command}");
+        let mut child = Command::new("bash")
+            .args(["-c", command])
+            .current_dir(&dir)
+            .env("PATH", &path)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("bash starts");
+        let started = Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().expect("wait") {
+                break s;
+            }
+            if started.elapsed() > Duration::from_secs(120) {
+                let _ = child.kill();
+                panic!("`{command}` did not return within 2 minutes");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        let mut err = String::new();
+        let _ = child.stderr.take().expect("stderr").read_to_string(&mut err);
+        assert!(status.success(), "`{command}` failed ({status}):\n{err}");
+    }
+    for written in ["circle.csv", "plan.json", "sweep.csv", "setpoints.csv", "nguyen.poly", "hops.mcap"] {
+        assert!(dir.join(written).is_file(), "{written} not written");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -24,7 +24,7 @@ fn presets_lists_every_preset_once_with_its_summary() {
     let listed: Vec<&str> = out.lines().filter_map(|l| l.split_whitespace().next()).collect();
     let names: Vec<&str> = quadflat_engine::scenario::presets::PRESETS.iter().map(|p| p.name).collect();
     assert_eq!(listed, names, "the listing is not the presets in order");
-    assert_eq!(names.len(), 18, "presets added or removed: update this count and the README");
+    assert_eq!(names.len(), 18, "presets added or removed: update this count and the book (docs/src/reproductions.md)");
     for p in quadflat_engine::scenario::presets::PRESETS {
         assert!(out.lines().any(|l| l.starts_with(p.name) && l.contains(p.summary)), "{} has no summary", p.name);
     }

@@ -202,7 +202,7 @@ fn dragging_a_stance_end_replans_the_stance_and_a_refused_one_keeps_the_last() {
     assert_eq!(pg.run().status().name(), "completed");
     // The seed's point mass leaves the ground at the new liftoff point (the rigid vehicle,
     // short of attitude authority at the stance's low thrust, misses this leaning stance
-    // by about 5 cm: README).
+    // by about 5 cm: docs/src/playground.md).
     pg.set("leg.body", "\"point_mass\"").unwrap();
     let tr = &pg.run().trace;
     let last = (0..tr.len()).rposition(|k| tr.in_stance(k)).unwrap();

@@ -1,4 +1,5 @@
-//! The publishing workflow (`.github/workflows/pages.yml`, run by a hosting CI, not here)
+//! The front door and publishing: the README (short, dated figures, no path outside the
+//! repository), and the publishing workflow (`.github/workflows/pages.yml`, run by a hosting CI, not here)
 //! builds the site with the command the test command builds it with, and publishes the
 //! directory that build writes and `quadflat serve` serves.
 
@@ -21,4 +22,40 @@ fn the_pages_workflow_builds_dist_as_the_test_command_does() {
     let (code, out, _) = quadflat_tests::cli(&["serve", "--help"]);
     assert_eq!(code, 0);
     assert!(out.contains("[default: dist]"), "{out}");
+}
+
+/// The README is the front door: short, no path outside the repository (a user's clone has
+/// nothing beside it), and no timing without the date and the machine it was measured on.
+#[test]
+fn the_readme_is_short_stays_in_the_repository_and_dates_its_figures() {
+    let readme = read("README.md");
+    assert!(
+        readme.lines().count() <= 200,
+        "the README has {} lines: the book holds the detail",
+        readme.lines().count()
+    );
+    for (i, line) in readme.lines().enumerate() {
+        assert!(!line.contains("../") && !line.contains("/work/"), "README line {}: a path outside: {line}", i + 1);
+    }
+    for paragraph in readme.split("\n\n") {
+        let timed = paragraph.split_whitespace().collect::<Vec<_>>().windows(2).any(|w| {
+            w[0].chars().next().is_some_and(|c| c.is_ascii_digit())
+                && ["min", "s", "ms", "µs", "steps/s"].contains(&w[1].trim_end_matches([',', '.', ';', ')']))
+        });
+        if timed {
+            let dated = paragraph.as_bytes().windows(10).any(|w| {
+                w.iter().enumerate().all(|(k, b)| if k == 4 || k == 7 { *b == b'-' } else { b.is_ascii_digit() })
+            });
+            assert!(dated && paragraph.contains("machine"), "a figure without its date and machine:\n{paragraph}");
+        }
+    }
+    // Every chapter the README links to exists.
+    for link in readme.split("](").skip(1).filter_map(|r| r.split(')').next()) {
+        if !link.starts_with("http") {
+            assert!(
+                std::path::Path::new(&(concat!(env!("CARGO_MANIFEST_DIR"), "/../").to_string() + link)).exists(),
+                "{link}"
+            );
+        }
+    }
 }

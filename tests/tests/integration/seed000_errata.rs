@@ -1,4 +1,4 @@
-//! The errata of seed 000 that the README lists, each checked against an independent
+//! The errata of seed 000 that the book lists (docs/src/papers/spring-leg.md), each checked against an independent
 //! computation: the corrected expressions of (10), (11), (19), the Sec. 2.2 products and
 //! T1, T2 of Sec. 1.2.2, the x ẍ and z z̈ lines of Sec. 1.2.5 and the θ̇ line of Sec. 1.2.4
 //! agree with the Cartesian form (central differences of x = l sin θ cos φ …, the

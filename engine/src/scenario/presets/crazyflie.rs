@@ -2,7 +2,7 @@
 //! shipped flight logs come from, with published parameters and the rotor drag identified
 //! from those logs, so that the drag-aware plan can be exported to the vehicle itself.
 //!
-//! Sources (README, "A Crazyflie 2.1"):
+//! Sources (the book's reproductions chapter, "A Crazyflie 2.1"):
 //! - mass 27 g and the 92 mm motor-to-motor size: Bitcraze's Crazyflie 2.1 datasheet;
 //!   the arm is half of it, 46 mm, as CrazyS (Silano et al. 2018) takes it;
 //! - inertia: the diagonal of the inertia matrix identified by Förster, "System

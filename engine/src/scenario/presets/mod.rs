@@ -507,7 +507,7 @@ pub fn nguyen_waypoints_wind() -> Scenario {
         max_speed: 25.0 * KMH,
         // The vehicle starts in the calm flat state at the first waypoint; the wind rises
         // over the first second. At full strength from t = 0 the start is inconsistent:
-        // flat position tracking (4.5) has no angle feedback and cannot absorb it (README).
+        // flat position tracking (4.5) has no angle feedback and cannot absorb it (docs/src/reproductions.md).
         onset_s: 1.0,
     });
     s
