@@ -226,8 +226,14 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
         }
         Command::ExportPreset { name, out: file } => emit_text(&presets::get(&name)?.to_json()?, file, out),
         Command::Serve { port, dir } => crate::serve::serve(&dir, port, out),
-        Command::Schema { out: file } => {
-            emit_text(&serde_json::to_string_pretty(&quadflat_engine::scenario::schema::scenario_schema())?, file, out)
+        Command::Schema { out: file, markdown } => {
+            use quadflat_engine::scenario::schema::{scenario_schema, schema_markdown};
+            let text = if markdown {
+                schema_markdown(&scenario_schema())
+            } else {
+                serde_json::to_string_pretty(&scenario_schema())?
+            };
+            emit_text(text.trim_end(), file, out)
         }
         Command::Reference { scenario, dt, set, out: file } => {
             if !dt.is_finite() || dt <= 0.0 {

@@ -93,6 +93,9 @@ pub(crate) enum Command {
         /// Output file.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// The fields as a Markdown reference (the book's scenario-fields page) instead.
+        #[arg(long)]
+        markdown: bool,
     },
     /// Write the reference and its flatness-map feed-forward as CSV.
     Reference {

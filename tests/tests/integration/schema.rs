@@ -153,3 +153,24 @@ fn a_wrong_type_or_a_bad_schema_key_is_refused_naming_the_field() {
     assert_eq!(schema["additionalProperties"], false);
     assert!(schema["properties"]["$schema"].is_object());
 }
+
+/// The book's field reference (`docs/src/scenario-fields.md`) is the schema's Markdown,
+/// byte for byte: a field added, renamed, re-ranged or re-documented in the engine without
+/// the page regenerated fails here. Refresh with
+/// `QUADFLAT_REFRESH_DOCS=1 cargo test --release -p quadflat-tests --test integration schema::`.
+#[test]
+fn the_books_field_reference_is_generated_from_the_schema() {
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/src/scenario-fields.md");
+    let generated = format!("{}\n", quadflat_engine::scenario::schema::schema_markdown(&scenario_schema()).trim_end());
+    if std::env::var_os("QUADFLAT_REFRESH_DOCS").is_some() {
+        std::fs::write(file, &generated).unwrap();
+    }
+    let committed = std::fs::read_to_string(file).unwrap();
+    assert!(committed == generated, "docs/src/scenario-fields.md is stale: regenerate it (see this test's doc)");
+    // Every type the scenario reaches has its section, and the ranges are on the page.
+    let schema = scenario_schema();
+    for name in schema["$defs"].as_object().unwrap().keys() {
+        assert!(committed.contains(&format!("\n## {name}\n")), "no section for {name}");
+    }
+    assert!(committed.contains("| `mass` | number | > 0.0 | required |"), "the mass row");
+}
