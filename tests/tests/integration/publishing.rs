@@ -59,3 +59,40 @@ fn the_readme_is_short_stays_in_the_repository_and_dates_its_figures() {
         }
     }
 }
+
+/// Every file of the repository the book names (`engine/…`, `app/…`, `tests/…`, `python/…`,
+/// `web/…`, `docs/…` in code spans) exists: a chapter cannot point at a moved file.
+#[test]
+fn every_path_the_book_names_exists() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../").to_string();
+    let mut chapters = Vec::new();
+    for dir in ["docs/src", "docs/src/papers"] {
+        for e in std::fs::read_dir(root.clone() + dir).unwrap().flatten() {
+            if e.path().extension().is_some_and(|x| x == "md") {
+                chapters.push(e.path());
+            }
+        }
+    }
+    assert!(chapters.len() >= 18, "{chapters:?}");
+    let mut named = 0;
+    for chapter in &chapters {
+        let text = std::fs::read_to_string(chapter).unwrap();
+        for span in text.split('`').skip(1).step_by(2) {
+            let top = span.split('/').next().unwrap_or("");
+            if span.contains('/')
+                && !span.contains(' ')
+                && ["engine", "app", "tests", "python", "web", "docs"].contains(&top)
+                && !span.contains('*')
+                && !span.contains("…")
+            {
+                assert!(
+                    std::path::Path::new(&(root.clone() + span)).exists(),
+                    "{}: `{span}` does not exist",
+                    chapter.display()
+                );
+                named += 1;
+            }
+        }
+    }
+    assert!(named >= 60, "only {named} paths named");
+}
