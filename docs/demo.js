@@ -1,5 +1,6 @@
-// The book's live demos: each <div class="quadflat-demo" data-preset="NAME"> (or
-// data-scenario="…", a `#scenario=` link's value) becomes the browser playground in an
+// The book's live demos: each <div class="quadflat-demo" data-preset="NAME"> (with
+// data-set="PATH=VALUE;…" overrides, or data-scenario="…", a `#scenario=` link's value)
+// becomes the browser playground in an
 // iframe, opened on that preset, when it scrolls into view or is clicked. Pages with
 // several demos therefore open as fast as pages with none. The playground is the page
 // the book ships beside (dist/index.html; the book is dist/docs/).
@@ -9,7 +10,10 @@
     if (div.dataset.started) return;
     div.dataset.started = 'yes';
     const frame = document.createElement('iframe');
-    const hash = div.dataset.scenario ? `#scenario=${div.dataset.scenario}` : `#preset=${div.dataset.preset}`;
+    // data-set="PATH=VALUE;PATH=VALUE": the command line's --set overrides, in the link.
+    const sets = (div.dataset.set ?? '').split(';').filter((a) => a.trim() !== '')
+      .map((a) => `&set=${encodeURIComponent(a.trim())}`).join('');
+    const hash = div.dataset.scenario ? `#scenario=${div.dataset.scenario}` : `#preset=${div.dataset.preset}${sets}`;
     frame.src = `${root}../index.html?backend=${div.dataset.backend ?? 'auto'}${hash}`;
     frame.title = div.dataset.title ?? 'the quadflat playground';
     frame.className = 'quadflat-demo-frame';

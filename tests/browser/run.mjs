@@ -808,6 +808,7 @@ await test('the_books_live_demos_start_in_view_and_show_their_preset', async () 
   const demoPages = bookPages.filter((rel) => fs.readFileSync(path.join(book, rel), 'utf8').includes('quadflat-demo'));
   check(demoPages.length >= 4, `demos on ${demoPages.length} pages: ${demoPages}`);
   const firstMs = [];
+  let overrides = 0;
   for (const rel of demoPages) {
     const page = await context.newPage();
     const problems = [];
@@ -829,12 +830,20 @@ await test('the_books_live_demos_start_in_view_and_show_their_preset', async () 
       }, null, { timeout: 60_000 }).then((h) => h.jsonValue()).then(JSON.parse);
       firstMs.push(Date.now() - t0);
       check(s.scenario === preset, `${rel}: the demo shows ${s.scenario}, not ${preset}`);
+      // Its overrides (data-set) are the scenario's values, read back from the app.
+      for (const a of ((await demo.getAttribute('data-set')) ?? '').split(';').filter((x) => x.trim())) {
+        const [p, v] = [a.slice(0, a.indexOf('=')).trim(), a.slice(a.indexOf('=') + 1).trim()];
+        const got = await frame.evaluate((p) => window.quadflat.handle.get(p), p);
+        check(JSON.stringify(JSON.parse(got)) === JSON.stringify(JSON.parse(v)), `${rel}: ${p} = ${got}, the link says ${v}`);
+        overrides += 1;
+      }
       check(s.gpu && s.status === 'completed', `${rel}: ${preset}: ${s.status}, gpu ${s.gpu}`);
     }
     check(problems.length === 0, `${rel}: ${problems.join('\n')}`);
     await page.close();
   }
   measures.book_demo_first_frame_ms = firstMs;
+  check(overrides >= 3, `only ${overrides} demo overrides checked`);
   // Lazy: a page whose demo is below the fold has no playground until it is scrolled to.
   const page = await context.newPage();
   await page.setViewportSize({ width: 1280, height: 400 });

@@ -159,6 +159,25 @@ impl WebHandle {
         }
     }
 
+    /// The current scenario's value at a `--set` path, as JSON (`null` for a field left at a
+    /// default the scenario's JSON omits); the error names a path that leads nowhere.
+    pub fn get(&self, path: &str) -> Result<String, JsValue> {
+        let app = self.runner.app_mut::<QuadflatApp>().ok_or_else(|| JsValue::from_str("the app is not running"))?;
+        let mut node =
+            serde_json::to_value(app.playground.scenario()).map_err(|e| JsValue::from_str(&e.to_string()))?;
+        for seg in path.replace('[', ".").replace(']', "").split('.').filter(|s| !s.is_empty()) {
+            node = match node {
+                serde_json::Value::Object(mut m) => m.remove(seg).unwrap_or(serde_json::Value::Null),
+                serde_json::Value::Array(mut a) => match seg.parse::<usize>() {
+                    Ok(i) if i < a.len() => a.swap_remove(i),
+                    _ => return Err(JsValue::from_str(&format!("`{path}`: no entry `{seg}`"))),
+                },
+                _ => return Err(JsValue::from_str(&format!("`{path}`: `{seg}` is past a value"))),
+            };
+        }
+        Ok(node.to_string())
+    }
+
     /// Stops the run in flight, as its Cancel button does (at the next frame).
     pub fn cancel_run(&self) {
         if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {

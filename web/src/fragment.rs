@@ -1,5 +1,7 @@
 //! The scenario in the page address: `#scenario=<percent-encoded compact JSON>` reproduces
-//! a whole scenario, `#preset=<name>` opens a preset. Pure Rust, so it is tested natively.
+//! a whole scenario, `#preset=<name>` opens a preset, and `#preset=<name>&set=<PATH=VALUE>…`
+//! a preset with the command line's `--set` overrides (the book's demos use these). Pure
+//! Rust, so it is tested natively.
 
 use quadflat_engine::scenario::{Scenario, presets};
 
@@ -31,8 +33,20 @@ pub fn decode(hash: &str) -> Result<Fragment, String> {
         return Ok(Fragment::Scenario(Box::new(sc)));
     }
     if let Some(v) = h.strip_prefix("preset=") {
-        let name = percent_decode(v).ok_or("the link's `#preset=` is not valid percent-encoded UTF-8")?;
-        let sc = presets::get(&name).map_err(|e| format!("the link's preset: {e}"))?;
+        // `#preset=NAME&set=PATH%3DVALUE&set=…`: a preset with `--set` overrides, in order.
+        let mut parts = v.split('&');
+        let name = percent_decode(parts.next().unwrap_or(""))
+            .ok_or("the link's `#preset=` is not valid percent-encoded UTF-8")?;
+        let mut sc = presets::get(&name).map_err(|e| format!("the link's preset: {e}"))?;
+        for part in parts {
+            let assignment = part.strip_prefix("set=").ok_or_else(|| {
+                format!("the link's `{}` after the preset is not `set=PATH=VALUE`", truncate(part, 40))
+            })?;
+            let assignment =
+                percent_decode(assignment).ok_or("the link's `set=` is not valid percent-encoded UTF-8")?;
+            sc = quadflat_engine::scenario::overrides::apply_assignment(&sc, &assignment)
+                .map_err(|e| format!("the link's `set={}`: {e}", truncate(&assignment, 60)))?;
+        }
         return Ok(Fragment::Scenario(Box::new(sc)));
     }
     Err(format!("the link's fragment `#{}` is neither `#scenario=…` nor `#preset=…`", truncate(h, 40)))
@@ -94,6 +108,37 @@ mod tests {
         let s = "{\"a\": \"ψ̈ = τψ / M_zz\", \"b\": [1, 2], \"c\": \"%#&=?\"}";
         assert_eq!(percent_decode(&percent_encode(s)).as_deref(), Some(s));
         assert_eq!(percent_decode("%e2%82%ac").as_deref(), Some("€"));
+    }
+
+    /// `#preset=…&set=…` is the preset with the overrides the command line's `--set` makes,
+    /// in order; a bad override is refused naming it.
+    #[test]
+    fn a_preset_link_with_overrides_is_the_preset_overridden() {
+        let link = format!(
+            "#preset=faessler-circle-rotor-drag&set={}&set={}",
+            percent_encode("controller.drag_compensation=false"),
+            percent_encode("controller.kp[0]=8")
+        );
+        let Fragment::Scenario(sc) = decode(&link).unwrap() else { panic!("a scenario") };
+        let expected = presets::get("faessler-circle-rotor-drag")
+            .unwrap()
+            .with_assignments(&["controller.drag_compensation=false".into(), "controller.kp[0]=8".into()])
+            .unwrap();
+        assert_eq!(*sc, expected);
+        assert!(!sc.controller.drag_compensation && sc.controller.kp[0] == 8.0);
+        let strategy =
+            format!("#preset=nguyen-waypoints-wind&set={}", percent_encode("controller.strategy=\"flat_angle\""));
+        assert!(
+            matches!(decode(&strategy).unwrap(), Fragment::Scenario(s) if s.controller.strategy == quadflat_engine::control::nguyen::Strategy::FlatAngle)
+        );
+        for (hash, needle) in [
+            ("#preset=faessler-circle&view=top", "not `set=PATH=VALUE`"),
+            ("#preset=faessler-circle&set=controller.nope%3D1", "controller.nope"),
+            ("#preset=faessler-circle&set=%ZZ", "percent-encoded"),
+        ] {
+            let e = decode(hash).unwrap_err();
+            assert!(e.contains(needle), "{hash}: {e}");
+        }
     }
 
     #[test]
