@@ -163,19 +163,9 @@ impl WebHandle {
     /// default the scenario's JSON omits); the error names a path that leads nowhere.
     pub fn get(&self, path: &str) -> Result<String, JsValue> {
         let app = self.runner.app_mut::<QuadflatApp>().ok_or_else(|| JsValue::from_str("the app is not running"))?;
-        let mut node =
-            serde_json::to_value(app.playground.scenario()).map_err(|e| JsValue::from_str(&e.to_string()))?;
-        for seg in path.replace('[', ".").replace(']', "").split('.').filter(|s| !s.is_empty()) {
-            node = match node {
-                serde_json::Value::Object(mut m) => m.remove(seg).unwrap_or(serde_json::Value::Null),
-                serde_json::Value::Array(mut a) => match seg.parse::<usize>() {
-                    Ok(i) if i < a.len() => a.swap_remove(i),
-                    _ => return Err(JsValue::from_str(&format!("`{path}`: no entry `{seg}`"))),
-                },
-                _ => return Err(JsValue::from_str(&format!("`{path}`: `{seg}` is past a value"))),
-            };
-        }
-        Ok(node.to_string())
+        quadflat_engine::scenario::overrides::get(app.playground.scenario(), path)
+            .map(|v| v.to_string())
+            .map_err(|e| JsValue::from_str(&e.to_string()))
     }
 
     /// Stops the run in flight, as its Cancel button does (at the next frame).

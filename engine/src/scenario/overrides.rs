@@ -124,10 +124,39 @@ pub fn apply(scenario: &Scenario, path: &str, value: &str) -> Result<Scenario, S
         .map_err(|e| err(path, format!("at `{}`: {}", e.path(), e.inner())))
 }
 
+/// The value at dotted `path` in the scenario's JSON form (the path `apply` takes):
+/// `null` for a field the JSON leaves out at its default; the error names a path that
+/// leads nowhere.
+pub fn get(scenario: &Scenario, path: &str) -> Result<Value, ScenarioError> {
+    let mut node = serde_json::to_value(scenario).map_err(|e| err(path, e.to_string()))?;
+    for seg in segments(path) {
+        node = match node {
+            Value::Object(mut map) => map.remove(&seg).unwrap_or(Value::Null),
+            Value::Array(mut items) => match seg.parse::<usize>() {
+                Ok(i) if i < items.len() => items.swap_remove(i),
+                _ => return Err(err(path, format!("no entry `{seg}` in a list of {}", items.len()))),
+            },
+            _ => return Err(err(path, format!("`{seg}` is past a value"))),
+        };
+    }
+    Ok(node)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scenario::presets;
+
+    /// `get` reads back what `apply` set, at the same paths.
+    #[test]
+    fn get_reads_back_what_apply_sets() {
+        let s = apply(&presets::faessler_circle(), "controller.kp[1]", "7.5").unwrap();
+        assert_eq!(get(&s, "controller.kp[1]").unwrap(), serde_json::json!(7.5));
+        assert_eq!(get(&s, "controller.drag_compensation").unwrap(), serde_json::json!(s.controller.drag_compensation));
+        assert_eq!(get(&s, "controller.heading").unwrap(), Value::Null, "left out at its default");
+        assert!(get(&s, "controller.kp[9]").is_err());
+        assert!(get(&s, "controller.drag_compensation.x").is_err());
+    }
 
     #[test]
     fn sets_nested_fields_and_indices() {
