@@ -200,18 +200,34 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
         screenshot: None,
         frames: 20,
         no_inspector: false,
+        tab: None,
+        open: Vec::new(),
     });
     match command {
-        Command::Gui { preset, screenshot, frames, no_inspector } => {
+        Command::Gui { preset, screenshot, frames, no_inspector, tab, open } => {
             presets::get(&preset)?;
+            let mut shown = crate::gui::layout::Shown::default();
+            for (key, value) in tab.iter().map(|t| ("tab", t)).chain(open.iter().map(|o| ("open", o))) {
+                shown.set(key, value).map_err(|e| anyhow::anyhow!("invalid `--{key}`: {e}"))?;
+            }
+            if shown != crate::gui::layout::Shown::default() {
+                crate::gui::QuadflatApp::with_preset(&preset)
+                    .and_then(|mut app| app.show(shown.clone()))
+                    .map_err(|e| anyhow::anyhow!("invalid `--tab`/`--open` for {preset}: {e}"))?;
+            }
             if let Some(p) = &screenshot {
                 let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
                 if !dir.is_dir() {
                     bail!("invalid `--screenshot`: directory `{}` does not exist", dir.display());
                 }
             }
-            let launch =
-                crate::gui::LaunchOptions { preset, screenshot: screenshot.clone(), frames, inspector: !no_inspector };
+            let launch = crate::gui::LaunchOptions {
+                preset,
+                screenshot: screenshot.clone(),
+                frames,
+                inspector: !no_inspector,
+                shown,
+            };
             open_window(launch)?;
             if let Some(p) = screenshot.filter(|p| !p.is_file()) {
                 bail!("the window closed before the screenshot `{}` was saved", p.display());

@@ -67,6 +67,13 @@ pub(crate) enum Command {
         /// Start with the flatness-map inspector closed.
         #[arg(long)]
         no_inspector: bool,
+        /// Plot tab to show: position, attitude, thrust, body-rates, torques, rotor-speeds, leg.
+        #[arg(long)]
+        tab: Option<String>,
+        /// Side-panel section to open (repeatable): controller, leg, vehicle, wind,
+        /// simulation, obstacles, waypoints.
+        #[arg(long = "open", value_name = "SECTION")]
+        open: Vec<String>,
     },
     /// List the built-in scenarios.
     Presets,

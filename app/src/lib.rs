@@ -16,6 +16,7 @@ pub mod gui;
 pub mod inspector;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod mcap_log;
+pub mod percent;
 pub mod playground;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod serve;

@@ -68,7 +68,7 @@ fn answer(root: &Path, mut stream: TcpStream) -> std::io::Result<()> {
 /// `index.html` for a directory; `None` for a path that leaves `root` or names nothing.
 pub fn resolve(root: &Path, target: &str) -> Option<PathBuf> {
     let path = target.split(['?', '#']).next()?;
-    let decoded = percent_decode(path)?;
+    let decoded = crate::percent::percent_decode(path)?;
     let mut file = root.to_path_buf();
     for c in Path::new(decoded.trim_start_matches('/')).components() {
         match c {
@@ -83,24 +83,6 @@ pub fn resolve(root: &Path, target: &str) -> Option<PathBuf> {
     // A link may not lead out of the directory either.
     let real = file.canonicalize().ok()?;
     (real.starts_with(root) && real.is_file()).then_some(real)
-}
-
-/// `%XX` decoded; `None` for a broken escape or bytes that are not UTF-8.
-fn percent_decode(s: &str) -> Option<String> {
-    let bytes = s.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
 }
 
 /// The content type of the site's files, by extension.

@@ -809,6 +809,7 @@ await test('the_books_live_demos_start_in_view_and_show_their_preset', async () 
   check(demoPages.length >= 4, `demos on ${demoPages.length} pages: ${demoPages}`);
   const firstMs = [];
   let overrides = 0;
+  let layouts = 0;
   for (const rel of demoPages) {
     const page = await context.newPage();
     const problems = [];
@@ -838,21 +839,74 @@ await test('the_books_live_demos_start_in_view_and_show_their_preset', async () 
         overrides += 1;
       }
       check(s.gpu && s.status === 'completed', `${rel}: ${preset}: ${s.status}, gpu ${s.gpu}`);
+      // What it shows (data-tab, data-open, data-inspector): the link's layout.
+      const tab = await demo.getAttribute('data-tab');
+      if (tab) { check(s.plot_tab === tab, `${rel}: ${preset} shows the ${s.plot_tab} tab, not ${tab}`); layouts += 1; }
+      if (await demo.getAttribute('data-open')) {
+        check(s.drawer_open === true, `${rel}: ${preset}: the side panel is closed`); layouts += 1;
+      }
+      const inspector = await demo.getAttribute('data-inspector');
+      if (inspector) {
+        check(s.inspector_open === (inspector === 'on'), `${rel}: ${preset}: inspector ${s.inspector_open}, asked ${inspector}`);
+        layouts += 1;
+      }
     }
     check(problems.length === 0, `${rel}: ${problems.join('\n')}`);
     await page.close();
   }
   measures.book_demo_first_frame_ms = firstMs;
   check(overrides >= 3, `only ${overrides} demo overrides checked`);
+  check(layouts >= 6, `only ${layouts} demo layouts (tab, open, inspector) checked`);
   // Lazy: a page whose demo is below the fold has no playground until it is scrolled to.
-  const page = await context.newPage();
-  await page.setViewportSize({ width: 1280, height: 400 });
+  // (The window is made shorter than the first demo's top, measured on a first visit.)
   const below = demoPages.find((rel) => rel.includes('spring-leg')) ?? demoPages[0];
+  const measure = await context.newPage();
+  await measure.setViewportSize({ width: 1280, height: 800 });
+  await measure.goto(`${base}docs/${below}`);
+  const top = await measure.locator('.quadflat-demo').first().evaluate((d) => d.getBoundingClientRect().top);
+  await measure.close();
+  check(top > 150, `${below}: its first demo is ${top} px from the top`);
+  const page = await context.newPage();
+  await page.setViewportSize({ width: 1280, height: Math.floor(top - 60) });
   await page.goto(`${base}docs/${below}`);
   await page.waitForTimeout(1000);
   check(await page.locator('.quadflat-demo iframe').count() === 0, `${below}: a demo out of view started`);
   await page.locator('.quadflat-demo').first().scrollIntoViewIfNeeded();
   await page.locator('.quadflat-demo iframe').first().waitFor({ timeout: 10_000 });
+  await page.close();
+  // A demo that leaves the view pauses its playback, and plays again when it comes back.
+  const nguyen = await context.newPage();
+  await nguyen.setViewportSize({ width: 1280, height: 800 });
+  await nguyen.goto(`${base}docs/papers/nguyen.html`);
+  const first = nguyen.locator('.quadflat-demo').first();
+  await first.scrollIntoViewIfNeeded();
+  const frame = await (await first.locator('iframe').elementHandle({ timeout: 10_000 })).contentFrame();
+  const playing = () => frame.evaluate(() => JSON.parse(window.quadflat?.handle?.state() ?? 'null')?.playing ?? null);
+  await frame.waitForFunction(() => JSON.parse(window.quadflat?.handle?.state() ?? 'null')?.frames > 2, null, { timeout: 60_000 });
+  check(await playing() === true, 'the first demo is not playing in view');
+  await nguyen.evaluate(() => window.scrollTo(0, document.body.scrollHeight));
+  await nguyen.waitForTimeout(1500);
+  check(await playing() === false, 'the first demo still plays out of view');
+  await first.scrollIntoViewIfNeeded();
+  await nguyen.waitForTimeout(1500);
+  check(await playing() === true, 'the first demo does not play again in view');
+  await nguyen.close();
+  // A page with three demos opens as fast as a page with one: only what is in view starts.
+  const opened = {};
+  for (const [name, rel] of [['one', 'papers/spring-leg.html'], ['three', 'papers/nguyen.html']]) {
+    const p = await context.newPage();
+    await p.setViewportSize({ width: 1280, height: 800 });
+    await p.goto(`${base}docs/${rel}`, { waitUntil: 'load' });
+    const nav = await p.evaluate(() => performance.getEntriesByType('navigation')[0].toJSON());
+    const demos = await p.locator('.quadflat-demo').count();
+    await p.waitForTimeout(500);
+    const started = await p.locator('.quadflat-demo iframe').count();
+    opened[name] = { demos, started_at_open: started, load_ms: Math.round(nav.loadEventEnd) };
+    check(started <= 1, `${rel}: ${started} of its ${demos} demos started at open`);
+    await p.close();
+  }
+  check(opened.three.demos >= 3, `nguyen.html has ${opened.three.demos} demos`);
+  measures.book_page_open = opened;
   await context.close();
 });
 

@@ -75,7 +75,9 @@ impl WebHandle {
                     // (the page stays live), and a cancel leaves the default preset.
                     let mut app = QuadflatApp::with_preset("nguyen-waypoints")?.sliced();
                     let note = match fragment::decode(&hash) {
-                        Ok(Fragment::Scenario(sc)) => app.open_scenario(*sc).err(),
+                        Ok(Fragment::Scenario(sc, shown)) => {
+                            app.open_scenario(*sc).and_then(|()| app.show(shown)).err()
+                        }
                         Ok(Fragment::Empty) => None,
                         Err(e) => Some(e),
                     };
@@ -124,7 +126,7 @@ impl WebHandle {
     pub fn replan_timings_ms(&self, n: u32) -> Result<Vec<f64>, JsValue> {
         let mut app =
             self.runner.app_mut::<QuadflatApp>().ok_or_else(|| JsValue::from_str("the app is not running"))?;
-        app.replan_timings_ms(n as usize).map_err(|e| JsValue::from_str(&e))
+        quadflat::gui::probe::replan_timings_ms(&mut app.playground, n as usize).map_err(|e| JsValue::from_str(&e))
     }
 
     /// Replan + rerun wall times in ms for `n` one-centimetre moves of `obstacles[i]`.
@@ -166,6 +168,14 @@ impl WebHandle {
         quadflat_engine::scenario::overrides::get(app.playground.scenario(), path)
             .map(|v| v.to_string())
             .map_err(|e| JsValue::from_str(&e.to_string()))
+    }
+
+    /// Plays or pauses the playback, as its button does (the book pauses a demo that
+    /// leaves the view).
+    pub fn set_playing(&self, on: bool) {
+        if let Some(mut app) = self.runner.app_mut::<QuadflatApp>() {
+            app.set_playing(on);
+        }
     }
 
     /// Stops the run in flight, as its Cancel button does (at the next frame).

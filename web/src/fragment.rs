@@ -1,8 +1,12 @@
 //! The scenario in the page address: `#scenario=<percent-encoded compact JSON>` reproduces
 //! a whole scenario, `#preset=<name>` opens a preset, and `#preset=<name>&set=<PATH=VALUE>…`
-//! a preset with the command line's `--set` overrides (the book's demos use these). Pure
-//! Rust, so it is tested natively.
+//! a preset with the command line's `--set` overrides (the book's demos use these). Either
+//! may go on with `&tab=NAME`, `&open=SECTION` and `&inspector=on|off`: the plot tab, the
+//! side-panel sections and the inspector to show (the command line's `gui --tab --open`).
+//! Pure Rust, so it is tested natively.
 
+use quadflat::gui::layout::Shown;
+use quadflat::percent::{percent_decode, percent_encode};
 use quadflat_engine::scenario::{Scenario, presets};
 
 /// What a fragment asks for.
@@ -10,8 +14,8 @@ use quadflat_engine::scenario::{Scenario, presets};
 pub enum Fragment {
     /// No fragment (or an empty one): the default preset.
     Empty,
-    /// A scenario to open.
-    Scenario(Box<Scenario>),
+    /// A scenario to open, and what to show of it.
+    Scenario(Box<Scenario>, Shown),
 }
 
 /// The fragment for `scenario`, with the leading `#`; an error where the scenario cannot
@@ -27,65 +31,42 @@ pub fn decode(hash: &str) -> Result<Fragment, String> {
     if h.is_empty() {
         return Ok(Fragment::Empty);
     }
-    if let Some(v) = h.strip_prefix("scenario=") {
+    let mut parts = h.split('&');
+    let first = parts.next().unwrap_or("");
+    let mut sc = if let Some(v) = first.strip_prefix("scenario=") {
         let json = percent_decode(v).ok_or("the link's `#scenario=` is not valid percent-encoded UTF-8")?;
-        let sc = Scenario::from_json(&json).map_err(|e| format!("the link's scenario is invalid: {e}"))?;
-        return Ok(Fragment::Scenario(Box::new(sc)));
-    }
-    if let Some(v) = h.strip_prefix("preset=") {
-        // `#preset=NAME&set=PATH%3DVALUE&set=…`: a preset with `--set` overrides, in order.
-        let mut parts = v.split('&');
-        let name = percent_decode(parts.next().unwrap_or(""))
-            .ok_or("the link's `#preset=` is not valid percent-encoded UTF-8")?;
-        let mut sc = presets::get(&name).map_err(|e| format!("the link's preset: {e}"))?;
-        for part in parts {
-            let assignment = part.strip_prefix("set=").ok_or_else(|| {
-                format!("the link's `{}` after the preset is not `set=PATH=VALUE`", truncate(part, 40))
+        Scenario::from_json(&json).map_err(|e| format!("the link's scenario is invalid: {e}"))?
+    } else if let Some(v) = first.strip_prefix("preset=") {
+        let name = percent_decode(v).ok_or("the link's `#preset=` is not valid percent-encoded UTF-8")?;
+        presets::get(&name).map_err(|e| format!("the link's preset: {e}"))?
+    } else {
+        return Err(format!("the link's fragment `#{}` is neither `#scenario=…` nor `#preset=…`", truncate(h, 40)));
+    };
+    // `&set=PATH%3DVALUE&set=…`: `--set` overrides, in order; `&tab=`, `&open=`,
+    // `&inspector=`: what to show.
+    let mut shown = Shown::default();
+    for part in parts {
+        let (key, value) = part.split_once('=').unwrap_or((part, ""));
+        let value =
+            percent_decode(value).ok_or_else(|| format!("the link's `{key}=` is not valid percent-encoded UTF-8"))?;
+        if key == "set" {
+            sc = quadflat_engine::scenario::overrides::apply_assignment(&sc, &value)
+                .map_err(|e| format!("the link's `set={}`: {e}", truncate(&value, 60)))?;
+        } else {
+            shown.set(key, &value).map_err(|e| match key {
+                "tab" | "open" | "inspector" => format!("the link's {e}"),
+                _ => format!(
+                    "the link's `{}` after the scenario is not `set=PATH=VALUE`, `tab=`, `open=` or `inspector=`",
+                    truncate(part, 40)
+                ),
             })?;
-            let assignment =
-                percent_decode(assignment).ok_or("the link's `set=` is not valid percent-encoded UTF-8")?;
-            sc = quadflat_engine::scenario::overrides::apply_assignment(&sc, &assignment)
-                .map_err(|e| format!("the link's `set={}`: {e}", truncate(&assignment, 60)))?;
         }
-        return Ok(Fragment::Scenario(Box::new(sc)));
     }
-    Err(format!("the link's fragment `#{}` is neither `#scenario=…` nor `#preset=…`", truncate(h, 40)))
+    Ok(Fragment::Scenario(Box::new(sc), shown))
 }
 
 fn truncate(s: &str, n: usize) -> String {
     if s.chars().count() <= n { s.to_string() } else { format!("{}…", s.chars().take(n).collect::<String>()) }
-}
-
-/// Percent-encodes everything but RFC 3986's unreserved characters.
-pub fn percent_encode(s: &str) -> String {
-    let mut out = String::with_capacity(s.len() * 2);
-    for b in s.bytes() {
-        if b.is_ascii_alphanumeric() || matches!(b, b'-' | b'_' | b'.' | b'~') {
-            out.push(char::from(b));
-        } else {
-            out.push_str(&format!("%{b:02X}"));
-        }
-    }
-    out
-}
-
-/// Decodes `%XX` escapes; `None` for a broken escape or bytes that are not UTF-8.
-pub fn percent_decode(s: &str) -> Option<String> {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'%' {
-            let hex = b.get(i + 1..i + 3)?;
-            let hex = std::str::from_utf8(hex).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(b[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
 }
 
 #[cfg(test)]
@@ -99,15 +80,8 @@ mod tests {
             sc.sim.seed = 12345;
             let link = encode(&sc).unwrap();
             assert!(link.bytes().all(|c| c.is_ascii_graphic()), "{link}");
-            assert_eq!(decode(&link).unwrap(), Fragment::Scenario(Box::new(sc)), "{}", p.name);
+            assert_eq!(decode(&link).unwrap(), Fragment::Scenario(Box::new(sc), Shown::default()), "{}", p.name);
         }
-    }
-
-    #[test]
-    fn percent_coding_round_trips_unicode_and_reserved_characters() {
-        let s = "{\"a\": \"ψ̈ = τψ / M_zz\", \"b\": [1, 2], \"c\": \"%#&=?\"}";
-        assert_eq!(percent_decode(&percent_encode(s)).as_deref(), Some(s));
-        assert_eq!(percent_decode("%e2%82%ac").as_deref(), Some("€"));
     }
 
     /// `#preset=…&set=…` is the preset with the overrides the command line's `--set` makes,
@@ -119,7 +93,7 @@ mod tests {
             percent_encode("controller.drag_compensation=false"),
             percent_encode("controller.kp[0]=8")
         );
-        let Fragment::Scenario(sc) = decode(&link).unwrap() else { panic!("a scenario") };
+        let Fragment::Scenario(sc, _) = decode(&link).unwrap() else { panic!("a scenario") };
         let expected = presets::get("faessler-circle-rotor-drag")
             .unwrap()
             .with_assignments(&["controller.drag_compensation=false".into(), "controller.kp[0]=8".into()])
@@ -129,10 +103,12 @@ mod tests {
         let strategy =
             format!("#preset=nguyen-waypoints-wind&set={}", percent_encode("controller.strategy=\"flat_angle\""));
         assert!(
-            matches!(decode(&strategy).unwrap(), Fragment::Scenario(s) if s.controller.strategy == quadflat_engine::control::nguyen::Strategy::FlatAngle)
+            matches!(decode(&strategy).unwrap(), Fragment::Scenario(s, _) if s.controller.strategy == quadflat_engine::control::nguyen::Strategy::FlatAngle)
         );
         for (hash, needle) in [
             ("#preset=faessler-circle&view=top", "not `set=PATH=VALUE`"),
+            ("#preset=faessler-circle&tab=rotors", "tab=rotors"),
+            ("#preset=faessler-circle&open=%ZZ", "percent-encoded"),
             ("#preset=faessler-circle&set=controller.nope%3D1", "controller.nope"),
             ("#preset=faessler-circle&set=%ZZ", "percent-encoded"),
         ] {
@@ -141,12 +117,36 @@ mod tests {
         }
     }
 
+    /// `&tab=`, `&open=` and `&inspector=` after a preset or a whole scenario say what the
+    /// window shows; the overrides still apply in order.
+    #[test]
+    fn a_link_names_the_tab_the_panels_and_the_inspector_to_show() {
+        use quadflat::gui::{PlotTab, layout::Section};
+        let link = format!(
+            "#preset=nguyen-waypoints-wind&set={}&tab=attitude&open=wind&open=controller&inspector=off",
+            percent_encode("controller.strategy=\"flat_angle\"")
+        );
+        let Fragment::Scenario(sc, shown) = decode(&link).unwrap() else { panic!("a scenario") };
+        assert_eq!(sc.controller.strategy, quadflat_engine::control::nguyen::Strategy::FlatAngle);
+        assert_eq!(
+            shown,
+            Shown {
+                tab: Some(PlotTab::Attitude),
+                open: vec![Section::Wind, Section::Controller],
+                inspector: Some(false)
+            }
+        );
+        let whole = format!("{}&tab=leg", encode(&presets::get("leg-stance-3d").unwrap()).unwrap());
+        let Fragment::Scenario(sc, shown) = decode(&whole).unwrap() else { panic!("a scenario") };
+        assert_eq!((sc.name.as_str(), shown.tab), ("leg-stance-3d", Some(PlotTab::Leg)));
+    }
+
     #[test]
     fn bad_links_are_refused_with_what_is_wrong() {
         assert_eq!(decode("").unwrap(), Fragment::Empty);
         assert_eq!(decode("#").unwrap(), Fragment::Empty);
         assert!(
-            matches!(decode("#preset=faessler-circle").unwrap(), Fragment::Scenario(s) if s.name == "faessler-circle")
+            matches!(decode("#preset=faessler-circle").unwrap(), Fragment::Scenario(s, _) if s.name == "faessler-circle")
         );
         for (hash, needle) in [
             ("#scenario=%7B%22name", "invalid"),

@@ -14,6 +14,7 @@ pub mod flight_log;
 pub mod frame_times;
 pub mod framing;
 pub mod history;
+pub mod layout;
 pub mod panels;
 pub mod picture;
 pub mod playback;
@@ -38,11 +39,19 @@ pub struct LaunchOptions {
     pub frames: u32,
     /// Open with the flatness-map inspector shown.
     pub inspector: bool,
+    /// The plot tab and side-panel sections to show at start.
+    pub shown: layout::Shown,
 }
 
 impl Default for LaunchOptions {
     fn default() -> Self {
-        Self { preset: "nguyen-waypoints".into(), screenshot: None, frames: 20, inspector: true }
+        Self {
+            preset: "nguyen-waypoints".into(),
+            screenshot: None,
+            frames: 20,
+            inspector: true,
+            shown: layout::Shown::default(),
+        }
     }
 }
 
@@ -62,7 +71,8 @@ pub fn run_native(launch: LaunchOptions) -> eframe::Result {
         options,
         Box::new(move |cc| {
             let mut app = QuadflatApp::new(cc, &launch.preset)?.with_files(Box::new(files::NativeFiles::default()));
-            app.inspector_open = launch.inspector;
+            app.layout.inspector_open = launch.inspector;
+            app.show(launch.shown.clone())?;
             if let Some(path) = launch.screenshot.clone() {
                 app = app.screenshot_and_exit(path, launch.frames);
             }

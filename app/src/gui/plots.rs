@@ -208,6 +208,24 @@ fn tab_label(tab: PlotTab) -> &'static str {
     }
 }
 
+impl PlotTab {
+    /// Every tab, in display order.
+    pub const ALL: [PlotTab; 7] = [
+        PlotTab::Position,
+        PlotTab::Attitude,
+        PlotTab::Thrust,
+        PlotTab::Rates,
+        PlotTab::Torques,
+        PlotTab::Rotors,
+        PlotTab::Leg,
+    ];
+
+    /// The tab's name in a picture's file name and in a link (`tab=body-rates`).
+    pub fn name(self) -> &'static str {
+        tab_file_name(self)
+    }
+}
+
 /// A tab's name in a file name.
 fn tab_file_name(tab: PlotTab) -> &'static str {
     match tab {
@@ -222,15 +240,7 @@ fn tab_file_name(tab: PlotTab) -> &'static str {
 }
 
 /// Every tab, in display order.
-const ALL_TABS: [PlotTab; 7] = [
-    PlotTab::Position,
-    PlotTab::Attitude,
-    PlotTab::Thrust,
-    PlotTab::Rates,
-    PlotTab::Torques,
-    PlotTab::Rotors,
-    PlotTab::Leg,
-];
+const ALL_TABS: [PlotTab; 7] = PlotTab::ALL;
 
 /// A plotted signal: its role in the model's schema, a display scale, whether it is drawn
 /// dimmed (a reference beside its actual), and its legend in words (the scale said there).

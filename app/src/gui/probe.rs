@@ -230,7 +230,7 @@ mod tests {
     #[test]
     fn the_probe_reports_waypoints_the_plan_through_them_and_the_replan_time() {
         let mut app = crate::gui::QuadflatApp::with_preset("nguyen-waypoints").unwrap();
-        let t = app.replan_timings_ms(3).unwrap();
+        let t = super::replan_timings_ms(&mut app.playground, 3).unwrap();
         assert!(t.len() == 3 && t.iter().all(|&x| x > 0.0));
         // Restored after timing.
         assert_eq!(app.playground.waypoints().unwrap(), presets_waypoints("nguyen-waypoints").as_slice());

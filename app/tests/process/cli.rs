@@ -536,18 +536,21 @@ fn serve_answers_on_127_0_0_1_with_the_sites_files_only() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// Every command in the `sh` code blocks of the book's command-line chapter
-/// (`docs/src/cli.md`), run as written by bash with the built binary first on the `PATH`,
-/// in a scratch directory that holds the repository's `tests/data/`; each must exit 0
-/// within two minutes.
+/// Every command in the `sh` code blocks of the book's command-line chapters
+/// (`docs/src/cli.md`, `real-flights.md`, `exports.md`), run as written by bash with the
+/// built binary first on the `PATH`, in a scratch directory that holds the repository's
+/// `tests/data/`; each must exit 0 within two minutes.
 #[test]
 fn every_example_in_the_books_cli_chapter_runs_as_written() {
     let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let chapter = std::fs::read_to_string(repo.join("docs/src/cli.md")).expect("the chapter");
+    let chapters: Vec<String> = ["cli.md", "real-flights.md", "exports.md"]
+        .iter()
+        .map(|c| std::fs::read_to_string(repo.join("docs/src").join(c)).expect("the chapter"))
+        .collect();
     let mut commands = Vec::new();
     let mut in_sh = false;
     let mut pending = String::new();
-    for line in chapter.lines() {
+    for line in chapters.iter().flat_map(|c| c.lines()) {
         match (in_sh, line.trim()) {
             (false, "```sh") => in_sh = true,
             (true, "```") => in_sh = false,

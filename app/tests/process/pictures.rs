@@ -28,12 +28,17 @@ fn files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// SHA-256 over the preset's scenario JSON and every file of `app/src` and `engine/src`
-/// (each as its path in the repository and its bytes).
-fn drawn_by(preset: &str) -> String {
+/// SHA-256 over the preset's scenario JSON, the window's other arguments (`--tab`,
+/// `--open`, …) and every file of `app/src` and `engine/src` (each as its path in the
+/// repository and its bytes).
+fn drawn_by(preset: &str, args: &[String]) -> String {
     let mut h = Sha256::new();
     let scenario = quadflat_engine::scenario::presets::get(preset).expect("a preset").to_json().expect("json");
     h.update(scenario.as_bytes());
+    for a in args {
+        h.update(a.as_bytes());
+        h.update([0]);
+    }
     let root = repo().canonicalize().expect("the repository");
     let mut all = Vec::new();
     for dir in ["app/src", "engine/src"] {
@@ -58,14 +63,21 @@ fn every_committed_picture_was_drawn_by_the_current_sources() {
         let (file, preset) =
             (p["file"].as_str().expect("file").to_string(), p["preset"].as_str().expect("preset").to_string());
         let frames = p["frames"].as_u64().expect("frames").to_string();
-        let now = drawn_by(&preset);
+        // The window's arguments besides the preset: the tab and panels shown.
+        let args: Vec<String> = p["args"]
+            .as_array()
+            .map(|a| a.iter().map(|v| v.as_str().expect("an argument").to_string()).collect())
+            .unwrap_or_default();
+        let now = drawn_by(&preset, &args);
         if refresh {
             let runtime = std::env::temp_dir().join(format!("quadflat-pictures-{}", std::process::id()));
             std::fs::create_dir_all(&runtime).expect("xdg dir");
             let out = Command::new("xvfb-run")
                 .args(["-a", "-s", "-screen 0 1280x800x24"])
                 .arg(env!("CARGO_BIN_EXE_quadflat"))
-                .args(["gui", "--preset", &preset, "--frames", &frames, "--screenshot"])
+                .args(["gui", "--preset", &preset, "--frames", &frames])
+                .args(&args)
+                .arg("--screenshot")
                 .arg(repo().join(&file))
                 .env("XDG_RUNTIME_DIR", &runtime)
                 .output()
@@ -75,6 +87,12 @@ fn every_committed_picture_was_drawn_by_the_current_sources() {
             continue;
         }
         assert!(repo().join(&file).is_file(), "{file} is missing");
+        for page in p["shown_in"].as_array().expect("shown_in") {
+            let page = page.as_str().expect("a page");
+            let text = std::fs::read_to_string(repo().join(page)).expect("a page that shows the picture");
+            let name = Path::new(&file).file_name().expect("a name").to_string_lossy().to_string();
+            assert!(text.contains(&name), "{page} does not show {file}");
+        }
         assert_eq!(
             p["drawn_by"].as_str(),
             Some(now.as_str()),

@@ -173,7 +173,7 @@ proptest! {
         let link = encode(&s).unwrap();
         // Every preset's link reopens it exactly.
         match decode(&link) {
-            Ok(Fragment::Scenario(back)) => prop_assert_eq!(back.to_json().unwrap(), s.to_json().unwrap()),
+            Ok(Fragment::Scenario(back, _)) => prop_assert_eq!(back.to_json().unwrap(), s.to_json().unwrap()),
             other => prop_assert!(false, "the link did not reopen its scenario: {other:?}"),
         }
         let mut chars: Vec<char> = link.chars().collect();
@@ -183,7 +183,7 @@ proptest! {
         let tail: String = changed.chars().skip(1).collect();
         for text in [changed.clone(), format!("{prefix}{tail}")] {
             match decode(&text) {
-                Ok(Fragment::Scenario(sc)) => check_runs_finite(*sc)?,
+                Ok(Fragment::Scenario(sc, _)) => check_runs_finite(*sc)?,
                 Ok(Fragment::Empty) => {}
                 Err(e) => prop_assert!(e.contains("link") && !e.is_empty(), "{e}"),
             }

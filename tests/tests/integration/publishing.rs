@@ -96,3 +96,23 @@ fn every_path_the_book_names_exists() {
     }
     assert!(named >= 60, "only {named} paths named");
 }
+
+/// The licence the manifests declare is the one the repository ships: both texts, each
+/// the licence it names, every crate on the workspace's declaration.
+#[test]
+fn the_declared_licence_is_shipped_in_full() {
+    let manifest = read("Cargo.toml");
+    assert!(manifest.contains("license = \"MIT OR Apache-2.0\""), "the workspace's licence changed");
+    let apache = read("LICENSE-APACHE");
+    assert!(apache.contains("Apache License") && apache.contains("Version 2.0, January 2004"));
+    assert!(apache.contains("END OF TERMS AND CONDITIONS") && apache.len() > 9000, "a shortened Apache-2.0 text");
+    let mit = read("LICENSE-MIT");
+    assert!(mit.starts_with("Copyright (c) ") && mit.contains("Permission is hereby granted, free of charge"));
+    for krate in ["engine", "app", "web", "tests"] {
+        let m = read(&format!("{krate}/Cargo.toml"));
+        assert!(m.contains("license.workspace = true"), "{krate} declares another licence");
+    }
+    assert!(read("python/Cargo.toml").contains("license = \"MIT OR Apache-2.0\""));
+    let readme = read("README.md");
+    assert!(readme.contains("(LICENSE-MIT)") && readme.contains("(LICENSE-APACHE)"));
+}

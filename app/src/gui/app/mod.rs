@@ -7,6 +7,7 @@ use super::edit::Edit;
 use super::files::FileHost;
 use super::frame_times::{FrameTimes, Part, timed};
 use super::history::{History, Snapshot};
+use super::layout::{Layout, Shown};
 use super::panels::{self, FilesPanel, IdentificationPanel};
 use super::picture::Pictures;
 use super::playback::Playback;
@@ -50,14 +51,12 @@ pub struct QuadflatApp {
     renderer: String,
     /// Frames drawn so far.
     pub frames: u64,
-    /// The flatness-map inspector is shown.
-    pub inspector_open: bool,
-    /// The side panel is shown (on a narrow screen it is a drawer, closed at start).
-    pub drawer_open: bool,
-    /// The layout has been adapted to the first frame's width.
-    layout_adapted: bool,
+    /// Which panels are shown.
+    pub layout: Layout,
     /// Where the frames' time goes.
     pub frame_times: FrameTimes,
+    /// The window's context, to wake it from outside a frame (the page's handle).
+    waker: Option<egui::Context>,
 }
 
 impl QuadflatApp {
@@ -79,10 +78,9 @@ impl QuadflatApp {
             screenshot: None,
             renderer: "none".into(),
             frames: 0,
-            inspector_open: true,
-            drawer_open: true,
-            layout_adapted: false,
+            layout: Layout::default(),
             frame_times: FrameTimes::default(),
+            waker: None,
         })
     }
 
@@ -119,6 +117,7 @@ impl QuadflatApp {
     /// Registers the scene's GPU resources with eframe's wgpu renderer (at start), or the
     /// scene's own painter `paint` and its renderer's name where eframe draws with another.
     pub fn attach_gpu(&mut self, cc: &eframe::CreationContext<'_>, paint: Option<(ScenePaint, String)>) {
+        self.waker = Some(cc.egui_ctx.clone());
         if let Some((paint, name)) = paint {
             (self.viewport.paint, self.viewport.gpu_ok, self.renderer) = (Some(paint), true, name);
         } else if let Some(rs) = cc.wgpu_render_state.as_ref() {
@@ -362,6 +361,23 @@ impl QuadflatApp {
         self.files.request_flight_export(&self.playground, format);
     }
 
+    /// Shows the plot tab, side-panel sections and inspector `shown` asks for (a link's or
+    /// the command line's) from the next frame; an error for what this scenario lacks.
+    pub fn show(&mut self, shown: Shown) -> Result<(), String> {
+        let pg = &self.playground;
+        shown.check(|s| panels::has(pg, s), pg.run().trace.has_foot())?;
+        self.layout.ask(shown);
+        Ok(())
+    }
+
+    /// Plays or pauses the playback, as its button does, and draws the next frame.
+    pub fn set_playing(&mut self, on: bool) {
+        self.playback.playing = on;
+        if let Some(ctx) = &self.waker {
+            ctx.request_repaint();
+        }
+    }
+
     /// Shows `text` under the run summary (e.g. why a link's scenario was not opened).
     pub fn notify(&mut self, text: &str) {
         self.files.report = Some(text.to_string());
@@ -400,19 +416,21 @@ impl QuadflatApp {
             let shell = serde_json::json!({
                 "frames": self.frames,
                 "preset": self.preset,
-                "screen": self.waypoint_screen_positions(),
-                "viewport": self.viewport_rect(),
+                "screen": self.viewport.handles_on_screen(&self.playground),
+                "viewport": view.map(|(r, _)| [r.left(), r.top(), r.width(), r.height()]),
                 "selected": self.selected,
                 "file_report": self.files.report,
                 "log": self.files.log.probe(self.playground.scenario()),
                 "gpu": self.viewport.gpu_ok,
                 "renderer": self.renderer,
                 "playhead_s": self.playback.playhead,
+                "playing": self.playback.playing,
                 "framing": probe::framing_spans(view, &self.playground),
                 "vehicle_drawn": self.viewport.vehicle_drawn(&self.playground),
                 "camera_distance": self.viewport.camera.distance,
-                "inspector_open": self.inspector_open,
-                "drawer_open": self.drawer_open,
+                "inspector_open": self.layout.inspector_open,
+                "drawer_open": self.layout.drawer_open,
+                "plot_tab": self.plots.tab.name(),
                 "frame_times": self.frame_times.summary(),
             });
             if let serde_json::Value::Object(s) = shell {
@@ -420,35 +438,6 @@ impl QuadflatApp {
             }
         }
         v.to_string()
-    }
-
-    /// Replan + rerun timing: moves waypoint 1 by ±1 cm `n` times (restoring it after) and
-    /// returns each replan + rerun's wall time, ms.
-    pub fn replan_timings_ms(&mut self, n: usize) -> Result<Vec<f64>, String> {
-        probe::replan_timings_ms(&mut self.playground, n)
-    }
-
-    /// True when the 3D scene has a GPU renderer.
-    pub fn gpu_ok(&self) -> bool {
-        self.viewport.gpu_ok
-    }
-
-    /// Where each waypoint (or, for hopping, each foothold) appears on screen at the last
-    /// frame, in points (CSS pixels in the browser), or `None` when it is behind the camera.
-    pub fn waypoint_screen_positions(&self) -> Vec<Option<[f32; 2]>> {
-        self.viewport.handles_on_screen(&self.playground)
-    }
-
-    /// The viewport's rectangle at the last frame: left, top, width, height in points.
-    pub fn viewport_rect(&self) -> Option<[f32; 4]> {
-        self.viewport.last().map(|(r, _)| [r.left(), r.top(), r.width(), r.height()])
-    }
-
-    /// The vehicle's position at the playhead, m.
-    pub fn vehicle_position(&self) -> Option<[f32; 3]> {
-        let tr = &self.playground.run().trace;
-        let k = self.sample_index();
-        (k < tr.len()).then(|| tr.pos(k).map(|x| x as f32))
     }
 
     /// The 3D view at the playhead.
@@ -468,6 +457,7 @@ impl QuadflatApp {
             files: &mut self.files,
             identification: &mut self.identification,
             edits: &mut self.edits,
+            open: self.layout.take_open(),
         };
         panels::side(ui, side);
     }
@@ -498,13 +488,13 @@ impl QuadflatApp {
     fn top_bar(&mut self, ui: &mut egui::Ui) {
         let duration = self.duration();
         let bar = panels::top_bar::TopBar {
-            drawer_open: &mut self.drawer_open,
+            drawer_open: &mut self.layout.drawer_open,
             preset: &self.preset,
             history_depth: self.history.depth(),
             playback: &mut self.playback,
             duration,
             viewport: &mut self.viewport,
-            inspector_open: &mut self.inspector_open,
+            inspector_open: &mut self.layout.inspector_open,
             frame_times: &mut self.frame_times.overlay,
             comparing: self.playground.compare().is_some(),
             edits: &mut self.edits,
@@ -548,28 +538,30 @@ impl eframe::App for QuadflatApp {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.window_ui(ui);
+    }
+}
+
+impl QuadflatApp {
+    /// The whole window: the bars, the side panel, the inspector, the plots and the view.
+    pub(crate) fn window_ui(&mut self, ui: &mut egui::Ui) {
         let started = web_time::Instant::now();
         let ctx = ui.ctx().clone();
-        // Small screens: on the first frame, a window under 1100 points starts with the
-        // inspector closed and one under 700 (a phone held upright) with the side panel
-        // closed into a drawer, so the 3D view keeps at least half the width.
         let screen = ctx.content_rect();
-        if !self.layout_adapted {
-            self.layout_adapted = true;
-            self.inspector_open &= screen.width() >= 1100.0;
-            self.drawer_open = screen.width() >= 700.0;
+        if let Some(tab) = self.layout.adapt(screen.width()) {
+            self.plots.tab = tab;
         }
         let side_width = (0.3 * screen.width()).min(330.0);
         let times = Self::times;
         egui::Panel::top("top").show(ui, |ui| timed(self, times, Part::Panels, |a| a.top_bar(ui)));
-        if self.drawer_open {
+        if self.layout.drawer_open {
             egui::Panel::left("side")
                 .resizable(true)
                 .default_size(side_width)
                 .max_size((0.45 * screen.width()).max(200.0))
                 .show(ui, |ui| timed(self, times, Part::Panels, |a| a.side_panel(ui)));
         }
-        if self.inspector_open {
+        if self.layout.inspector_open {
             egui::Panel::right("inspector")
                 .resizable(true)
                 .default_size((0.3 * screen.width()).min(360.0))

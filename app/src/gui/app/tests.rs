@@ -3,6 +3,13 @@
 
 use super::*;
 
+/// The vehicle's position at the playhead, m.
+fn vehicle_position(app: &QuadflatApp) -> Option<[f32; 3]> {
+    let tr = &app.playground.run().trace;
+    let k = app.sample_index();
+    (k < tr.len()).then(|| tr.pos(k).map(|x| x as f32))
+}
+
 /// "Follow" keeps the vehicle at the centre of the view over a played run: drawn through
 /// the viewport offscreen, its projection stays within the central quarter (|NDC| ≤ 0.5)
 /// at every playhead; without it, the fitted view keeps the whole run in sight.
@@ -22,7 +29,7 @@ fn follow_keeps_the_vehicle_in_the_central_quarter() {
             harness.run();
             let app = harness.state();
             let (rect, cam) = app.viewport.last().unwrap();
-            let p = app.vehicle_position().unwrap();
+            let p = vehicle_position(app).unwrap();
             let n = cam.project(rect.width() / rect.height(), p).unwrap();
             assert!(n[0].abs() <= 0.5 && n[1].abs() <= 0.5, "{preset} at {}: {n:?}", app.playback.playhead);
         }
@@ -248,7 +255,7 @@ fn a_one_finger_touch_drags_a_waypoint() {
     );
     harness.run_steps(3);
     let before = harness.state().playground.waypoints().unwrap()[2].p;
-    let at = harness.state().waypoint_screen_positions()[2].expect("on screen");
+    let at = harness.state().viewport.handles_on_screen(&harness.state().playground)[2].expect("on screen");
     let touch = |h: &mut Harness<'_, QuadflatApp>, phase, x: f32, y: f32| {
         h.event(egui::Event::Touch {
             device_id: egui::TouchDeviceId(1),
@@ -298,7 +305,7 @@ fn a_one_finger_touch_drags_an_obstacle() {
         other => panic!("{other:?}"),
     };
     let before = center(harness.state());
-    let at = harness.state().waypoint_screen_positions()[h].expect("on screen");
+    let at = harness.state().viewport.handles_on_screen(&harness.state().playground)[h].expect("on screen");
     let touch = |h: &mut Harness<'_, QuadflatApp>, phase, x: f32, y: f32| {
         h.event(egui::Event::Touch {
             device_id: egui::TouchDeviceId(1),
@@ -417,4 +424,38 @@ fn a_tree_dragged_across_the_path_replans_around_it_and_undoes_in_one_step() {
     assert!(app.playground.message().is_none(), "{:?}", app.playground.message());
     assert_eq!(app.playground.scenario().obstacles.len(), before.obstacles.len());
     assert!(reference_clearance(&app.playground) >= radius);
+}
+
+/// A link's (or `gui --tab --open`'s) layout: the window shows the plot tab, opens the
+/// side-panel sections (the drawer too, on a narrow window) and the inspector as asked,
+/// once; what the scenario lacks is refused by name.
+#[test]
+fn the_window_shows_the_tab_and_opens_the_panels_a_link_asks_for() {
+    use super::super::layout::{Section, Shown};
+    use egui_kittest::{Harness, kittest::Queryable};
+    let mut app = QuadflatApp::with_preset("nguyen-waypoints-wind").unwrap();
+    let asked = Shown { tab: Some(super::super::PlotTab::Attitude), open: vec![Section::Wind], inspector: Some(false) };
+    app.show(asked).unwrap();
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(680.0, 900.0))
+        .build_ui_state(|ui, app: &mut QuadflatApp| app.window_ui(ui), app);
+    harness.run();
+    let probe: serde_json::Value = serde_json::from_str(&harness.state().probe_json()).unwrap();
+    assert_eq!(probe["plot_tab"], "attitude");
+    assert_eq!((probe["drawer_open"].as_bool(), probe["inspector_open"].as_bool()), (Some(true), Some(false)));
+    // The wind section's sliders are drawn (the section starts closed without the link).
+    assert!(harness.query_all_by_label_contains("turbulence σ").next().is_some());
+    let mut plain = QuadflatApp::with_preset("nguyen-waypoints-wind").unwrap();
+    plain.show(Shown::default()).unwrap();
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(680.0, 900.0))
+        .build_ui_state(|ui, app: &mut QuadflatApp| app.window_ui(ui), plain);
+    harness.run();
+    assert!(harness.query_all_by_label_contains("turbulence σ").next().is_none());
+    let mut hopper = QuadflatApp::with_preset("leg-hopping-path").unwrap();
+    let e = hopper.show(Shown { open: vec![Section::Wind], ..Shown::default() }).unwrap_err();
+    assert!(e.contains("open=wind"), "{e}");
+    let mut circle = QuadflatApp::with_preset("faessler-circle").unwrap();
+    let e = circle.show(Shown { tab: Some(super::super::PlotTab::Leg), ..Shown::default() }).unwrap_err();
+    assert!(e.contains("no leg"), "{e}");
 }

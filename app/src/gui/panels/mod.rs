@@ -20,6 +20,7 @@ pub mod wind;
 pub use wind::{DEFAULT_GUSTS_JSON, DEFAULT_WIND_JSON};
 
 use crate::gui::edit::Edit;
+use crate::gui::layout::Section;
 use crate::playground::Playground;
 use eframe::egui::{self, Color32};
 use quadflat_engine::scenario::sliders as params;
@@ -41,6 +42,20 @@ pub struct Side<'a> {
     pub identification: &'a mut IdentificationPanel,
     /// Where changes go.
     pub edits: &'a mut Vec<Edit>,
+    /// Sections to open at this frame (a link's `open=`).
+    pub open: Vec<Section>,
+}
+
+/// Whether the side panel draws `section` for `pg`'s scenario.
+pub fn has(pg: &Playground, section: Section) -> bool {
+    let caps = pg.scenario().capabilities();
+    match section {
+        Section::Controller | Section::Vehicle | Section::Simulation => true,
+        Section::Leg => caps.leg,
+        Section::Wind => caps.wind,
+        Section::Obstacles => !caps.leg,
+        Section::Waypoints => pg.waypoints().is_some(),
+    }
 }
 
 /// The side panel: the run's summary and what went wrong, then the panels.
@@ -81,23 +96,36 @@ pub fn side(ui: &mut egui::Ui, s: Side<'_>) {
         };
         let caps = sc.capabilities();
         let edits = s.edits;
-        egui::CollapsingHeader::new("Controller").default_open(true).show(ui, |ui| {
+        // A section a link asked for opens once; the person may close it again.
+        let open = |section| s.open.contains(&section).then_some(true);
+        egui::CollapsingHeader::new("Controller").default_open(true).open(open(Section::Controller)).show(ui, |ui| {
             controller::ui(ui, sc, &fields, edits);
             if caps.rotor_drag {
                 s.identification.ui(ui, sc);
             }
         });
         if caps.leg {
-            egui::CollapsingHeader::new("Leg").default_open(true).show(ui, |ui| leg::ui(ui, sc, &fields, edits));
+            egui::CollapsingHeader::new("Leg")
+                .default_open(true)
+                .open(open(Section::Leg))
+                .show(ui, |ui| leg::ui(ui, sc, &fields, edits));
         }
-        egui::CollapsingHeader::new("Vehicle").show(ui, |ui| vehicle::ui(ui, sc, &fields, edits));
+        egui::CollapsingHeader::new("Vehicle")
+            .open(open(Section::Vehicle))
+            .show(ui, |ui| vehicle::ui(ui, sc, &fields, edits));
         // Wind acts on the Euler model (Nguyen et al.); the others have none.
-        egui::CollapsingHeader::new("Wind").enabled(caps.wind).show(ui, |ui| wind::ui(ui, sc, &fields, edits));
-        egui::CollapsingHeader::new("Simulation").show(ui, |ui| simulation::ui(ui, sc, &fields, edits));
+        egui::CollapsingHeader::new("Wind")
+            .enabled(caps.wind)
+            .open(open(Section::Wind))
+            .show(ui, |ui| wind::ui(ui, sc, &fields, edits));
+        egui::CollapsingHeader::new("Simulation")
+            .open(open(Section::Simulation))
+            .show(ui, |ui| simulation::ui(ui, sc, &fields, edits));
         // Obstacles belong to the rigid-drag and Euler models (the hopper refuses them).
         if !caps.leg {
             egui::CollapsingHeader::new(format!("Obstacles ({})", sc.obstacles.len()))
                 .default_open(!sc.obstacles.is_empty())
+                .open(open(Section::Obstacles))
                 .show(ui, |ui| obstacles::ui(ui, pg, edits));
         }
         if let Some(wps) = pg.waypoints() {
@@ -108,6 +136,7 @@ pub fn side(ui: &mut egui::Ui, s: Side<'_>) {
             };
             egui::CollapsingHeader::new("Waypoints")
                 .default_open(true)
+                .open(open(Section::Waypoints))
                 .show(ui, |ui| waypoints::ui(ui, wps, &timing, s.selected, edits));
         }
     });

@@ -48,14 +48,19 @@ pub fn ui(ui: &mut egui::Ui, bar: TopBar<'_>) {
     } = bar;
     ui.horizontal_wrapped(|ui| {
         ui.toggle_value(drawer_open, "Panels").on_hover_text("Show or hide the side panel");
-        ui.strong("quadflat");
-        egui::ComboBox::from_id_salt("preset").selected_text(preset).show_ui(ui, |ui| {
-            for p in presets::PRESETS {
-                if ui.selectable_label(preset == p.name, p.name).on_hover_text(p.summary).clicked() {
-                    edits.push(Edit::Preset(p.name.to_string()));
+        // The app's name labels the preset picker for screen readers.
+        let name = ui.strong("quadflat");
+        egui::ComboBox::from_id_salt("preset")
+            .selected_text(preset)
+            .show_ui(ui, |ui| {
+                for p in presets::PRESETS {
+                    if ui.selectable_label(preset == p.name, p.name).on_hover_text(p.summary).clicked() {
+                        edits.push(Edit::Preset(p.name.to_string()));
+                    }
                 }
-            }
-        });
+            })
+            .response
+            .labelled_by(name.id);
         let (undo, redo) = history_depth;
         if ui.add_enabled(undo > 0, egui::Button::new("Undo")).on_hover_text("Ctrl+Z").clicked() {
             edits.push(Edit::Undo);
