@@ -34,6 +34,9 @@ pub struct CascadeTiming {
 pub struct CascadeLoops {
     timing: CascadeTiming,
     next_high_level: u64,
+    /// The physics step of that tick ([`tick_step`] of `next_high_level`, kept so that
+    /// the test each step is an integer comparison).
+    next_high_level_step: u64,
     /// The last high-level command.
     pub command: HighLevelCommand,
     /// Torque commanded by the body-rate loop, N·m.
@@ -55,6 +58,7 @@ impl CascadeLoops {
         Self {
             timing,
             next_high_level: 0,
+            next_high_level_step: tick_step(0, timing.high_level_hz, timing.physics_dt),
             command,
             torque_cmd,
             rotor_cmd,
@@ -66,13 +70,24 @@ impl CascadeLoops {
 
     /// True when the high-level loop ticks at physics step `step`.
     pub fn high_level_due(&self, step: u64) -> bool {
-        step >= tick_step(self.next_high_level, self.timing.high_level_hz, self.timing.physics_dt)
+        step >= self.next_high_level_step
+    }
+
+    /// The physics step of the high-level loop's `n`-th tick.
+    pub fn high_level_step(&self, n: u64) -> u64 {
+        tick_step(n, self.timing.high_level_hz, self.timing.physics_dt)
+    }
+
+    /// How many high-level ticks have been issued.
+    pub fn high_level_ticks(&self) -> u64 {
+        self.next_high_level
     }
 
     /// The high-level loop's new command (its tick is done).
     pub fn issue(&mut self, command: HighLevelCommand) {
         self.command = command;
         self.next_high_level += 1;
+        self.next_high_level_step = self.high_level_step(self.next_high_level);
     }
 
     /// True when the body-rate loop runs at physics step `step`.

@@ -132,8 +132,11 @@ impl Mixer {
         let p = &self.params;
         let f_min = p.thrust_coeff * p.speed_min * p.speed_min;
         let f_max = p.thrust_coeff * p.speed_max * p.speed_max;
-        let base = self.inverse * Vec4::new(thrust_n, tau.x, tau.y, 0.0);
-        let yaw_col = self.inverse * Vec4::new(0.0, 0.0, 0.0, tau.z);
+        // The inverse allocation of (T, τx, τy, 0) and of (0, 0, 0, τz), its products
+        // summed in the order of the matrix product (the zeros' terms add nothing).
+        let m = &self.inverse;
+        let base: [Real; 4] = core::array::from_fn(|i| m[(i, 0)] * thrust_n + m[(i, 1)] * tau.x + m[(i, 2)] * tau.y);
+        let yaw_col: [Real; 4] = core::array::from_fn(|i| m[(i, 3)] * tau.z);
         // Largest s in [0, 1] with f_min <= base + s*yaw_col <= f_max for every rotor.
         let mut s: Real = 1.0;
         for i in 0..4 {
@@ -145,18 +148,20 @@ impl Mixer {
             }
         }
         let mut saturated = s < 1.0;
-        let mut speeds = Vec4::zeros();
+        let mut f = [0.0; 4];
         for i in 0..4 {
-            let mut f = base[i] + s * yaw_col[i];
-            if f > f_max {
-                f = f_max;
-                saturated = true;
-            } else if f < f_min {
-                f = f_min;
-                saturated = true;
-            }
-            speeds[i] = sqrt(f / p.thrust_coeff);
+            let fi = base[i] + s * yaw_col[i];
+            saturated |= fi > f_max || fi < f_min;
+            f[i] = if fi > f_max {
+                f_max
+            } else if fi < f_min {
+                f_min
+            } else {
+                fi
+            };
         }
+        // Divisions and square roots in lanes: each correctly rounded, as one at a time.
+        let speeds = Vec4::from_fn(|i, _| (f[i] / p.thrust_coeff).sqrt());
         MixOutput { speeds, saturated }
     }
 }

@@ -72,7 +72,12 @@ pub struct RigidSim {
     step: u64,
     total_steps: u64,
     loops: CascadeLoops,
-    delay: VecDeque<RigidState>,
+    /// The delayed states the high-level ticks to come will read (the state
+    /// `state_delay_steps` before each tick), captured as the run reaches them, with the
+    /// tick that reads each: only these are kept, not every step's.
+    delayed: VecDeque<(u64, RigidState)>,
+    /// The next tick whose delayed state is still to be captured.
+    capture_tick: u64,
     issued: VecDeque<IssuedCommand>,
     noise: Gaussian,
     errors: TrackingStats,
@@ -106,7 +111,8 @@ impl RigidSim {
             step: 0,
             total_steps,
             loops: CascadeLoops::new(timing, command, torque_cmd, speeds),
-            delay: VecDeque::with_capacity(setup.sim.state_delay_steps + 1),
+            delayed: VecDeque::with_capacity(4),
+            capture_tick: 0,
             issued: VecDeque::new(),
             noise,
             errors: TrackingStats::starting_at(setup.sim.metrics_from),
@@ -120,14 +126,21 @@ impl RigidSim {
             last_ref_pos: r0.pos,
             setup,
         };
-        sim.fill_delay();
+        sim.capture_delayed();
         sim
     }
 
-    fn fill_delay(&mut self) {
-        self.delay.clear();
-        for _ in 0..=self.setup.sim.state_delay_steps {
-            self.delay.push_back(self.state);
+    /// The physics step whose state tick `n` reads: `state_delay_steps` before the tick
+    /// (the start's state for the ticks within the delay of the start).
+    fn delayed_step(&self, n: u64) -> u64 {
+        self.loops.high_level_step(n).saturating_sub(self.setup.sim.state_delay_steps as u64)
+    }
+
+    /// Keeps the state now for every tick that will read it.
+    fn capture_delayed(&mut self) {
+        while self.delayed_step(self.capture_tick) == self.step {
+            self.delayed.push_back((self.capture_tick, self.state));
+            self.capture_tick += 1;
         }
     }
 
@@ -204,7 +217,15 @@ impl RigidSim {
 
     fn estimate(&mut self) -> RigidState {
         let cfg = &self.setup.sim;
-        let mut est = *self.delay.front().unwrap_or(&self.state);
+        // The state `state_delay_steps` ago, captured for this tick.
+        let tick = self.loops.high_level_ticks();
+        while self.delayed.front().is_some_and(|(n, _)| *n < tick) {
+            self.delayed.pop_front();
+        }
+        let mut est = match self.delayed.front() {
+            Some((n, x)) if *n == tick => *x,
+            _ => self.state,
+        };
         let nz = cfg.noise;
         est.pos += self.noise.vec3(nz.position);
         est.vel += self.noise.vec3(nz.velocity);
@@ -300,12 +321,7 @@ impl RigidSim {
         let u = self.loops.actuation(mass);
         self.state = rk4_step(&self.setup.plant, &self.state, t, dt, |_| u);
         self.step += 1;
-        if delay_steps > 0 {
-            self.delay.pop_front();
-            self.delay.push_back(self.state);
-        } else if let Some(front) = self.delay.front_mut() {
-            *front = self.state;
-        }
+        self.capture_delayed();
 
         if let Some(cause) = self.check_divergence() {
             self.status = Some(ExitStatus::Diverged { t: self.time(), cause });
