@@ -89,5 +89,38 @@ fn rows(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop, euler_closed_loop, replan_and_rerun, rows);
+/// Batched lanes (`sim::lanes`): `faessler-circle` variants (k_tilt 8 … 15) flown in
+/// lockstep, against the same variants one after another (throughput: every lane's steps).
+fn lanes(c: &mut Criterion) {
+    let mut group = c.benchmark_group("lanes");
+    for n in [4usize, 8] {
+        let setups: Vec<_> = (0..n)
+            .filter_map(|i| {
+                let s = presets::get("faessler-circle").ok()?;
+                let s = overrides::apply(&s, "sim.duration", "2.0").ok()?;
+                let s = overrides::apply(&s, "controller.k_tilt", &format!("{}", 8 + i)).ok()?;
+                s.validate().ok()?.into_rigid().ok()
+            })
+            .collect();
+        let steps: u64 = setups.iter().map(|s| RigidSim::new(s.clone()).total_steps()).sum();
+        group.throughput(Throughput::Elements(steps));
+        group.bench_function(format!("faessler-circle_x{n}_batched"), |b| {
+            b.iter(|| {
+                let sims = setups.iter().map(|s| RigidSim::new(black_box(s.clone()))).collect();
+                black_box(quadflat_engine::sim::lanes::run_rows(sims, &mut |_, _| {}))
+            })
+        });
+        group.bench_function(format!("faessler-circle_x{n}_one_by_one"), |b| {
+            b.iter(|| {
+                for s in &setups {
+                    let mut sim = RigidSim::new(black_box(s.clone()));
+                    black_box(quadflat_engine::sim::DynSimulation::run_rows(&mut sim, &mut |_| {}));
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop, euler_closed_loop, replan_and_rerun, rows, lanes);
 criterion_main!(benches);

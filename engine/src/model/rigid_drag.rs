@@ -136,6 +136,11 @@ impl RigidDragPlant {
         Some(Self { params, rotors, inertia_inv, has_ab, contact: None, rotor_drag: None })
     }
 
+    /// J⁻¹, kg⁻¹·m⁻².
+    pub fn inertia_inv(&self) -> &Mat3 {
+        &self.inertia_inv
+    }
+
     /// The same plant with per-rotor drag ([`RotorDrag`]) for the in-plane part of D.
     pub fn with_rotor_drag(mut self, drag: Option<RotorDrag>) -> Self {
         self.rotor_drag = drag;

@@ -7,6 +7,7 @@ pub mod column;
 pub mod euler;
 pub mod hopping;
 pub mod hybrid;
+pub mod lanes;
 pub mod leg;
 pub mod metrics;
 pub mod rigid;
@@ -123,21 +124,12 @@ pub fn run_logged_slice<S: Simulation>(
     if max_steps == 0 {
         return None;
     }
-    let log_every = sim.log_every().max(1);
-    let mut emit = |sim: &mut S| -> Option<ExitStatus> {
-        let signal = sim.with_sample(&mut sink)?;
-        let status = ExitStatus::Diverged { t: sim.time(), cause: Divergence::NonFiniteSignal { signal } };
-        sim.abort(status);
-        Some(status)
-    };
     if sim.steps() == 0
-        && let Some(s) = emit(sim)
+        && let Some(s) = emit(sim, &mut sink)
     {
         return Some(s);
     }
-    // Steps to the next log point (a countdown: no division per step). Every call of
-    // `step` that returns no status advances exactly one step.
-    let mut until_log = log_every - sim.steps() % log_every;
+    let mut grid = LogGrid::new(sim);
     let mut left = max_steps;
     loop {
         if left == 0 {
@@ -145,19 +137,79 @@ pub fn run_logged_slice<S: Simulation>(
         }
         left -= 1;
         let status = sim.step();
-        until_log -= 1;
-        let on_grid = until_log == 0;
+        if let Some(s) = grid.after_step(sim, status, &mut sink) {
+            return Some(s);
+        }
+    }
+}
+
+/// Where a run stands on its log grid: steps to the next log point (a countdown: no
+/// division per step). [`run_logged_slice`] and the batched lanes ([`lanes`]) log
+/// through it, so a lane logs the rows its single run does.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LogGrid {
+    log_every: u64,
+    until_log: u64,
+}
+
+impl LogGrid {
+    /// The grid of `sim` from where it stands.
+    pub(crate) fn new<S: Simulation>(sim: &S) -> Self {
+        let log_every = sim.log_every().max(1);
+        Self { log_every, until_log: log_every - sim.steps() % log_every }
+    }
+
+    /// After one call of `step` that answered `status` (which advanced exactly one step
+    /// when it answered none): the sample goes to `sink` on the grid and at the end. The
+    /// run's status once it has ended.
+    pub(crate) fn after_step<S: Simulation>(
+        &mut self,
+        sim: &mut S,
+        status: Option<ExitStatus>,
+        sink: &mut impl FnMut(&S::Sample) -> Option<&'static str>,
+    ) -> Option<ExitStatus> {
+        self.until_log -= 1;
+        let on_grid = self.until_log == 0;
         if on_grid {
-            until_log = log_every;
+            self.until_log = self.log_every;
         }
         if (on_grid || status.is_some())
-            && let Some(s) = emit(sim)
+            && let Some(s) = emit(sim, sink)
         {
             return Some(s);
         }
-        if status.is_some() {
-            return status;
+        status
+    }
+}
+
+/// Hands the sample now to `sink`; when it answers a signal that is not finite, the run
+/// ends there as [`Divergence::NonFiniteSignal`].
+pub(crate) fn emit<S: Simulation>(
+    sim: &mut S,
+    sink: &mut impl FnMut(&S::Sample) -> Option<&'static str>,
+) -> Option<ExitStatus> {
+    let signal = sim.with_sample(&mut *sink)?;
+    let status = ExitStatus::Diverged { t: sim.time(), cause: Divergence::NonFiniteSignal { signal } };
+    sim.abort(status);
+    Some(status)
+}
+
+/// The sink of [`DynSimulation::run_rows`]: each sample as a row of `columns` into `row`,
+/// handed to `sink`; a run never succeeds with a non-finite value, so the first one ends
+/// the run, its row unwritten, naming the signal.
+pub(crate) fn rows_into<'a, T>(
+    columns: &'a [Column<T>],
+    row: &'a mut Vec<Real>,
+    sink: &'a mut dyn FnMut(&[Real]),
+) -> impl FnMut(&T) -> Option<&'static str> + 'a {
+    move |s| {
+        row.clear();
+        row.extend(columns.iter().map(|c| (c.read)(s)));
+        if let Some(i) = row.iter().position(|x| !x.is_finite()) {
+            return Some(columns[i].name);
         }
+        sink(row);
+        None
     }
 }
 
@@ -263,17 +315,7 @@ impl<S: Simulation + core::fmt::Debug + 'static> DynSimulation for S {
         }
         let columns = Simulation::columns(self);
         let mut row = Vec::with_capacity(columns.len());
-        // A run never succeeds with a non-finite value: the first one ends the run, its
-        // row unwritten, naming the signal.
-        run_logged_slice(self, max_steps, |s| {
-            row.clear();
-            row.extend(columns.iter().map(|c| (c.read)(s)));
-            if let Some(i) = row.iter().position(|x| !x.is_finite()) {
-                return Some(columns[i].name);
-            }
-            sink(&row);
-            None
-        })
+        run_logged_slice(self, max_steps, rows_into(&columns, &mut row, sink))
     }
 
     fn steps_taken(&self) -> u64 {

@@ -9,7 +9,7 @@ use crate::flat::FlatOutput;
 use crate::flat::rigid_drag::{AxisHint, flat_map, rotor_inputs};
 use crate::math::{Quat, Real, Vec3, Vec4, matrix_from_quat, normalize_quat, quat_from_rotation_vector};
 use crate::model::Mixer;
-use crate::model::rigid_drag::{RigidDragPlant, RigidState, rk4_step};
+use crate::model::rigid_drag::{Actuation, RigidDragPlant, RigidState, rk4_step};
 use crate::noise::{ACCELEROMETER_STREAM, Gaussian, indexed_normal3};
 use crate::traj::Trajectory;
 use nalgebra::Quaternion;
@@ -284,12 +284,43 @@ impl RigidSim {
     /// Advances one physics step. Returns the exit status once the run has ended (and on
     /// every call after that, without stepping).
     pub fn step(&mut self) -> Option<ExitStatus> {
-        if self.status.is_some() {
-            return self.status;
+        let u = match self.before_physics() {
+            Ok(u) => u,
+            Err(status) => return Some(status),
+        };
+        let next = self.physics(u);
+        self.after_physics(next)
+    }
+
+    /// The state one physics step on under `u` (one RK4 step of the plant).
+    #[inline(always)]
+    pub(crate) fn physics(&self, u: Actuation) -> RigidState {
+        rk4_step(&self.setup.plant, &self.state, self.time(), self.setup.sim.physics_dt, |_| u)
+    }
+
+    /// The plant, where the batched lanes can step it ([`super::lanes`]): rotors with a
+    /// motor lag and no gyroscopic torque, the constant D of (2), no A, B, no leg.
+    pub(crate) fn lane_plant(&self) -> Option<&RigidDragPlant> {
+        let p = &self.setup.plant;
+        let plain = p.rotor_drag.is_none()
+            && p.contact.is_none()
+            && p.rotors.time_constant > 0.0
+            && p.rotors.rotor_inertia == 0.0
+            && p.params.a_matrix == crate::math::Mat3::zeros()
+            && p.params.b_matrix == crate::math::Mat3::zeros();
+        (plain && self.setup.sim.actuation == crate::model::ActuationMode::Rotors).then_some(p)
+    }
+
+    /// The step up to the physics: the high-level loop when it is due, the body-rate loop
+    /// and the mixer; the actuation over the step, or the status of a run that has ended.
+    #[inline(always)]
+    pub(crate) fn before_physics(&mut self) -> Result<Actuation, ExitStatus> {
+        if let Some(status) = self.status {
+            return Err(status);
         }
         if self.step >= self.total_steps {
             self.status = Some(ExitStatus::Completed);
-            return self.status;
+            return Err(ExitStatus::Completed);
         }
         let cfg = &self.setup.sim;
         let (hl_hz, dt, delay_steps, gyro_sigma) =
@@ -318,8 +349,15 @@ impl RigidSim {
             self.loops.rate_loop(&self.setup.controller, &self.setup.mixer, mass, &gyro);
         }
 
-        let u = self.loops.actuation(mass);
-        self.state = rk4_step(&self.setup.plant, &self.state, t, dt, |_| u);
+        Ok(self.loops.actuation(mass))
+    }
+
+    /// The step after the physics: `next` is the state, then the delayed states, the
+    /// divergence and obstacle checks; the status once the run has ended.
+    #[inline(always)]
+    pub(crate) fn after_physics(&mut self, next: RigidState) -> Option<ExitStatus> {
+        let dt = self.setup.sim.physics_dt;
+        self.state = next;
         self.step += 1;
         self.capture_delayed();
 

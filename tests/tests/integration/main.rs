@@ -21,6 +21,7 @@ mod fuzz;
 mod hopping_control;
 mod hopping_events;
 mod identification;
+mod lanes;
 mod long_run;
 mod module_graph;
 mod non_finite;
