@@ -89,6 +89,7 @@ struct SweepArgs {
     grid: Vec<String>,
     list: Option<PathBuf>,
     jobs: Option<usize>,
+    lanes: usize,
     file: Option<PathBuf>,
 }
 
@@ -97,7 +98,7 @@ struct SweepArgs {
 #[cfg(not(target_arch = "wasm32"))]
 fn sweep(args: SweepArgs, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Result<i32> {
     use quadflat_engine::sweep;
-    let SweepArgs { scenario, set, grid, list, jobs, file } = args;
+    let SweepArgs { scenario, set, grid, list, jobs, lanes, file } = args;
     let (scenario, set, grid) = (scenario.as_str(), set.as_slice(), grid.as_slice());
     let (base, _) = load(scenario, set)?;
     let variants = match (&list, grid.is_empty()) {
@@ -121,13 +122,19 @@ fn sweep(args: SweepArgs, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::R
         None => crate::sweep::all_cores(),
     };
     let started = std::time::Instant::now();
+    if lanes == 0 {
+        bail!("invalid `--lanes 0`: at least one variant at a time");
+    }
     let tenth = variants.len().div_ceil(10);
+    // A line each time a tenth is passed (a batch of lanes finishes several at once).
+    let mut shown = 0;
     let mut progress = |done: usize, n: usize| {
-        if done.is_multiple_of(tenth) || done == n {
+        if done / tenth > shown / tenth || done == n {
+            shown = done;
             let _ = writeln!(err, "sweep: {done}/{n} variants");
         }
     };
-    let summaries = crate::sweep::run_all(&base, &variants, jobs, &mut progress)?;
+    let summaries = crate::sweep::run_all(&base, &variants, jobs, lanes, &mut progress)?;
     let text = match &file {
         Some(p) if p.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) => {
             format!("{}\n", serde_json::to_string_pretty(&sweep::to_json(&variants, &summaries))?)
@@ -354,8 +361,8 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             writeln!(out, "{report}")?;
             Ok(0)
         }
-        Command::Sweep { scenario, set, grid, list, jobs, out: file } => {
-            sweep(SweepArgs { scenario, set, grid, list, jobs, file }, out, err)
+        Command::Sweep { scenario, set, grid, list, jobs, lanes, out: file } => {
+            sweep(SweepArgs { scenario, set, grid, list, jobs, lanes, file }, out, err)
         }
         Command::Plan { scenario, set, out: file } => {
             let sc = load_scenario(&scenario)?.with_assignments(&set)?;

@@ -181,6 +181,10 @@ pub(crate) enum Command {
         /// Worker threads (default: every core). The results do not depend on it.
         #[arg(long)]
         jobs: Option<usize>,
+        /// Variants flown together on one thread in batched lanes (1: each alone). The
+        /// results do not depend on it.
+        #[arg(long, default_value_t = quadflat_engine::sweep::DEFAULT_LANES, value_parser = clap::value_parser!(usize))]
+        lanes: usize,
         /// Results file: .json (a list of {variant, set, summary}) or CSV (anything else);
         /// CSV on stdout without it.
         #[arg(long)]

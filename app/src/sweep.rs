@@ -7,7 +7,8 @@ use quadflat_engine::scenario::Scenario;
 use quadflat_engine::sweep::{Variant, prepare};
 use serde_json::{Map, Value};
 
-/// Flies every variant of `base` on `jobs` threads; `progress(done, total)` is called on
+/// Flies every variant of `base` on `jobs` threads, up to `lanes` at a time together on
+/// one thread (batched lanes; the rows do not depend on it); `progress(done, total)` is called on
 /// the calling thread as variants finish (the workers send their counts over a channel), so
 /// it may write to a stream the caller holds locked. Every variant is validated first: one
 /// that is refused stops the sweep before anything is flown, naming it.
@@ -15,6 +16,7 @@ pub fn run_all(
     base: &Scenario,
     variants: &[Variant],
     jobs: usize,
+    lanes: usize,
     progress: &mut dyn FnMut(usize, usize),
 ) -> anyhow::Result<Vec<Map<String, Value>>> {
     let prepared = variants.iter().enumerate().map(|(i, v)| prepare(base, i, v)).collect::<Result<Vec<_>, _>>()?;
@@ -23,7 +25,7 @@ pub fn run_all(
     std::thread::scope(|scope| {
         let flying = scope.spawn(move || {
             // The receiver lives until every worker is done.
-            quadflat_engine::sweep::fly_all(prepared, jobs, &|done| {
+            quadflat_engine::sweep::fly_all(prepared, jobs, lanes, &|done| {
                 let _ = tx.send(done);
             })
         });

@@ -132,6 +132,32 @@ pub fn fly(sc: &Scenario, setup: Setup) -> Map<String, Value> {
     summary
 }
 
+/// Variants flown together in lanes by [`fly_all`] by default.
+pub const DEFAULT_LANES: usize = 8;
+
+/// Flies prepared variants together: the rigid-drag ones in lockstep in batched lanes
+/// ([`crate::sim::lanes`], each lane bit for bit its single run), the others alone. The
+/// summaries are [`fly`]'s, in order.
+pub fn fly_batch(batch: Vec<(Scenario, Setup)>) -> Vec<Map<String, Value>> {
+    use crate::sim::{DynSimulation, RigidSim, lanes};
+    let mut out: Vec<Option<Map<String, Value>>> = vec![None; batch.len()];
+    let mut rigid = Vec::new();
+    for (k, (sc, setup)) in batch.into_iter().enumerate() {
+        match setup {
+            Setup::Rigid(r) => rigid.push((k, sc.name, RigidSim::new(r))),
+            other => out[k] = Some(fly(&sc, other)),
+        }
+    }
+    let (places, sims): (Vec<(usize, String)>, Vec<RigidSim>) = rigid.into_iter().map(|(k, n, s)| ((k, n), s)).unzip();
+    let (done, _) = lanes::run_rows(sims, &mut |_, _| {});
+    for ((k, name), sim) in places.into_iter().zip(done) {
+        let mut summary = DynSimulation::outcome(&sim).summary();
+        summary.insert("scenario".into(), name.into());
+        out[k] = Some(summary);
+    }
+    out.into_iter().flatten().collect()
+}
+
 /// A summary flattened to `key` / `outer.inner` scalar cells.
 fn flatten(prefix: &str, m: &Map<String, Value>, out: &mut Vec<(String, Value)>) {
     for (k, v) in m {
@@ -212,12 +238,15 @@ pub fn to_json(variants: &[Variant], summaries: &[Map<String, Value>]) -> Value 
 }
 
 /// Flies every prepared variant on a pool of `jobs` threads (at least one), in variant
-/// order; `done(count)` is called from the workers as each finishes. The one thread pool of
-/// the command line's and Python's sweeps.
+/// order, up to `lanes` variants at a time together on one thread ([`fly_batch`]; fewer
+/// when that keeps every thread busy, and 1 flies each alone); `done(count)` is called
+/// from the workers as variants finish. The results do not depend on `jobs` or `lanes`.
+/// The one thread pool of the command line's and Python's sweeps.
 #[cfg(feature = "parallel")]
 pub fn fly_all(
     prepared: Vec<(Scenario, Setup)>,
     jobs: usize,
+    lanes: usize,
     done: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<serde_json::Map<String, serde_json::Value>>, String> {
     use rayon::prelude::*;
@@ -226,14 +255,26 @@ pub fn fly_all(
         .build()
         .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
     let count = std::sync::atomic::AtomicUsize::new(0);
+    let per_batch = lanes.min(prepared.len().div_ceil(jobs.max(1))).max(1);
+    let mut batches: Vec<Vec<(Scenario, Setup)>> = Vec::new();
+    for p in prepared {
+        match batches.last_mut() {
+            Some(b) if b.len() < per_batch => b.push(p),
+            _ => batches.push(vec![p]),
+        }
+    }
     Ok(pool.install(|| {
-        prepared
+        batches
             .into_par_iter()
-            .map(|(sc, setup)| {
-                let summary = fly(&sc, setup);
-                done(count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                summary
+            .map(|batch| {
+                let n = batch.len();
+                let summaries = fly_batch(batch);
+                done(count.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n);
+                summaries
             })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .flatten()
             .collect()
     }))
 }

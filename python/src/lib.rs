@@ -370,7 +370,8 @@ fn sweep(
         let jobs =
             if jobs == 0 { std::thread::available_parallelism().map_or(1, std::num::NonZero::get) } else { jobs };
         py.detach(move || {
-            let rows = quadflat_engine::sweep::fly_all(prepared, jobs, &|_| {}).map_err(value_error)?;
+            let rows = quadflat_engine::sweep::fly_all(prepared, jobs, quadflat_engine::sweep::DEFAULT_LANES, &|_| {})
+                .map_err(value_error)?;
             Ok(rows.into_iter().map(|m| serde_json::Value::Object(m).to_string()).collect())
         })
     })

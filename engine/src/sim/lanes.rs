@@ -20,7 +20,7 @@
 //! second); the loops each lane still runs alone — the body-rate loop, the mixer, the
 //! noise, the high level — are now most of a lane's step.
 //!
-//! A lane whose plant the batched step does not cover ([`RigidSim::lane_plant`]: the
+//! A lane whose plant the batched step does not cover (`RigidSim::lane_plant`: the
 //! per-rotor drag plant, no motor lag, gyroscopic torque, A or B, ideal actuation) is
 //! stepped alone, in the same lockstep.
 
