@@ -15,6 +15,37 @@ pub fn run_digest(scenario: &Scenario) -> Result<String, String> {
     Ok(tee.hex())
 }
 
+/// SHA-256 of the run CSV of each of `scenarios`, flown together
+/// ([`quadflat_engine::sim::lanes::run_setups`]: the rigid-drag ones in batched lanes):
+/// each equals the scenario's [`run_digest`].
+pub fn lane_digests(scenarios: &[Scenario]) -> Result<Vec<String>, String> {
+    use quadflat_engine::sim::column::{write_csv_header, write_csv_row};
+    let setups = scenarios
+        .iter()
+        .map(|s| s.validate().map_err(|e| format!("{}: {e}", s.name)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut widths = Vec::new();
+    let mut tees: Vec<Tee<'static>> = Vec::new();
+    for setup in &setups {
+        let columns = setup.vehicle().simulate().columns();
+        let width = crate::csv::csv_width(&columns);
+        let mut tee = Tee::new(None);
+        write_csv_header(&mut tee, columns[..width].iter().map(|c| c.name)).map_err(|e| e.to_string())?;
+        widths.push(width);
+        tees.push(tee);
+    }
+    let mut failed = None;
+    quadflat_engine::sim::lanes::run_setups(setups, &mut |i, row| {
+        if let Err(e) = write_csv_row(&mut tees[i], &row[..widths[i]]) {
+            failed.get_or_insert(e.to_string());
+        }
+    });
+    match failed {
+        Some(e) => Err(e),
+        None => Ok(tees.into_iter().map(Tee::hex).collect()),
+    }
+}
+
 /// SHA-256 of the reference CSV `quadflat reference SCENARIO --out` writes (default
 /// `--dt` 0.01 s); `None` for a hopping scenario, which has no single reference.
 pub fn reference_digest(scenario: &Scenario) -> Result<Option<String>, String> {
@@ -31,6 +62,31 @@ pub fn reference_digest(scenario: &Scenario) -> Result<Option<String>, String> {
 mod tests {
     use super::*;
     use std::io::Write;
+
+    /// Variants flown in lanes give their single runs' digests (the browser test checks
+    /// the same in the wasm engine).
+    #[test]
+    fn lanes_give_each_variants_own_digest() {
+        let base = quadflat_engine::scenario::presets::get("faessler-circle").unwrap();
+        let variants: Vec<Scenario> = ["sim.duration=1", "controller.k_tilt=9", "sim.seed=3"]
+            .iter()
+            .scan(Vec::new(), |sets, s| {
+                sets.push(s.to_string());
+                Some(base.with_assignments(sets).unwrap())
+            })
+            .collect();
+        let lanes = lane_digests(&variants).unwrap();
+        let single: Vec<String> = variants.iter().map(|v| run_digest(v).unwrap()).collect();
+        assert_eq!(lanes, single);
+        assert!(single[0] != single[1] && single[1] != single[2]);
+        // Another model's variant flies alone among them, with its own digest.
+        let euler = quadflat_engine::scenario::presets::get("nguyen-waypoints").unwrap();
+        let mixed = [variants[0].clone(), euler.clone(), variants[2].clone()];
+        assert_eq!(lane_digests(&mixed).unwrap(), [single[0].clone(), run_digest(&euler).unwrap(), single[2].clone()]);
+        let mut bad = euler;
+        bad.vehicle.mass = -1.0;
+        assert!(lane_digests(&[bad]).unwrap_err().contains("nguyen-waypoints"));
+    }
 
     /// Against the standard's own test vector, and the tee passes the bytes on unchanged.
     #[test]

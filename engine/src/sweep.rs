@@ -139,23 +139,17 @@ pub const DEFAULT_LANES: usize = 8;
 /// ([`crate::sim::lanes`], each lane bit for bit its single run), the others alone. The
 /// summaries are [`fly`]'s, in order.
 pub fn fly_batch(batch: Vec<(Scenario, Setup)>) -> Vec<Map<String, Value>> {
-    use crate::sim::{DynSimulation, RigidSim, lanes};
-    let mut out: Vec<Option<Map<String, Value>>> = vec![None; batch.len()];
-    let mut rigid = Vec::new();
-    for (k, (sc, setup)) in batch.into_iter().enumerate() {
-        match setup {
-            Setup::Rigid(r) => rigid.push((k, sc.name, RigidSim::new(r))),
-            other => out[k] = Some(fly(&sc, other)),
-        }
-    }
-    let (places, sims): (Vec<(usize, String)>, Vec<RigidSim>) = rigid.into_iter().map(|(k, n, s)| ((k, n), s)).unzip();
-    let (done, _) = lanes::run_rows(sims, &mut |_, _| {});
-    for ((k, name), sim) in places.into_iter().zip(done) {
-        let mut summary = DynSimulation::outcome(&sim).summary();
-        summary.insert("scenario".into(), name.into());
-        out[k] = Some(summary);
-    }
-    out.into_iter().flatten().collect()
+    let (names, setups): (Vec<String>, Vec<Setup>) = batch.into_iter().map(|(sc, setup)| (sc.name, setup)).unzip();
+    let outcomes = crate::sim::lanes::run_setups(setups, &mut |_, _| {});
+    names
+        .into_iter()
+        .zip(outcomes)
+        .map(|(name, outcome)| {
+            let mut summary = outcome.summary();
+            summary.insert("scenario".into(), name.into());
+            summary
+        })
+        .collect()
 }
 
 /// A summary flattened to `key` / `outer.inner` scalar cells.

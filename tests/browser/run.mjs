@@ -620,6 +620,24 @@ await test('every_presets_digests_match_the_committed_ones_in_the_wasm_engine', 
     }
   }
   measures.digests_checked = names.length * 2;
+  // A batch flown in lanes in the wasm engine gives each variant's own digest, the first
+  // (the preset itself) the committed one.
+  const variants = JSON.stringify([[], ['controller.k_tilt=9'], ['sim.seed=5', 'vehicle.mass=0.7'], ['sim.limits.max_speed=0.5']]);
+  const timed = (v, l) => page.evaluate(([v, l]) => {
+    const t0 = performance.now();
+    const d = window.quadflat.handle.variant_digests('faessler-circle', v, l);
+    return { d, ms: performance.now() - t0 };
+  }, [v, l]);
+  // Each way three times, alternating (the first calls also warm the engine's code up).
+  const runs = [];
+  for (let k = 0; k < 3; k += 1) runs.push([await timed(variants, true), await timed(variants, false)]);
+  const [lanes, alone] = [runs[0][0].d, runs[0][1].d];
+  const best = (j) => Math.round(Math.min(...runs.map((r) => r[j].ms)));
+  measures.browser_lanes_ms = { lanes: best(0), one_by_one: best(1) };
+  check(lanes.length === 4 && new Set(lanes).size === 4, `lane digests: ${lanes}`);
+  check(JSON.stringify(lanes) === JSON.stringify(alone), `lanes ${lanes} against single runs ${alone}`);
+  check(lanes[0] === committed['faessler-circle'].run, `the first lane's ${lanes[0]} is not the committed digest`);
+  measures.lane_digests_checked = lanes.length;
   check(differ.length === 0, `wasm digests differ from the native ones:\n${differ.join('\n')}`);
   check(problems.length === 0, problems.join('\n'));
   await context.close();

@@ -218,6 +218,24 @@ impl WebHandle {
         quadflat::digest::run_digest(&s).map_err(|e| JsValue::from_str(&e))
     }
 
+    /// SHA-256 (hex) of the run CSV of each variant of `preset` (`variants`: a JSON list of
+    /// lists of `PATH=VALUE` overrides), flown together in batched lanes when `lanes`, or
+    /// one after another; the browser test checks that both give the same digests.
+    pub fn variant_digests(&self, preset: &str, variants: &str, lanes: bool) -> Result<Vec<String>, JsValue> {
+        let err = |e: String| JsValue::from_str(&e);
+        let base = quadflat_engine::scenario::presets::get(preset).map_err(|e| err(e.to_string()))?;
+        let lists: Vec<Vec<String>> = serde_json::from_str(variants).map_err(|e| err(format!("variants: {e}")))?;
+        let scenarios = lists
+            .iter()
+            .map(|sets| base.with_assignments(sets).map_err(|e| err(e.to_string())))
+            .collect::<Result<Vec<_>, _>>()?;
+        if lanes {
+            quadflat::digest::lane_digests(&scenarios).map_err(err)
+        } else {
+            scenarios.iter().map(|s| quadflat::digest::run_digest(s).map_err(err)).collect()
+        }
+    }
+
     /// SHA-256 (hex) of the reference CSV `quadflat reference PRESET --out` writes; `null`
     /// for a hopping preset.
     pub fn reference_digest(&self, preset: &str) -> Result<Option<String>, JsValue> {

@@ -371,3 +371,30 @@ pub fn run_rows(sims: Vec<RigidSim>, sink: &mut dyn FnMut(usize, &[Real])) -> (V
     let statuses = lanes.iter().map(|l| l.status.unwrap_or(ExitStatus::Completed)).collect();
     (lanes.into_iter().map(|l| l.sim).collect(), statuses)
 }
+
+/// Flies validated setups together: the rigid-drag ones in lanes ([`run_rows`]), the
+/// others one after another. Setup `i`'s rows (its own run's columns) go to `sink(i, row)`;
+/// the outcomes are returned in order, each its single run's.
+pub fn run_setups(setups: Vec<crate::scenario::Setup>, sink: &mut dyn FnMut(usize, &[Real])) -> Vec<super::Outcome> {
+    use super::DynSimulation;
+    let mut out: Vec<Option<super::Outcome>> = vec![None; setups.len()];
+    let (mut places, mut sims) = (Vec::new(), Vec::new());
+    for (k, setup) in setups.into_iter().enumerate() {
+        match setup {
+            crate::scenario::Setup::Rigid(r) => {
+                places.push(k);
+                sims.push(RigidSim::new(r));
+            }
+            other => {
+                let mut sim = other.simulate();
+                sim.run_rows(&mut |r| sink(k, r));
+                out[k] = Some(sim.outcome());
+            }
+        }
+    }
+    let (done, _) = run_rows(sims, &mut |i, r| sink(places[i], r));
+    for (k, sim) in places.iter().zip(done) {
+        out[*k] = Some(DynSimulation::outcome(&sim));
+    }
+    out.into_iter().flatten().collect()
+}
