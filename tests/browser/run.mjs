@@ -845,7 +845,8 @@ await test('the_books_live_demos_start_in_view_and_show_their_preset', async () 
       const frame = await (await demo.locator('iframe').elementHandle({ timeout: 10_000 })).contentFrame();
       const s = await frame.waitForFunction(() => {
         const st = window.quadflat?.handle?.state();
-        return st && JSON.parse(st).frames > 2 ? st : null;
+        // `state()` is the string "null" until the app has started.
+        return st && JSON.parse(st)?.frames > 2 ? st : null;
       }, null, { timeout: 60_000 }).then((h) => h.jsonValue()).then(JSON.parse);
       firstMs.push(Date.now() - t0);
       check(s.scenario === preset, `${rel}: the demo shows ${s.scenario}, not ${preset}`);
