@@ -3,8 +3,9 @@
 //! time. A variant's result depends only on the base scenario and its overrides (its seed
 //! is the scenario's `sim.seed`, or the variant's own when it sets one), so a sweep gives
 //! the same table whatever runs it: one thread, a pool, or a cluster. The engine has no
-//! threads; the CLI and the Python package [`prepare`] every variant, then map [`fly`] over
-//! them on their own threads.
+//! threads; the CLI and the Python package [`prepare`] every variant, then map
+//! [`fly_batch`] (several variants at a time, in batched lanes) or [`fly`] over them on
+//! their own threads.
 
 use crate::scenario::{Scenario, ScenarioError, Setup};
 use serde_json::{Map, Value};
@@ -127,8 +128,13 @@ pub fn prepare(base: &Scenario, index: usize, v: &Variant) -> Result<(Scenario, 
 pub fn fly(sc: &Scenario, setup: Setup) -> Map<String, Value> {
     let mut sim = setup.simulate();
     sim.run_rows(&mut |_| {});
-    let mut summary = sim.outcome().summary();
-    summary.insert("scenario".into(), sc.name.clone().into());
+    summary(&sc.name, sim.outcome())
+}
+
+/// A variant's summary: its outcome's, with the scenario's name.
+fn summary(name: &str, outcome: crate::sim::Outcome) -> Map<String, Value> {
+    let mut summary = outcome.summary();
+    summary.insert("scenario".into(), name.into());
     summary
 }
 
@@ -141,15 +147,7 @@ pub const DEFAULT_LANES: usize = 8;
 pub fn fly_batch(batch: Vec<(Scenario, Setup)>) -> Vec<Map<String, Value>> {
     let (names, setups): (Vec<String>, Vec<Setup>) = batch.into_iter().map(|(sc, setup)| (sc.name, setup)).unzip();
     let outcomes = crate::sim::lanes::run_setups(setups, &mut |_, _| {});
-    names
-        .into_iter()
-        .zip(outcomes)
-        .map(|(name, outcome)| {
-            let mut summary = outcome.summary();
-            summary.insert("scenario".into(), name.into());
-            summary
-        })
-        .collect()
+    names.iter().zip(outcomes).map(|(name, outcome)| summary(name, outcome)).collect()
 }
 
 /// A summary flattened to `key` / `outer.inner` scalar cells.

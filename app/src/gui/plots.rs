@@ -61,7 +61,7 @@ impl Plots {
 
     /// The file name of a picture of the current tab of `scenario`'s plot.
     pub fn picture_name(&self, scenario: &str) -> String {
-        format!("{scenario}-{}.png", tab_file_name(self.tab))
+        format!("{scenario}-{}.png", self.tab.name())
     }
 
     /// The tabs, the picture buttons and the plot of `pg`'s run with the playhead; the
@@ -75,7 +75,7 @@ impl Plots {
     ) -> Option<PictureAsked> {
         let mut asked = None;
         ui.horizontal(|ui| {
-            for tab in ALL_TABS {
+            for tab in PlotTab::ALL {
                 let name = tab_label(tab);
                 if tab == PlotTab::Leg && !pg.run().trace.has_foot() {
                     continue;
@@ -160,7 +160,7 @@ type Series = (String, Vec<[f64; 2]>, Color32, &'static str);
 
 /// The first plot tab that draws one of `columns` for this run.
 pub fn tab_of(trace: &Trace, columns: &[&str]) -> Option<PlotTab> {
-    ALL_TABS.into_iter().find(|&tab| {
+    PlotTab::ALL.into_iter().find(|&tab| {
         let (_, signals) = tab_signals(tab);
         signals.iter().any(|(role, ..)| trace.info_of(*role).is_some_and(|c| columns.contains(&c.name)))
     })
@@ -222,25 +222,17 @@ impl PlotTab {
 
     /// The tab's name in a picture's file name and in a link (`tab=body-rates`).
     pub fn name(self) -> &'static str {
-        tab_file_name(self)
+        match self {
+            PlotTab::Position => "position",
+            PlotTab::Attitude => "attitude",
+            PlotTab::Thrust => "thrust",
+            PlotTab::Rates => "body-rates",
+            PlotTab::Torques => "torques",
+            PlotTab::Rotors => "rotor-speeds",
+            PlotTab::Leg => "leg",
+        }
     }
 }
-
-/// A tab's name in a file name.
-fn tab_file_name(tab: PlotTab) -> &'static str {
-    match tab {
-        PlotTab::Position => "position",
-        PlotTab::Attitude => "attitude",
-        PlotTab::Thrust => "thrust",
-        PlotTab::Rates => "body-rates",
-        PlotTab::Torques => "torques",
-        PlotTab::Rotors => "rotor-speeds",
-        PlotTab::Leg => "leg",
-    }
-}
-
-/// Every tab, in display order.
-const ALL_TABS: [PlotTab; 7] = PlotTab::ALL;
 
 /// A plotted signal: its role in the model's schema, a display scale, whether it is drawn
 /// dimmed (a reference beside its actual), and its legend in words (the scale said there).
@@ -401,7 +393,7 @@ mod tests {
         let font = egui::FontId::proportional(14.0);
         for p in ["faessler-circle", "nguyen-waypoints", "leg-hopping"] {
             let app = Playground::from_preset(p).unwrap();
-            for tab in ALL_TABS {
+            for tab in PlotTab::ALL {
                 for (legend, ..) in plot_series(app.run(), tab).1 {
                     assert!(
                         !legend.contains('_') || legend.contains(' '),
@@ -420,14 +412,7 @@ mod tests {
     fn every_plot_tab_has_data_for_every_preset() {
         for p in presets::PRESETS {
             let app = Playground::from_preset(p.name).unwrap();
-            for tab in [
-                PlotTab::Position,
-                PlotTab::Attitude,
-                PlotTab::Thrust,
-                PlotTab::Rates,
-                PlotTab::Torques,
-                PlotTab::Rotors,
-            ] {
+            for tab in PlotTab::ALL.into_iter().filter(|&t| t != PlotTab::Leg) {
                 let (_, series) = plot_series(app.run(), tab);
                 assert!(series.iter().all(|(_, pts, _, _)| pts.len() >= 2), "{} {tab:?}", p.name);
             }

@@ -136,6 +136,11 @@ impl RigidDragPlant {
         Some(Self { params, rotors, inertia_inv, has_ab, contact: None, rotor_drag: None })
     }
 
+    /// True when the aerodynamic matrices A or B of (4) are non-zero.
+    pub fn has_ab(&self) -> bool {
+        self.has_ab
+    }
+
     /// J⁻¹, kg⁻¹·m⁻².
     pub fn inertia_inv(&self) -> &Mat3 {
         &self.inertia_inv

@@ -284,29 +284,18 @@ impl Lane {
 /// variants do); a run with another step is flown alone first. Returns each lane's status.
 pub fn run_rows(sims: Vec<RigidSim>, sink: &mut dyn FnMut(usize, &[Real])) -> (Vec<RigidSim>, Vec<ExitStatus>) {
     let dt = sims.first().map_or(0.0, |s| s.setup().sim.physics_dt);
-    let mut lanes: Vec<Lane> = sims
-        .into_iter()
-        .map(|sim| {
-            let columns = Simulation::columns(&sim);
-            let batched = sim.lane_plant().is_some() && sim.setup().sim.physics_dt == dt;
-            Lane {
-                grid: LogGrid::new(&sim),
-                row: Vec::with_capacity(columns.len()),
-                columns,
-                sim,
-                status: None,
-                batched,
-            }
-        })
-        .collect();
-    // Where each lane starts: ended already, or its first sample logged.
-    for (i, lane) in lanes.iter_mut().enumerate() {
-        lane.status = Simulation::outcome(&lane.sim).status;
-        if lane.status.is_none() && lane.sim.steps() == 0 {
+    let mut lanes = Vec::with_capacity(sims.len());
+    // Where each lane starts: ended already, or its first sample logged; then its grid.
+    for (i, mut sim) in sims.into_iter().enumerate() {
+        let columns = Simulation::columns(&sim);
+        let mut row = Vec::with_capacity(columns.len());
+        let mut status = Simulation::outcome(&sim).status;
+        if status.is_none() && sim.steps() == 0 {
             let mut to = |r: &[Real]| sink(i, r);
-            lane.status = emit(&mut lane.sim, &mut rows_into(&lane.columns, &mut lane.row, &mut to));
+            status = emit(&mut sim, &mut rows_into(&columns, &mut row, &mut to));
         }
-        lane.grid = LogGrid::new(&lane.sim);
+        let batched = sim.lane_plant().is_some() && sim.setup().sim.physics_dt == dt;
+        lanes.push(Lane { grid: LogGrid::new(&sim), row, columns, sim, status, batched });
     }
     let mut stepping: Vec<(usize, [Real; 4])> = Vec::with_capacity(lanes.len());
     let mut plants: Vec<([usize; WIDTH], Plant)> = Vec::new();

@@ -306,8 +306,7 @@ impl RigidSim {
             && p.contact.is_none()
             && p.rotors.time_constant > 0.0
             && p.rotors.rotor_inertia == 0.0
-            && p.params.a_matrix == crate::math::Mat3::zeros()
-            && p.params.b_matrix == crate::math::Mat3::zeros();
+            && !p.has_ab();
         (plain && self.setup.sim.actuation == crate::model::ActuationMode::Rotors).then_some(p)
     }
 
