@@ -16,7 +16,8 @@ pub fn run_digest(scenario: &Scenario) -> Result<String, String> {
 }
 
 /// SHA-256 of the run CSV of each of `scenarios`, flown together
-/// ([`quadflat_engine::sim::lanes::run_setups`]: the rigid-drag ones in batched lanes):
+/// ([`quadflat_engine::sim::lanes::run_setups`]: the rigid-drag and Euler ones in batched
+/// lanes):
 /// each equals the scenario's [`run_digest`].
 pub fn lane_digests(scenarios: &[Scenario]) -> Result<Vec<String>, String> {
     use quadflat_engine::sim::column::{write_csv_header, write_csv_row};

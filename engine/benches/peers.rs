@@ -42,7 +42,8 @@ fn main() {
         .collect();
     let steps: u64 = variants.iter().map(|v| RigidSim::new(v.clone()).total_steps()).sum();
     let t = Instant::now();
-    let _ = lanes::run_rows(variants.iter().cloned().map(RigidSim::new).collect(), &mut |_, _| {});
+    let _ =
+        lanes::run_rows(variants.iter().cloned().map(RigidSim::new).collect(), lanes::Kernel::best(), &mut |_, _| {});
     let batched = steps as f64 / t.elapsed().as_secs_f64();
     let t = Instant::now();
     for v in &variants {

@@ -89,32 +89,58 @@ fn rows(c: &mut Criterion) {
     group.finish();
 }
 
-/// Batched lanes (`sim::lanes`): `faessler-circle` variants (k_tilt 8 … 15) flown in
-/// lockstep, against the same variants one after another (throughput: every lane's steps).
+/// The variants of a bench: `preset` for 2 s with `key` = `value(i)` for variant `i`.
+fn variants(preset: &str, key: &str, value: fn(usize) -> String, n: usize) -> Vec<quadflat_engine::scenario::Setup> {
+    (0..n)
+        .filter_map(|i| {
+            let s = presets::get(preset).ok()?;
+            let s = overrides::apply(&s, "sim.duration", "2.0").ok()?;
+            let s = overrides::apply(&s, key, &value(i)).ok()?;
+            s.validate().ok()
+        })
+        .collect()
+}
+
+/// Batched lanes (`sim::lanes`): 4 and 8 `faessler-circle` variants (k_tilt 8 … 15) and 8
+/// `nguyen-waypoints-wind` variants (roll and pitch attitude gains 18 … 25) flown in
+/// lockstep with each kernel the machine has, against the same variants one after
+/// another (throughput: every lane's steps).
 fn lanes(c: &mut Criterion) {
+    use quadflat_engine::sim::lanes;
     let mut group = c.benchmark_group("lanes");
-    for n in [4usize, 8] {
-        let setups: Vec<_> = (0..n)
-            .filter_map(|i| {
-                let s = presets::get("faessler-circle").ok()?;
-                let s = overrides::apply(&s, "sim.duration", "2.0").ok()?;
-                let s = overrides::apply(&s, "controller.k_tilt", &format!("{}", 8 + i)).ok()?;
-                s.validate().ok()?.into_rigid().ok()
+    let k_tilt: fn(usize) -> String = |i| format!("{}", 8 + i);
+    let kp: fn(usize) -> String = |i| format!("[{0},{0},9]", 18 + i);
+    let cases = [
+        ("faessler-circle", "controller.k_tilt", k_tilt, 4usize),
+        ("faessler-circle", "controller.k_tilt", k_tilt, 8),
+        ("nguyen-waypoints-wind", "controller.attitude_gains.kp", kp, 8),
+    ];
+    for (preset, key, value, n) in cases {
+        let setups = variants(preset, key, value, n);
+        assert_eq!(setups.len(), n, "{preset}: {key}");
+        let steps: u64 = setups
+            .iter()
+            .map(|s| {
+                let mut sim = s.clone().simulate();
+                sim.run_rows(&mut |_| {});
+                sim.outcome().steps
             })
-            .collect();
-        let steps: u64 = setups.iter().map(|s| RigidSim::new(s.clone()).total_steps()).sum();
+            .sum();
         group.throughput(Throughput::Elements(steps));
-        group.bench_function(format!("faessler-circle_x{n}_batched"), |b| {
-            b.iter(|| {
-                let sims = setups.iter().map(|s| RigidSim::new(black_box(s.clone()))).collect();
-                black_box(quadflat_engine::sim::lanes::run_rows(sims, &mut |_, _| {}))
-            })
-        });
-        group.bench_function(format!("faessler-circle_x{n}_one_by_one"), |b| {
+        for kernel in lanes::Kernel::available() {
+            group.bench_function(format!("{preset}_x{n}_batched_{}", kernel.name()), |b| {
+                b.iter(|| {
+                    let mut rows = 0u64;
+                    black_box(lanes::run_setups_with(black_box(setups.clone()), kernel, &mut |_, _| rows += 1));
+                    rows
+                })
+            });
+        }
+        group.bench_function(format!("{preset}_x{n}_one_by_one"), |b| {
             b.iter(|| {
                 for s in &setups {
-                    let mut sim = RigidSim::new(black_box(s.clone()));
-                    black_box(quadflat_engine::sim::DynSimulation::run_rows(&mut sim, &mut |_| {}));
+                    let mut sim = black_box(s.clone()).simulate();
+                    black_box(sim.run_rows(&mut |_| {}));
                 }
             })
         });

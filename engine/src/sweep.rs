@@ -141,8 +141,8 @@ fn summary(name: &str, outcome: crate::sim::Outcome) -> Map<String, Value> {
 /// Variants flown together in lanes by [`fly_all`] by default.
 pub const DEFAULT_LANES: usize = 8;
 
-/// Flies prepared variants together: the rigid-drag ones in lockstep in batched lanes
-/// ([`crate::sim::lanes`], each lane bit for bit its single run), the others alone. The
+/// Flies prepared variants together: the rigid-drag and Euler ones in lockstep in batched
+/// lanes ([`crate::sim::lanes`], each lane bit for bit its single run), the others alone. The
 /// summaries are [`fly`]'s, in order.
 pub fn fly_batch(batch: Vec<(Scenario, Setup)>) -> Vec<Map<String, Value>> {
     let (names, setups): (Vec<String>, Vec<Setup>) = batch.into_iter().map(|(sc, setup)| (sc.name, setup)).unzip();

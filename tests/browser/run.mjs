@@ -637,7 +637,23 @@ await test('every_presets_digests_match_the_committed_ones_in_the_wasm_engine', 
   check(lanes.length === 4 && new Set(lanes).size === 4, `lane digests: ${lanes}`);
   check(JSON.stringify(lanes) === JSON.stringify(alone), `lanes ${lanes} against single runs ${alone}`);
   check(lanes[0] === committed['faessler-circle'].run, `the first lane's ${lanes[0]} is not the committed digest`);
-  measures.lane_digests_checked = lanes.length;
+  // The Euler model's lanes too: four `nguyen-waypoints-wind` variants (gains, mass and
+  // wind, a diverging one), timed the same way.
+  const euler = JSON.stringify([[], ['controller.attitude_gains.kp=[16,16,9]'], ['vehicle.mass=0.6', 'sim.seed=5'], ['sim.limits.max_speed=0.3']]);
+  const eulerTimed = (v, l) => page.evaluate(([v, l]) => {
+    const t0 = performance.now();
+    const d = window.quadflat.handle.variant_digests('nguyen-waypoints-wind', v, l);
+    return { d, ms: performance.now() - t0 };
+  }, [v, l]);
+  const eulerRuns = [];
+  for (let k = 0; k < 3; k += 1) eulerRuns.push([await eulerTimed(euler, true), await eulerTimed(euler, false)]);
+  const [eLanes, eAlone] = [eulerRuns[0][0].d, eulerRuns[0][1].d];
+  const eBest = (j) => Math.round(Math.min(...eulerRuns.map((r) => r[j].ms)));
+  measures.browser_euler_lanes_ms = { lanes: eBest(0), one_by_one: eBest(1) };
+  check(eLanes.length === 4 && new Set(eLanes).size === 4, `Euler lane digests: ${eLanes}`);
+  check(JSON.stringify(eLanes) === JSON.stringify(eAlone), `Euler lanes ${eLanes} against single runs ${eAlone}`);
+  check(eLanes[0] === committed['nguyen-waypoints-wind'].run, `the first Euler lane's ${eLanes[0]} is not the committed digest`);
+  measures.lane_digests_checked = lanes.length + eLanes.length;
   check(differ.length === 0, `wasm digests differ from the native ones:\n${differ.join('\n')}`);
   check(problems.length === 0, problems.join('\n'));
   await context.close();

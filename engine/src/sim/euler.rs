@@ -220,12 +220,24 @@ impl EulerSim {
 
     /// One physics step; the exit status once ended.
     pub fn step(&mut self) -> Option<ExitStatus> {
-        if self.status.is_some() {
-            return self.status;
+        let u = match self.before_physics() {
+            Ok(u) => u,
+            Err(status) => return Some(status),
+        };
+        let next = self.physics(u);
+        self.after_physics(next)
+    }
+
+    /// The step up to the physics: the controller when it is due, the rotors' speeds; the
+    /// thrust (N) and torques (N·m) over the step, or the status of a run that has ended.
+    #[inline(always)]
+    pub(crate) fn before_physics(&mut self) -> Result<(Real, Vec3), ExitStatus> {
+        if let Some(status) = self.status {
+            return Err(status);
         }
         if self.step >= self.total {
             self.status = Some(ExitStatus::Completed);
-            return self.status;
+            return Err(ExitStatus::Completed);
         }
         let cfg = &self.setup.sim;
         let (dt, every, actuation) = (cfg.physics_dt, cfg.control_every, cfg.actuation);
@@ -241,7 +253,7 @@ impl EulerSim {
             self.rotor_cmd = self.setup.params.speeds_for(self.command.thrust_n, &self.command.torque).0;
         }
         let p = &self.setup.params;
-        let (thrust, torque) = match actuation {
+        Ok(match actuation {
             ActuationMode::Rotors => {
                 let dw = p.accel_max * dt;
                 for i in 0..4 {
@@ -252,8 +264,22 @@ impl EulerSim {
                 p.wrench(&self.rotors)
             }
             ActuationMode::Ideal => (self.command.thrust_n, self.command.torque),
-        };
-        self.state = rk4_step(p, &self.state, t, dt, |_| (thrust, torque), &self.setup.wind);
+        })
+    }
+
+    /// The state one physics step on under the thrust and torques `u` (one RK4 step).
+    #[inline(always)]
+    pub(crate) fn physics(&self, u: (Real, Vec3)) -> EulerState {
+        let (p, dt) = (&self.setup.params, self.setup.sim.physics_dt);
+        rk4_step(p, &self.state, self.time(), dt, |_| u, &self.setup.wind)
+    }
+
+    /// The step after the physics: `next` is the state, then the divergence and obstacle
+    /// checks; the status once the run has ended.
+    #[inline(always)]
+    pub(crate) fn after_physics(&mut self, next: EulerState) -> Option<ExitStatus> {
+        let (dt, every) = (self.setup.sim.physics_dt, self.setup.sim.control_every);
+        self.state = next;
         self.step += 1;
         let lim = &self.setup.sim.limits;
         let cause = if !self.state.is_finite() {

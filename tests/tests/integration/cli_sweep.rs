@@ -106,39 +106,45 @@ fn bad_sweeps_are_refused_before_flying_and_write_nothing() {
     }
 }
 
-/// Rigid-drag variants fly in batched lanes (`--lanes`, default 8): the table is the same
-/// bytes with each variant flown alone (`--lanes 1`), on one thread and on two, including a
-/// variant that diverges among ones that complete.
+/// Rigid-drag and Euler variants fly in batched lanes (`--lanes`, default 8): the table is
+/// the same bytes with each variant flown alone (`--lanes 1`), on one thread and on two,
+/// including a variant that diverges among ones that complete.
 #[test]
 fn batched_lanes_change_no_byte_of_a_sweep() {
     let dir = scratch_dir("sweep-lanes");
-    let mut tables = Vec::new();
-    for (jobs, lanes) in [("1", "1"), ("1", "8"), ("2", "1"), ("2", "8"), ("1", "3")] {
-        let out = dir.join(format!("j{jobs}l{lanes}.csv"));
-        let (code, _, err) = cli(&[
-            "sweep",
-            "faessler-circle",
-            "--set",
-            "sim.duration=1",
-            "--grid",
-            "controller.k_tilt=8,12",
-            "--grid",
-            "sim.limits.max_speed=0.5,50,60",
-            "--jobs",
-            jobs,
-            "--lanes",
-            lanes,
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert_eq!(code, 0, "{err}");
-        tables.push(std::fs::read(&out).unwrap());
-    }
-    let csv = String::from_utf8(tables[0].clone()).unwrap();
-    assert_eq!(csv.lines().count(), 7, "{csv}");
-    assert!(csv.contains("diverged") && csv.contains("completed"), "{csv}");
-    for (i, t) in tables.iter().enumerate().skip(1) {
-        assert!(*t == tables[0], "table {i} differs from the one flown variant by variant");
+    let grids = [
+        ("faessler-circle", "controller.k_tilt=8,12", "sim.limits.max_speed=0.5,50,60"),
+        ("nguyen-waypoints-wind", "controller.attitude_gains.kp=[25,25,9],[16,16,9]", "sim.limits.max_speed=0.3,30,40"),
+    ];
+    for (preset, a, b) in grids {
+        let mut tables = Vec::new();
+        for (jobs, lanes) in [("1", "1"), ("1", "8"), ("2", "1"), ("2", "8"), ("1", "3")] {
+            let out = dir.join(format!("{preset}-j{jobs}l{lanes}.csv"));
+            let (code, _, err) = cli(&[
+                "sweep",
+                preset,
+                "--set",
+                "sim.duration=1",
+                "--grid",
+                a,
+                "--grid",
+                b,
+                "--jobs",
+                jobs,
+                "--lanes",
+                lanes,
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            assert_eq!(code, 0, "{preset}: {err}");
+            tables.push(std::fs::read(&out).unwrap());
+        }
+        let csv = String::from_utf8(tables[0].clone()).unwrap();
+        assert_eq!(csv.lines().count(), 7, "{csv}");
+        assert!(csv.contains("diverged") && csv.contains("completed"), "{csv}");
+        for (i, t) in tables.iter().enumerate().skip(1) {
+            assert!(*t == tables[0], "{preset}: table {i} differs from the one flown variant by variant");
+        }
     }
     let (code, _, err) = cli(&["sweep", "faessler-circle", "--grid", "controller.k_tilt=8,12", "--lanes", "0"]);
     assert_eq!(code, 1, "{err}");
