@@ -654,6 +654,25 @@ await test('every_presets_digests_match_the_committed_ones_in_the_wasm_engine', 
   check(JSON.stringify(eLanes) === JSON.stringify(eAlone), `Euler lanes ${eLanes} against single runs ${eAlone}`);
   check(eLanes[0] === committed['nguyen-waypoints-wind'].run, `the first Euler lane's ${eLanes[0]} is not the committed digest`);
   measures.lane_digests_checked = lanes.length + eLanes.length;
+  // The loops alone, as a sweep flies them (summaries, no CSV): eight 2 s variants of each
+  // model in lanes and one after another, the same summaries either way.
+  const eight = (key, values) => JSON.stringify(values.map((v) => ['sim.duration=2', `${key}=${v}`]));
+  for (const [preset, v, name] of [
+    ['faessler-circle', eight('controller.k_tilt', [8, 9, 10, 11, 12, 13, 14, 15]), 'browser_sweep_rigid_ms'],
+    ['nguyen-waypoints-wind', eight('controller.attitude_gains.kp', [18, 19, 20, 21, 22, 23, 24, 25].map((k) => `[${k},${k},9]`)), 'browser_sweep_euler_ms'],
+  ]) {
+    const flown = (l) => page.evaluate(([p, v, l]) => {
+      const t0 = performance.now();
+      const s = window.quadflat.handle.variant_summaries(p, v, l);
+      return { s, ms: performance.now() - t0 };
+    }, [preset, v, l]);
+    const pairs = [];
+    for (let k = 0; k < 3; k += 1) pairs.push([await flown(true), await flown(false)]);
+    check(pairs[0][0].s === pairs[0][1].s, `${preset}: summaries in lanes differ from one by one`);
+    check(new Set(JSON.parse(pairs[0][0].s).map((x) => JSON.stringify(x))).size === 8, `${preset}: the variants fly alike`);
+    const fastest = (j) => Math.round(Math.min(...pairs.map((r) => r[j].ms)));
+    measures[name] = { lanes: fastest(0), one_by_one: fastest(1) };
+  }
   check(differ.length === 0, `wasm digests differ from the native ones:\n${differ.join('\n')}`);
   check(problems.length === 0, problems.join('\n'));
   await context.close();

@@ -236,6 +236,27 @@ impl WebHandle {
         }
     }
 
+    /// The summaries (JSON list) of each variant of `preset` (`variants` as for
+    /// [`Self::variant_digests`]) flown as a sweep flies them: together in batched lanes when
+    /// `lanes`, or one after another. No CSV: the browser test times the loops alone.
+    pub fn variant_summaries(&self, preset: &str, variants: &str, lanes: bool) -> Result<String, JsValue> {
+        let err = |e: String| JsValue::from_str(&e);
+        let base = quadflat_engine::scenario::presets::get(preset).map_err(|e| err(e.to_string()))?;
+        let lists: Vec<Vec<String>> = serde_json::from_str(variants).map_err(|e| err(format!("variants: {e}")))?;
+        let mut batch = Vec::with_capacity(lists.len());
+        for sets in &lists {
+            let sc = base.with_assignments(sets).map_err(|e| err(e.to_string()))?;
+            let setup = sc.validate().map_err(|e| err(e.to_string()))?;
+            batch.push((sc, setup));
+        }
+        let summaries = if lanes {
+            quadflat_engine::sweep::fly_batch(batch)
+        } else {
+            batch.into_iter().map(|(sc, setup)| quadflat_engine::sweep::fly(&sc, setup)).collect()
+        };
+        serde_json::to_string(&summaries).map_err(|e| err(e.to_string()))
+    }
+
     /// SHA-256 (hex) of the reference CSV `quadflat reference PRESET --out` writes; `null`
     /// for a hopping preset.
     pub fn reference_digest(&self, preset: &str) -> Result<Option<String>, JsValue> {
