@@ -621,39 +621,28 @@ await test('every_presets_digests_match_the_committed_ones_in_the_wasm_engine', 
   }
   measures.digests_checked = names.length * 2;
   // A batch flown in lanes in the wasm engine gives each variant's own digest, the first
-  // (the preset itself) the committed one.
-  const variants = JSON.stringify([[], ['controller.k_tilt=9'], ['sim.seed=5', 'vehicle.mass=0.7'], ['sim.limits.max_speed=0.5']]);
-  const timed = (v, l) => page.evaluate(([v, l]) => {
-    const t0 = performance.now();
-    const d = window.quadflat.handle.variant_digests('faessler-circle', v, l);
-    return { d, ms: performance.now() - t0 };
-  }, [v, l]);
-  // Each way three times, alternating (the first calls also warm the engine's code up).
-  const runs = [];
-  for (let k = 0; k < 3; k += 1) runs.push([await timed(variants, true), await timed(variants, false)]);
-  const [lanes, alone] = [runs[0][0].d, runs[0][1].d];
-  const best = (j) => Math.round(Math.min(...runs.map((r) => r[j].ms)));
-  measures.browser_lanes_ms = { lanes: best(0), one_by_one: best(1) };
-  check(lanes.length === 4 && new Set(lanes).size === 4, `lane digests: ${lanes}`);
-  check(JSON.stringify(lanes) === JSON.stringify(alone), `lanes ${lanes} against single runs ${alone}`);
-  check(lanes[0] === committed['faessler-circle'].run, `the first lane's ${lanes[0]} is not the committed digest`);
-  // The Euler model's lanes too: four `nguyen-waypoints-wind` variants (gains, mass and
-  // wind, a diverging one), timed the same way.
-  const euler = JSON.stringify([[], ['controller.attitude_gains.kp=[16,16,9]'], ['vehicle.mass=0.6', 'sim.seed=5'], ['sim.limits.max_speed=0.3']]);
-  const eulerTimed = (v, l) => page.evaluate(([v, l]) => {
-    const t0 = performance.now();
-    const d = window.quadflat.handle.variant_digests('nguyen-waypoints-wind', v, l);
-    return { d, ms: performance.now() - t0 };
-  }, [v, l]);
-  const eulerRuns = [];
-  for (let k = 0; k < 3; k += 1) eulerRuns.push([await eulerTimed(euler, true), await eulerTimed(euler, false)]);
-  const [eLanes, eAlone] = [eulerRuns[0][0].d, eulerRuns[0][1].d];
-  const eBest = (j) => Math.round(Math.min(...eulerRuns.map((r) => r[j].ms)));
-  measures.browser_euler_lanes_ms = { lanes: eBest(0), one_by_one: eBest(1) };
-  check(eLanes.length === 4 && new Set(eLanes).size === 4, `Euler lane digests: ${eLanes}`);
-  check(JSON.stringify(eLanes) === JSON.stringify(eAlone), `Euler lanes ${eLanes} against single runs ${eAlone}`);
-  check(eLanes[0] === committed['nguyen-waypoints-wind'].run, `the first Euler lane's ${eLanes[0]} is not the committed digest`);
-  measures.lane_digests_checked = lanes.length + eLanes.length;
+  // (the preset itself) the committed one: four variants of each model, one diverging.
+  measures.lane_digests_checked = 0;
+  for (const [preset, variants, name] of [
+    ['faessler-circle', [[], ['controller.k_tilt=9'], ['sim.seed=5', 'vehicle.mass=0.7'], ['sim.limits.max_speed=0.5']], 'browser_lanes_ms'],
+    ['nguyen-waypoints-wind', [[], ['controller.attitude_gains.kp=[16,16,9]'], ['vehicle.mass=0.6', 'sim.seed=5'], ['sim.limits.max_speed=0.3']], 'browser_euler_lanes_ms'],
+  ]) {
+    const timed = (l) => page.evaluate(([p, v, l]) => {
+      const t0 = performance.now();
+      const d = window.quadflat.handle.variant_digests(p, v, l);
+      return { d, ms: performance.now() - t0 };
+    }, [preset, JSON.stringify(variants), l]);
+    // Each way three times, alternating (the first calls also warm the engine's code up).
+    const runs = [];
+    for (let k = 0; k < 3; k += 1) runs.push([await timed(true), await timed(false)]);
+    const [lanes, alone] = [runs[0][0].d, runs[0][1].d];
+    const best = (j) => Math.round(Math.min(...runs.map((r) => r[j].ms)));
+    measures[name] = { lanes: best(0), one_by_one: best(1) };
+    check(lanes.length === 4 && new Set(lanes).size === 4, `${preset} lane digests: ${lanes}`);
+    check(JSON.stringify(lanes) === JSON.stringify(alone), `${preset}: lanes ${lanes} against single runs ${alone}`);
+    check(lanes[0] === committed[preset].run, `${preset}: the first lane's ${lanes[0]} is not the committed digest`);
+    measures.lane_digests_checked += lanes.length;
+  }
   // The loops alone, as a sweep flies them (summaries, no CSV): eight 2 s variants of each
   // model in lanes and one after another, the same summaries either way.
   const eight = (key, values) => JSON.stringify(values.map((v) => ['sim.duration=2', `${key}=${v}`]));

@@ -3,43 +3,18 @@
 //! operation for operation the single run's. The sines and cosines are libm's, lane by
 //! lane; lanes flying the same wind field share its three evaluations per step.
 
-use super::{F, Kernel, Laned, M3, WIDTH, axpy, cross, kernel_fn, rk4_sum};
+use super::{F, Kernel, Laned, M3, WIDTH, cross, kernel_fn, lane_state};
 use crate::math::{Real, Vec3};
 use crate::model::euler_quad::EulerState;
 use crate::sim::ExitStatus;
 use crate::sim::euler::EulerSim;
 
-/// The Euler state of the lanes: position, velocity, η, body rates (also the derivative's
-/// layout).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct State {
-    pos: [F; 3],
-    vel: [F; 3],
-    eta: [F; 3],
-    rates: [F; 3],
+lane_state! {
+    /// The Euler state of the lanes: position, velocity, η, body rates.
+    struct State { pos: 3, vel: 3, eta: 3, rates: 3 }
 }
 
 impl State {
-    #[inline(always)]
-    fn add_scaled(&self, d: &State, h: Real) -> State {
-        State {
-            pos: axpy(&self.pos, &d.pos, h),
-            vel: axpy(&self.vel, &d.vel, h),
-            eta: axpy(&self.eta, &d.eta, h),
-            rates: axpy(&self.rates, &d.rates, h),
-        }
-    }
-
-    #[inline(always)]
-    fn rk4_sum(k1: &State, k2: &State, k3: &State, k4: &State) -> State {
-        State {
-            pos: rk4_sum(&k1.pos, &k2.pos, &k3.pos, &k4.pos),
-            vel: rk4_sum(&k1.vel, &k2.vel, &k3.vel, &k4.vel),
-            eta: rk4_sum(&k1.eta, &k2.eta, &k3.eta, &k4.eta),
-            rates: rk4_sum(&k1.rates, &k2.rates, &k3.rates, &k4.rates),
-        }
-    }
-
     fn gather(states: &[&EulerState; WIDTH]) -> State {
         let v =
             |g: &dyn Fn(&EulerState) -> Vec3| -> [F; 3] { core::array::from_fn(|i| F::gather(|l| g(states[l])[i])) };

@@ -126,6 +126,33 @@ fn rk4_sum<const N: usize>(a: &[F; N], b: &[F; N], c: &[F; N], d: &[F; N]) -> [F
     core::array::from_fn(|i| a[i] + (b[i] + c[i]) * 2.0 + d[i])
 }
 
+/// A model's state in the lanes, `[F; N]` per field (also its derivative's layout), with
+/// RK4's two componentwise forms: `x + h d` and `k1 + 2 (k2 + k3) + k4`.
+macro_rules! lane_state {
+    ($(#[$m:meta])* struct $name:ident { $($field:ident: $n:literal),* $(,)? }) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug)]
+        pub(super) struct $name {
+            $($field: [super::F; $n]),*
+        }
+
+        impl $name {
+            /// `self + h d`, componentwise.
+            #[inline(always)]
+            fn add_scaled(&self, d: &Self, h: Real) -> Self {
+                Self { $($field: super::axpy(&self.$field, &d.$field, h)),* }
+            }
+
+            /// `k1 + 2 (k2 + k3) + k4`, componentwise.
+            #[inline(always)]
+            fn rk4_sum(k1: &Self, k2: &Self, k3: &Self, k4: &Self) -> Self {
+                Self { $($field: super::rk4_sum(&k1.$field, &k2.$field, &k3.$field, &k4.$field)),* }
+            }
+        }
+    };
+}
+use lane_state;
+
 /// The instructions the batched physics runs on. Every kernel gives the same bits; a
 /// faster one only computes more lanes per instruction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -378,7 +405,6 @@ pub fn run_setups_with(
     kernel: Kernel,
     sink: &mut dyn FnMut(usize, &[Real]),
 ) -> Vec<super::Outcome> {
-    use super::DynSimulation;
     use crate::scenario::Setup;
     let mut out: Vec<Option<super::Outcome>> = vec![None; setups.len()];
     let (mut rigid, mut euler) = ((Vec::new(), Vec::new()), (Vec::new(), Vec::new()));
@@ -399,15 +425,21 @@ pub fn run_setups_with(
             }
         }
     }
-    let (places, sims) = rigid;
-    let (done, _) = fly(sims, kernel, &mut |i, r| sink(places[i], r));
-    for (k, sim) in places.iter().zip(done) {
-        out[*k] = Some(DynSimulation::outcome(&sim));
-    }
-    let (places, sims) = euler;
-    let (done, _) = fly(sims, kernel, &mut |i, r| sink(places[i], r));
-    for (k, sim) in places.iter().zip(done) {
-        out[*k] = Some(DynSimulation::outcome(&sim));
-    }
+    fly_into(rigid, kernel, sink, &mut out);
+    fly_into(euler, kernel, sink, &mut out);
     out.into_iter().flatten().collect()
+}
+
+/// Flies one model's runs in lanes, run `i` being setup `places[i]`: its rows to
+/// `sink(places[i], row)`, its outcome into `out[places[i]]`.
+fn fly_into<S: Laned>(
+    (places, sims): (Vec<usize>, Vec<S>),
+    kernel: Kernel,
+    sink: &mut dyn FnMut(usize, &[Real]),
+    out: &mut [Option<super::Outcome>],
+) {
+    let (done, _) = fly(sims, kernel, &mut |i, r| sink(places[i], r));
+    for (k, sim) in places.iter().zip(done) {
+        out[*k] = Some(Simulation::outcome(&sim));
+    }
 }

@@ -2,48 +2,17 @@
 //! operation for operation the single run's `rk4_step` (rotors with a lag, no gyroscopic
 //! torque, the constant D of (2), no A, B and no leg; `RigidSim::lane_plant`).
 
-use super::{F, Kernel, Laned, M3, WIDTH, axpy, cross, kernel_fn, mat_vec, rk4_sum};
+use super::{F, Kernel, Laned, M3, WIDTH, cross, kernel_fn, lane_state, mat_vec};
 use crate::math::{Mat3, Real, Vec3};
 use crate::model::rigid_drag::{Actuation, RigidDragPlant, RigidState};
 use crate::model::rotors::YAW_SIGN;
 use crate::sim::ExitStatus;
 use crate::sim::rigid::RigidSim;
 
-/// The rigid state of the lanes: position, velocity, attitude (w, i, j, k), body rates,
-/// rotor speeds (also the derivative's layout).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct State {
-    pos: [F; 3],
-    vel: [F; 3],
-    att: [F; 4],
-    rates: [F; 3],
-    rotors: [F; 4],
-}
-
-impl State {
-    /// `self + h d`, componentwise (the quaternion as a plain 4-vector).
-    #[inline(always)]
-    fn add_scaled(&self, d: &State, h: Real) -> State {
-        State {
-            pos: axpy(&self.pos, &d.pos, h),
-            vel: axpy(&self.vel, &d.vel, h),
-            att: axpy(&self.att, &d.att, h),
-            rates: axpy(&self.rates, &d.rates, h),
-            rotors: axpy(&self.rotors, &d.rotors, h),
-        }
-    }
-
-    /// `k1 + 2 (k2 + k3) + k4`, componentwise.
-    #[inline(always)]
-    fn rk4_sum(k1: &State, k2: &State, k3: &State, k4: &State) -> State {
-        State {
-            pos: rk4_sum(&k1.pos, &k2.pos, &k3.pos, &k4.pos),
-            vel: rk4_sum(&k1.vel, &k2.vel, &k3.vel, &k4.vel),
-            att: rk4_sum(&k1.att, &k2.att, &k3.att, &k4.att),
-            rates: rk4_sum(&k1.rates, &k2.rates, &k3.rates, &k4.rates),
-            rotors: rk4_sum(&k1.rotors, &k2.rotors, &k3.rotors, &k4.rotors),
-        }
-    }
+lane_state! {
+    /// The rigid state of the lanes: position, velocity, attitude (w, i, j, k) taken as a
+    /// plain 4-vector, body rates, rotor speeds.
+    struct State { pos: 3, vel: 3, att: 4, rates: 3, rotors: 4 }
 }
 
 /// The plant parameters of the lanes.
