@@ -145,7 +145,13 @@ fn sweep(args: SweepArgs, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::R
         Some(path) => write_atomic(path, |w| Ok(w.write_all(text.as_bytes())?))?,
         None => out.write_all(text.as_bytes())?,
     }
-    writeln!(err, "sweep: {} variants on {jobs} threads in {:.3} s", variants.len(), started.elapsed().as_secs_f64())?;
+    let kernel = quadflat_engine::sim::lanes::Kernel::best().name();
+    let secs = started.elapsed().as_secs_f64();
+    writeln!(
+        err,
+        "sweep: {} variants on {jobs} threads in {secs:.3} s (up to {lanes} in lanes, {kernel})",
+        variants.len()
+    )?;
     Ok(0)
 }
 

@@ -239,6 +239,9 @@ fn sweep_as_a_process_returns_and_writes_what_the_call_writes() {
         assert_eq!(r.code, Some(0), "{}", r.stderr);
         assert!(r.stderr.contains("sweep: 9/9 variants"), "no progress on stderr: {}", r.stderr);
         assert!(r.stderr.contains(&format!("9 variants on {jobs} threads")), "{}", r.stderr);
+        // It names the lanes and the kernel they ran on (this machine's best).
+        let kernel = quadflat_engine::sim::lanes::Kernel::best().name();
+        assert!(r.stderr.contains(&format!("(up to 8 in lanes, {kernel})")), "{}", r.stderr);
         tables.push(std::fs::read(&file).expect("the table"));
         // The same sweep in-process, to stdout.
         let mut args = vec!["sweep", "nguyen-waypoints-wind", "--set", "sim.duration=2", "--jobs", jobs];
