@@ -290,8 +290,8 @@ fn fly<S: Laned>(mut sims: Vec<S>, kernel: Kernel, sink: &mut dyn FnMut(usize, &
     (done, statuses)
 }
 
-/// Flies `sims` to their ends in lockstep with `kernel`: lane `i`'s rows go to
-/// `sink(i, row)` in order, and the runs are left ended.
+/// Flies at most [`WIDTH`] `sims` to their ends in lockstep with `kernel`: lane `i`'s rows
+/// go to `sink(i, row)` in order, and the runs are left ended.
 fn fly_group<S: Laned>(
     sims: Vec<S>,
     kernel: Kernel,
@@ -311,11 +311,11 @@ fn fly_group<S: Laned>(
         let batched = sim.batchable() && sim.dt() == dt;
         lanes.push(Lane { grid: LogGrid::new(&sim), row, columns, sim, status, batched });
     }
-    let mut stepping: Vec<(usize, S::Input)> = Vec::with_capacity(lanes.len());
-    let mut plants: Vec<([usize; WIDTH], Option<S::Plant>)> = Vec::new();
+    let mut group: Vec<(usize, S::Input)> = Vec::with_capacity(WIDTH);
+    let mut plant: Option<([usize; WIDTH], Option<S::Plant>)> = None;
     loop {
         // The loops up to the physics, lane by lane; a lane stepped alone finishes its step.
-        stepping.clear();
+        group.clear();
         let mut any = false;
         for (i, lane) in lanes.iter_mut().enumerate() {
             if lane.status.is_some() {
@@ -323,7 +323,7 @@ fn fly_group<S: Laned>(
             }
             any = true;
             match lane.sim.before() {
-                Ok(u) if lane.batched => stepping.push((i, u)),
+                Ok(u) if lane.batched => group.push((i, u)),
                 Ok(u) => {
                     let next = lane.sim.alone(u);
                     lane.after(next, i, sink);
@@ -334,32 +334,26 @@ fn fly_group<S: Laned>(
         if !any {
             break;
         }
-        // The physics of the batched lanes, WIDTH at a time (a short last group padded
-        // with its first lane, whose copies are dropped), then the rest of their step.
-        for (c, group) in stepping.chunks(WIDTH).enumerate() {
-            let pick = |k: usize| if k < group.len() { group[k] } else { group[0] };
-            let ids: [usize; WIDTH] = core::array::from_fn(|k| pick(k).0);
-            // The group's parameters, gathered again only when its lanes change.
-            if plants.get(c).is_none_or(|(key, _)| *key != ids) {
-                let plant = S::plant(ids.map(|i| &lanes[i].sim));
-                if c < plants.len() {
-                    plants[c] = (ids, plant);
-                } else {
-                    plants.push((ids, plant));
-                }
-            }
-            // A lane left alone is stepped alone: padding it would compute WIDTH lanes for one.
-            let plant = plants[c].1.as_ref().filter(|_| group.len() > 1);
-            let next = plant.and_then(|plant| {
-                S::step_group(plant, ids.map(|i| &lanes[i].sim), core::array::from_fn(|k| pick(k).1), kernel)
+        let Some(&first) = group.first() else { continue };
+        // The physics of the batched lanes at once (a short group padded with its first
+        // lane, whose copies are dropped), then the rest of their step.
+        let pick = |k: usize| group.get(k).copied().unwrap_or(first);
+        let ids: [usize; WIDTH] = core::array::from_fn(|k| pick(k).0);
+        // The group's parameters, gathered again only when its lanes change.
+        if plant.as_ref().is_none_or(|(key, _)| *key != ids) {
+            plant = Some((ids, S::plant(ids.map(|i| &lanes[i].sim))));
+        }
+        // A lane left alone is stepped alone: padding it would compute WIDTH lanes for one.
+        let next =
+            plant.as_ref().and_then(|(_, p)| p.as_ref()).filter(|_| group.len() > 1).and_then(|p| {
+                S::step_group(p, ids.map(|i| &lanes[i].sim), core::array::from_fn(|k| pick(k).1), kernel)
             });
-            for (k, &(i, u)) in group.iter().enumerate() {
-                let x = match &next {
-                    Some(x) => x[k],
-                    None => lanes[i].sim.alone(u),
-                };
-                lanes[i].after(x, i, sink);
-            }
+        for (k, &(i, u)) in group.iter().enumerate() {
+            let x = match &next {
+                Some(x) => x[k],
+                None => lanes[i].sim.alone(u),
+            };
+            lanes[i].after(x, i, sink);
         }
     }
     let statuses = lanes.iter().map(|l| l.status.unwrap_or(ExitStatus::Completed)).collect();
@@ -381,18 +375,8 @@ pub fn run_rows(
     fly(sims, kernel, sink)
 }
 
-/// [`run_rows`] for Euler-angle runs (lanes whose airframe drag is on and off are stepped
-/// in separate groups of lanes, or alone).
-pub fn run_euler_rows(
-    sims: Vec<EulerSim>,
-    kernel: Kernel,
-    sink: &mut dyn FnMut(usize, &[Real]),
-) -> (Vec<EulerSim>, Vec<ExitStatus>) {
-    fly(sims, kernel, sink)
-}
-
 /// Flies validated setups together with the [`Kernel::best`] kernel: the rigid-drag ones in
-/// lanes ([`run_rows`]), the Euler ones in lanes ([`run_euler_rows`]), the others one after
+/// lanes ([`run_rows`]), the Euler ones in lanes too, the others one after
 /// another. Setup `i`'s rows (its own run's columns) go to `sink(i, row)`; the outcomes are
 /// returned in order, each its single run's.
 pub fn run_setups(setups: Vec<crate::scenario::Setup>, sink: &mut dyn FnMut(usize, &[Real])) -> Vec<super::Outcome> {
