@@ -48,7 +48,7 @@ pub struct CascadeLoops {
     /// Rate-loop updates at which the mixer saturated.
     pub saturated_updates: u64,
     /// The gyro at the last rate-loop update (the PD form's backward difference).
-    last_gyro: Option<Vec3>,
+    pub(crate) last_gyro: Option<Vec3>,
 }
 
 impl CascadeLoops {

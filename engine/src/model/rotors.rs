@@ -113,6 +113,11 @@ impl Mixer {
         &self.params
     }
 
+    /// The inverse allocation matrix: per-rotor thrusts from [T, τx, τy, τz].
+    pub(crate) fn inverse(&self) -> &Mat4 {
+        &self.inverse
+    }
+
     /// Per-rotor thrusts (N, unclipped, possibly negative) for a collective thrust
     /// `thrust_n` (N) and body torques `tau` (N·m).
     pub fn rotor_thrusts(&self, thrust_n: Real, tau: &Vec3) -> Vec4 {

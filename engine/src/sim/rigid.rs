@@ -68,22 +68,22 @@ struct IssuedCommand {
 #[derive(Clone, Debug)]
 pub struct RigidSim {
     setup: RigidSetup,
-    state: RigidState,
-    step: u64,
-    total_steps: u64,
-    loops: CascadeLoops,
+    pub(super) state: RigidState,
+    pub(super) step: u64,
+    pub(super) total_steps: u64,
+    pub(super) loops: CascadeLoops,
     /// The delayed states the high-level ticks to come will read (the state
     /// `state_delay_steps` before each tick), captured as the run reaches them, with the
     /// tick that reads each: only these are kept, not every step's.
     delayed: VecDeque<(u64, RigidState)>,
     /// The next tick whose delayed state is still to be captured.
-    capture_tick: u64,
+    pub(super) capture_tick: u64,
     issued: VecDeque<IssuedCommand>,
-    noise: Gaussian,
+    pub(super) noise: Gaussian,
     errors: TrackingStats,
-    status: Option<ExitStatus>,
-    obstacles: Option<super::collision::RunObstacles>,
-    last_ref_pos: Vec3,
+    pub(super) status: Option<ExitStatus>,
+    pub(super) obstacles: Option<super::collision::RunObstacles>,
+    pub(super) last_ref_pos: Vec3,
 }
 
 impl RigidSim {
@@ -132,12 +132,12 @@ impl RigidSim {
 
     /// The physics step whose state tick `n` reads: `state_delay_steps` before the tick
     /// (the start's state for the ticks within the delay of the start).
-    fn delayed_step(&self, n: u64) -> u64 {
+    pub(super) fn delayed_step(&self, n: u64) -> u64 {
         self.loops.high_level_step(n).saturating_sub(self.setup.sim.state_delay_steps as u64)
     }
 
     /// Keeps the state now for every tick that will read it.
-    fn capture_delayed(&mut self) {
+    pub(super) fn capture_delayed(&mut self) {
         while self.delayed_step(self.capture_tick) == self.step {
             self.delayed.push_back((self.capture_tick, self.state));
             self.capture_tick += 1;
@@ -321,34 +321,44 @@ impl RigidSim {
             self.status = Some(ExitStatus::Completed);
             return Err(ExitStatus::Completed);
         }
-        let cfg = &self.setup.sim;
-        let (hl_hz, dt, delay_steps, gyro_sigma) =
-            (cfg.high_level_hz, cfg.physics_dt, cfg.state_delay_steps, cfg.noise.gyro);
-        let t = self.time();
         let mass = self.setup.plant.params.mass;
-
-        // High-level loop.
         if self.loops.high_level_due(self.step) {
-            let reference = self.setup.trajectory.eval(t);
-            let est = self.estimate();
-            let command = self.setup.controller.high_level(&est, &reference);
-            self.loops.issue(command);
-            self.last_ref_pos = reference.pos;
-            self.errors.push(t, (self.state.pos - reference.pos).norm(), 1.0 / hl_hz);
-            self.issued.push_back(IssuedCommand { t, thrust_cmd: command.thrust_cmd, rates_des: command.rates_des });
-            let keep_from = t - delay_steps as Real * dt - 2.0 / hl_hz;
-            while self.issued.len() > 1 && self.issued[1].t < keep_from {
-                self.issued.pop_front();
-            }
+            self.high_level();
         }
 
         // Body-rate loop and mixer.
         if self.loops.rate_loop_due(self.step) {
-            let gyro = self.state.rates + self.noise.vec3(gyro_sigma);
+            let gyro = self.state.rates + self.gyro_noise();
             self.loops.rate_loop(&self.setup.controller, &self.setup.mixer, mass, &gyro);
         }
 
         Ok(self.loops.actuation(mass))
+    }
+
+    /// The gyro's noise at this rate-loop update.
+    #[inline(always)]
+    pub(super) fn gyro_noise(&mut self) -> Vec3 {
+        self.noise.vec3(self.setup.sim.noise.gyro)
+    }
+
+    /// The high-level loop's tick (due at this step): the reference, the estimate, the
+    /// command issued; the tracking error and the commands the prediction replays.
+    #[inline(always)]
+    pub(super) fn high_level(&mut self) {
+        let cfg = &self.setup.sim;
+        let (hl_hz, dt, delay_steps) = (cfg.high_level_hz, cfg.physics_dt, cfg.state_delay_steps);
+        let t = self.time();
+        let reference = self.setup.trajectory.eval(t);
+        let est = self.estimate();
+        let command = self.setup.controller.high_level(&est, &reference);
+        self.loops.issue(command);
+        self.last_ref_pos = reference.pos;
+        self.errors.push(t, (self.state.pos - reference.pos).norm(), 1.0 / hl_hz);
+        self.issued.push_back(IssuedCommand { t, thrust_cmd: command.thrust_cmd, rates_des: command.rates_des });
+        let keep_from = t - delay_steps as Real * dt - 2.0 / hl_hz;
+        while self.issued.len() > 1 && self.issued[1].t < keep_from {
+            self.issued.pop_front();
+        }
     }
 
     /// The step after the physics: `next` is the state, then the delayed states, the
@@ -372,7 +382,7 @@ impl RigidSim {
         self.status
     }
 
-    fn check_divergence(&self) -> Option<Divergence> {
+    pub(super) fn check_divergence(&self) -> Option<Divergence> {
         let lim = &self.setup.sim.limits;
         if !self.state.is_finite() {
             return Some(Divergence::NonFinite);

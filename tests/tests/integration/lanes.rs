@@ -1,6 +1,7 @@
 //! Batched lanes (`quadflat_engine::sim::lanes`): each lane of a batch of variants flies
 //! its single run bit for bit — every logged row and the outcome — for batches of 1 to 8
-//! variants of `faessler-circle` (gains, drag, mass, seeds, noise) and of
+//! variants of `faessler-circle` (gains, the body-rate loop's P and PD forms, drag, a
+//! saturating mixer, mass, seeds, noise; four at a time with their loops in lanes too) and of
 //! `nguyen-waypoints-wind` (gains, airframe drag, mass, seeds, wind, ideal actuation), with
 //! every kernel the machine has (the baseline build and, where the CPU has it, AVX2). In
 //! each set a lane made to diverge ends as its single run does while its neighbours
@@ -22,8 +23,11 @@ fn rigid_variants() -> Vec<Variant> {
     let c = "faessler-circle";
     vec![
         with(c, &[]),
-        with(c, &["controller.k_tilt=8"]),
-        with(c, &["vehicle.drag.dx=0.3", "vehicle.drag.dz=0.1", "sim.seed=7"]),
+        // The body-rate loop's P form (the preset's is PD); the lowest rotor speed above the
+        // hover speed, so the mixer clips rotors to it at nearly every update.
+        with(c, &["controller.k_tilt=8", "controller.k_rate_d=[0,0,0]", "vehicle.rotors.speed_min=1450"]),
+        // The mixer saturates at more than half of its updates, at the highest speed.
+        with(c, &["vehicle.drag.dx=0.3", "vehicle.drag.dz=0.1", "sim.seed=7", "vehicle.rotors.speed_max=1480"]),
         with(c, &["vehicle.mass=0.7"]),
         // Diverges: a tiny speed limit ends it early, its neighbours fly on.
         with(c, &["sim.limits.max_speed=0.5"]),

@@ -66,18 +66,18 @@ impl Plant {
                 [-st, sp * ct, z_b[2]],
             ];
             // drag_force: ½ C_D ρ (Σ A_j |e_j · V_r|) V_r, V_r = wind − ξ̇.
-            let vr: [F; 3] = core::array::from_fn(|i| wind[i] - x.vel[i]);
+            let vr: [F; 3] = super::each(|i| wind[i] - x.vel[i]);
             let dot = |j: usize| (r[0][j] * vr[0] + r[1][j] * vr[1] + r[2][j] * vr[2]).map(Real::abs);
             let proj = self.area[0] * dot(0) + self.area[1] * dot(1) + self.area[2] * dot(2);
             let k = self.cd * 0.5 * self.rho * proj;
-            acc = core::array::from_fn(|i| acc[i] + vr[i] * k / self.mass);
+            acc = super::each(|i| acc[i] + vr[i] * k / self.mass);
         }
         let w = x.rates;
         let q = (sp * w[1] + cp * w[2]) / ct;
         let eta_dot = [w[0] + q * st, cp * w[1] - sp * w[2], q];
-        let iw: [F; 3] = core::array::from_fn(|i| self.inertia[i] * w[i]);
+        let iw: [F; 3] = super::each(|i| self.inertia[i] * w[i]);
         let c = cross(&w, &iw);
-        let w_dot = core::array::from_fn(|i| (u.tau[i] - c[i]) / self.inertia[i]);
+        let w_dot = super::each(|i| (u.tau[i] - c[i]) / self.inertia[i]);
         State { pos: x.vel, vel: acc, eta: eta_dot, rates: w_dot }
     }
 

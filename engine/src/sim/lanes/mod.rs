@@ -40,8 +40,19 @@ pub const WIDTH: usize = 4;
 pub const WIDTH: usize = 2;
 
 /// One number per lane.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct F([Real; WIDTH]);
+
+/// `[f(0), …, f(N − 1)]`, always inlined: a kernel compiled for AVX2 keeps it in its own
+/// instructions, where `core::array::from_fn` can be left out of line (in the baseline's).
+#[inline(always)]
+fn each<T: Copy + Default, const N: usize>(mut f: impl FnMut(usize) -> T) -> [T; N] {
+    let mut a = [T::default(); N];
+    for (i, x) in a.iter_mut().enumerate() {
+        *x = f(i);
+    }
+    a
+}
 
 impl F {
     #[inline(always)]
@@ -50,12 +61,12 @@ impl F {
     }
     #[inline(always)]
     fn map(self, f: impl Fn(Real) -> Real) -> Self {
-        Self(self.0.map(f))
+        Self(each(|l| f(self.0[l])))
     }
     /// Lane `l` of each run's value.
     #[inline(always)]
     fn gather(f: impl Fn(usize) -> Real) -> Self {
-        Self(core::array::from_fn(f))
+        Self(each(f))
     }
     /// The sine and cosine of each lane (libm's, as the single run calls it).
     #[inline(always)]
@@ -74,14 +85,14 @@ macro_rules! lanewise {
             type Output = F;
             #[inline(always)]
             fn $f(self, o: F) -> F {
-                F(core::array::from_fn(|i| self.0[i] $op o.0[i]))
+                F(each(|i| self.0[i] $op o.0[i]))
             }
         }
         impl $tr<Real> for F {
             type Output = F;
             #[inline(always)]
             fn $f(self, o: Real) -> F {
-                F(core::array::from_fn(|i| self.0[i] $op o))
+                F(each(|i| self.0[i] $op o))
             }
         }
     };
@@ -95,7 +106,7 @@ impl Neg for F {
     type Output = F;
     #[inline(always)]
     fn neg(self) -> F {
-        F(self.0.map(|x| -x))
+        F(each(|l| -self.0[l]))
     }
 }
 
@@ -105,7 +116,7 @@ type M3 = [[F; 3]; 3];
 /// `m v`, each row's products summed left to right (nalgebra's matrix-vector order).
 #[inline(always)]
 fn mat_vec(m: &M3, v: &[F; 3]) -> [F; 3] {
-    core::array::from_fn(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
+    each(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
 }
 
 /// `a × b` as nalgebra forms it.
@@ -117,13 +128,13 @@ fn cross(a: &[F; 3], b: &[F; 3]) -> [F; 3] {
 /// `x + d h`, componentwise.
 #[inline(always)]
 fn axpy<const N: usize>(x: &[F; N], d: &[F; N], h: Real) -> [F; N] {
-    core::array::from_fn(|i| x[i] + d[i] * h)
+    each(|i| x[i] + d[i] * h)
 }
 
 /// `a + 2 (b + c) + d`, componentwise (RK4's weighted sum).
 #[inline(always)]
 fn rk4_sum<const N: usize>(a: &[F; N], b: &[F; N], c: &[F; N], d: &[F; N]) -> [F; N] {
-    core::array::from_fn(|i| a[i] + (b[i] + c[i]) * 2.0 + d[i])
+    each(|i| a[i] + (b[i] + c[i]) * 2.0 + d[i])
 }
 
 /// A model's state in the lanes, `[F; N]` per field (also its derivative's layout), with
@@ -133,7 +144,7 @@ macro_rules! lane_state {
         $(#[$m])*
         #[derive(Clone, Copy, Debug)]
         pub(super) struct $name {
-            $($field: [super::F; $n]),*
+            $(pub(super) $field: [super::F; $n]),*
         }
 
         impl $name {
@@ -202,7 +213,7 @@ macro_rules! kernel_fn {
     ($(#[$m:meta])* fn $name:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty $body:block) => {
         $(#[$m])*
         #[allow(unsafe_code)]
-        fn $name(kernel: super::Kernel, $($arg: $ty),*) -> $ret {
+        fn $name(kernel: $crate::sim::lanes::Kernel, $($arg: $ty),*) -> $ret {
             #[inline(never)]
             fn baseline($($arg: $ty),*) -> $ret $body
             #[cfg(target_arch = "x86_64")]
@@ -210,10 +221,10 @@ macro_rules! kernel_fn {
             #[inline(never)]
             fn avx2($($arg: $ty),*) -> $ret $body
             match kernel.0 {
-                super::Isa::Baseline => baseline($($arg),*),
+                $crate::sim::lanes::Isa::Baseline => baseline($($arg),*),
                 // SAFETY: `Isa::Avx2` exists only where the CPU has AVX2 (`Kernel::available`).
                 #[cfg(target_arch = "x86_64")]
-                super::Isa::Avx2 => unsafe { avx2($($arg),*) },
+                $crate::sim::lanes::Isa::Avx2 => unsafe { avx2($($arg),*) },
             }
         }
     };
@@ -247,7 +258,19 @@ trait Laned: Simulation + Sized {
         inputs: [Self::Input; WIDTH],
         kernel: Kernel,
     ) -> Option<[Self::State; WIDTH]>;
+    /// Flies a group of at most [`WIDTH`] runs to their ends with their loops in lanes too,
+    /// where the model has that form and it covers them; gives them back otherwise.
+    fn fly_whole(
+        sims: Vec<Self>,
+        _kernel: Kernel,
+        _sink: &mut dyn FnMut(usize, &[Real]),
+    ) -> Result<Flown<Self>, Vec<Self>> {
+        Err(sims)
+    }
 }
+
+/// Runs flown to their ends, and each one's status.
+type Flown<S> = (Vec<S>, Vec<ExitStatus>);
 
 /// One lane's run with its place on its log grid.
 struct Lane<S: Simulation> {
@@ -277,12 +300,16 @@ impl<S: Laned> Lane<S> {
 /// Flies `sims` to their ends with `kernel`, [`WIDTH`] at a time in lockstep (a group's
 /// runs stay in the cache while it flies): lane `i`'s rows go to `sink(i, row)` in order,
 /// and the runs are left ended.
-fn fly<S: Laned>(mut sims: Vec<S>, kernel: Kernel, sink: &mut dyn FnMut(usize, &[Real])) -> (Vec<S>, Vec<ExitStatus>) {
+fn fly<S: Laned>(mut sims: Vec<S>, kernel: Kernel, sink: &mut dyn FnMut(usize, &[Real])) -> Flown<S> {
     let (mut done, mut statuses) = (Vec::with_capacity(sims.len()), Vec::with_capacity(sims.len()));
     while !sims.is_empty() {
         let rest = sims.split_off(sims.len().min(WIDTH));
         let from = done.len();
-        let (d, s) = fly_group(sims, kernel, &mut |i, r| sink(from + i, r));
+        let mut to = |i: usize, r: &[Real]| sink(from + i, r);
+        let (d, s) = match S::fly_whole(sims, kernel, &mut to) {
+            Ok(flown) => flown,
+            Err(sims) => fly_group(sims, kernel, &mut to),
+        };
         done.extend(d);
         statuses.extend(s);
         sims = rest;
@@ -290,16 +317,12 @@ fn fly<S: Laned>(mut sims: Vec<S>, kernel: Kernel, sink: &mut dyn FnMut(usize, &
     (done, statuses)
 }
 
-/// Flies at most [`WIDTH`] `sims` to their ends in lockstep with `kernel`: lane `i`'s rows
-/// go to `sink(i, row)` in order, and the runs are left ended.
-fn fly_group<S: Laned>(
-    sims: Vec<S>,
-    kernel: Kernel,
-    sink: &mut dyn FnMut(usize, &[Real]),
-) -> (Vec<S>, Vec<ExitStatus>) {
+/// Where each lane starts: ended already, or its first sample logged (to `sink(i, row)`
+/// as lane `i`); then its grid. A lane is batched where the batched physics covers it at
+/// the first lane's step.
+fn start_lanes<S: Laned>(sims: Vec<S>, sink: &mut dyn FnMut(usize, &[Real])) -> Vec<Lane<S>> {
     let dt = sims.first().map_or(0.0, |s| s.dt());
     let mut lanes = Vec::with_capacity(sims.len());
-    // Where each lane starts: ended already, or its first sample logged; then its grid.
     for (i, mut sim) in sims.into_iter().enumerate() {
         let columns = Simulation::columns(&sim);
         let mut row = Vec::with_capacity(columns.len());
@@ -311,6 +334,13 @@ fn fly_group<S: Laned>(
         let batched = sim.batchable() && sim.dt() == dt;
         lanes.push(Lane { grid: LogGrid::new(&sim), row, columns, sim, status, batched });
     }
+    lanes
+}
+
+/// Flies at most [`WIDTH`] `sims` to their ends in lockstep with `kernel`: lane `i`'s rows
+/// go to `sink(i, row)` in order, and the runs are left ended.
+fn fly_group<S: Laned>(sims: Vec<S>, kernel: Kernel, sink: &mut dyn FnMut(usize, &[Real])) -> Flown<S> {
+    let mut lanes = start_lanes(sims, sink);
     let mut group: Vec<(usize, S::Input)> = Vec::with_capacity(WIDTH);
     let mut plant: Option<([usize; WIDTH], Option<S::Plant>)> = None;
     loop {
@@ -367,11 +397,7 @@ fn fly_group<S: Laned>(
 /// a plant the batched step does not cover (the per-rotor drag plant, no motor lag,
 /// gyroscopic torque, A or B, ideal actuation), is stepped alone in the same lockstep.
 /// Returns each lane's status.
-pub fn run_rows(
-    sims: Vec<RigidSim>,
-    kernel: Kernel,
-    sink: &mut dyn FnMut(usize, &[Real]),
-) -> (Vec<RigidSim>, Vec<ExitStatus>) {
+pub fn run_rows(sims: Vec<RigidSim>, kernel: Kernel, sink: &mut dyn FnMut(usize, &[Real])) -> Flown<RigidSim> {
     fly(sims, kernel, sink)
 }
 

@@ -2,6 +2,8 @@
 //! operation for operation the single run's `rk4_step` (rotors with a lag, no gyroscopic
 //! torque, the constant D of (2), no A, B and no leg; `RigidSim::lane_plant`).
 
+mod loops;
+
 use super::{F, Kernel, Laned, M3, WIDTH, cross, kernel_fn, lane_state, mat_vec};
 use crate::math::{Mat3, Real, Vec3};
 use crate::model::rigid_drag::{Actuation, RigidDragPlant, RigidState};
@@ -32,7 +34,7 @@ pub(super) struct Plant {
 }
 
 impl Plant {
-    fn of(plants: &[&RigidDragPlant; WIDTH]) -> Self {
+    pub(super) fn of(plants: &[&RigidDragPlant; WIDTH]) -> Self {
         let f = |g: &dyn Fn(&RigidDragPlant) -> Real| F(core::array::from_fn(|l| g(plants[l])));
         let m3 = |g: &dyn Fn(&RigidDragPlant) -> &Mat3| -> M3 {
             core::array::from_fn(|i| core::array::from_fn(|j| F(core::array::from_fn(|l| g(plants[l])[(i, j)]))))
@@ -78,9 +80,9 @@ impl Plant {
             tau[1] = tau[1] - xy[0] * f;
             tau[2] = tau[2] + F::splat(YAW_SIGN[i]) * self.torque_coeff * w2;
         }
-        let speed_dot: [F; 4] = core::array::from_fn(|i| (cmd[i] - x.rotors[i]) / self.time_constant);
+        let speed_dot: [F; 4] = super::each(|i| (cmd[i] - x.rotors[i]) / self.time_constant);
         // Rᵀ v, each column's dot product left to right.
-        let vb: [F; 3] = core::array::from_fn(|j| r[0][j] * x.vel[0] + r[1][j] * x.vel[1] + r[2][j] * x.vel[2]);
+        let vb: [F; 3] = super::each(|j| r[0][j] * x.vel[0] + r[1][j] * x.vel[1] + r[2][j] * x.vel[2]);
         let c = thrust_n / self.mass + self.k_h * (vb[0] + vb[1]) * (vb[0] + vb[1]);
         let z_b = [r[0][2], r[1][2], r[2][2]];
         let drag_b = [self.drag[0] * vb[0], self.drag[1] * vb[1], self.drag[2] * vb[2]];
@@ -89,7 +91,7 @@ impl Plant {
         let jw = mat_vec(&self.inertia, &x.rates);
         let wjw = cross(&x.rates, &jw);
         // torque − ω × Jω − τ_g, with τ_g = 0.
-        let rhs: [F; 3] = core::array::from_fn(|i| tau[i] - wjw[i] - 0.0);
+        let rhs: [F; 3] = super::each(|i| tau[i] - wjw[i] - 0.0);
         let w_dot = mat_vec(&self.inertia_inv, &rhs);
         // q ⊗ (0, ω/2), nalgebra's product.
         let h = [x.rates[0] * 0.5, x.rates[1] * 0.5, x.rates[2] * 0.5];
@@ -105,7 +107,7 @@ impl Plant {
     /// One RK4 step of length `h` under the constant commands `cmd`, the quaternion
     /// renormalised: `rk4_step` of the single run.
     #[inline(always)]
-    fn rk4(&self, x: &State, h: Real, cmd: &[F; 4]) -> State {
+    pub(super) fn rk4(&self, x: &State, h: Real, cmd: &[F; 4]) -> State {
         let k1 = self.deriv(x, cmd);
         let k2 = self.deriv(&x.add_scaled(&k1, 0.5 * h), cmd);
         let k3 = self.deriv(&x.add_scaled(&k2, 0.5 * h), cmd);
@@ -114,7 +116,7 @@ impl Plant {
         // normalize_quat
         let [w, i, j, k] = next.att;
         let n = (w * w + i * i + j * j + k * k).map(Real::sqrt);
-        let s = F(core::array::from_fn(|l| if w.0[l] < 0.0 { -1.0 / n.0[l] } else { 1.0 / n.0[l] }));
+        let s = F(super::each(|l| if w.0[l] < 0.0 { -1.0 / n.0[l] } else { 1.0 / n.0[l] }));
         next.att = [w * s, i * s, j * s, k * s];
         next
     }
@@ -129,7 +131,7 @@ kernel_fn! {
 }
 
 /// The lanes' states gathered from their runs.
-fn gather(states: &[&RigidState; WIDTH]) -> State {
+pub(super) fn gather(states: &[&RigidState; WIDTH]) -> State {
     let f = |g: &dyn Fn(&RigidState) -> Real| F(core::array::from_fn(|l| g(states[l])));
     State {
         pos: core::array::from_fn(|i| f(&|s| s.pos[i])),
@@ -141,7 +143,7 @@ fn gather(states: &[&RigidState; WIDTH]) -> State {
 }
 
 /// Lane `l` of `x` as a run's state.
-fn scatter(x: &State, l: usize) -> RigidState {
+pub(super) fn scatter(x: &State, l: usize) -> RigidState {
     let v3 = |a: &[F; 3]| Vec3::new(a[0].0[l], a[1].0[l], a[2].0[l]);
     let q = nalgebra::Quaternion::new(x.att[0].0[l], x.att[1].0[l], x.att[2].0[l], x.att[3].0[l]);
     RigidState {
@@ -170,6 +172,13 @@ impl Laned for RigidSim {
     }
     fn batchable(&self) -> bool {
         self.lane_plant().is_some()
+    }
+    fn fly_whole(
+        sims: Vec<Self>,
+        kernel: Kernel,
+        sink: &mut dyn FnMut(usize, &[Real]),
+    ) -> Result<super::Flown<Self>, Vec<Self>> {
+        loops::fly_group(sims, kernel, sink)
     }
     fn plant(group: [&Self; WIDTH]) -> Option<Plant> {
         let mut plants = Vec::with_capacity(WIDTH);
