@@ -92,7 +92,9 @@ impl CascadeLoops {
 
     /// True when the body-rate loop runs at physics step `step`.
     pub fn rate_loop_due(&self, step: u64) -> bool {
-        step.is_multiple_of(self.timing.rate_loop_every.max(1))
+        // Every step without a division where the loop runs at the physics rate.
+        let every = self.timing.rate_loop_every.max(1);
+        every == 1 || step.is_multiple_of(every)
     }
 
     /// One body-rate loop and mixer update from the measured body rates `gyro`; `mass`

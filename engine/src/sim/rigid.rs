@@ -216,8 +216,12 @@ impl RigidSim {
     }
 
     fn estimate(&mut self) -> RigidState {
-        let cfg = &self.setup.sim;
-        // The state `state_delay_steps` ago, captured for this tick.
+        let est = self.delayed_estimate();
+        if self.predicts() { self.predict(est) } else { est }
+    }
+
+    /// The state `state_delay_steps` ago, captured for this tick, with the estimate's noise.
+    pub(super) fn delayed_estimate(&mut self) -> RigidState {
         let tick = self.loops.high_level_ticks();
         while self.delayed.front().is_some_and(|(n, _)| *n < tick) {
             self.delayed.pop_front();
@@ -226,28 +230,41 @@ impl RigidSim {
             Some((n, x)) if *n == tick => *x,
             _ => self.state,
         };
-        let nz = cfg.noise;
+        let nz = self.setup.sim.noise;
         est.pos += self.noise.vec3(nz.position);
         est.vel += self.noise.vec3(nz.velocity);
         if nz.attitude > 0.0 {
             let d = self.noise.vec3(nz.attitude);
             est.att *= quat_from_rotation_vector(&d);
         }
-        if cfg.latency_compensation && cfg.state_delay_steps > 0 {
-            est = self.predict(est);
-        }
         est
+    }
+
+    /// Whether the estimate is predicted over the delay (latency compensation).
+    pub(super) fn predicts(&self) -> bool {
+        self.setup.sim.latency_compensation && self.setup.sim.state_delay_steps > 0
+    }
+
+    /// The prediction's substeps over the delay (≈1 ms each) and their length, s.
+    pub(super) fn prediction_steps(&self) -> (usize, Real) {
+        let delay = self.setup.sim.state_delay_steps as Real * self.setup.sim.physics_dt;
+        let n = libm::ceil(delay / 1e-3).max(1.0) as usize;
+        (n, delay / n as Real)
+    }
+
+    /// The command (thrust, body rates) in force at the middle of substep `k` of length `h`.
+    pub(super) fn prediction_command(&self, k: usize, h: Real) -> (Real, Vec3) {
+        let t0 = self.time() - self.setup.sim.state_delay_steps as Real * self.setup.sim.physics_dt;
+        let tm = t0 + (k as Real + 0.5) * h;
+        let c = self.issued.iter().rev().find(|c| c.t <= tm + 1e-12).or(self.issued.front());
+        c.map_or((self.loops.command.thrust_cmd, self.loops.command.rates_des), |c| (c.thrust_cmd, c.rates_des))
     }
 
     /// Predicts the delayed estimate forward over the delay with the commands issued in
     /// that window and the controller's model (midpoint rule, ≈1 ms substeps).
-    fn predict(&self, mut x: RigidState) -> RigidState {
-        let cfg = &self.setup.sim;
+    pub(super) fn predict(&self, mut x: RigidState) -> RigidState {
         let model = &self.setup.controller.model;
-        let delay = cfg.state_delay_steps as Real * cfg.physics_dt;
-        let n = libm::ceil(delay / 1e-3).max(1.0) as usize;
-        let h = delay / n as Real;
-        let t0 = self.time() - delay;
+        let (n, h) = self.prediction_steps();
         let g = Vec3::new(0.0, 0.0, model.gravity);
         let accel = |x: &RigidState, c_cmd: Real| {
             let r = matrix_from_quat(&x.att);
@@ -256,23 +273,14 @@ impl RigidSim {
             c * r.column(2).into_owned() - g - model.drag_accel(&r, &x.vel)
         };
         for k in 0..n {
-            let tm = t0 + (k as Real + 0.5) * h;
-            let cmd = self
-                .issued
-                .iter()
-                .rev()
-                .find(|c| c.t <= tm + 1e-12)
-                .or(self.issued.front())
-                .map(|c| (c.thrust_cmd, c.rates_des))
-                .unwrap_or((self.loops.command.thrust_cmd, self.loops.command.rates_des));
-            let w = cmd.1;
+            let (thrust, w) = self.prediction_command(k, h);
             let qd = |q: &Quat| q.into_inner() * Quaternion::new(0.0, 0.5 * w.x, 0.5 * w.y, 0.5 * w.z);
-            let a0 = accel(&x, cmd.0);
+            let a0 = accel(&x, thrust);
             let mut mid = x;
             mid.pos += x.vel * (0.5 * h);
             mid.vel += a0 * (0.5 * h);
             mid.att = normalize_quat(x.att.into_inner() + qd(&x.att) * (0.5 * h));
-            let a1 = accel(&mid, cmd.0);
+            let a1 = accel(&mid, thrust);
             x.pos += mid.vel * h;
             x.vel += a1 * h;
             x.att = normalize_quat(x.att.into_inner() + qd(&mid.att) * h);
@@ -296,18 +304,6 @@ impl RigidSim {
     #[inline(always)]
     pub(crate) fn physics(&self, u: Actuation) -> RigidState {
         rk4_step(&self.setup.plant, &self.state, self.time(), self.setup.sim.physics_dt, |_| u)
-    }
-
-    /// The plant, where the batched lanes can step it ([`super::lanes`]): rotors with a
-    /// motor lag and no gyroscopic torque, the constant D of (2), no A, B, no leg.
-    pub(crate) fn lane_plant(&self) -> Option<&RigidDragPlant> {
-        let p = &self.setup.plant;
-        let plain = p.rotor_drag.is_none()
-            && p.contact.is_none()
-            && p.rotors.time_constant > 0.0
-            && p.rotors.rotor_inertia == 0.0
-            && !p.has_ab();
-        (plain && self.setup.sim.actuation == crate::model::ActuationMode::Rotors).then_some(p)
     }
 
     /// The step up to the physics: the high-level loop when it is due, the body-rate loop
@@ -345,12 +341,18 @@ impl RigidSim {
     /// command issued; the tracking error and the commands the prediction replays.
     #[inline(always)]
     pub(super) fn high_level(&mut self) {
+        let est = self.estimate();
+        self.high_level_from(&est);
+    }
+
+    /// The high-level tick from the estimate `est`.
+    #[inline(always)]
+    pub(super) fn high_level_from(&mut self, est: &RigidState) {
         let cfg = &self.setup.sim;
         let (hl_hz, dt, delay_steps) = (cfg.high_level_hz, cfg.physics_dt, cfg.state_delay_steps);
         let t = self.time();
         let reference = self.setup.trajectory.eval(t);
-        let est = self.estimate();
-        let command = self.setup.controller.high_level(&est, &reference);
+        let command = self.setup.controller.high_level(est, &reference);
         self.loops.issue(command);
         self.last_ref_pos = reference.pos;
         self.errors.push(t, (self.state.pos - reference.pos).norm(), 1.0 / hl_hz);
@@ -396,7 +398,8 @@ impl RigidSim {
             return Some(Divergence::SpinLimit { rate });
         }
         // Against the reference of the last high-level tick, at the rate-loop cadence.
-        if self.step.is_multiple_of(self.setup.sim.rate_loop_every) {
+        let every = self.setup.sim.rate_loop_every;
+        if every == 1 || self.step.is_multiple_of(every) {
             let distance = (self.state.pos - self.last_ref_pos).norm();
             if distance > lim.max_distance {
                 return Some(Divergence::DistanceLimit { distance });

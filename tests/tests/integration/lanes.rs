@@ -28,10 +28,12 @@ fn rigid_variants() -> Vec<Variant> {
         with(c, &["controller.k_tilt=8", "controller.k_rate_d=[0,0,0]", "vehicle.rotors.speed_min=1450"]),
         // The mixer saturates at more than half of its updates, at the highest speed.
         with(c, &["vehicle.drag.dx=0.3", "vehicle.drag.dz=0.1", "sim.seed=7", "vehicle.rotors.speed_max=1480"]),
-        with(c, &["vehicle.mass=0.7"]),
+        // Another delay: its prediction's substeps are not its neighbours'.
+        with(c, &["vehicle.mass=0.7", "sim.state_delay=0.0205"]),
         // Diverges: a tiny speed limit ends it early, its neighbours fly on.
         with(c, &["sim.limits.max_speed=0.5"]),
-        with(c, &["controller.kp=[6,6,9]", "sim.seed=99"]),
+        // No latency compensation: no prediction.
+        with(c, &["controller.kp=[6,6,9]", "sim.seed=99", "controller.latency_compensation=false"]),
         with("faessler-circle-rotor-drag", &[]),
         with(c, &["controller.drag_compensation=false", "sim.noise.gyro=0.02"]),
     ]

@@ -1,6 +1,6 @@
 //! The rigid-drag model's batched physics: the plant's RK4 step for [`WIDTH`] lanes,
 //! operation for operation the single run's `rk4_step` (rotors with a lag, no gyroscopic
-//! torque, the constant D of (2), no A, B and no leg; `RigidSim::lane_plant`).
+//! torque, the constant D of (2), no A, B and no leg; `lane_plant`).
 
 mod loops;
 
@@ -58,17 +58,7 @@ impl Plant {
     /// A, B and no leg, operation for operation.
     #[inline(always)]
     fn deriv(&self, x: &State, cmd: &[F; 4]) -> State {
-        let [w, qi, qj, qk] = x.att;
-        // matrix_from_quat
-        let (xx, yy, zz) = (qi * qi, qj * qj, qk * qk);
-        let (xy, xz, yz) = (qi * qj, qi * qk, qj * qk);
-        let (wx, wy, wz) = (w * qi, w * qj, w * qk);
-        let (one, two) = (F::splat(1.0), F::splat(2.0));
-        let r: M3 = [
-            [one - two * (yy + zz), two * (xy - wz), two * (xz + wy)],
-            [two * (xy + wz), one - two * (xx + zz), two * (yz - wx)],
-            [two * (xz - wy), two * (yz + wx), one - two * (xx + yy)],
-        ];
+        let r = rotation(&x.att);
         // The rotors' wrench at their speeds.
         let zero = F::splat(0.0);
         let (mut thrust_n, mut tau) = (zero, [zero; 3]);
@@ -93,14 +83,7 @@ impl Plant {
         // torque − ω × Jω − τ_g, with τ_g = 0.
         let rhs: [F; 3] = super::each(|i| tau[i] - wjw[i] - 0.0);
         let w_dot = mat_vec(&self.inertia_inv, &rhs);
-        // q ⊗ (0, ω/2), nalgebra's product.
-        let h = [x.rates[0] * 0.5, x.rates[1] * 0.5, x.rates[2] * 0.5];
-        let q_dot = [
-            w * 0.0 - qi * h[0] - qj * h[1] - qk * h[2],
-            w * h[0] + qi * 0.0 + qj * h[2] - qk * h[1],
-            w * h[1] - qi * h[2] + qj * 0.0 + qk * h[0],
-            w * h[2] + qi * h[1] - qj * h[0] + qk * 0.0,
-        ];
+        let q_dot = quat_rate(&x.att, &[x.rates[0] * 0.5, x.rates[1] * 0.5, x.rates[2] * 0.5]);
         State { pos: x.vel, vel: acc, att: q_dot, rates: w_dot, rotors: speed_dot }
     }
 
@@ -113,13 +96,45 @@ impl Plant {
         let k3 = self.deriv(&x.add_scaled(&k2, 0.5 * h), cmd);
         let k4 = self.deriv(&x.add_scaled(&k3, h), cmd);
         let mut next = x.add_scaled(&State::rk4_sum(&k1, &k2, &k3, &k4), h / 6.0);
-        // normalize_quat
-        let [w, i, j, k] = next.att;
-        let n = (w * w + i * i + j * j + k * k).map(Real::sqrt);
-        let s = F(super::each(|l| if w.0[l] < 0.0 { -1.0 / n.0[l] } else { 1.0 / n.0[l] }));
-        next.att = [w * s, i * s, j * s, k * s];
+        next.att = normalized(next.att);
         next
     }
+}
+
+/// `matrix_from_quat` of the attitudes (w, i, j, k), row-major.
+#[inline(always)]
+pub(super) fn rotation(att: &[F; 4]) -> M3 {
+    let [w, qi, qj, qk] = *att;
+    let (xx, yy, zz) = (qi * qi, qj * qj, qk * qk);
+    let (xy, xz, yz) = (qi * qj, qi * qk, qj * qk);
+    let (wx, wy, wz) = (w * qi, w * qj, w * qk);
+    let (one, two) = (F::splat(1.0), F::splat(2.0));
+    [
+        [one - two * (yy + zz), two * (xy - wz), two * (xz + wy)],
+        [two * (xy + wz), one - two * (xx + zz), two * (yz - wx)],
+        [two * (xz - wy), two * (yz + wx), one - two * (xx + yy)],
+    ]
+}
+
+/// `q ⊗ (0, h)`, nalgebra's product (with h = ω/2, the attitude's rate).
+#[inline(always)]
+pub(super) fn quat_rate(att: &[F; 4], h: &[F; 3]) -> [F; 4] {
+    let [w, qi, qj, qk] = *att;
+    [
+        w * 0.0 - qi * h[0] - qj * h[1] - qk * h[2],
+        w * h[0] + qi * 0.0 + qj * h[2] - qk * h[1],
+        w * h[1] - qi * h[2] + qj * 0.0 + qk * h[0],
+        w * h[2] + qi * h[1] - qj * h[0] + qk * 0.0,
+    ]
+}
+
+/// `normalize_quat` of each lane: unit length, w ≥ 0.
+#[inline(always)]
+pub(super) fn normalized(att: [F; 4]) -> [F; 4] {
+    let [w, i, j, k] = att;
+    let n = (w * w + i * i + j * j + k * k).map(Real::sqrt);
+    let s = F(super::each(|l| if w.0[l] < 0.0 { -1.0 / n.0[l] } else { 1.0 / n.0[l] }));
+    [w * s, i * s, j * s, k * s]
 }
 
 kernel_fn! {
@@ -128,6 +143,18 @@ kernel_fn! {
     fn rk4(plant: &Plant, x: &State, h: Real, cmd: &[F; 4]) -> State {
         plant.rk4(x, h, cmd)
     }
+}
+
+/// The plant of `sim`, where the batched lanes can step it: rotors with a motor lag and no
+/// gyroscopic torque, the constant D of (2), no A, B, no leg.
+pub(super) fn lane_plant(sim: &RigidSim) -> Option<&RigidDragPlant> {
+    let p = &sim.setup().plant;
+    let plain = p.rotor_drag.is_none()
+        && p.contact.is_none()
+        && p.rotors.time_constant > 0.0
+        && p.rotors.rotor_inertia == 0.0
+        && !p.has_ab();
+    (plain && sim.setup().sim.actuation == crate::model::ActuationMode::Rotors).then_some(p)
 }
 
 /// The lanes' states gathered from their runs.
@@ -171,7 +198,7 @@ impl Laned for RigidSim {
         self.after_physics(next)
     }
     fn batchable(&self) -> bool {
-        self.lane_plant().is_some()
+        lane_plant(self).is_some()
     }
     fn fly_whole(
         sims: Vec<Self>,
@@ -183,7 +210,7 @@ impl Laned for RigidSim {
     fn plant(group: [&Self; WIDTH]) -> Option<Plant> {
         let mut plants = Vec::with_capacity(WIDTH);
         for sim in group {
-            plants.push(sim.lane_plant()?);
+            plants.push(lane_plant(sim)?);
         }
         Some(Plant::of(&core::array::from_fn(|l| plants[l])))
     }

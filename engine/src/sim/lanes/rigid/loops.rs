@@ -7,8 +7,9 @@
 //! rows and outcome stay its single run's. Gathering the loops' state from the runs each
 //! step instead cost what the packed arithmetic saved (measured, and dropped).
 
-use super::{Plant, State, gather, scatter};
-use crate::math::{Real, Vec3, Vec4};
+use super::{Plant, State, gather, lane_plant, normalized, quat_rate, rotation, scatter};
+use crate::math::{Quat, Real, Vec3, Vec4};
+use crate::model::rigid_drag::RigidState;
 use crate::sim::ExitStatus;
 use crate::sim::lanes::{F, Flown, Kernel, M3, WIDTH, cross, each, kernel_fn, mat_vec, start_lanes};
 use crate::sim::rigid::RigidSim;
@@ -32,6 +33,10 @@ struct Params {
     pd: Mask,
     /// The controller model's inertia.
     inertia: M3,
+    /// The controller model's gravity, k_h and drag coefficients (the prediction's).
+    gravity: F,
+    k_h: F,
+    drag: [F; 3],
     /// The body-rate loop's period, s.
     period: F,
     /// The plant's mass, kg (the thrust command's newtons).
@@ -59,6 +64,9 @@ impl Params {
             k_rate_d: from_fn(|i| f(&|s| s.setup().controller.gains.k_rate_d[i])),
             pd: sims.map(|s| s.setup().controller.rate_loop_is_pd()),
             inertia: from_fn(|i| from_fn(|j| f(&|s| s.setup().controller.model.inertia[(i, j)]))),
+            gravity: f(&|s| s.setup().controller.model.gravity),
+            k_h: f(&|s| s.setup().controller.model.k_h),
+            drag: from_fn(|i| f(&|s| s.setup().controller.model.drag[i])),
             period: f(&|s| s.setup().sim.rate_loop_every.max(1) as Real * s.setup().sim.physics_dt),
             mass: f(&|s| s.setup().plant.params.mass),
             inverse: from_fn(|i| from_fn(|j| f(&|s| s.setup().mixer.inverse()[(i, j)]))),
@@ -230,6 +238,105 @@ kernel_fn! {
     }
 }
 
+/// The high-level tick's prediction in lanes: position, velocity, attitude (w, i, j, k).
+#[derive(Clone, Copy, Debug)]
+struct Predicted {
+    pos: [F; 3],
+    vel: [F; 3],
+    att: [F; 4],
+}
+
+/// The controller model's acceleration at velocity `vel` and attitude `att` under the
+/// thrust command `thrust`, as `RigidSim::predict` forms it.
+#[inline(always)]
+fn model_accel(p: &Params, vel: &[F; 3], att: &[F; 4], thrust: F) -> [F; 3] {
+    let r = rotation(att);
+    let s: [F; 3] = each(|i| r[i][0] + r[i][1]);
+    let vh = vel[0] * s[0] + vel[1] * s[1] + vel[2] * s[2];
+    let c = thrust + p.k_h * vh * vh;
+    // `drag_accel`: R (D ∘ Rᵀ v).
+    let vb: [F; 3] = each(|j| r[0][j] * vel[0] + r[1][j] * vel[1] + r[2][j] * vel[2]);
+    let d = mat_vec(&r, &each(|i| p.drag[i] * vb[i]));
+    [c * r[0][2] - 0.0 - d[0], c * r[1][2] - 0.0 - d[1], c * r[2][2] - p.gravity - d[2]]
+}
+
+/// `RigidSim::predict` of the lanes: midpoint substeps of length `h` under the commands
+/// `cmds` (thrust, body rates), one per substep.
+#[inline(always)]
+fn predict_lanes(p: &Params, x: &mut Predicted, h: F, cmds: &[(F, [F; 3])]) {
+    let half = h * 0.5;
+    for (thrust, w) in cmds {
+        let rate = [w[0] * 0.5, w[1] * 0.5, w[2] * 0.5];
+        let a0 = model_accel(p, &x.vel, &x.att, *thrust);
+        let mid_vel: [F; 3] = each(|i| x.vel[i] + a0[i] * half);
+        let q0 = quat_rate(&x.att, &rate);
+        let mid_att = normalized(each(|i| x.att[i] + q0[i] * half));
+        let a1 = model_accel(p, &mid_vel, &mid_att, *thrust);
+        let q1 = quat_rate(&mid_att, &rate);
+        for i in 0..3 {
+            x.pos[i] = x.pos[i] + mid_vel[i] * h;
+            x.vel[i] = x.vel[i] + a1[i] * h;
+        }
+        x.att = normalized(each(|i| x.att[i] + q1[i] * h));
+    }
+}
+
+kernel_fn! {
+    /// [`predict_lanes`] with `kernel`.
+    fn predict(p: &Params, x: &mut Predicted, h: F, cmds: &[(F, [F; 3])]) -> () {
+        predict_lanes(p, x, h, cmds)
+    }
+}
+
+/// The high-level ticks of the lanes `pending`, whose delayed estimates are `est`: the
+/// estimates predicted in lanes where their substeps are the first pending lane's (each
+/// lane's own prediction elsewhere), then each lane's tick; its command into `lp`.
+fn ticks(
+    lanes: &mut [crate::sim::lanes::Lane<RigidSim>],
+    pending: &Mask,
+    est: &[RigidState; WIDTH],
+    p: &Params,
+    lp: &mut Loops,
+    cmds: &mut Vec<(F, [F; 3])>,
+    kernel: Kernel,
+) {
+    let Some(first) = pending.iter().position(|&p| p) else { return };
+    let (n, h0) = lanes[first].sim.prediction_steps();
+    let steps: [(usize, Real); WIDTH] = from_fn(|l| if pending[l] { lanes[l].sim.prediction_steps() } else { (n, h0) });
+    let together: Mask = from_fn(|l| pending[l] && steps[l].0 == n);
+    let pick = |l: usize| if together[l] { l } else { first };
+    let h = F::gather(|l| steps[pick(l)].1);
+    cmds.clear();
+    for k in 0..n {
+        let c: [(Real, Vec3); WIDTH] = from_fn(|l| lanes[pick(l)].sim.prediction_command(k, h.0[l]));
+        cmds.push((F::gather(|l| c[l].0), from_fn(|i| F::gather(|l| c[l].1[i]))));
+    }
+    let e = |l: usize| &est[pick(l)];
+    let mut x = Predicted {
+        pos: from_fn(|i| F::gather(|l| e(l).pos[i])),
+        vel: from_fn(|i| F::gather(|l| e(l).vel[i])),
+        att: [
+            F::gather(|l| e(l).att.w),
+            F::gather(|l| e(l).att.i),
+            F::gather(|l| e(l).att.j),
+            F::gather(|l| e(l).att.k),
+        ],
+    };
+    predict(kernel, p, &mut x, h, cmds);
+    for l in (0..WIDTH).filter(|&l| pending[l]) {
+        let sim = &mut lanes[l].sim;
+        let predicted = if together[l] {
+            let (v3, w) = (|a: &[F; 3]| Vec3::new(a[0].0[l], a[1].0[l], a[2].0[l]), &cmds[n - 1].1);
+            let att = nalgebra::Quaternion::new(x.att[0].0[l], x.att[1].0[l], x.att[2].0[l], x.att[3].0[l]);
+            RigidState { pos: v3(&x.pos), vel: v3(&x.vel), att: Quat::new_unchecked(att), rates: v3(w), ..est[l] }
+        } else {
+            sim.predict(est[l])
+        };
+        sim.high_level_from(&predicted);
+        lp.load_command(l, sim);
+    }
+}
+
 /// Flies `sims` (at most [`WIDTH`], at least two) to their ends with their loops in lanes,
 /// where the batched step covers every one of them, without obstacles, at one physics
 /// step and from one step; gives them back otherwise. Lane `i`'s rows go to
@@ -243,7 +350,7 @@ pub(super) fn fly_group(
     let Some(first) = sims.first() else { return Err(sims) };
     let (dt, from) = (first.setup().sim.physics_dt, first.step);
     let covered = |s: &RigidSim| {
-        s.lane_plant().is_some()
+        lane_plant(s).is_some()
             && s.obstacles.is_none()
             && s.status.is_none()
             && s.step == from
@@ -255,7 +362,7 @@ pub(super) fn fly_group(
     // A short group padded with its first lane, whose copies are never flown.
     let pad = |l: usize| if l < n { l } else { 0 };
     let group: [&RigidSim; WIDTH] = from_fn(|l| &sims[pad(l)]);
-    let plants: Vec<_> = group.iter().filter_map(|s| s.lane_plant()).collect();
+    let plants: Vec<_> = group.iter().filter_map(|s| lane_plant(s)).collect();
     let Ok(plants) = <[_; WIDTH]>::try_from(plants) else { return Err(sims) };
     let plant = Plant::of(&plants);
     let params = Params::of(group);
@@ -263,12 +370,14 @@ pub(super) fn fly_group(
     let mut x = gather(&group.map(|s| &s.state));
     let mut saturated_updates: [u64; WIDTH] = group.map(|s| s.loops.saturated_updates);
     let mut capture: [u64; WIDTH] = group.map(|s| s.delayed_step(s.capture_tick));
+    let mut est: [RigidState; WIDTH] = group.map(|s| s.state);
+    let mut cmds = Vec::new();
     let mut lanes = start_lanes(sims, sink);
     let mut alive: Mask = from_fn(|l| l < n && lanes[l].status.is_none());
     loop {
         // What falls due before the physics, lane by lane: the end, the high-level tick,
         // the gyro's noise.
-        let (mut due, mut noise) = ([false; WIDTH], [[0.0; 3]; WIDTH]);
+        let (mut due, mut noise, mut pending) = ([false; WIDTH], [[0.0; 3]; WIDTH], [false; WIDTH]);
         for l in 0..n {
             if !alive[l] {
                 continue;
@@ -284,8 +393,13 @@ pub(super) fn fly_group(
             }
             if sim.loops.high_level_due(sim.step) {
                 sim.state = scatter(&x, l);
-                sim.high_level();
-                lp.load_command(l, sim);
+                if sim.predicts() {
+                    est[l] = sim.delayed_estimate();
+                    pending[l] = true;
+                } else {
+                    sim.high_level();
+                    lp.load_command(l, sim);
+                }
             }
             if sim.loops.rate_loop_due(sim.step) {
                 due[l] = true;
@@ -296,6 +410,7 @@ pub(super) fn fly_group(
         if !alive.contains(&true) {
             break;
         }
+        ticks(&mut lanes, &pending, &est, &params, &mut lp, &mut cmds, kernel);
         let update = Update { due, noise: from_fn(|i| F::gather(|l| noise[l][i])) };
         let (next, flags) = step(kernel, &params, &plant, &mut lp, &x, &update, dt);
         x = next;
@@ -324,11 +439,14 @@ pub(super) fn fly_group(
             if status.is_some() {
                 sim.status = status;
             }
+            // A row falls due on the grid or at the end; on the other steps the grid counts.
             if lane.grid.until_log == 1 || status.is_some() {
                 lp.sync(sim, &x, l, saturated_updates[l]);
+                lane.finish_step(status, l, sink);
+                alive[l] = lane.status.is_none();
+            } else {
+                lane.grid.until_log -= 1;
             }
-            lane.finish_step(status, l, sink);
-            alive[l] = lane.status.is_none();
         }
     }
     let statuses = lanes.iter().map(|l| l.status.unwrap_or(ExitStatus::Completed)).collect();
