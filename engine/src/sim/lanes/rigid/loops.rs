@@ -178,13 +178,17 @@ fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &State, update: &Upd
     let yaw: [F; 4] = each(|i| m[i][3] * torque[2]);
     let mut s = F::splat(1.0);
     for (b, y) in base.iter().zip(&yaw) {
-        let (to_max, to_min) = ((p.f_max - *b) / *y, (p.f_min - *b) / *y);
-        for l in 0..WIDTH {
-            let (b, y) = (b.0[l], y.0[l]);
-            if y > 0.0 && b + y > p.f_max.0[l] {
-                s.0[l] = s.0[l].min(to_max.0[l].max(0.0));
-            } else if y < 0.0 && b + y < p.f_min.0[l] {
-                s.0[l] = s.0[l].min(to_min.0[l].max(0.0));
+        let up: Mask = each(|l| y.0[l] > 0.0 && b.0[l] + y.0[l] > p.f_max.0[l]);
+        let down: Mask = each(|l| !up[l] && y.0[l] < 0.0 && b.0[l] + y.0[l] < p.f_min.0[l]);
+        // The divisions only where a lane's yaw torque must be scaled down (seldom).
+        if up.contains(&true) || down.contains(&true) {
+            let (to_max, to_min) = ((p.f_max - *b) / *y, (p.f_min - *b) / *y);
+            for l in 0..WIDTH {
+                if up[l] {
+                    s.0[l] = s.0[l].min(to_max.0[l].max(0.0));
+                } else if down[l] {
+                    s.0[l] = s.0[l].min(to_min.0[l].max(0.0));
+                }
             }
         }
     }
