@@ -28,8 +28,9 @@ fn rigid_variants() -> Vec<Variant> {
         with(c, &["controller.k_tilt=8", "controller.k_rate_d=[0,0,0]", "vehicle.rotors.speed_min=1450"]),
         // The mixer saturates at more than half of its updates, at the highest speed.
         with(c, &["vehicle.drag.dx=0.3", "vehicle.drag.dz=0.1", "sim.seed=7", "vehicle.rotors.speed_max=1480"]),
-        // Another delay: its prediction's substeps are not its neighbours'.
-        with(c, &["vehicle.mass=0.7", "sim.state_delay=0.0205"]),
+        // Another delay: its prediction's substeps are not its neighbours'; the body-rate
+        // loop at every fourth step, where its neighbours' run at every step.
+        with(c, &["vehicle.mass=0.7", "sim.state_delay=0.0205", "sim.rate_loop_hz=1000"]),
         // Diverges: a tiny speed limit ends it early, its neighbours fly on.
         with(c, &["sim.limits.max_speed=0.5"]),
         // No latency compensation: no prediction.
