@@ -119,6 +119,12 @@ fn mat_vec(m: &M3, v: &[F; 3]) -> [F; 3] {
     each(|i| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2])
 }
 
+/// `mᵀ v`, each column's dot product left to right (nalgebra's `tr_mul` and `dot` order).
+#[inline(always)]
+fn mat_tr_vec(m: &M3, v: &[F; 3]) -> [F; 3] {
+    each(|j| m[0][j] * v[0] + m[1][j] * v[1] + m[2][j] * v[2])
+}
+
 /// `a × b` as nalgebra forms it.
 #[inline(always)]
 fn cross(a: &[F; 3], b: &[F; 3]) -> [F; 3] {

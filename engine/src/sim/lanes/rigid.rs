@@ -71,8 +71,7 @@ impl Plant {
             tau[2] = tau[2] + F::splat(YAW_SIGN[i]) * self.torque_coeff * w2;
         }
         let speed_dot: [F; 4] = super::each(|i| (cmd[i] - x.rotors[i]) / self.time_constant);
-        // Rᵀ v, each column's dot product left to right.
-        let vb: [F; 3] = super::each(|j| r[0][j] * x.vel[0] + r[1][j] * x.vel[1] + r[2][j] * x.vel[2]);
+        let vb = super::mat_tr_vec(&r, &x.vel);
         let c = thrust_n / self.mass + self.k_h * (vb[0] + vb[1]) * (vb[0] + vb[1]);
         let z_b = [r[0][2], r[1][2], r[2][2]];
         let drag_b = [self.drag[0] * vb[0], self.drag[1] * vb[1], self.drag[2] * vb[2]];

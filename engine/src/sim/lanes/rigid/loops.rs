@@ -11,7 +11,7 @@ use super::{Plant, State, gather, lane_plant, normalized, quat_rate, rotation, s
 use crate::math::{Quat, Real, Vec3, Vec4};
 use crate::model::rigid_drag::RigidState;
 use crate::sim::ExitStatus;
-use crate::sim::lanes::{F, Flown, Kernel, M3, WIDTH, cross, each, kernel_fn, mat_vec, start_lanes};
+use crate::sim::lanes::{F, Flown, Kernel, M3, WIDTH, cross, each, kernel_fn, mat_tr_vec, mat_vec, start_lanes};
 use crate::sim::rigid::RigidSim;
 use core::array::from_fn;
 
@@ -100,6 +100,8 @@ struct Loops {
     last_gyro: [F; 3],
     have_last: Mask,
     ref_pos: [F; 3],
+    /// Rate-loop updates at which each lane's mixer saturated.
+    saturated_updates: [u64; WIDTH],
 }
 
 impl Loops {
@@ -116,6 +118,7 @@ impl Loops {
             last_gyro: from_fn(|i| f(&|s| s.loops.last_gyro.map_or(0.0, |g| g[i]))),
             have_last: sims.map(|s| s.loops.last_gyro.is_some()),
             ref_pos: from_fn(|i| f(&|s| s.last_ref_pos[i])),
+            saturated_updates: sims.map(|s| s.loops.saturated_updates),
         }
     }
 
@@ -130,16 +133,15 @@ impl Loops {
         }
     }
 
-    /// Lane `l`'s run brought up to date: its state `x`, the loops' outputs, the
-    /// saturated updates `saturated_updates`.
-    fn sync(&self, sim: &mut RigidSim, x: &State, l: usize, saturated_updates: u64) {
+    /// Lane `l`'s run brought up to date: its state `x`, the loops' outputs.
+    fn sync(&self, sim: &mut RigidSim, x: &State, l: usize) {
         let v3 = |a: &[F; 3]| Vec3::new(a[0].0[l], a[1].0[l], a[2].0[l]);
         sim.state = scatter(x, l);
         let loops = &mut sim.loops;
         loops.torque_cmd = v3(&self.torque);
         loops.rotor_cmd = Vec4::from_fn(|i, _| self.rotor_cmd[i].0[l]);
         loops.saturated = self.saturated[l];
-        loops.saturated_updates = saturated_updates;
+        loops.saturated_updates = self.saturated_updates[l];
         loops.last_gyro = self.have_last[l].then(|| v3(&self.last_gyro));
     }
 }
@@ -259,7 +261,7 @@ fn model_accel(p: &Params, vel: &[F; 3], att: &[F; 4], thrust: F) -> [F; 3] {
     let vh = vel[0] * s[0] + vel[1] * s[1] + vel[2] * s[2];
     let c = thrust + p.k_h * vh * vh;
     // `drag_accel`: R (D ∘ Rᵀ v).
-    let vb: [F; 3] = each(|j| r[0][j] * vel[0] + r[1][j] * vel[1] + r[2][j] * vel[2]);
+    let vb = mat_tr_vec(&r, vel);
     let d = mat_vec(&r, &each(|i| p.drag[i] * vb[i]));
     [c * r[0][2] - 0.0 - d[0], c * r[1][2] - 0.0 - d[1], c * r[2][2] - p.gravity - d[2]]
 }
@@ -315,17 +317,8 @@ fn ticks(
         let c: [(Real, Vec3); WIDTH] = from_fn(|l| lanes[pick(l)].sim.prediction_command(k, h.0[l]));
         cmds.push((F::gather(|l| c[l].0), from_fn(|i| F::gather(|l| c[l].1[i]))));
     }
-    let e = |l: usize| &est[pick(l)];
-    let mut x = Predicted {
-        pos: from_fn(|i| F::gather(|l| e(l).pos[i])),
-        vel: from_fn(|i| F::gather(|l| e(l).vel[i])),
-        att: [
-            F::gather(|l| e(l).att.w),
-            F::gather(|l| e(l).att.i),
-            F::gather(|l| e(l).att.j),
-            F::gather(|l| e(l).att.k),
-        ],
-    };
+    let g = gather(&from_fn(|l| &est[pick(l)]));
+    let mut x = Predicted { pos: g.pos, vel: g.vel, att: g.att };
     predict(kernel, p, &mut x, h, cmds);
     for l in (0..WIDTH).filter(|&l| pending[l]) {
         let sim = &mut lanes[l].sim;
@@ -372,7 +365,6 @@ pub(super) fn fly_group(
     let params = Params::of(group);
     let mut lp = Loops::of(group);
     let mut x = gather(&group.map(|s| &s.state));
-    let mut saturated_updates: [u64; WIDTH] = group.map(|s| s.loops.saturated_updates);
     let mut capture: [u64; WIDTH] = group.map(|s| s.delayed_step(s.capture_tick));
     let mut est: [RigidState; WIDTH] = group.map(|s| s.state);
     let mut cmds = Vec::new();
@@ -390,7 +382,7 @@ pub(super) fn fly_group(
             let sim = &mut lane.sim;
             if sim.step >= sim.total_steps {
                 sim.status = Some(ExitStatus::Completed);
-                lp.sync(sim, &x, l, saturated_updates[l]);
+                lp.sync(sim, &x, l);
                 lane.finish_step(Some(ExitStatus::Completed), l, sink);
                 alive[l] = false;
                 continue;
@@ -425,7 +417,7 @@ pub(super) fn fly_group(
             }
             let lane = &mut lanes[l];
             let sim = &mut lane.sim;
-            saturated_updates[l] += u64::from(flags.saturated[l]);
+            lp.saturated_updates[l] += u64::from(flags.saturated[l]);
             sim.step += 1;
             if sim.step == capture[l] {
                 sim.state = scatter(&x, l);
@@ -445,7 +437,7 @@ pub(super) fn fly_group(
             }
             // A row falls due on the grid or at the end; on the other steps the grid counts.
             if lane.grid.until_log == 1 || status.is_some() {
-                lp.sync(sim, &x, l, saturated_updates[l]);
+                lp.sync(sim, &x, l);
                 lane.finish_step(status, l, sink);
                 alive[l] = lane.status.is_none();
             } else {
