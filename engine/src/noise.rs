@@ -12,13 +12,17 @@ const R: Real = 3.442619855899;
 const V: Real = 9.91256303526217e-3;
 const M1: Real = 2147483648.0; // 2³¹
 
-/// Deterministic standard-normal source.
+/// Normal samples a source draws ahead at a time.
+const AHEAD: usize = 48;
+
+/// Deterministic standard-normal source. It draws its samples 48 at a time, in the
+/// order they are then handed out: its generator feeds nothing else, so the stream is the
+/// one drawn sample by sample (a tight loop over many draws runs faster than one per call).
 #[derive(Clone)]
 pub struct Gaussian {
     rng: ChaCha8Rng,
-    kn: [u32; LAYERS],
-    wn: [Real; LAYERS],
-    fn_: [Real; LAYERS],
+    ahead: [Real; AHEAD],
+    next: usize,
 }
 
 impl core::fmt::Debug for Gaussian {
@@ -27,9 +31,16 @@ impl core::fmt::Debug for Gaussian {
     }
 }
 
-impl Gaussian {
-    /// A source seeded with `seed`.
-    pub fn new(seed: u64) -> Self {
+/// The ziggurat's layers: each layer's acceptance bound on the 32-bit draw, its width per
+/// unit of the draw and the density at its edge.
+struct Ziggurat {
+    kn: [u32; LAYERS],
+    wn: [Real; LAYERS],
+    fn_: [Real; LAYERS],
+}
+
+impl Ziggurat {
+    fn new() -> Self {
         let mut kn = [0u32; LAYERS];
         let mut wn = [0.0; LAYERS];
         let mut fn_ = [0.0; LAYERS];
@@ -49,7 +60,18 @@ impl Gaussian {
             fn_[i] = libm::exp(-0.5 * dn * dn);
             wn[i] = dn / M1;
         }
-        Self { rng: ChaCha8Rng::seed_from_u64(seed), kn, wn, fn_ }
+        Self { kn, wn, fn_ }
+    }
+}
+
+/// One set of layers for every source (computed once, 2.5 KB): a source is its generator
+/// alone, so many of them side by side (a sweep's lanes) share the cache.
+static ZIGGURAT: std::sync::LazyLock<Ziggurat> = std::sync::LazyLock::new(Ziggurat::new);
+
+impl Gaussian {
+    /// A source seeded with `seed`.
+    pub fn new(seed: u64) -> Self {
+        Self { rng: ChaCha8Rng::seed_from_u64(seed), ahead: [0.0; AHEAD], next: AHEAD }
     }
 
     fn uniform(&mut self) -> Real {
@@ -58,12 +80,34 @@ impl Gaussian {
     }
 
     /// One N(0, 1) sample.
+    #[inline]
     pub fn sample(&mut self) -> Real {
+        if self.next == AHEAD {
+            self.draw_ahead();
+        }
+        let x = self.ahead[self.next];
+        self.next += 1;
+        x
+    }
+
+    /// The next [`AHEAD`] samples of the stream.
+    #[inline(never)]
+    fn draw_ahead(&mut self) {
+        let z: &Ziggurat = &ZIGGURAT;
+        for k in 0..AHEAD {
+            self.ahead[k] = self.draw(z);
+        }
+        self.next = 0;
+    }
+
+    /// The stream's next sample, drawn from its generator.
+    #[inline(always)]
+    fn draw(&mut self, z: &Ziggurat) -> Real {
         loop {
             let hz = self.rng.next_u32() as i32;
             let iz = (hz & (LAYERS as i32 - 1)) as usize;
-            let x = hz as Real * self.wn[iz];
-            if hz.unsigned_abs() < self.kn[iz] {
+            let x = hz as Real * z.wn[iz];
+            if hz.unsigned_abs() < z.kn[iz] {
                 return x;
             }
             if iz == 0 {
@@ -76,7 +120,7 @@ impl Gaussian {
                     }
                 }
             }
-            let f = self.fn_[iz] + self.uniform() * (self.fn_[iz - 1] - self.fn_[iz]);
+            let f = z.fn_[iz] + self.uniform() * (z.fn_[iz - 1] - z.fn_[iz]);
             if f < libm::exp(-0.5 * x * x) {
                 return x;
             }
@@ -84,9 +128,16 @@ impl Gaussian {
     }
 
     /// A vector of independent N(0, σ²) samples; no draw when σ = 0.
+    #[inline]
     pub fn vec3(&mut self, sigma: Real) -> Vec3 {
         if sigma == 0.0 {
             return Vec3::zeros();
+        }
+        let k = self.next;
+        if k + 3 <= AHEAD {
+            self.next = k + 3;
+            let a = &self.ahead;
+            return Vec3::new(a[k] * sigma, a[k + 1] * sigma, a[k + 2] * sigma);
         }
         Vec3::new(self.sample() * sigma, self.sample() * sigma, self.sample() * sigma)
     }
@@ -135,6 +186,33 @@ mod tests {
         assert_eq!(h.sample().to_bits(), xs[0].to_bits());
         let mut other = Gaussian::new(8);
         assert_ne!(other.sample().to_bits(), xs[0].to_bits());
+    }
+
+    /// Drawn ahead, the stream is the one drawn sample by sample from the generator, in
+    /// any mix of single samples and vectors (across the ends of the blocks drawn ahead).
+    #[test]
+    fn samples_drawn_ahead_are_the_generators_stream_in_order() {
+        let z: &Ziggurat = &ZIGGURAT;
+        let mut one_by_one = Gaussian::new(11);
+        let expected: Vec<Real> = (0..10 * AHEAD).map(|_| one_by_one.draw(z)).collect();
+        let mut g = Gaussian::new(11);
+        let mut got = Vec::new();
+        for k in 0.. {
+            if got.len() + 3 > expected.len() {
+                break;
+            }
+            if k % 7 == 3 {
+                got.push(g.sample());
+            } else {
+                let v = g.vec3(2.0);
+                got.extend([v.x / 2.0, v.y / 2.0, v.z / 2.0]);
+            }
+            assert_eq!(g.vec3(0.0), Vec3::zeros(), "σ = 0 draws nothing");
+        }
+        assert!(got.len() > 9 * AHEAD);
+        for (i, (a, b)) in got.iter().zip(&expected).enumerate() {
+            assert_eq!(a.to_bits(), b.to_bits(), "sample {i}");
+        }
     }
 
     #[test]

@@ -160,9 +160,9 @@ struct Update {
 }
 
 /// One whole step of the lanes: the body-rate loop and mixer where they are due, then the
-/// physics; the loops' outputs into `lp`.
+/// physics, its state into `x`; the loops' outputs into `lp`.
 #[inline(always)]
-fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &State, update: &Update, h: Real) -> (State, Flags) {
+fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &mut State, update: &Update, h: Real) -> Flags {
     let (zero, due, noise) = (F::splat(0.0), &update.due, &update.noise);
     // The body-rate loop on the gyro: `CascadedController::rate_loop` and `rate_loop_pd`.
     let gyro: [F; 3] = each(|i| x.rates[i] + noise[i]);
@@ -180,8 +180,9 @@ fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &State, update: &Upd
     let yaw: [F; 4] = each(|i| m[i][3] * torque[2]);
     let mut s = F::splat(1.0);
     for (b, y) in base.iter().zip(&yaw) {
-        let up: Mask = each(|l| y.0[l] > 0.0 && b.0[l] + y.0[l] > p.f_max.0[l]);
-        let down: Mask = each(|l| !up[l] && y.0[l] < 0.0 && b.0[l] + y.0[l] < p.f_min.0[l]);
+        // `&` rather than `&&`: no branch per lane, so the compares run in lanes too.
+        let up: Mask = each(|l| (y.0[l] > 0.0) & (b.0[l] + y.0[l] > p.f_max.0[l]));
+        let down: Mask = each(|l| !up[l] & (y.0[l] < 0.0) & (b.0[l] + y.0[l] < p.f_min.0[l]));
         // The divisions only where a lane's yaw torque must be scaled down (seldom).
         if up.contains(&true) || down.contains(&true) {
             let (to_max, to_min) = ((p.f_max - *b) / *y, (p.f_min - *b) / *y);
@@ -198,17 +199,9 @@ fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &State, update: &Upd
     let mut f = [zero; 4];
     for i in 0..4 {
         let fi = base[i] + s * yaw[i];
-        for (l, sat) in saturated.iter_mut().enumerate() {
-            let (fi, f_max, f_min) = (fi.0[l], p.f_max.0[l], p.f_min.0[l]);
-            *sat |= fi > f_max || fi < f_min;
-            f[i].0[l] = if fi > f_max {
-                f_max
-            } else if fi < f_min {
-                f_min
-            } else {
-                fi
-            };
-        }
+        let (high, low): (Mask, Mask) = (each(|l| fi.0[l] > p.f_max.0[l]), each(|l| fi.0[l] < p.f_min.0[l]));
+        saturated = each(|l| saturated[l] | high[l] | low[l]);
+        f[i] = select(&high, p.f_max, select(&low, p.f_min, fi));
     }
     let speeds: [F; 4] = each(|i| (f[i] / p.thrust_coeff).map(Real::sqrt));
     // The outputs where the loop ran.
@@ -234,12 +227,13 @@ fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &State, update: &Upd
     let check = each(|l| {
         !sum.0[l].is_finite() || v2.0[l] > p.speed2.0[l] || w2.0[l] > p.rate2.0[l] || d2.0[l] > p.distance2.0[l]
     });
-    (next, Flags { saturated: each(|l| due[l] && saturated[l]), check })
+    *x = next;
+    Flags { saturated: each(|l| due[l] && saturated[l]), check }
 }
 
 kernel_fn! {
     /// [`whole_step`] with `kernel`.
-    fn step(p: &Params, plant: &Plant, lp: &mut Loops, x: &State, update: &Update, h: Real) -> (State, Flags) {
+    fn step(p: &Params, plant: &Plant, lp: &mut Loops, x: &mut State, update: &Update, h: Real) -> Flags {
         whole_step(p, plant, lp, x, update, h)
     }
 }
@@ -373,7 +367,7 @@ pub(super) fn fly_group(
     loop {
         // What falls due before the physics, lane by lane: the end, the high-level tick,
         // the gyro's noise.
-        let (mut due, mut noise, mut pending) = ([false; WIDTH], [[0.0; 3]; WIDTH], [false; WIDTH]);
+        let (mut due, mut noise, mut pending) = ([false; WIDTH], [F::splat(0.0); 3], [false; WIDTH]);
         for l in 0..n {
             if !alive[l] {
                 continue;
@@ -400,16 +394,17 @@ pub(super) fn fly_group(
             if sim.loops.rate_loop_due(sim.step) {
                 due[l] = true;
                 let g = sim.gyro_noise();
-                noise[l] = [g.x, g.y, g.z];
+                for (n, g) in noise.iter_mut().zip(g.iter()) {
+                    n.0[l] = *g;
+                }
             }
         }
         if !alive.contains(&true) {
             break;
         }
         ticks(&mut lanes, &pending, &est, &params, &mut lp, &mut cmds, kernel);
-        let update = Update { due, noise: from_fn(|i| F::gather(|l| noise[l][i])) };
-        let (next, flags) = step(kernel, &params, &plant, &mut lp, &x, &update, dt);
-        x = next;
+        let update = Update { due, noise };
+        let flags = step(kernel, &params, &plant, &mut lp, &mut x, &update, dt);
         // What falls due after it: the delayed state's capture, the checks, the log.
         for l in 0..n {
             if !alive[l] {
