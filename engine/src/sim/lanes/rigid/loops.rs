@@ -18,10 +18,14 @@ use core::array::from_fn;
 /// One flag per lane.
 type Mask = [bool; WIDTH];
 
-/// `a` where `m` holds, `b` elsewhere, lane by lane.
+/// One flag per lane as 0 or 1 in 64 bits: the f64 lanes' compares stay in their vector
+/// registers, where flags as bytes would be packed and unpacked.
+type Bits = [u64; WIDTH];
+
+/// `a` where `m` is 1, `b` elsewhere, lane by lane.
 #[inline(always)]
-fn select(m: &Mask, a: F, b: F) -> F {
-    F(each(|l| if m[l] { a.0[l] } else { b.0[l] }))
+fn pick(m: &Bits, a: F, b: F) -> F {
+    F(each(|l| if m[l] != 0 { a.0[l] } else { b.0[l] }))
 }
 
 /// The gains, models and limits of the lanes' loops.
@@ -30,7 +34,7 @@ struct Params {
     k_rate: [F; 3],
     k_rate_d: [F; 3],
     /// The body-rate loop has its derivative part (`rate_loop_is_pd`).
-    pd: Mask,
+    pd: Bits,
     /// The controller model's inertia.
     inertia: M3,
     /// The controller model's gravity, k_h and drag coefficients (the prediction's).
@@ -62,7 +66,7 @@ impl Params {
         Params {
             k_rate: from_fn(|i| f(&|s| s.setup().controller.gains.k_rate[i])),
             k_rate_d: from_fn(|i| f(&|s| s.setup().controller.gains.k_rate_d[i])),
-            pd: sims.map(|s| s.setup().controller.rate_loop_is_pd()),
+            pd: sims.map(|s| u64::from(s.setup().controller.rate_loop_is_pd())),
             inertia: from_fn(|i| from_fn(|j| f(&|s| s.setup().controller.model.inertia[(i, j)]))),
             gravity: f(&|s| s.setup().controller.model.gravity),
             k_h: f(&|s| s.setup().controller.model.k_h),
@@ -96,9 +100,9 @@ struct Loops {
     rates_dot_des: [F; 3],
     torque: [F; 3],
     rotor_cmd: [F; 4],
-    saturated: Mask,
+    saturated: Bits,
     last_gyro: [F; 3],
-    have_last: Mask,
+    have_last: Bits,
     ref_pos: [F; 3],
     /// Rate-loop updates at which each lane's mixer saturated.
     saturated_updates: [u64; WIDTH],
@@ -114,9 +118,9 @@ impl Loops {
             rates_dot_des: from_fn(|i| f(&|s| c(s).rates_dot_des[i])),
             torque: from_fn(|i| f(&|s| s.loops.torque_cmd[i])),
             rotor_cmd: from_fn(|i| f(&|s| s.loops.rotor_cmd[i])),
-            saturated: sims.map(|s| s.loops.saturated),
+            saturated: sims.map(|s| u64::from(s.loops.saturated)),
             last_gyro: from_fn(|i| f(&|s| s.loops.last_gyro.map_or(0.0, |g| g[i]))),
-            have_last: sims.map(|s| s.loops.last_gyro.is_some()),
+            have_last: sims.map(|s| u64::from(s.loops.last_gyro.is_some())),
             ref_pos: from_fn(|i| f(&|s| s.last_ref_pos[i])),
             saturated_updates: sims.map(|s| s.loops.saturated_updates),
         }
@@ -140,22 +144,22 @@ impl Loops {
         let loops = &mut sim.loops;
         loops.torque_cmd = v3(&self.torque);
         loops.rotor_cmd = Vec4::from_fn(|i, _| self.rotor_cmd[i].0[l]);
-        loops.saturated = self.saturated[l];
+        loops.saturated = self.saturated[l] != 0;
         loops.saturated_updates = self.saturated_updates[l];
-        loops.last_gyro = self.have_last[l].then(|| v3(&self.last_gyro));
+        loops.last_gyro = (self.have_last[l] != 0).then(|| v3(&self.last_gyro));
     }
 }
 
 /// What one step of the lanes gives besides the state: the lanes whose mixer saturated at
 /// this update, and the lanes whose own checks must decide.
 struct Flags {
-    saturated: Mask,
-    check: Mask,
+    saturated: Bits,
+    check: Bits,
 }
 
 /// The body-rate loop's inputs at a step: the lanes where it runs, their gyros' noise.
 struct Update {
-    due: Mask,
+    due: Bits,
     noise: [F; 3],
 }
 
@@ -166,10 +170,10 @@ fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &mut State, update: 
     let (zero, due, noise) = (F::splat(0.0), &update.due, &update.noise);
     // The body-rate loop on the gyro: `CascadedController::rate_loop` and `rate_loop_pd`.
     let gyro: [F; 3] = each(|i| x.rates[i] + noise[i]);
-    let rates_dot: [F; 3] = each(|i| select(&lp.have_last, (gyro[i] - lp.last_gyro[i]) / p.period, zero));
+    let rates_dot: [F; 3] = each(|i| pick(&lp.have_last, (gyro[i] - lp.last_gyro[i]) / p.period, zero));
     let acc: [F; 3] = each(|i| {
         let acc = p.k_rate[i] * (lp.rates_des[i] - gyro[i]) + lp.rates_dot_des[i];
-        select(&p.pd, acc + p.k_rate_d[i] * (lp.rates_dot_des[i] - rates_dot[i]), acc)
+        pick(&p.pd, acc + p.k_rate_d[i] * (lp.rates_dot_des[i] - rates_dot[i]), acc)
     });
     let (ja, wjw) = (mat_vec(&p.inertia, &acc), cross(&gyro, &mat_vec(&p.inertia, &gyro)));
     let torque: [F; 3] = each(|i| ja[i] + wjw[i]);
@@ -180,41 +184,42 @@ fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &mut State, update: 
     let yaw: [F; 4] = each(|i| m[i][3] * torque[2]);
     let mut s = F::splat(1.0);
     for (b, y) in base.iter().zip(&yaw) {
-        // `&` rather than `&&`: no branch per lane, so the compares run in lanes too.
-        let up: Mask = each(|l| (y.0[l] > 0.0) & (b.0[l] + y.0[l] > p.f_max.0[l]));
-        let down: Mask = each(|l| !up[l] & (y.0[l] < 0.0) & (b.0[l] + y.0[l] < p.f_min.0[l]));
+        let t = *b + *y;
+        let up: Bits = each(|l| u64::from(y.0[l] > 0.0) & u64::from(t.0[l] > p.f_max.0[l]));
+        let down: Bits = each(|l| (up[l] ^ 1) & u64::from(y.0[l] < 0.0) & u64::from(t.0[l] < p.f_min.0[l]));
         // The divisions only where a lane's yaw torque must be scaled down (seldom).
-        if up.contains(&true) || down.contains(&true) {
+        if up.iter().zip(&down).fold(0, |any, (u, d)| any | u | d) != 0 {
             let (to_max, to_min) = ((p.f_max - *b) / *y, (p.f_min - *b) / *y);
             for l in 0..WIDTH {
-                if up[l] {
+                if up[l] != 0 {
                     s.0[l] = s.0[l].min(to_max.0[l].max(0.0));
-                } else if down[l] {
+                } else if down[l] != 0 {
                     s.0[l] = s.0[l].min(to_min.0[l].max(0.0));
                 }
             }
         }
     }
-    let mut saturated: Mask = each(|l| s.0[l] < 1.0);
+    let mut saturated: Bits = each(|l| u64::from(s.0[l] < 1.0));
     let mut f = [zero; 4];
     for i in 0..4 {
         let fi = base[i] + s * yaw[i];
-        let (high, low): (Mask, Mask) = (each(|l| fi.0[l] > p.f_max.0[l]), each(|l| fi.0[l] < p.f_min.0[l]));
+        let high: Bits = each(|l| u64::from(fi.0[l] > p.f_max.0[l]));
+        let low: Bits = each(|l| u64::from(fi.0[l] < p.f_min.0[l]));
         saturated = each(|l| saturated[l] | high[l] | low[l]);
-        f[i] = select(&high, p.f_max, select(&low, p.f_min, fi));
+        f[i] = pick(&high, p.f_max, pick(&low, p.f_min, fi));
     }
     let speeds: [F; 4] = each(|i| (f[i] / p.thrust_coeff).map(Real::sqrt));
     // The outputs where the loop ran.
-    let pd_due: Mask = each(|l| due[l] && p.pd[l]);
+    let pd_due: Bits = each(|l| due[l] & p.pd[l]);
     for i in 0..3 {
-        lp.torque[i] = select(due, torque[i], lp.torque[i]);
-        lp.last_gyro[i] = select(&pd_due, gyro[i], lp.last_gyro[i]);
+        lp.torque[i] = pick(due, torque[i], lp.torque[i]);
+        lp.last_gyro[i] = pick(&pd_due, gyro[i], lp.last_gyro[i]);
     }
     for (cmd, speed) in lp.rotor_cmd.iter_mut().zip(speeds) {
-        *cmd = select(due, speed, *cmd);
+        *cmd = pick(due, speed, *cmd);
     }
-    lp.have_last = each(|l| lp.have_last[l] || pd_due[l]);
-    lp.saturated = each(|l| if due[l] { saturated[l] } else { lp.saturated[l] });
+    lp.have_last = each(|l| lp.have_last[l] | pd_due[l]);
+    lp.saturated = each(|l| if due[l] != 0 { saturated[l] } else { lp.saturated[l] });
     // The physics, and what the checks look at.
     let next = plant.rk4(x, h, &lp.rotor_cmd);
     let sq = |a: &[F; 3]| a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
@@ -225,10 +230,11 @@ fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &mut State, update: 
         .flat_map(|a| a.iter())
         .fold(zero, |s, x| s + *x);
     let check = each(|l| {
-        !sum.0[l].is_finite() || v2.0[l] > p.speed2.0[l] || w2.0[l] > p.rate2.0[l] || d2.0[l] > p.distance2.0[l]
+        let finite = sum.0[l].is_finite();
+        u64::from(!finite || v2.0[l] > p.speed2.0[l] || w2.0[l] > p.rate2.0[l] || d2.0[l] > p.distance2.0[l])
     });
     *x = next;
-    Flags { saturated: each(|l| due[l] && saturated[l]), check }
+    Flags { saturated: each(|l| due[l] & saturated[l]), check }
 }
 
 kernel_fn! {
@@ -367,7 +373,7 @@ pub(super) fn fly_group(
     loop {
         // What falls due before the physics, lane by lane: the end, the high-level tick,
         // the gyro's noise.
-        let (mut due, mut noise, mut pending) = ([false; WIDTH], [F::splat(0.0); 3], [false; WIDTH]);
+        let (mut due, mut noise, mut pending) = ([0; WIDTH], [F::splat(0.0); 3], [false; WIDTH]);
         for l in 0..n {
             if !alive[l] {
                 continue;
@@ -392,7 +398,7 @@ pub(super) fn fly_group(
                 }
             }
             if sim.loops.rate_loop_due(sim.step) {
-                due[l] = true;
+                due[l] = 1;
                 let g = sim.gyro_noise();
                 for (n, g) in noise.iter_mut().zip(g.iter()) {
                     n.0[l] = *g;
@@ -412,7 +418,7 @@ pub(super) fn fly_group(
             }
             let lane = &mut lanes[l];
             let sim = &mut lane.sim;
-            lp.saturated_updates[l] += u64::from(flags.saturated[l]);
+            lp.saturated_updates[l] += flags.saturated[l];
             sim.step += 1;
             if sim.step == capture[l] {
                 sim.state = scatter(&x, l);
@@ -420,7 +426,7 @@ pub(super) fn fly_group(
                 capture[l] = sim.delayed_step(sim.capture_tick);
             }
             let mut status = None;
-            if flags.check[l] {
+            if flags.check[l] != 0 {
                 sim.state = scatter(&x, l);
                 status = sim.check_divergence().map(|cause| ExitStatus::Diverged { t: sim.time(), cause });
             }
