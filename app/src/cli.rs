@@ -197,13 +197,13 @@ pub enum LoadError {
 }
 
 #[cfg(not(target_arch = "wasm32"))]
-fn open_window(launch: crate::gui::LaunchOptions) -> anyhow::Result<()> {
-    crate::gui::run_native(launch)
+fn open_window(launch: crate::gui::LaunchOptions, app: crate::gui::QuadflatApp) -> anyhow::Result<()> {
+    crate::gui::run_native(launch, app)
         .map_err(|e| anyhow::anyhow!("cannot open the playground window: {e} (the subcommands work without a display)"))
 }
 
 #[cfg(target_arch = "wasm32")]
-fn open_window(launch: crate::gui::LaunchOptions) -> anyhow::Result<()> {
+fn open_window(launch: crate::gui::LaunchOptions, _app: crate::gui::QuadflatApp) -> anyhow::Result<()> {
     bail!("the browser starts the playground through the `web` crate, not `gui` ({launch:?})")
 }
 
@@ -223,17 +223,13 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
             for (key, value) in tab.iter().map(|t| ("tab", t)).chain(open.iter().map(|o| ("open", o))) {
                 shown.set(key, value).map_err(|e| anyhow::anyhow!("invalid `--{key}`: {e}"))?;
             }
-            if shown != crate::gui::layout::Shown::default() {
-                crate::gui::QuadflatApp::with_preset(&preset)
-                    .and_then(|mut app| app.show(shown.clone()))
-                    .map_err(|e| anyhow::anyhow!("invalid `--tab`/`--open` for {preset}: {e}"))?;
-            }
             if let Some(p) = &screenshot {
                 let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
                 if !dir.is_dir() {
                     bail!("invalid `--screenshot`: directory `{}` does not exist", dir.display());
                 }
             }
+            let asked = shown != crate::gui::layout::Shown::default();
             let launch = crate::gui::LaunchOptions {
                 preset,
                 screenshot: screenshot.clone(),
@@ -241,7 +237,12 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 inspector: !no_inspector,
                 shown,
             };
-            open_window(launch)?;
+            // The preset flown once, before any window: the window opens on this app.
+            let app = launch.app().map_err(|e| {
+                let what = if asked { "invalid `--tab`/`--open` for" } else { "cannot open" };
+                anyhow::anyhow!("{what} {}: {e}", launch.preset)
+            })?;
+            open_window(launch, app)?;
             if let Some(p) = screenshot.filter(|p| !p.is_file()) {
                 bail!("the window closed before the screenshot `{}` was saved", p.display());
             }

@@ -55,12 +55,20 @@ impl Default for LaunchOptions {
     }
 }
 
-/// Opens the native window.
-#[cfg(not(target_arch = "wasm32"))]
-pub fn run_native(launch: LaunchOptions) -> eframe::Result {
-    if let Err(e) = quadflat_engine::scenario::presets::get(&launch.preset) {
-        return Err(eframe::Error::AppCreation(e.to_string().into()));
+impl LaunchOptions {
+    /// The app the window opens, before any window: the preset flown once, the inspector
+    /// and the panels asked for set (an error names a tab or panel the preset lacks).
+    pub fn app(&self) -> Result<QuadflatApp, String> {
+        let mut app = QuadflatApp::with_preset(&self.preset)?;
+        app.layout.inspector_open = self.inspector;
+        app.show(self.shown.clone())?;
+        Ok(app)
     }
+}
+
+/// Opens the native window on `app` (from [`LaunchOptions::app`]: the preset flies once).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn run_native(launch: LaunchOptions, app: QuadflatApp) -> eframe::Result {
     let options = eframe::NativeOptions {
         viewport: eframe::egui::ViewportBuilder::default().with_inner_size([1280.0, 800.0]).with_title("quadflat"),
         depth_buffer: 32,
@@ -70,9 +78,7 @@ pub fn run_native(launch: LaunchOptions) -> eframe::Result {
         "quadflat",
         options,
         Box::new(move |cc| {
-            let mut app = QuadflatApp::new(cc, &launch.preset)?.with_files(Box::new(files::NativeFiles::default()));
-            app.layout.inspector_open = launch.inspector;
-            app.show(launch.shown.clone())?;
+            let mut app = app.in_window(cc).with_files(Box::new(files::NativeFiles::default()));
             if let Some(path) = launch.screenshot.clone() {
                 app = app.screenshot_and_exit(path, launch.frames);
             }

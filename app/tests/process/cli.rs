@@ -10,10 +10,10 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// What a finished process gave.
-struct Ran {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
+pub(super) struct Ran {
+    pub(super) code: Option<i32>,
+    pub(super) stdout: String,
+    pub(super) stderr: String,
 }
 
 /// Runs `quadflat args…` with piped streams; kills it and fails the test when it has not
@@ -52,7 +52,7 @@ fn quadflat_within(args: &[&str], limit: Duration) -> Ran {
 }
 
 /// [`quadflat_within`] with a minute.
-fn quadflat(args: &[&str]) -> Ran {
+pub(super) fn quadflat(args: &[&str]) -> Ran {
     quadflat_within(args, Duration::from_secs(60))
 }
 

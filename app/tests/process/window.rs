@@ -5,6 +5,29 @@
 
 use std::process::Command;
 
+/// A tab or panel the preset lacks is refused before any window opens (so without a
+/// display too), naming it.
+#[test]
+fn gui_refuses_a_tab_or_panel_the_preset_lacks_before_opening_a_window() {
+    let cases = [
+        (["--preset", "nguyen-waypoints", "--tab", "leg"], "`tab=leg`: this scenario has no leg"),
+        (
+            ["--preset", "faessler-circle", "--open", "waypoints"],
+            "`open=waypoints`: this scenario's window has no such panel",
+        ),
+    ];
+    for (args, why) in cases {
+        let r = super::cli::quadflat(&[&["gui"][..], &args].concat());
+        assert_eq!(r.code, Some(1), "{args:?}: {}", r.stderr);
+        assert!(r.stdout.is_empty(), "{args:?}: {}", r.stdout);
+        let named = format!("invalid `--tab`/`--open` for {}: {why}", args[1]);
+        assert!(r.stderr.contains(&named), "{args:?}: {}", r.stderr);
+    }
+    let r = super::cli::quadflat(&["gui", "--preset", "nguyen-waypoints", "--open", "nonsense"]);
+    assert_eq!(r.code, Some(1), "{}", r.stderr);
+    assert!(r.stderr.contains("invalid `--open`"), "{}", r.stderr);
+}
+
 #[test]
 #[ignore = "needs xvfb-run and Mesa; run by tests/run.sh"]
 fn window_opens_and_draws_the_scene() {

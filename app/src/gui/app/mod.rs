@@ -129,11 +129,12 @@ impl QuadflatApp {
         }
     }
 
-    /// Called by eframe at start: registers the scene's GPU resources.
-    pub fn new(cc: &eframe::CreationContext<'_>, preset: &str) -> Result<Self, String> {
-        let mut app = Self::with_preset(preset)?.sliced();
+    /// The app in eframe's native window, at its start: later edits flown in slices, the
+    /// scene's GPU resources registered with the window's renderer.
+    pub fn in_window(self, cc: &eframe::CreationContext<'_>) -> Self {
+        let mut app = self.sliced();
         app.attach_gpu(cc, None);
-        Ok(app)
+        app
     }
 
     /// Opens a scenario from a file's text (`.toml` by name, JSON otherwise).
