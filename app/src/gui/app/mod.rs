@@ -587,4 +587,4 @@ impl QuadflatApp {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -10,6 +10,38 @@ fn vehicle_position(app: &QuadflatApp) -> Option<[f32; 3]> {
     (k < tr.len()).then(|| tr.pos(k).map(|x| x as f32))
 }
 
+/// `app`'s 3D view offscreen at 800 × 600, the queued edits applied at every frame (as the
+/// window applies them).
+pub(crate) fn viewport_harness(app: QuadflatApp) -> egui_kittest::Harness<'static, QuadflatApp> {
+    egui_kittest::Harness::builder().with_size(egui::vec2(800.0, 600.0)).build_ui_state(
+        |ui, app: &mut QuadflatApp| {
+            app.apply_edits();
+            app.viewport_ui(ui);
+        },
+        app,
+    )
+}
+
+/// `app`'s whole window offscreen at 680 × 900 (narrow: the side panel is a drawer).
+fn window_harness(app: QuadflatApp) -> egui_kittest::Harness<'static, QuadflatApp> {
+    egui_kittest::Harness::builder()
+        .with_size(egui::vec2(680.0, 900.0))
+        .build_ui_state(|ui, app: &mut QuadflatApp| app.window_ui(ui), app)
+}
+
+/// One finger's touch event at (`x`, `y`), as a phone sends it (no pointer emulation),
+/// then a frame.
+fn touch(h: &mut egui_kittest::Harness<'_, QuadflatApp>, phase: egui::TouchPhase, x: f32, y: f32) {
+    h.event(egui::Event::Touch {
+        device_id: egui::TouchDeviceId(1),
+        id: egui::TouchId(7),
+        phase,
+        pos: egui::pos2(x, y),
+        force: None,
+    });
+    h.run_steps(1);
+}
+
 /// "Follow" keeps the vehicle at the centre of the view over a played run: drawn through
 /// the viewport offscreen, its projection stays within the central quarter (|NDC| ≤ 0.5)
 /// at every playhead; without it, the fitted view keeps the whole run in sight.
@@ -244,28 +276,11 @@ fn undo_and_redo_restore_the_exact_scenarios() {
 /// them, with no pointer emulation); a finger that lands off every handle moves none.
 #[test]
 fn a_one_finger_touch_drags_a_waypoint() {
-    use egui_kittest::Harness;
     let app = QuadflatApp::with_preset("nguyen-waypoints").unwrap();
-    let mut harness = Harness::builder().with_size(egui::vec2(800.0, 600.0)).build_ui_state(
-        |ui, app: &mut QuadflatApp| {
-            app.apply_edits();
-            app.viewport_ui(ui);
-        },
-        app,
-    );
+    let mut harness = viewport_harness(app);
     harness.run_steps(3);
     let before = harness.state().playground.waypoints().unwrap()[2].p;
     let at = harness.state().viewport.handles_on_screen(&harness.state().playground)[2].expect("on screen");
-    let touch = |h: &mut Harness<'_, QuadflatApp>, phase, x: f32, y: f32| {
-        h.event(egui::Event::Touch {
-            device_id: egui::TouchDeviceId(1),
-            id: egui::TouchId(7),
-            phase,
-            pos: egui::pos2(x, y),
-            force: None,
-        });
-        h.run_steps(1);
-    };
     // Off every handle: nothing moves.
     touch(&mut harness, egui::TouchPhase::Start, 5.0, 5.0);
     touch(&mut harness, egui::TouchPhase::Move, 40.0, 20.0);
@@ -288,15 +303,8 @@ fn a_one_finger_touch_drags_a_waypoint() {
 /// around it.
 #[test]
 fn a_one_finger_touch_drags_an_obstacle() {
-    use egui_kittest::Harness;
     let app = QuadflatApp::with_preset("nguyen-forest").unwrap();
-    let mut harness = Harness::builder().with_size(egui::vec2(800.0, 600.0)).build_ui_state(
-        |ui, app: &mut QuadflatApp| {
-            app.apply_edits();
-            app.viewport_ui(ui);
-        },
-        app,
-    );
+    let mut harness = viewport_harness(app);
     harness.run_steps(3);
     // The five waypoints' handles, then one per obstacle but the ground: `fir` is obstacles[7].
     let h = 5 + 6;
@@ -306,16 +314,6 @@ fn a_one_finger_touch_drags_an_obstacle() {
     };
     let before = center(harness.state());
     let at = harness.state().viewport.handles_on_screen(&harness.state().playground)[h].expect("on screen");
-    let touch = |h: &mut Harness<'_, QuadflatApp>, phase, x: f32, y: f32| {
-        h.event(egui::Event::Touch {
-            device_id: egui::TouchDeviceId(1),
-            id: egui::TouchId(7),
-            phase,
-            pos: egui::pos2(x, y),
-            force: None,
-        });
-        h.run_steps(1);
-    };
     touch(&mut harness, egui::TouchPhase::Start, at[0] + 2.0, at[1] - 2.0);
     for k in 1..=4 {
         touch(&mut harness, egui::TouchPhase::Move, at[0] + 8.0 * k as f32, at[1] + 4.0 * k as f32);
@@ -432,13 +430,11 @@ fn a_tree_dragged_across_the_path_replans_around_it_and_undoes_in_one_step() {
 #[test]
 fn the_window_shows_the_tab_and_opens_the_panels_a_link_asks_for() {
     use super::super::layout::{Section, Shown};
-    use egui_kittest::{Harness, kittest::Queryable};
+    use egui_kittest::kittest::Queryable;
     let mut app = QuadflatApp::with_preset("nguyen-waypoints-wind").unwrap();
     let asked = Shown { tab: Some(super::super::PlotTab::Attitude), open: vec![Section::Wind], inspector: Some(false) };
     app.show(asked).unwrap();
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(680.0, 900.0))
-        .build_ui_state(|ui, app: &mut QuadflatApp| app.window_ui(ui), app);
+    let mut harness = window_harness(app);
     harness.run();
     let probe: serde_json::Value = serde_json::from_str(&harness.state().probe_json()).unwrap();
     assert_eq!(probe["plot_tab"], "attitude");
@@ -447,9 +443,7 @@ fn the_window_shows_the_tab_and_opens_the_panels_a_link_asks_for() {
     assert!(harness.query_all_by_label_contains("turbulence σ").next().is_some());
     let mut plain = QuadflatApp::with_preset("nguyen-waypoints-wind").unwrap();
     plain.show(Shown::default()).unwrap();
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(680.0, 900.0))
-        .build_ui_state(|ui, app: &mut QuadflatApp| app.window_ui(ui), plain);
+    let mut harness = window_harness(plain);
     harness.run();
     assert!(harness.query_all_by_label_contains("turbulence σ").next().is_none());
     let mut hopper = QuadflatApp::with_preset("leg-hopping-path").unwrap();

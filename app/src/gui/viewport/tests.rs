@@ -128,7 +128,6 @@ fn a_foothold_drag_re_flies_frame_by_frame_with_the_old_plan_faded_until_it_land
 #[test]
 fn a_scene_painter_gets_the_view_the_camera_and_the_geometry() {
     use crate::gui::scene::{SceneGeometry, ScenePaint};
-    use egui_kittest::Harness;
     use std::sync::Mutex;
     type Call = (egui::Rect, [f32; 16], Arc<SceneGeometry>);
     let calls: Arc<Mutex<Vec<Call>>> = Arc::default();
@@ -139,13 +138,7 @@ fn a_scene_painter_gets_the_view_the_camera_and_the_geometry() {
         record.lock().unwrap().push((rect, view_proj, geometry));
         egui::PaintCallback { rect, callback: Arc::new(()) }
     })));
-    let mut harness = Harness::builder().with_size(egui::vec2(800.0, 600.0)).build_ui_state(
-        |ui, app: &mut QuadflatApp| {
-            app.apply_edits();
-            app.viewport_ui(ui);
-        },
-        app,
-    );
+    let mut harness = crate::gui::app::tests::viewport_harness(app);
     harness.run_steps(3);
     let calls = calls.lock().unwrap();
     // kittest may run a step as more than one pass: one paint a pass, at least one a step.
