@@ -3,8 +3,9 @@
 //! slow paths computed with libm so that every platform draws the same numbers.
 
 use crate::math::{Real, Vec3};
-use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::block::BlockRngCore;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::{ChaCha8Core, ChaCha8Rng};
 
 const LAYERS: usize = 128;
 /// Start of the tail, and the area of each layer (Marsaglia & Tsang 2000).
@@ -20,10 +21,19 @@ const AHEAD: usize = 48;
 /// one drawn sample by sample (a tight loop over many draws runs faster than one per call).
 #[derive(Clone)]
 pub struct Gaussian {
-    rng: ChaCha8Rng,
+    /// ChaCha8, its words taken in the order `ChaCha8Rng` hands them out (a 64-bit draw is
+    /// two words, the first its low half).
+    core: ChaCha8Core,
+    words: Words,
+    /// The next word of `words` to take.
+    word: usize,
     ahead: [Real; AHEAD],
     next: usize,
 }
+
+/// The words of one ChaCha8 refill (four blocks).
+type Words = <ChaCha8Core as BlockRngCore>::Results;
+const WORDS: usize = 64;
 
 impl core::fmt::Debug for Gaussian {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
@@ -69,14 +79,33 @@ impl Ziggurat {
 static ZIGGURAT: std::sync::LazyLock<Ziggurat> = std::sync::LazyLock::new(Ziggurat::new);
 
 impl Gaussian {
-    /// A source seeded with `seed`.
+    /// A source seeded with `seed` (the stream of `ChaCha8Rng::seed_from_u64(seed)`).
     pub fn new(seed: u64) -> Self {
-        Self { rng: ChaCha8Rng::seed_from_u64(seed), ahead: [0.0; AHEAD], next: AHEAD }
+        let core = ChaCha8Core::seed_from_u64(seed);
+        Self { core, words: Words::default(), word: WORDS, ahead: [0.0; AHEAD], next: AHEAD }
+    }
+
+    /// The generator's next word.
+    #[inline(always)]
+    fn next_u32(&mut self) -> u32 {
+        if self.word == WORDS {
+            self.refill();
+        }
+        let w = self.words.as_ref()[self.word];
+        self.word += 1;
+        w
+    }
+
+    fn refill(&mut self) {
+        self.core.generate(&mut self.words);
+        self.word = 0;
     }
 
     fn uniform(&mut self) -> Real {
-        // 53 random bits in (0, 1].
-        ((self.rng.next_u64() >> 11) as Real + 1.0) * (1.0 / (1u64 << 53) as Real)
+        // 53 random bits in (0, 1], of a 64-bit draw: the first word its low half.
+        let lo = u64::from(self.next_u32());
+        let bits = (u64::from(self.next_u32()) << 32) | lo;
+        ((bits >> 11) as Real + 1.0) * (1.0 / (1u64 << 53) as Real)
     }
 
     /// One N(0, 1) sample.
@@ -90,21 +119,44 @@ impl Gaussian {
         x
     }
 
-    /// The next [`AHEAD`] samples of the stream.
+    /// The next [`AHEAD`] samples of the stream: each word at hand that falls inside its
+    /// layer is a sample (about 98.8 % of them, in a loop without the refill's test); a
+    /// word outside goes on through the ziggurat's other paths.
     #[inline(never)]
     fn draw_ahead(&mut self) {
         let z: &Ziggurat = &ZIGGURAT;
-        for k in 0..AHEAD {
-            self.ahead[k] = self.draw(z);
+        let mut k = 0;
+        while k < AHEAD {
+            if self.word == WORDS {
+                self.refill();
+            }
+            let m = (WORDS - self.word).min(AHEAD - k);
+            let words = &self.words.as_ref()[self.word..self.word + m];
+            let out = &mut self.ahead[k..k + m];
+            let mut took = 0;
+            while took < m {
+                let hz = words[took] as i32;
+                let iz = (hz & (LAYERS as i32 - 1)) as usize;
+                if hz.unsigned_abs() >= z.kn[iz] {
+                    break;
+                }
+                out[took] = hz as Real * z.wn[iz];
+                took += 1;
+            }
+            (self.word, k) = (self.word + took, k + took);
+            if took < m {
+                let hz = self.next_u32() as i32;
+                self.ahead[k] = self.draw_from(z, hz);
+                k += 1;
+            }
         }
         self.next = 0;
     }
 
-    /// The stream's next sample, drawn from its generator.
-    #[inline(always)]
-    fn draw(&mut self, z: &Ziggurat) -> Real {
+    /// The sample whose first word is `hz`: the ziggurat's draw (Marsaglia & Tsang 2000)
+    /// from that word on.
+    fn draw_from(&mut self, z: &Ziggurat, mut hz: i32) -> Real {
         loop {
-            let hz = self.rng.next_u32() as i32;
             let iz = (hz & (LAYERS as i32 - 1)) as usize;
             let x = hz as Real * z.wn[iz];
             if hz.unsigned_abs() < z.kn[iz] {
@@ -124,11 +176,12 @@ impl Gaussian {
             if f < libm::exp(-0.5 * x * x) {
                 return x;
             }
+            hz = self.next_u32() as i32;
         }
     }
 
     /// A vector of independent N(0, σ²) samples; no draw when σ = 0.
-    #[inline]
+    #[inline(always)]
     pub fn vec3(&mut self, sigma: Real) -> Vec3 {
         if sigma == 0.0 {
             return Vec3::zeros();
@@ -188,13 +241,45 @@ mod tests {
         assert_ne!(other.sample().to_bits(), xs[0].to_bits());
     }
 
-    /// Drawn ahead, the stream is the one drawn sample by sample from the generator, in
-    /// any mix of single samples and vectors (across the ends of the blocks drawn ahead).
+    /// The ziggurat drawn sample by sample from `ChaCha8Rng` itself (Marsaglia & Tsang
+    /// 2000, as the source drew before it took the generator's words in blocks): the
+    /// sample, and whether it took the slow paths (a wedge's test or the tail).
+    fn one_by_one(rng: &mut ChaCha8Rng, z: &Ziggurat) -> (Real, bool) {
+        let uniform = |rng: &mut ChaCha8Rng| ((rng.next_u64() >> 11) as Real + 1.0) * (1.0 / (1u64 << 53) as Real);
+        loop {
+            let hz = rng.next_u32() as i32;
+            let iz = (hz & (LAYERS as i32 - 1)) as usize;
+            let x = hz as Real * z.wn[iz];
+            if hz.unsigned_abs() < z.kn[iz] {
+                return (x, false);
+            }
+            if iz == 0 {
+                loop {
+                    let xt = -libm::log(uniform(rng)) / R;
+                    let y = -libm::log(uniform(rng));
+                    if y + y >= xt * xt {
+                        return (if hz > 0 { R + xt } else { -R - xt }, true);
+                    }
+                }
+            }
+            let f = z.fn_[iz] + uniform(rng) * (z.fn_[iz - 1] - z.fn_[iz]);
+            if f < libm::exp(-0.5 * x * x) {
+                return (x, true);
+            }
+        }
+    }
+
+    /// Drawn ahead from the generator's words in blocks, the stream is the one drawn
+    /// sample by sample from `ChaCha8Rng`, bit for bit, in any mix of single samples and
+    /// vectors (across the ends of the samples drawn ahead and of the words' blocks, through
+    /// the wedges and the tail).
     #[test]
     fn samples_drawn_ahead_are_the_generators_stream_in_order() {
         let z: &Ziggurat = &ZIGGURAT;
-        let mut one_by_one = Gaussian::new(11);
-        let expected: Vec<Real> = (0..10 * AHEAD).map(|_| one_by_one.draw(z)).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (expected, slow): (Vec<Real>, Vec<bool>) = (0..100_000).map(|_| one_by_one(&mut rng, z)).unzip();
+        let tails = expected.iter().filter(|x| x.abs() > R).count();
+        assert!(slow.iter().filter(|&&s| s).count() > 500 && tails > 10, "the slow paths are taken");
         let mut g = Gaussian::new(11);
         let mut got = Vec::new();
         for k in 0.. {
@@ -209,7 +294,7 @@ mod tests {
             }
             assert_eq!(g.vec3(0.0), Vec3::zeros(), "σ = 0 draws nothing");
         }
-        assert!(got.len() > 9 * AHEAD);
+        assert!(got.len() + 3 > expected.len());
         for (i, (a, b)) in got.iter().zip(&expected).enumerate() {
             assert_eq!(a.to_bits(), b.to_bits(), "sample {i}");
         }

@@ -252,12 +252,22 @@ impl RigidSim {
         (n, delay / n as Real)
     }
 
-    /// The command (thrust, body rates) in force at the middle of substep `k` of length `h`.
-    pub(super) fn prediction_command(&self, k: usize, h: Real) -> (Real, Vec3) {
+    /// The commands (thrust, body rates) in force at the middle of each of the `n`
+    /// substeps of length `h`: the last one issued by then (the first one issued before
+    /// any). The commands are issued in time order, so one walk forward finds them all.
+    pub(super) fn prediction_commands(&self, n: usize, h: Real) -> impl Iterator<Item = (Real, Vec3)> + '_ {
         let t0 = self.time() - self.setup.sim.state_delay_steps as Real * self.setup.sim.physics_dt;
-        let tm = t0 + (k as Real + 0.5) * h;
-        let c = self.issued.iter().rev().find(|c| c.t <= tm + 1e-12).or(self.issued.front());
-        c.map_or((self.loops.command.thrust_cmd, self.loops.command.rates_des), |c| (c.thrust_cmd, c.rates_des))
+        let now = (self.loops.command.thrust_cmd, self.loops.command.rates_des);
+        // Commands issued by the middle of the substep so far.
+        let mut by = 0;
+        (0..n).map(move |k| {
+            let tm = t0 + (k as Real + 0.5) * h;
+            while self.issued.get(by).is_some_and(|c| c.t <= tm + 1e-12) {
+                by += 1;
+            }
+            let c = self.issued.get(by.saturating_sub(1));
+            c.map_or(now, |c| (c.thrust_cmd, c.rates_des))
+        })
     }
 
     /// Predicts the delayed estimate forward over the delay with the commands issued in
@@ -272,8 +282,7 @@ impl RigidSim {
             let c = c_cmd + model.k_h * vh * vh;
             c * r.column(2).into_owned() - g - model.drag_accel(&r, &x.vel)
         };
-        for k in 0..n {
-            let (thrust, w) = self.prediction_command(k, h);
+        for (thrust, w) in self.prediction_commands(n, h) {
             let qd = |q: &Quat| q.into_inner() * Quaternion::new(0.0, 0.5 * w.x, 0.5 * w.y, 0.5 * w.z);
             let a0 = accel(&x, thrust);
             let mut mid = x;

@@ -313,9 +313,13 @@ fn ticks(
     let pick = |l: usize| if together[l] { l } else { first };
     let h = F::gather(|l| steps[pick(l)].1);
     cmds.clear();
-    for k in 0..n {
-        let c: [(Real, Vec3); WIDTH] = from_fn(|l| lanes[pick(l)].sim.prediction_command(k, h.0[l]));
-        cmds.push((F::gather(|l| c[l].0), from_fn(|i| F::gather(|l| c[l].1[i]))));
+    {
+        let ro: &[crate::sim::lanes::Lane<RigidSim>] = lanes;
+        let mut walks: [_; WIDTH] = from_fn(|l| ro[pick(l)].sim.prediction_commands(n, h.0[l]));
+        for _ in 0..n {
+            let c: [(Real, Vec3); WIDTH] = from_fn(|l| walks[l].next().unwrap_or_default());
+            cmds.push((F::gather(|l| c[l].0), from_fn(|i| F::gather(|l| c[l].1[i]))));
+        }
     }
     let g = gather(&from_fn(|l| &est[pick(l)]));
     let mut x = Predicted { pos: g.pos, vel: g.vel, att: g.att };
