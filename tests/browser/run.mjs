@@ -393,7 +393,9 @@ await test('a_stance_preset_drags_its_liftoff_on_the_rest_length_sphere', async 
   check(s0.stance_ends && s0.stance_ends.length === 2 && s0.screen.length === 2, 'stance ends are not exposed');
   const canvas = await page.locator('canvas#quadflat-canvas').boundingBox();
   const [sx, sy] = s0.screen[1];
-  await drag(page, [canvas.x + sx, canvas.y + sy], 3, 2, 0);
+  // 8 px: past egui's 6-px click distance, so the press is a drag however long it lasts
+  // (within 6 px it became one only after 0.8 s held, and the test depended on the frames').
+  await drag(page, [canvas.x + sx, canvas.y + sy], 4, 2, 0);
   // Either the replanned stance was taken (the liftoff moved, on |r| = l0) or the planner
   // refused it and the panel says why; nothing else.
   await page.waitForFunction((rev) => {
