@@ -196,14 +196,21 @@ pub enum LoadError {
     },
 }
 
+/// Builds the app (the preset flown once, `--tab`/`--open` checked against it) before any
+/// window, then opens the window on it.
 #[cfg(not(target_arch = "wasm32"))]
-fn open_window(launch: crate::gui::LaunchOptions, app: crate::gui::QuadflatApp) -> anyhow::Result<()> {
+fn open_window(launch: crate::gui::LaunchOptions) -> anyhow::Result<()> {
+    let app = launch.app().map_err(|e| {
+        let asked = launch.shown != crate::gui::layout::Shown::default();
+        let what = if asked { "invalid `--tab`/`--open` for" } else { "cannot open" };
+        anyhow::anyhow!("{what} {}: {e}", launch.preset)
+    })?;
     crate::gui::run_native(launch, app)
         .map_err(|e| anyhow::anyhow!("cannot open the playground window: {e} (the subcommands work without a display)"))
 }
 
 #[cfg(target_arch = "wasm32")]
-fn open_window(launch: crate::gui::LaunchOptions, _app: crate::gui::QuadflatApp) -> anyhow::Result<()> {
+fn open_window(launch: crate::gui::LaunchOptions) -> anyhow::Result<()> {
     bail!("the browser starts the playground through the `web` crate, not `gui` ({launch:?})")
 }
 
@@ -229,7 +236,6 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                     bail!("invalid `--screenshot`: directory `{}` does not exist", dir.display());
                 }
             }
-            let asked = shown != crate::gui::layout::Shown::default();
             let launch = crate::gui::LaunchOptions {
                 preset,
                 screenshot: screenshot.clone(),
@@ -237,12 +243,7 @@ fn dispatch(cli: Cli, out: &mut dyn Write, err: &mut dyn Write) -> anyhow::Resul
                 inspector: !no_inspector,
                 shown,
             };
-            // The preset flown once, before any window: the window opens on this app.
-            let app = launch.app().map_err(|e| {
-                let what = if asked { "invalid `--tab`/`--open` for" } else { "cannot open" };
-                anyhow::anyhow!("{what} {}: {e}", launch.preset)
-            })?;
-            open_window(launch, app)?;
+            open_window(launch)?;
             if let Some(p) = screenshot.filter(|p| !p.is_file()) {
                 bail!("the window closed before the screenshot `{}` was saved", p.display());
             }

@@ -230,8 +230,9 @@ fn whole_step(p: &Params, plant: &Plant, lp: &mut Loops, x: &mut State, update: 
         .flat_map(|a| a.iter())
         .fold(zero, |s, x| s + *x);
     let check = each(|l| {
-        let finite = sum.0[l].is_finite();
-        u64::from(!finite || v2.0[l] > p.speed2.0[l] || w2.0[l] > p.rate2.0[l] || d2.0[l] > p.distance2.0[l])
+        u64::from(
+            !sum.0[l].is_finite() || v2.0[l] > p.speed2.0[l] || w2.0[l] > p.rate2.0[l] || d2.0[l] > p.distance2.0[l],
+        )
     });
     *x = next;
     Flags { saturated: each(|l| due[l] & saturated[l]), check }
